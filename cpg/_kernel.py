@@ -1,0 +1,141 @@
+"""Compiled fixed-step RK4 for the network (numba). Held to :mod:`cpg.network` by the tests.
+
+The same equations as :func:`cpg.network.vector_field`, written per trial and per
+neuron so that numba compiles them to a loop with no temporaries. Trials run in
+parallel threads (``prange``). Indices here are 0-based.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+_LOG10 = math.log(10.0)
+# Fast-math without the no-NaN and no-Inf assumptions, so that the finiteness check stays.
+_FAST = {"reassoc", "contract", "afn", "arcp", "nsz"}
+
+
+@numba.njit(cache=True, fastmath=_FAST, error_model="numpy", inline="always")
+def _logistic(u):
+    if u >= 0.0:
+        return 1.0 / (1.0 + math.exp(-u))
+    e = math.exp(u)
+    return e / (1.0 + e)
+
+
+@numba.njit(cache=True, fastmath=_FAST, error_model="numpy", inline="always")
+def _pulse_drive(tau, duration, rise_fraction, fall_fraction, start, peak, end):
+    rise_s = rise_fraction * duration
+    fall_s = fall_fraction * duration
+    if tau < rise_s:
+        return start + (peak - start) * math.log(1.0 + 9.0 * tau / rise_s) / _LOG10
+    if tau < duration - fall_s:
+        return peak
+    u = (tau - (duration - fall_s)) / fall_s
+    if u > 1.0:
+        u = 1.0
+    return end - (peak - end) * math.log(0.1 + 0.9 * u) / _LOG10
+
+
+@numba.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def _derivative(s, out, n, t, a, f, k1, k2, w, links, origin, p_start, p_dur, p_rise, p_fall, p_peak, p_end, p_mask, b, p, q):
+    tau = t - p_start[n]
+    pulsing = tau >= 0.0 and tau < p_dur[n]
+    for i in range(8):
+        coupling = 0.0
+        for m in range(links.shape[1]):
+            j = links[i, m]
+            if j >= 0:
+                coupling += w[n, j, i] * s[0, j]
+        drive = f[n, i]
+        if pulsing and p_mask[n, i] > 0.0:
+            drive = _pulse_drive(tau, p_dur[n], p_rise[n], p_fall[n], f[n, i], p_peak[n, i], p_end[n, i])
+        sine = 0.0
+        if k1[n, i] != 0.0:
+            sine = k1[n, i] * math.sin(k2[n, i] * (t - origin[n]))
+        fc = drive * (1.0 + sine + coupling)
+        x = s[0, i]
+        out[0, i] = a[n, i] * (_logistic(fc + b * s[1, i] - b * s[2, i]) - x)
+        out[1, i] = x - p * s[1, i]
+        out[2, i] = x - q * s[2, i]
+
+
+@numba.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def _advance_one(state, n, t0, dt, n_steps, record_every, records, bad, *args):
+    s = state[n].copy()
+    k1 = np.empty((3, 8))
+    k2 = np.empty((3, 8))
+    k3 = np.empty((3, 8))
+    k4 = np.empty((3, 8))
+    tmp = np.empty((3, 8))
+    half = 0.5 * dt
+    for step in range(n_steps):
+        t = t0 + step * dt
+        _derivative(s, k1, n, t, *args)
+        for r in range(3):
+            for i in range(8):
+                tmp[r, i] = s[r, i] + half * k1[r, i]
+        _derivative(tmp, k2, n, t + half, *args)
+        for r in range(3):
+            for i in range(8):
+                tmp[r, i] = s[r, i] + half * k2[r, i]
+        _derivative(tmp, k3, n, t + half, *args)
+        for r in range(3):
+            for i in range(8):
+                tmp[r, i] = s[r, i] + dt * k3[r, i]
+        _derivative(tmp, k4, n, t + dt, *args)
+        for r in range(3):
+            for i in range(8):
+                s[r, i] += dt / 6.0 * (k1[r, i] + 2.0 * k2[r, i] + 2.0 * k3[r, i] + k4[r, i])
+        for r in range(3):
+            for i in range(8):
+                if not math.isfinite(s[r, i]):
+                    bad[n, 0] = step + 1
+                    bad[n, 1] = i
+                    return
+        state[n, :, :] = s
+        if record_every > 0 and (step + 1) % record_every == 0:
+            row = (step + 1) // record_every - 1
+            for i in range(8):
+                records[row, n, i] = s[0, i]
+
+
+@numba.njit(cache=True, fastmath=_FAST, error_model="numpy", parallel=True)
+def advance_parallel(state, t0, dt, n_steps, record_every, records, bad, *args):
+    for n in numba.prange(state.shape[0]):
+        _advance_one(state, n, t0, dt, n_steps, record_every, records, bad, *args)
+
+
+@numba.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def advance_serial(state, t0, dt, n_steps, record_every, records, bad, *args):
+    for n in range(state.shape[0]):
+        _advance_one(state, n, t0, dt, n_steps, record_every, records, bad, *args)
+
+
+def senders_of(weights: np.ndarray) -> np.ndarray:
+    """For each receiver i, the senders j with a non-zero weight in any trial (-1 pads). Shape (8, m)."""
+    used = np.any(weights != 0.0, axis=0)  # (8 senders, 8 receivers)
+    width = max(1, int(used.sum(axis=0).max()))
+    table = np.full((8, width), -1, dtype=np.int64)
+    for i in range(8):
+        senders = np.flatnonzero(used[:, i])
+        table[i, : senders.size] = senders
+    return table
+
+
+def kernel_args(params) -> tuple:
+    """The parameter arrays in the order the kernels take them."""
+    c = np.ascontiguousarray
+    st = params.stein
+    return (
+        c(params.rate_per_s, float), c(params.drive, float), c(params.sine_gain, float),
+        c(params.sine_rad_per_s, float), c(params.weights, float),
+        senders_of(params.weights),
+        c(params.clock_origin_s, float),
+        c(params.pulse_start_s, float), c(params.pulse_duration_s, float),
+        c(params.pulse_rise_fraction, float), c(params.pulse_fall_fraction, float),
+        c(params.pulse_peak_drive, float), c(params.pulse_end_drive, float),
+        c(params.pulse_mask, float), float(st.adaptation), float(st.y_rate_per_s), float(st.z_rate_per_s),
+    )

@@ -1,0 +1,324 @@
+"""Every constant of the paper, in one place.
+
+Liu et al., "An eight-neuron network for quadruped locomotion with hip-knee
+joint control". Each object names the table or equation it comes from. All
+other modules import these; none re-types a number from the paper.
+
+Neuron numbering follows the paper (1-8) in names and docstrings; array axes
+that run over neurons are 0-based (index 0 is neuron 1).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+
+N_NEURONS = 8
+HIP_NEURONS = (1, 2, 3, 4)  # top layer (paper: h)
+KNEE_NEURONS = (5, 6, 7, 8)  # bottom layer (paper: k)
+GAIT_NAMES = ("walk", "trot", "pace", "bound", "pronk")
+
+
+def _check_finite(owner: object) -> None:
+    for field in fields(owner):  # type: ignore[arg-type]
+        value = getattr(owner, field.name)
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ValueError(f"{type(owner).__name__}.{field.name} = {value!r} is not finite")
+
+
+@dataclass(frozen=True)
+class SteinConstants:
+    """Constants of the Stein neuron, eq. (stein model); values from Table "network parameter"."""
+
+    adaptation: float = -2000.0
+    """Self-adaptation constant (paper: b)."""
+    y_rate_per_s: float = 10.0
+    """Rate constant of the y variable (paper: p)."""
+    z_rate_per_s: float = 30.0
+    """Rate constant of the z variable (paper: q)."""
+
+    def __post_init__(self) -> None:
+        _check_finite(self)
+        if self.y_rate_per_s <= 0 or self.z_rate_per_s <= 0:
+            raise ValueError(
+                f"p = {self.y_rate_per_s}, q = {self.z_rate_per_s}: both rates must be > 0"
+            )
+
+
+@dataclass(frozen=True)
+class Couplings:
+    """Coupling strengths of the cube network, Table "network parameter" and Fig. "8neuron"(b)."""
+
+    alpha: float = -0.15
+    """Hip ring, top layer to top layer (paper: alpha)."""
+    beta: float = -0.15
+    """Knee ring, bottom layer to bottom layer (paper: beta)."""
+    gamma: float = -0.6
+    """Hip to knee, top to bottom (paper: gamma)."""
+    delta: float = -0.1
+    """Knee to hip, bottom to top (paper: delta)."""
+
+    def __post_init__(self) -> None:
+        _check_finite(self)
+        for field in fields(self):
+            value = getattr(self, field.name)
+            if not -COUPLING_LIMIT <= value <= COUPLING_LIMIT:
+                raise ValueError(
+                    f"{field.name} = {value}: allowed range is "
+                    f"[{-COUPLING_LIMIT}, {COUPLING_LIMIT}]"
+                )
+
+    def as_tuple(self) -> tuple[float, float, float, float]:
+        return (self.alpha, self.beta, self.gamma, self.delta)
+
+
+COUPLING_LIMIT = 2.0
+"""Largest |coupling| the tools accept; the paper uses at most 0.6 (and sweeps gamma to -1)."""
+
+
+@dataclass(frozen=True)
+class LayerDrive:
+    """MLR parameters of one layer, eq. (driving signals) and Table "gait parameter"."""
+
+    rate_per_s: float
+    """Rate constant of x (paper: a^h or a^k)."""
+    drive: float
+    """Amplitude of the driving signal (paper: f^h or f^k)."""
+    sine_gain: float
+    """Relative amplitude of the MLR sinusoid (paper: k_1^h or k_1^k)."""
+    sine_rad_per_s: float
+    """Angular frequency of the MLR sinusoid (paper: k_2^h or k_2^k)."""
+
+    def __post_init__(self) -> None:
+        _check_finite(self)
+        for name, (low, high) in LAYER_LIMITS.items():
+            value = getattr(self, name)
+            if not low <= value <= high:
+                raise ValueError(f"{name} = {value}: allowed range is [{low}, {high}]")
+
+
+LAYER_LIMITS: Mapping[str, tuple[float, float]] = MappingProxyType(
+    {
+        "rate_per_s": (0.1, 100.0),  # a
+        "drive": (0.0, 200.0),  # f
+        "sine_gain": (0.0, 2.0),  # k1
+        "sine_rad_per_s": (0.0, 200.0),  # k2
+    }
+)
+"""Ranges the tools accept for the MLR parameters (the paper's values lie well inside)."""
+
+
+@dataclass(frozen=True)
+class GaitParams:
+    """One column of Table "gait parameter": the MLR setting of a gait."""
+
+    name: str
+    hip: LayerDrive
+    knee: LayerDrive
+    paper_period_s: float
+    """Period the paper reports for this gait (Table "gait parameter", last row)."""
+
+
+def _gait(name, a_h, f_h, k1_h, k2_h, a_k, f_k, k1_k, k2_k, period_s) -> GaitParams:
+    return GaitParams(
+        name,
+        LayerDrive(a_h, f_h, k1_h, k2_h),
+        LayerDrive(a_k, f_k, k1_k, k2_k),
+        period_s,
+    )
+
+
+# Table "gait parameter" (Table 4): a^h f^h k1^h k2^h | a^k f^k k1^k k2^k | period.
+GAITS: Mapping[str, GaitParams] = MappingProxyType(
+    {
+        "walk": _gait("walk", 10, 40, 0.0, 0, 10, 40, 0.0, 0, 0.259),
+        "trot": _gait("trot", 11, 41, 0.085, 56, 11, 41, 0.0, 0, 0.224),
+        "pace": _gait("pace", 11, 41, 0.04, 54, 11, 41, 0.01, 54, 0.233),
+        "bound": _gait("bound", 16, 50, 0.1, 59, 14, 45, 0.0, 0, 0.213),
+        "pronk": _gait("pronk", 22, 65, 0.3, 60, 22, 65, 0.2, 60, 0.209),
+    }
+)
+
+# Table "initial state": (x, y, z) of neurons 1..8, in paper order.
+INITIAL_STATE_XYZ: tuple[tuple[float, float, float], ...] = (
+    (1.0, 0.04, 0.016),  # neuron 1
+    (1.0, 0.045, 0.018),  # neuron 2
+    (0.8, 0.05, 0.02),  # neuron 3
+    (1.0, 0.025, 0.014),  # neuron 4
+    (1.0, 0.045, 0.018),  # neuron 5
+    (0.8, 0.05, 0.02),  # neuron 6
+    (1.0, 0.025, 0.014),  # neuron 7
+    (1.0, 0.04, 0.016),  # neuron 8
+)
+
+
+def initial_state() -> np.ndarray:
+    """The paper's initial state as an array of shape (3, 8): rows x, y, z; column i is neuron i+1."""
+    return np.array(INITIAL_STATE_XYZ, dtype=float).T.copy()
+
+
+# Table "coupling matrix": lambda[j][i] = 1 when neuron i receives from neuron j
+# (row j, column i, both 1-based in the paper; 0-based here).
+COUPLING_TABLE: tuple[tuple[int, ...], ...] = (
+    (0, 0, 1, 0, 1, 0, 0, 0),
+    (0, 0, 0, 1, 0, 1, 0, 0),
+    (0, 1, 0, 0, 0, 0, 1, 0),
+    (1, 0, 0, 0, 0, 0, 0, 1),
+    (1, 0, 0, 0, 0, 0, 0, 1),
+    (0, 1, 0, 0, 0, 0, 1, 0),
+    (0, 0, 1, 0, 1, 0, 0, 0),
+    (0, 0, 0, 1, 0, 1, 0, 0),
+)
+
+# Fig. "8neuron"(b): the cube. Rings are written as sequences of neurons,
+# each sending to the next (and the last to the first).
+TOP_RING = (1, 3, 2, 4)  # hip layer, 1 -> 3 -> 2 -> 4 -> 1
+BOTTOM_RING = (5, 8, 6, 7)  # knee layer, 5 -> 8 -> 6 -> 7 -> 5
+VERTICAL_PAIRS = ((1, 5), (2, 6), (3, 7), (4, 8))  # hip-knee pair of each leg, both directions
+
+# Legs of the neurons (section "Eight-neuron network"): pairs 1/5 LH, 2/6 RH, 3/7 RF, 4/8 LF.
+LEG_OF_PAIR = ("LH", "RH", "RF", "LF")
+
+
+# Appendix C: limits the tools accept for the Power Pair parameters.
+PULSE_LIMITS: Mapping[str, tuple[float, float]] = MappingProxyType(
+    {
+        "gain_ratio": (1.0, 10.0),  # R_P
+        "duration_s": (0.001, 2.0),  # T_P
+        "rise_fraction": (0.0, 1.0),  # eta_R
+        "fall_fraction": (0.0, 1.0),  # eta_F
+    }
+)
+
+DEFAULT_DT_S = 1e-4
+"""RK4 step the paper's authors use; outcomes measured here are unchanged up to 1e-3 s."""
+MAX_DT_S = 1e-3
+"""Largest step the tools accept."""
+
+
+# ---------------------------------------------------------------------------
+# Gait transition strategies: section "Gait transition strategy" (S.1-S.4) and Appendix C.
+
+STRATEGY_NAMES = ("switch", "power_pair", "wait_switch", "wait_power_pair")
+"""S.1 Switch, S.2 Power Pair, S.3 Wait & Switch, S.4 Wait & Power Pair."""
+STRATEGY_LABELS: Mapping[str, str] = MappingProxyType(
+    {
+        "switch": "Switch",
+        "power_pair": "Power Pair",
+        "wait_switch": "Wait & Switch",
+        "wait_power_pair": "Wait & Power Pair",
+    }
+)
+
+
+@dataclass(frozen=True)
+class PowerPairPulse:
+    """Shape of a Power Pair stimulation (Appendix C, Fig. "driving signals")."""
+
+    gain_ratio: float
+    """Peak f^h over the source gait's f^h (paper: R_P)."""
+    duration_s: float
+    """Length of the whole pulse (paper: T_P)."""
+    rise_fraction: float
+    """Duty cycle of the rising edge, T_R / T_P (paper: eta_R)."""
+    fall_fraction: float
+    """Duty cycle of the falling edge, T_F / T_P (paper: eta_F)."""
+    neurons: tuple[int, ...]
+    """Stimulated hip neurons, 1-based."""
+
+    def __post_init__(self) -> None:
+        _check_finite(self)
+        for name, (low, high) in PULSE_LIMITS.items():
+            value = getattr(self, name)
+            if not low <= value <= high:
+                raise ValueError(f"{name} = {value}: allowed range is [{low}, {high}]")
+        if self.rise_fraction + self.fall_fraction > 1.0 + 1e-12:
+            raise ValueError(
+                f"eta_R + eta_F = {self.rise_fraction + self.fall_fraction}: "
+                "allowed range is [0, 1]"
+            )
+        if not self.neurons or any(n not in HIP_NEURONS for n in self.neurons):
+            raise ValueError(f"stimulated neurons {self.neurons}: allowed are hip neurons 1-4")
+
+
+@dataclass(frozen=True)
+class TransitionPlan:
+    """How the paper moves from one gait to another: strategy, pulse and F(x1) window."""
+
+    source: str
+    target: str
+    strategy: str
+    pulse: PowerPairPulse | None = None
+    """Pulse of the Power Pair strategies (Appendix C); None for Switch and Wait & Switch."""
+    window: tuple[float, float] | None = None
+    """Successful interval of F(x1) for the Wait strategies (Appendix C); None otherwise."""
+
+    def __post_init__(self) -> None:
+        for gait in (self.source, self.target):
+            if gait not in GAIT_NAMES:
+                raise ValueError(f"gait {gait!r}: allowed are {', '.join(GAIT_NAMES)}")
+        if self.source == self.target:
+            raise ValueError(f"transition {self.source} -> {self.target}: gaits must differ")
+        if self.strategy not in STRATEGY_NAMES:
+            raise ValueError(f"strategy {self.strategy!r}: allowed are {', '.join(STRATEGY_NAMES)}")
+        needs_pulse = self.strategy in ("power_pair", "wait_power_pair")
+        needs_window = self.strategy in ("wait_switch", "wait_power_pair")
+        if needs_pulse != (self.pulse is not None):
+            raise ValueError(f"strategy {self.strategy}: pulse must be {'given' if needs_pulse else 'None'}")
+        if needs_window != (self.window is not None):
+            raise ValueError(f"strategy {self.strategy}: window must be {'given' if needs_window else 'None'}")
+        if self.window is not None:
+            low, high = self.window
+            if not 0.0 <= low <= high <= 2.0:
+                raise ValueError(f"window {self.window}: need 0 <= low <= high <= 2 (the range of F(x1))")
+
+
+def _plan(source, target, strategy, pulse=None, window=None) -> TransitionPlan:
+    if pulse is not None:
+        *shape, neurons = pulse
+        pulse = PowerPairPulse(*shape, neurons=neurons)
+    return TransitionPlan(source, target, strategy, pulse, window)
+
+
+# S.1-S.4 of the text, with [R_P, T_P, eta_R, eta_F], the stimulated neurons and
+# the F(x1) criteria of Appendix C. Keyed by (source, target).
+PAPER_TRANSITIONS: Mapping[tuple[str, str], TransitionPlan] = MappingProxyType(
+    {
+        (p.source, p.target): p
+        for p in (
+            # S.1 Switch: walk-to-{bound, pronk}, {trot, pace}-to-{walk, bound, pronk}, bound-to-pronk.
+            _plan("walk", "bound", "switch"),
+            _plan("walk", "pronk", "switch"),
+            _plan("trot", "walk", "switch"),
+            _plan("trot", "bound", "switch"),
+            _plan("trot", "pronk", "switch"),
+            _plan("pace", "walk", "switch"),
+            _plan("pace", "bound", "switch"),
+            _plan("pace", "pronk", "switch"),
+            _plan("bound", "pronk", "switch"),
+            # S.2 Power Pair: pronk-to-{walk, bound}.
+            _plan("pronk", "walk", "power_pair", (2.0, 0.1, 0.1, 0.1, (1, 3))),
+            _plan("pronk", "bound", "power_pair", (2.0, 0.14, 0.1, 0.1, (1, 2))),
+            # S.3 Wait & Switch (criteria of Appendix C).
+            _plan("walk", "trot", "wait_switch", window=(1.52, 1.70)),
+            _plan("walk", "pace", "wait_switch", window=(0.30, 0.56)),
+            _plan("trot", "pace", "wait_switch", window=(1.81, 1.84)),
+            _plan("pace", "trot", "wait_switch", window=(1.498, 1.615)),
+            # S.4 Wait & Power Pair (parameters and criteria of Appendix C).
+            _plan("bound", "walk", "wait_power_pair", (2.2, 0.2, 0.1, 0.1, (1, 3)), (0.56, 1.693)),
+            _plan("bound", "trot", "wait_power_pair", (1.8, 0.4, 0.4, 0.4, (1, 3)), (0.58, 1.375)),
+            _plan("bound", "pace", "wait_power_pair", (2.0, 0.2, 0.1, 0.1, (1, 4)), (1.82, 1.851)),
+            _plan("pronk", "trot", "wait_power_pair", (2.6, 0.07, 0.1, 0.1, (1, 3)), (0.52, 0.70)),
+            _plan("pronk", "pace", "wait_power_pair", (2.6, 0.09, 0.1, 0.1, (1, 4)), (1.75, 2.0)),
+        )
+    }
+)
+
+TRANSITION_PAIRS: tuple[tuple[str, str], ...] = tuple(
+    (s, t) for s in GAIT_NAMES for t in GAIT_NAMES if s != t
+)
+"""The 20 ordered pairs of distinct gaits, sources in Table "gait parameter" order."""

@@ -1,0 +1,151 @@
+"""Fixed-step fourth-order Runge-Kutta for the network (section "Numerical simulations").
+
+Two paths compute the same thing:
+
+* :func:`rk4_step` -- pure numpy, the reference: ``step(state, params, t, dt) -> state``.
+* :func:`integrate` -- many steps at once in a compiled kernel (:mod:`cpg._kernel`),
+  parallel over trials, optionally recording x every few steps.
+
+Neither returns a non-finite state: :class:`NonFiniteStateError` names the time and neuron.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _kernel
+from .constants import DEFAULT_DT_S, MAX_DT_S
+from .network import NetworkParams, batch_state, vector_field
+
+
+class NonFiniteStateError(FloatingPointError):
+    """The network state stopped being finite."""
+
+    def __init__(self, t_s: float, neuron: int, trial: int):
+        self.t_s, self.neuron, self.trial = t_s, neuron, trial
+        super().__init__(
+            f"network state became non-finite at t = {t_s:.6g} s in neuron {neuron} (trial {trial})"
+        )
+
+
+def check_dt(dt_s: float) -> float:
+    """Validate an integration step: 0 < dt <= 1e-3 s."""
+    dt = float(dt_s)
+    if not (math.isfinite(dt) and 0.0 < dt <= MAX_DT_S):
+        raise ValueError(f"dt = {dt_s!r} s: allowed range is (0, {MAX_DT_S:g}] s")
+    return dt
+
+
+def _raise_if_nonfinite(state: np.ndarray, t_s: float) -> None:
+    bad = ~np.isfinite(state)
+    if bad.any():
+        trial, _, neuron = np.argwhere(bad)[0]
+        raise NonFiniteStateError(t_s, int(neuron) + 1, int(trial))
+
+
+def rk4_step(state: np.ndarray, params: NetworkParams, t_s: float, dt_s: float) -> np.ndarray:
+    """One classical RK4 step of eq. (stein model) for a batch (n, 3, 8). Pure numpy."""
+    h = dt_s
+    k1 = vector_field(state, params, t_s)
+    k2 = vector_field(state + 0.5 * h * k1, params, t_s + 0.5 * h)
+    k3 = vector_field(state + 0.5 * h * k2, params, t_s + 0.5 * h)
+    k4 = vector_field(state + h * k3, params, t_s + h)
+    new = state + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    _raise_if_nonfinite(new, t_s + h)
+    return new
+
+
+def integrate_reference(
+    state: np.ndarray, params: NetworkParams, t0_s: float, dt_s: float, n_steps: int, record_every: int = 1
+) -> tuple[np.ndarray, np.ndarray]:
+    """Many numpy RK4 steps. Returns (final state, x recorded every record_every steps)."""
+    s = batch_state(state, params.n_trials)
+    rows = []
+    for k in range(n_steps):
+        s = rk4_step(s, params, t0_s + k * dt_s, dt_s)
+        if record_every and (k + 1) % record_every == 0:
+            rows.append(s[:, 0, :].copy())
+    records = np.array(rows) if rows else np.empty((0, s.shape[0], 8))
+    return s, records
+
+
+def integrate(
+    state: np.ndarray,
+    params: NetworkParams,
+    t0_s: float,
+    dt_s: float,
+    n_steps: int,
+    record_every: int = 0,
+    parallel: bool | None = None,
+    kernel_args: tuple | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Advance every trial by n_steps RK4 steps of dt_s from time t0_s (compiled).
+
+    Returns ``(state, records)``: the final state (n, 3, 8) and, if record_every > 0,
+    x after every record_every-th step, shape (n_steps // record_every, n, 8).
+    Raises :class:`NonFiniteStateError` if any trial blows up. ``kernel_args``
+    (from :func:`cpg._kernel.kernel_args`) saves re-packing unchanged parameters.
+    """
+    dt = check_dt(dt_s)
+    if n_steps < 0:
+        raise ValueError(f"n_steps = {n_steps}: must be >= 0")
+    s = batch_state(state, params.n_trials)
+    n_rec = n_steps // record_every if record_every > 0 else 0
+    records = np.empty((n_rec, s.shape[0], 8))
+    bad = np.full((s.shape[0], 2), -1, dtype=np.int64)
+    if parallel is None:
+        parallel = s.shape[0] > 1
+    kernel = _kernel.advance_parallel if parallel else _kernel.advance_serial
+    if kernel_args is None:
+        kernel_args = _kernel.kernel_args(params)
+    kernel(s, float(t0_s), dt, int(n_steps), int(record_every), records, bad, *kernel_args)
+    failed = np.flatnonzero(bad[:, 0] >= 0)
+    if failed.size:
+        trial = int(failed[np.argmin(bad[failed, 0])])
+        raise NonFiniteStateError(t0_s + bad[trial, 0] * dt, int(bad[trial, 1]) + 1, trial)
+    return s, records
+
+
+def steps_in(span_s: float, dt_s: float) -> int:
+    """Number of whole steps of dt_s in span_s (rounded to the nearest step)."""
+    if not math.isfinite(span_s) or span_s < 0:
+        raise ValueError(f"span = {span_s!r} s: must be a finite number >= 0")
+    return int(round(span_s / dt_s))
+
+
+@dataclass
+class Trajectory:
+    """Samples of x from a run: times (m,) and x (m, n_trials, 8), plus the final state."""
+
+    t_s: np.ndarray
+    x: np.ndarray
+    final_state: np.ndarray
+    final_t_s: float
+
+
+def simulate(
+    params: NetworkParams,
+    duration_s: float,
+    dt_s: float = DEFAULT_DT_S,
+    state: np.ndarray | None = None,
+    t0_s: float = 0.0,
+    record_every: int = 1,
+) -> Trajectory:
+    """Run the network for duration_s from state (default: Table "initial state").
+
+    The first sample is the starting state at t0_s; then one every record_every steps.
+    """
+    from .constants import initial_state
+
+    dt = check_dt(dt_s)
+    if not math.isfinite(duration_s) or duration_s <= 0:
+        raise ValueError(f"duration = {duration_s!r} s: must be a finite number > 0")
+    s0 = batch_state(initial_state() if state is None else state, params.n_trials)
+    n_steps = steps_in(duration_s, dt)
+    final, rec = integrate(s0, params, t0_s, dt, n_steps, record_every)
+    x = np.concatenate([s0[None, :, 0, :], rec], axis=0)
+    t = t0_s + dt * record_every * np.arange(x.shape[0])
+    return Trajectory(t, x, final, t0_s + n_steps * dt)

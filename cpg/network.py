@@ -1,0 +1,244 @@
+"""The eight-neuron network as a pure vector field.
+
+State arrays have shape (n_trials, 3, 8): axis 1 is (x, y, z) of eq. (stein model),
+axis 2 runs over neurons 1..8 (0-based index). Parameters are per trial and per
+neuron (:class:`NetworkParams`), so one call advances many trials at once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .constants import (
+    BOTTOM_RING,
+    GAIT_NAMES,
+    GAITS,
+    N_NEURONS,
+    TOP_RING,
+    VERTICAL_PAIRS,
+    Couplings,
+    GaitParams,
+    LayerDrive,
+    SteinConstants,
+)
+
+STEIN = SteinConstants()
+
+
+def ring_edges(ring: tuple[int, ...]) -> list[tuple[int, int]]:
+    """Directed edges (sender, receiver), 1-based, of a ring written as a sequence."""
+    return [(ring[i], ring[(i + 1) % len(ring)]) for i in range(len(ring))]
+
+
+def coupling_structure() -> np.ndarray:
+    """lambda of Table "coupling matrix", built from the cube of Fig. "8neuron"(b).
+
+    Returns an (8, 8) 0/1 array, ``lam[j, i] = 1`` when neuron i+1 receives from j+1.
+    """
+    lam = np.zeros((N_NEURONS, N_NEURONS), dtype=int)
+    for sender, receiver in ring_edges(TOP_RING) + ring_edges(BOTTOM_RING):
+        lam[sender - 1, receiver - 1] = 1
+    for hip, knee in VERTICAL_PAIRS:
+        lam[hip - 1, knee - 1] = 1
+        lam[knee - 1, hip - 1] = 1
+    return lam
+
+
+def coupling_weights(couplings: Couplings = Couplings()) -> np.ndarray:
+    """Signed weights W[j, i] of eq. (driving signals): lambda_ji times alpha, beta, gamma or delta.
+
+    Sender j and receiver i both in the hip layer: alpha; both knee: beta;
+    hip to knee: gamma; knee to hip: delta.
+    """
+    lam = coupling_structure().astype(float)
+    hip = np.arange(N_NEURONS) < 4
+    strength = np.empty((N_NEURONS, N_NEURONS))
+    strength[np.ix_(hip, hip)] = couplings.alpha
+    strength[np.ix_(~hip, ~hip)] = couplings.beta
+    strength[np.ix_(hip, ~hip)] = couplings.gamma
+    strength[np.ix_(~hip, hip)] = couplings.delta
+    return lam * strength
+
+
+@dataclass(frozen=True)
+class NetworkParams:
+    """Per-trial, per-neuron parameters of eqs. (stein model) and (driving signals).
+
+    Every array has a leading trial axis of length n_trials; neuron axes are 0-based.
+    The optional Power Pair pulse (Appendix C) replaces ``drive`` of the masked
+    neurons during ``[pulse_start_s, pulse_start_s + pulse_duration_s)``.
+    """
+
+    rate_per_s: np.ndarray  # (n, 8), paper: a
+    drive: np.ndarray  # (n, 8), paper: f
+    sine_gain: np.ndarray  # (n, 8), paper: k_1
+    sine_rad_per_s: np.ndarray  # (n, 8), paper: k_2
+    weights: np.ndarray  # (n, 8, 8), W[j, i] = lambda_ji * coupling
+    clock_origin_s: np.ndarray  # (n,), the MLR sinusoid is sin(k_2 (t - origin))
+    pulse_start_s: np.ndarray  # (n,)
+    pulse_duration_s: np.ndarray  # (n,), paper: T_P; 0 means no pulse
+    pulse_rise_fraction: np.ndarray  # (n,), paper: eta_R
+    pulse_fall_fraction: np.ndarray  # (n,), paper: eta_F
+    pulse_peak_drive: np.ndarray  # (n, 8), R_P times the source f^h
+    pulse_end_drive: np.ndarray  # (n, 8), the target f^h the falling edge ends at
+    pulse_mask: np.ndarray  # (n, 8), 1.0 on stimulated neurons
+    stein: SteinConstants = STEIN
+
+    @property
+    def n_trials(self) -> int:
+        return self.rate_per_s.shape[0]
+
+    def take(self, index) -> "NetworkParams":
+        """The parameters of a subset of trials (numpy fancy index on the trial axis)."""
+        return NetworkParams(
+            **{
+                name: (value if name == "stein" else np.ascontiguousarray(value[index]))
+                for name, value in self.__dict__.items()
+            }
+        )
+
+    def with_(self, **changes) -> "NetworkParams":
+        return replace(self, **changes)
+
+
+def _layer_columns(hip: LayerDrive, knee: LayerDrive, attr: str) -> np.ndarray:
+    return np.array([getattr(hip, attr)] * 4 + [getattr(knee, attr)] * 4, dtype=float)
+
+
+def gait_params(
+    gait: str | GaitParams,
+    n_trials: int = 1,
+    couplings: Couplings = Couplings(),
+    clock_origin_s: float | np.ndarray = 0.0,
+) -> NetworkParams:
+    """Network parameters of one gait of Table "gait parameter", repeated over n_trials."""
+    if isinstance(gait, str):
+        if gait not in GAITS:
+            raise ValueError(f"gait {gait!r}: allowed are {', '.join(GAIT_NAMES)}")
+        gait = GAITS[gait]
+    return layer_params(gait.hip, gait.knee, n_trials, couplings, clock_origin_s)
+
+
+def layer_params(
+    hip: LayerDrive,
+    knee: LayerDrive,
+    n_trials: int = 1,
+    couplings: Couplings | np.ndarray = Couplings(),
+    clock_origin_s: float | np.ndarray = 0.0,
+) -> NetworkParams:
+    """Network parameters from the two layers' MLR settings, repeated over n_trials."""
+    if n_trials < 1:
+        raise ValueError(f"n_trials = {n_trials}: must be >= 1")
+
+    def tile(row: np.ndarray) -> np.ndarray:
+        return np.tile(row, (n_trials, 1))
+
+    if isinstance(couplings, Couplings):
+        weights = np.tile(coupling_weights(couplings), (n_trials, 1, 1))
+    else:
+        weights = np.broadcast_to(np.asarray(couplings, float), (n_trials, 8, 8)).copy()
+    zeros = np.zeros(n_trials)
+    drive = tile(_layer_columns(hip, knee, "drive"))
+    return NetworkParams(
+        rate_per_s=tile(_layer_columns(hip, knee, "rate_per_s")),
+        drive=drive,
+        sine_gain=tile(_layer_columns(hip, knee, "sine_gain")),
+        sine_rad_per_s=tile(_layer_columns(hip, knee, "sine_rad_per_s")),
+        weights=weights,
+        clock_origin_s=np.broadcast_to(np.asarray(clock_origin_s, float), (n_trials,)).copy(),
+        pulse_start_s=zeros.copy(),
+        pulse_duration_s=zeros.copy(),
+        pulse_rise_fraction=zeros.copy(),
+        pulse_fall_fraction=zeros.copy(),
+        pulse_peak_drive=drive.copy(),
+        pulse_end_drive=drive.copy(),
+        pulse_mask=np.zeros((n_trials, N_NEURONS)),
+    )
+
+
+def logistic(u: np.ndarray) -> np.ndarray:
+    """1 / (1 + exp(-u)) without overflow for any finite u (eq. (stein model))."""
+    e = np.exp(-np.abs(u))
+    return np.where(u >= 0, 1.0 / (1.0 + e), e / (1.0 + e))
+
+
+def pulse_curve(
+    tau_s: np.ndarray,
+    duration_s: np.ndarray,
+    rise_fraction: np.ndarray,
+    fall_fraction: np.ndarray,
+    start_drive: np.ndarray,
+    peak_drive: np.ndarray,
+    end_drive: np.ndarray,
+) -> np.ndarray:
+    """f^h during a Power Pair pulse at time tau_s after its start (Appendix C, eq. rising/falling edge).
+
+    Rises along log10(x), x in [1, 10], from start_drive to peak_drive over
+    eta_R T_P; holds; falls along log_0.1(x), x in [0.1, 1], to end_drive over
+    the last eta_F T_P. Arguments broadcast against each other.
+    """
+    tau = np.asarray(tau_s, float)
+    rise_s = rise_fraction * duration_s
+    fall_s = fall_fraction * duration_s
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u_rise = np.clip(np.where(rise_s > 0, tau / rise_s, 1.0), 0.0, 1.0)
+        u_fall = np.clip(np.where(fall_s > 0, (tau - (duration_s - fall_s)) / fall_s, 0.0), 0.0, 1.0)
+    rising = start_drive + (peak_drive - start_drive) * np.log10(1.0 + 9.0 * u_rise)
+    falling = end_drive + (peak_drive - end_drive) * (-np.log10(0.1 + 0.9 * u_fall))
+    return np.where(tau < rise_s, rising, np.where(tau < duration_s - fall_s, peak_drive, falling))
+
+
+def effective_drive(params: NetworkParams, t_s: float) -> np.ndarray:
+    """The amplitude f of every neuron at time t_s, with any Power Pair pulse applied. Shape (n, 8)."""
+    tau = t_s - params.pulse_start_s
+    active = (tau >= 0.0) & (tau < params.pulse_duration_s)
+    if not np.any(active & (params.pulse_mask.sum(axis=1) > 0)):
+        return params.drive
+    curve = pulse_curve(
+        tau[:, None],
+        params.pulse_duration_s[:, None],
+        params.pulse_rise_fraction[:, None],
+        params.pulse_fall_fraction[:, None],
+        params.drive,
+        params.pulse_peak_drive,
+        params.pulse_end_drive,
+    )
+    use = active[:, None] & (params.pulse_mask > 0)
+    return np.where(use, curve, params.drive)
+
+
+def driving_signal(state: np.ndarray, params: NetworkParams, t_s: float) -> np.ndarray:
+    """f_ci of eq. (driving signals) for every trial and neuron. Shape (n, 8)."""
+    x = state[:, 0, :]
+    coupling = np.einsum("nj,nji->ni", x, params.weights)
+    phase = params.sine_rad_per_s * (t_s - params.clock_origin_s)[:, None]
+    return effective_drive(params, t_s) * (1.0 + params.sine_gain * np.sin(phase) + coupling)
+
+
+def vector_field(state: np.ndarray, params: NetworkParams, t_s: float) -> np.ndarray:
+    """d(state)/dt of eq. (stein model) for a batch of states of shape (n, 3, 8)."""
+    x, y, z = state[:, 0, :], state[:, 1, :], state[:, 2, :]
+    b = params.stein.adaptation
+    fc = driving_signal(state, params, t_s)
+    # exp(-f_ci - b y + b z) in the paper's denominator, i.e. logistic(f_ci + b y - b z).
+    firing = logistic(fc + b * y - b * z)
+    dx = params.rate_per_s * (firing - x)
+    dy = x - params.stein.y_rate_per_s * y
+    dz = x - params.stein.z_rate_per_s * z
+    return np.stack([dx, dy, dz], axis=1)
+
+
+def batch_state(state: np.ndarray, n_trials: int | None = None) -> np.ndarray:
+    """A state of shape (3, 8) or (n, 3, 8) as a float (n, 3, 8) array (copied)."""
+    s = np.array(state, dtype=float)
+    if s.shape == (3, N_NEURONS):
+        s = s[None]
+    if s.ndim != 3 or s.shape[1:] != (3, N_NEURONS):
+        raise ValueError(f"state of shape {s.shape}: expected (3, 8) or (n_trials, 3, 8)")
+    if n_trials is not None and s.shape[0] != n_trials:
+        if s.shape[0] != 1:
+            raise ValueError(f"state has {s.shape[0]} trials, parameters {n_trials}")
+        s = np.repeat(s, n_trials, axis=0)
+    return s

@@ -1,0 +1,68 @@
+"""Streaming integration of one network, for live use (the robot simulation and the dashboard).
+
+:class:`Stepper` keeps a state and a clock and advances them by a span of
+simulated time at a time. It is a thin holder around :func:`cpg.integrate.integrate`;
+the physics of the network stays in :mod:`cpg.network`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .constants import DEFAULT_DT_S, initial_state
+from . import _kernel
+from .integrate import check_dt, integrate
+from .network import NetworkParams, batch_state, gait_params
+
+
+class Stepper:
+    """One trial of the network advanced span by span.
+
+    ``params`` may be replaced at any time (:meth:`set_params`); with
+    ``restart_clock`` the MLR sinusoid's clock restarts at the current time, as
+    the authors' implementation does when new gait parameters take effect.
+    """
+
+    def __init__(
+        self,
+        params: NetworkParams | str = "walk",
+        dt_s: float = DEFAULT_DT_S,
+        state: np.ndarray | None = None,
+        t0_s: float = 0.0,
+    ):
+        self.dt_s = check_dt(dt_s)
+        self.t_s = float(t0_s)
+        self.set_params(gait_params(params) if isinstance(params, str) else params)
+        self.t_s = float(t0_s)
+        self.state = batch_state(initial_state() if state is None else state, 1)
+        self._step_index = 0
+        self._t0_s = float(t0_s)
+
+    def set_params(self, params: NetworkParams, restart_clock: bool = False) -> None:
+        if params.n_trials != 1:
+            raise ValueError(f"Stepper runs one trial; params have {params.n_trials}")
+        if restart_clock:
+            params = params.with_(clock_origin_s=np.array([self.t_s]))
+        self.params = params
+        self._kernel_args = _kernel.kernel_args(params)
+
+    def advance(self, span_s: float, record_every: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """Advance by span_s (rounded to whole steps). Returns (t (m,), x (m, 8)) of the recorded steps."""
+        n_steps = int(round(span_s / self.dt_s))
+        if n_steps < 0:
+            raise ValueError(f"span = {span_s!r} s: must be >= 0")
+        start_index = self._step_index
+        t0 = self._t0_s + start_index * self.dt_s
+        self.state, rec = integrate(
+            self.state, self.params, t0, self.dt_s, n_steps, record_every, parallel=False,
+            kernel_args=self._kernel_args,
+        )
+        self._step_index += n_steps
+        self.t_s = self._t0_s + self._step_index * self.dt_s
+        steps = start_index + record_every * np.arange(1, rec.shape[0] + 1)
+        return self._t0_s + steps * self.dt_s, rec[:, 0, :]
+
+    @property
+    def x(self) -> np.ndarray:
+        """Membrane potentials x_1..x_8 now (0-based array of 8)."""
+        return self.state[0, 0, :].copy()
