@@ -322,3 +322,43 @@ TRANSITION_PAIRS: tuple[tuple[str, str], ...] = tuple(
     (s, t) for s in GAIT_NAMES for t in GAIT_NAMES if s != t
 )
 """The 20 ordered pairs of distinct gaits, sources in Table "gait parameter" order."""
+
+
+# ---------------------------------------------------------------------------
+# Table "subgroup": H, K and H/K in D4 for each gait, and x_2..x_4 as shifts of x_1.
+
+
+@dataclass(frozen=True)
+class GaitSymmetry:
+    """One row of Table "subgroup"."""
+
+    gait: str
+    H: str
+    K: str
+    H_over_K: str
+    shifts: tuple[float, float, float]
+    """phi_i with x_i(t) = x_1(t + phi_i) for neurons 2, 3, 4, in cycles (paper's columns)."""
+
+    @property
+    def lags(self) -> tuple[float, float, float]:
+        """Phase lags of neurons 2, 3, 4 behind neuron 1, in cycles in [0, 1): (-phi_i) mod 1."""
+        return tuple((-phi) % 1.0 for phi in self.shifts)  # type: ignore[return-value]
+
+
+GAIT_SYMMETRIES: Mapping[str, GaitSymmetry] = MappingProxyType(
+    {
+        "walk": GaitSymmetry("walk", "Z4(omega)", "1", "Z4(omega)", (0.5, 0.25, 0.75)),
+        "trot": GaitSymmetry("trot", "D2(k, omega^2)", "Z2(k)", "Z2(omega^2)", (0.5, 0.0, 0.5)),
+        "pace": GaitSymmetry("pace", "D2(k, omega^2)", "Z2(k omega^2)", "Z2(k)", (0.5, 0.5, 0.0)),
+        "bound": GaitSymmetry("bound", "D2(k, omega^2)", "Z2(omega^2)", "Z2(k)", (0.0, 0.5, 0.5)),
+        "pronk": GaitSymmetry("pronk", "D4(k, omega)", "D4(k, omega)", "1", (0.0, 0.0, 0.0)),
+    }
+)
+
+# Section 2 and eq. (generator difference): generators in cycle notation (1-based).
+D4_GENERATORS = {"omega": "(1324)", "k": "(13)(24)"}
+EIGHT_NEURON_GENERATORS = {
+    "omega": "(1324)(5768)",
+    "kappa": "(17)(35)(28)(46)",
+    "lambda": "(15)(26)(37)(48)",
+}
