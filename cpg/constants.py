@@ -27,7 +27,7 @@ def _check_finite(owner: object) -> None:
     for field in fields(owner):  # type: ignore[arg-type]
         value = getattr(owner, field.name)
         if isinstance(value, float) and not math.isfinite(value):
-            raise ValueError(f"{type(owner).__name__}.{field.name} = {value!r} is not finite")
+            raise ValueError(f"{type(owner).__name__}.{field.name} = {value!r} must be a finite number")
 
 
 @dataclass(frozen=True)
