@@ -43,6 +43,8 @@ def _pulse_drive(tau, duration, rise_fraction, fall_fraction, start, peak, end):
 def _derivative(s, out, n, t, a, f, k1, k2, w, links, origin, p_start, p_dur, p_rise, p_fall, p_peak, p_end, p_mask, b, p, q):
     tau = t - p_start[n]
     pulsing = tau >= 0.0 and tau < p_dur[n]
+    last_k2 = math.nan
+    last_sin = 0.0
     for i in range(8):
         coupling = 0.0
         for m in range(links.shape[1]):
@@ -54,7 +56,10 @@ def _derivative(s, out, n, t, a, f, k1, k2, w, links, origin, p_start, p_dur, p_
             drive = _pulse_drive(tau, p_dur[n], p_rise[n], p_fall[n], f[n, i], p_peak[n, i], p_end[n, i])
         sine = 0.0
         if k1[n, i] != 0.0:
-            sine = k1[n, i] * math.sin(k2[n, i] * (t - origin[n]))
+            if k2[n, i] != last_k2:  # neurons of a layer usually share k2: one sin per layer
+                last_k2 = k2[n, i]
+                last_sin = math.sin(last_k2 * (t - origin[n]))
+            sine = k1[n, i] * last_sin
         fc = drive * (1.0 + sine + coupling)
         x = s[0, i]
         out[0, i] = a[n, i] * (_logistic(fc + b * s[1, i] - b * s[2, i]) - x)
