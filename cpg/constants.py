@@ -362,3 +362,38 @@ EIGHT_NEURON_GENERATORS = {
     "kappa": "(17)(35)(28)(46)",
     "lambda": "(15)(26)(37)(48)",
 }
+
+
+# ---------------------------------------------------------------------------
+# Fig. "5gaits and perturbations"(f) and Fig. "phase relation": the paper's test settings.
+
+
+@dataclass(frozen=True)
+class PerturbationSchedule:
+    """The four perturbations of Fig. "5gaits and perturbations"(f), on hip neurons 1-4."""
+
+    constant_time_s: float = 11.0
+    constant: float = 0.1
+    """Added once to x1..x4 at constant_time_s (paper: "constant perturbation 0.1")."""
+    random_time_s: float = 12.0
+    random_amplitude: float = 0.08
+    """One uniform draw in [-a, a] per hip neuron at random_time_s."""
+    noise: tuple[tuple[float, float, float], ...] = ((13.0, 14.0, 0.008), (14.0, 15.0, 0.005))
+    """(start_s, end_s, amplitude) of the two random noises."""
+
+
+PERTURBATIONS = PerturbationSchedule()
+
+
+@dataclass(frozen=True)
+class GammaSweepClaim:
+    """Fig. "phase relation" and section "Local symmetry": gamma swept with walk settings."""
+
+    gamma_range: tuple[float, float] = (0.0, -1.0)
+    stable_phase_range: tuple[float, float] = (0.25, 0.62)
+    """Hip-knee phase of neurons 1 and 5 where the limit cycle is stable, cycles."""
+    unstable_gammas: tuple[float, ...] = (-0.01, -0.53)
+    """Values of gamma the paper names as giving no stable limit cycle."""
+
+
+GAMMA_SWEEP_CLAIM = GammaSweepClaim()
