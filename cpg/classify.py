@@ -1,0 +1,313 @@
+"""Gait classifier: reads hip neurons 1-4 and names the rhythm (Table "subgroup").
+
+Definition (all times from the samples given; neurons 1-based in labels, 0-based columns):
+
+1. **Analysed window.** Upward crossings of neuron 1 through its mid-level are found
+   over the whole trace; the window runs from the ``n_cycles + 1``-th last crossing to
+   the end. Mid-levels are then recomputed over that window and crossings found again.
+   Fewer than ``n_cycles + 1`` crossings of neuron 1, or any hip neuron whose swing
+   (max - min) in the window is below ``min_swing``, gives ``"no rhythm"``.
+2. **Mid-level** of each neuron = (max + min) / 2 over the window. The Stein neuron's
+   bursts are strongly asymmetric (short high plateau, long low phase), so the mean
+   would sit close to the floor and the crossing time would be sensitive to the
+   floor's small ripple; the half-range level cuts the steep rising flank instead.
+3. **Upward crossings** of the mid-level, located by linear interpolation between the
+   two samples around each crossing (error O(dt^2 x'') -- below 1e-4 cycle at 1 ms).
+4. **Phase lag** of neuron i = circular mean over the window's cycles of
+   (crossing of neuron i - preceding crossing of neuron 1) / (that cycle's period).
+   The circular mean (angle of the mean unit vector) is insensitive to a lag near 0
+   wrapping to near 1, which an arithmetic mean is not (pronk, bound, trot all have
+   lags of 0).
+5. **Nearest template**: the gait of Table "subgroup" (``cpg.constants.GAIT_SYMMETRIES``)
+   whose largest circular lag error is smallest. It is accepted if that error is at
+   most ``tolerance`` = 0.125 cycle: the templates are 0.25 cycle apart at their
+   closest (walk vs. trot, pace or bound), so 0.125 is the largest tolerance at
+   which no lag pattern is within reach of two templates. A tighter value rejects
+   rhythms the paper calls by name: the literal equations' pace sits 0.10 cycle from
+   its template (lags 0.5, 0.60, 0.10), so at 0.05 the paper's pace is never recognised.
+6. **Stable** only if, cycle to cycle, the period of neuron 1 and the swing
+   (max - min) of each hip neuron change by at most ``stability`` (5 %) of their
+   mean, each hip neuron crosses exactly once per cycle of neuron 1 (1:1 locking),
+   and each lag changes by at most ``stability`` cycle between consecutive cycles.
+   Otherwise the label is ``"unstable"`` (still reporting lags and nearest template).
+7. **Invalid rhythm**: stable, but no template within tolerance. The label is the
+   partition of neurons 1-4 into groups that move together: neurons i and j are
+   joined when their lags (neuron 1's is 0) differ by at most ``tolerance``
+   circularly, and groups are the connected components of that relation (single
+   linkage). Each group is written as a bracket with its neurons ascending, brackets
+   ordered by their smallest neuron: lags (0, 0, 0.5) for neurons 2-4 give "(123)(4)".
+   A partition can coincide with a gait's (e.g. "(13)(24)" with the wrong lag);
+   the label then still differs from the gait's name.
+
+Labels: ``"walk" "trot" "pace" "bound" "pronk"``, a partition such as ``"(123)(4)"``,
+``"unstable"`` or ``"no rhythm"``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .constants import GAIT_NAMES, GAIT_SYMMETRIES
+
+UNSTABLE = "unstable"
+NO_RHYTHM = "no rhythm"
+LABELS_OF_GAITS = GAIT_NAMES
+
+# Lags of neurons 2, 3, 4 behind neuron 1 for each gait, Table "subgroup"; shape (5, 3).
+TEMPLATE_LAGS = np.array([GAIT_SYMMETRIES[g].lags for g in GAIT_NAMES], dtype=float)
+
+
+@dataclass(frozen=True)
+class GaitReading:
+    """What the classifier read from one trace."""
+
+    label: str
+    """Gait name, partition such as "(123)(4)", "unstable" or "no rhythm"."""
+    nearest: str
+    """Nearest template gait of Table "subgroup" (even if beyond tolerance); "" if no lags."""
+    distance: float
+    """Largest |circular lag error| to the nearest template, cycles; nan if no lags."""
+    lags: tuple[float, float, float]
+    """Phase lags of neurons 2, 3, 4 behind neuron 1, cycles in [0, 1); nan if none."""
+    period_s: float
+    """Mean period of neuron 1 over the analysed cycles; nan if none."""
+    stable: bool
+    """Period, swings and lags vary by at most the stability bound cycle to cycle."""
+    period_variation: float
+    """Largest cycle-to-cycle change of neuron 1's period over the mean period."""
+    amplitude_variation: float
+    """Largest cycle-to-cycle change of a hip neuron's swing over its mean swing."""
+    n_cycles: int
+    """Number of neuron-1 cycles analysed."""
+    lag_variation: float = math.nan
+    """Largest cycle-to-cycle change of a per-cycle lag, cycles."""
+    partition: str = ""
+    """Groups of neurons 1-4 whose lags agree within tolerance, e.g. "(13)(24)"."""
+
+    def is_gait(self, gait: str) -> bool:
+        return self.label == gait
+
+    @property
+    def is_named_gait(self) -> bool:
+        return self.label in GAIT_NAMES
+
+
+def circular_difference(a, b):
+    """(a - b) wrapped to [-0.5, 0.5) cycles."""
+    return (np.asarray(a, float) - np.asarray(b, float) + 0.5) % 1.0 - 0.5
+
+
+def circular_mean(cycles: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Circular mean of phases in cycles, in [0, 1)."""
+    ang = 2.0 * np.pi * np.asarray(cycles, float)
+    m = np.arctan2(np.sin(ang).mean(axis=axis), np.cos(ang).mean(axis=axis)) / (2.0 * np.pi)
+    return m % 1.0
+
+
+def nearest_template(lags) -> tuple[str, float]:
+    """Nearest gait of Table "subgroup" and its largest circular lag error (cycles)."""
+    err = np.abs(circular_difference(np.asarray(lags, float)[None, :], TEMPLATE_LAGS)).max(axis=1)
+    k = int(np.argmin(err))
+    return GAIT_NAMES[k], float(err[k])
+
+
+def partition_label(lags, tolerance: float = 0.125) -> str:
+    """Neurons 1-4 grouped by agreeing lags (single linkage on the circle), e.g. "(123)(4)"."""
+    phase = np.concatenate([[0.0], np.asarray(lags, float)])
+    close = np.abs(circular_difference(phase[:, None], phase[None, :])) <= tolerance + 1e-12
+    group = list(range(4))
+    for i in range(4):  # union-find on 4 nodes
+        for j in range(i + 1, 4):
+            if close[i, j]:
+                gi, gj = group[i], group[j]
+                group = [gi if g == gj else g for g in group]
+    brackets: dict[int, list[int]] = {}
+    for neuron, g in enumerate(group, start=1):
+        brackets.setdefault(g, []).append(neuron)
+    ordered = sorted(brackets.values(), key=lambda members: members[0])
+    return "".join("(" + "".join(str(n) for n in members) + ")" for members in ordered)
+
+
+def _check_inputs(t_s: np.ndarray, x: np.ndarray, batch: bool, n_cycles, tolerance, stability):
+    t = np.asarray(t_s, dtype=float)
+    xs = np.asarray(x, dtype=float)
+    want = 3 if batch else 2
+    shape = "(m, n_trials, k>=4)" if batch else "(m, k>=4)"
+    if t.ndim != 1 or t.size < 2:
+        raise ValueError(f"t_s of shape {t.shape}: expected (m,) with m >= 2")
+    if xs.ndim != want or xs.shape[0] != t.size or xs.shape[-1] < 4:
+        raise ValueError(f"x of shape {xs.shape}: expected {shape} with m = {t.size}")
+    if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0)):
+        raise ValueError("t_s: must be finite and strictly increasing")
+    if not np.all(np.isfinite(xs[..., :4])):
+        raise ValueError("x: hip neurons 1-4 contain non-finite values")
+    if int(n_cycles) != n_cycles or n_cycles < 2:
+        raise ValueError(f"n_cycles = {n_cycles}: must be an integer >= 2")
+    if not (0.0 < tolerance <= 0.25):
+        raise ValueError(f"tolerance = {tolerance}: allowed range is (0, 0.25] cycle")
+    if not (0.0 < stability < 1.0):
+        raise ValueError(f"stability = {stability}: allowed range is (0, 1)")
+    if not batch:
+        xs = xs[:, None, :]
+    return t, np.ascontiguousarray(xs[..., :4])
+
+
+def _upward_crossings(t: np.ndarray, x: np.ndarray, level: np.ndarray, start: np.ndarray):
+    """Crossing times of x (m, n, 4) upward through level (n, 4) at samples >= start (n,).
+
+    Returns (trial, neuron, time) arrays sorted by trial, neuron, time.
+    """
+    below = x[:-1] < level
+    above = x[1:] >= level
+    idx = np.arange(x.shape[0] - 1)[:, None, None]
+    mask = below & above & (idx >= start[None, :, None])
+    k, trial, neuron = np.nonzero(mask)
+    x0 = x[k, trial, neuron]
+    x1 = x[k + 1, trial, neuron]
+    frac = (level[trial, neuron] - x0) / (x1 - x0)
+    times = t[k] + frac * (t[k + 1] - t[k])
+    order = np.lexsort((times, neuron, trial))
+    return trial[order], neuron[order], times[order]
+
+
+def _no_rhythm(n_cycles: int = 0, period_s: float = math.nan) -> GaitReading:
+    nan = math.nan
+    return GaitReading(NO_RHYTHM, "", nan, (nan, nan, nan), period_s, False, nan, nan, n_cycles)
+
+
+def classify_batch(
+    t_s: np.ndarray,
+    x: np.ndarray,
+    n_cycles: int = 6,
+    tolerance: float = 0.125,
+    stability: float = 0.05,
+    min_swing: float = 1e-3,
+) -> list[GaitReading]:
+    """Classify many trials: t_s (m,), x (m, n_trials, k>=4), hip neurons 1-4 in columns 0-3.
+
+    Mid-levels, crossings and window selection are vectorised over trials; the per-trial
+    remainder works on a few dozen crossing times.
+    """
+    t, xs = _check_inputs(t_s, x, True, n_cycles, tolerance, stability)
+    return _classify(t, xs, int(n_cycles), float(tolerance), float(stability), float(min_swing))
+
+
+def classify(
+    t_s: np.ndarray,
+    x: np.ndarray,
+    n_cycles: int = 6,
+    tolerance: float = 0.125,
+    stability: float = 0.05,
+    min_swing: float = 1e-3,
+) -> GaitReading:
+    """Classify one trace: t_s (m,), x (m, k>=4) with hip neurons 1-4 in columns 0-3.
+
+    Analyses the last ``n_cycles`` cycles of neuron 1; see the module docstring.
+    """
+    t, xs = _check_inputs(t_s, x, False, n_cycles, tolerance, stability)
+    return _classify(t, xs, int(n_cycles), float(tolerance), float(stability), float(min_swing))[0]
+
+
+def _classify(t, xs, n_cycles, tolerance, stability, min_swing) -> list[GaitReading]:
+    m, n, _ = xs.shape
+    # Pass 1: whole-trace mid-level of neuron 1 to locate the analysed window.
+    hi, lo = xs.max(axis=0), xs.min(axis=0)  # (n, 4)
+    level = 0.5 * (hi + lo)
+    tr, nr, tc = _upward_crossings(t, xs[:, :, :1], level[:, :1], np.zeros(n, dtype=int))
+    start = np.full(n, -1, dtype=int)
+    counts = np.bincount(tr, minlength=n)
+    ends = np.cumsum(counts)
+    has_enough = (counts >= n_cycles + 1) & ((hi[:, 0] - lo[:, 0]) >= min_swing)
+    first_of_window = ends - (n_cycles + 1)
+    # Window starts at the sample just before the (n_cycles+1)-th last crossing.
+    win_t = np.where(has_enough, tc[np.clip(first_of_window, 0, max(tc.size - 1, 0))] if tc.size else 0.0, np.inf)
+    start = np.clip(np.searchsorted(t, win_t, side="right") - 1, 0, m - 1)
+    # Pass 2: mid-levels over the window, crossings inside it.
+    inside = np.arange(m)[:, None] >= start[None, :]  # (m, n)
+    hi = np.where(inside[:, :, None], xs, -np.inf).max(axis=0)
+    lo = np.where(inside[:, :, None], xs, np.inf).min(axis=0)
+    level = 0.5 * (hi + lo)
+    swing_ok = np.all((hi - lo) >= min_swing, axis=1) & has_enough
+    tr, nr, tc = _upward_crossings(t, xs, level, start)
+    key = tr * 4 + nr
+    bounds = np.searchsorted(key, np.arange(4 * n + 1))
+    out = []
+    for trial in range(n):
+        if not swing_ok[trial]:
+            out.append(_no_rhythm())
+            continue
+        c = [tc[bounds[4 * trial + i]: bounds[4 * trial + i + 1]] for i in range(4)]
+        out.append(_read_trial(t, xs[:, trial, :], c, n_cycles, tolerance, stability))
+    return out
+
+
+def _read_trial(t, x, crossings, n_cycles, tolerance, stability) -> GaitReading:
+    c1 = crossings[0]
+    if c1.size < 2:
+        return _no_rhythm()
+    c1 = c1[-(n_cycles + 1):]
+    periods = np.diff(c1)
+    n_cyc = periods.size
+    period_s = float(periods.mean())
+    period_var = float(np.abs(np.diff(periods)).max() / period_s) if n_cyc > 1 else math.nan
+    # Swing of each hip neuron in each cycle of neuron 1 (sample index ranges).
+    edges = np.searchsorted(t, c1)
+    swings = np.maximum.reduceat(x[edges[0]:edges[-1]], edges[:-1] - edges[0], axis=0) - np.minimum.reduceat(
+        x[edges[0]:edges[-1]], edges[:-1] - edges[0], axis=0
+    )  # (n_cyc, 4)
+    amp_var = float((np.abs(np.diff(swings, axis=0)).max(axis=0) / swings.mean(axis=0)).max()) if n_cyc > 1 else math.nan
+    # Phase of neuron 1 at each crossing of neuron i: cycle index j plus the fraction
+    # (crossing - preceding crossing of neuron 1) / period_j. Its fractional part is the
+    # per-cycle lag; 1:1 locking means consecutive crossings are one cycle apart.
+    locked = True
+    lags = np.empty(3)
+    lag_var = 0.0
+    for i in range(1, 4):
+        ci = crossings[i]
+        ci = ci[(ci >= c1[0]) & (ci < c1[-1])]
+        if ci.size == 0:  # neuron i never crosses upward inside the window
+            nan = math.nan
+            return GaitReading(NO_RHYTHM, "", nan, (nan, nan, nan), period_s, False, period_var, amp_var, n_cyc)
+        j = np.searchsorted(c1, ci, side="right") - 1  # preceding crossing of neuron 1
+        phase = j + (ci - c1[j]) / periods[j]
+        lags[i - 1] = circular_mean(phase)
+        # A lag near 0 can fall just before the first or just after the last crossing
+        # of neuron 1, so n_cyc - 1 crossings inside the window are still 1:1.
+        if ci.size < n_cyc - 1 or ci.size > n_cyc:
+            locked = False
+        elif ci.size > 1:
+            lag_var = max(lag_var, float(np.abs(np.diff(phase) - 1.0).max()))
+    if not locked or lag_var >= 0.5:
+        locked, lag_var = False, math.inf
+    lags = np.where(np.abs(lags - 1.0) < 1e-12, 0.0, lags)
+    nearest, dist = nearest_template(lags)
+    stable = bool(
+        locked
+        and n_cyc > 1
+        and period_var <= stability
+        and amp_var <= stability
+        and lag_var <= stability
+    )
+    part = partition_label(lags, tolerance)
+    if not stable:
+        label = UNSTABLE
+    elif dist <= tolerance:
+        label = nearest
+    else:
+        label = part
+    return GaitReading(
+        label,
+        nearest,
+        dist,
+        tuple(float(v) for v in lags),  # type: ignore[arg-type]
+        period_s,
+        stable,
+        period_var,
+        amp_var,
+        n_cyc,
+        lag_var,
+        part,
+    )
