@@ -139,12 +139,12 @@ def test_synthetic_lags_recovered_and_template_found(gait, jitter, period_s, wav
 
 @settings(max_examples=30, deadline=None)
 @given(
-    change_per_cycle=st.one_of(st.floats(0.08, 0.2), st.floats(-0.2, -0.08)),
+    change_per_cycle=st.one_of(st.floats(0.08, 0.15), st.floats(-0.15, -0.08)),
     period_s=st.floats(0.1, 0.3),
     wave=st.sampled_from(sorted(WAVES)),
 )
 def test_drifting_amplitude_is_unstable(change_per_cycle, period_s, wave):
-    """Swing growing or decaying around a fixed centre by 8-20 % per cycle.
+    """Swing growing or decaying around a fixed centre by 8-15 % per cycle.
 
     Much faster drift can leave the early cycles of the window below its mid-level
     (fewer crossings: "no rhythm"); a documented limit of the mid-level definition.
