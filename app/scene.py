@@ -1,0 +1,221 @@
+"""The 3D scene: the Go1 from its cached URDF, the network cube, foot trails, the ground.
+
+Only wiring of viser objects; poses come from :class:`robots.sim.RobotState`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import viser
+from viser.extras import ViserUrdf
+
+from cpg.constants import BOTTOM_RING, LEG_OF_PAIR, TOP_RING, VERTICAL_PAIRS
+from robots.frames import xyzw_to_wxyz
+
+ROBOT_ROOT = "/go1"
+
+
+def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product of wxyz quaternions, batched over the leading axis."""
+    aw, ax, ay, az = np.moveaxis(a, -1, 0)
+    bw, bx, by, bz = np.moveaxis(b, -1, 0)
+    return np.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        axis=-1,
+    )
+
+
+def _matrix_to_wxyz(matrix: np.ndarray) -> np.ndarray:
+    return np.asarray(viser.transforms.SO3.from_matrix(matrix).wxyz, dtype=float)
+
+
+class RobotView:
+    """The Go1 in viser with a fast joint update.
+
+    ``ViserUrdf.update_cfg`` recomputes and resends all 45 joint frames. For a
+    revolute joint the child frame is ``origin * Rot(axis, q)`` with a constant
+    origin, so :meth:`set_joints` only recomputes and sends the rotations of the 12
+    revolute joints' frames; fixed joints never move (tested equal to update_cfg).
+    """
+
+    def __init__(self, server: viser.ViserServer, urdf, root: str = ROBOT_ROOT):
+        self.base = server.scene.add_frame(root, show_axes=False)
+        self.urdf = ViserUrdf(server, urdf, root_node_name=root)
+        self.joint_names = tuple(self.urdf.get_actuated_joint_names())
+        joints = list(urdf.joint_map.values())
+        frames = self.urdf._joint_frames  # one per joint, in joint_map order (visual scene)
+        self._handles = []
+        origins, axes = [], []
+        for name in self.joint_names:
+            index = next(i for i, j in enumerate(joints) if j.name == name)
+            joint = joints[index]
+            if joint.type not in ("revolute", "continuous"):
+                raise ValueError(f"joint {name}: type {joint.type}, the fast path needs revolute")
+            self._handles.append(frames[index])
+            origin = np.eye(4) if joint.origin is None else np.asarray(joint.origin, dtype=float)
+            origins.append(_matrix_to_wxyz(origin[:3, :3]))
+            axis = np.asarray(joint.axis, dtype=float)
+            axes.append(axis / np.linalg.norm(axis))
+        self._origin_wxyz = np.array(origins)
+        self._axes = np.array(axes)
+        self.set_joints(dict.fromkeys(self.joint_names, 0.0))
+        self.urdf.update_cfg(np.zeros(len(self.joint_names)))
+
+    def joint_wxyz(self, angles_rad: np.ndarray) -> np.ndarray:
+        """Rotation (wxyz) of each revolute joint's child frame for angles in joint_names order."""
+        half = 0.5 * np.asarray(angles_rad, dtype=float)[:, None]
+        rot = np.concatenate([np.cos(half), np.sin(half) * self._axes], axis=1)
+        return _quat_mul(self._origin_wxyz, rot)
+
+    def set_joints(self, angles: dict[str, float]) -> None:
+        """Fast path: send only the 12 revolute frames' rotations."""
+        values = np.array([angles[name] for name in self.joint_names], dtype=float)
+        for handle, wxyz in zip(self._handles, self.joint_wxyz(values)):
+            handle.wxyz = wxyz
+
+    def set_base(self, position_m, quat_xyzw) -> None:
+        self.base.position = np.asarray(position_m, dtype=float)
+        self.base.wxyz = xyzw_to_wxyz(quat_xyzw)
+
+
+def leg_corner(pair: int) -> np.ndarray:
+    """Unit position (x forward, y left) of the leg of hip-knee pair ``pair`` (0-based)."""
+    leg = LEG_OF_PAIR[pair]
+    return np.array([1.0 if leg[1] == "F" else -1.0, 1.0 if leg[0] == "L" else -1.0])
+
+
+def neuron_positions(size_m: float = 0.25) -> np.ndarray:
+    """Positions (8, 3) of neurons 1..8 (0-based rows) on the cube of Fig. "8neuron".
+
+    Top layer: hip neurons 1-4; bottom layer: knee neurons 5-8, each under its hip neuron.
+    """
+    out = np.zeros((8, 3))
+    for pair, (hip, knee) in enumerate(VERTICAL_PAIRS):
+        xy = 0.5 * size_m * leg_corner(pair)
+        out[hip - 1] = (xy[0], xy[1], size_m)
+        out[knee - 1] = (xy[0], xy[1], 0.0)
+    return out
+
+
+def coupling_arrows(size_m: float = 0.25) -> dict[str, np.ndarray]:
+    """Arrow segments (n, 2, 3) of each coupling, shortened to leave room for the spheres."""
+    pos = neuron_positions(size_m)
+    edges = {
+        "alpha": [(TOP_RING[i], TOP_RING[(i + 1) % 4]) for i in range(4)],
+        "beta": [(BOTTOM_RING[i], BOTTOM_RING[(i + 1) % 4]) for i in range(4)],
+        "gamma": [(h, k) for h, k in VERTICAL_PAIRS],
+        "delta": [(k, h) for h, k in VERTICAL_PAIRS],
+    }
+    out = {}
+    for name, pairs in edges.items():
+        segs = []
+        for a, b in pairs:
+            p, q = pos[a - 1].copy(), pos[b - 1].copy()
+            if name in ("gamma", "delta"):  # the two vertical arrows side by side
+                side = np.array([0.015, 0.0, 0.0]) * (1 if name == "gamma" else -1)
+                p, q = p + side, q + side
+            d = q - p
+            segs.append([p + 0.18 * d, q - 0.18 * d])
+        out[name] = np.array(segs)
+    return out
+
+
+COUPLING_COLOURS = {
+    "alpha": (220, 80, 60),
+    "beta": (60, 120, 220),
+    "gamma": (60, 170, 80),
+    "delta": (200, 150, 30),
+}
+
+
+def potential_colour(x: float, low: float = 0.0, high: float = 1.6) -> tuple[int, int, int]:
+    """Colour of a neuron for membrane potential x: dark blue at low, bright yellow at high."""
+    u = float(np.clip((x - low) / (high - low), 0.0, 1.0)) if np.isfinite(x) else 0.0
+    return (int(40 + 215 * u), int(40 + 190 * u), int(120 - 90 * u))
+
+
+class NetworkView:
+    """The eight neurons as spheres on the cube, the couplings as labelled arrows."""
+
+    def __init__(self, server: viser.ViserServer, root: str = "/network", size_m: float = 0.25):
+        self.frame = server.scene.add_frame(root, show_axes=False, position=(0.0, -0.7, 0.15))
+        self.positions = neuron_positions(size_m)
+        self.spheres = []
+        for i, p in enumerate(self.positions):
+            self.spheres.append(
+                server.scene.add_icosphere(
+                    f"{root}/x{i + 1}", radius=0.03, color=potential_colour(0.0), position=p,
+                    subdivisions=2, cast_shadow=False,
+                )
+            )
+            server.scene.add_label(
+                f"{root}/x{i + 1}/label", f"{i + 1}", position=(0.0, 0.0, 0.045),
+                font_screen_scale=0.7, anchor="bottom-center",
+            )
+        for name, segs in coupling_arrows(size_m).items():
+            server.scene.add_arrows(
+                f"{root}/{name}", segs, COUPLING_COLOURS[name],
+                shaft_radius=0.004, head_radius=0.011, head_length=0.025,
+            )
+            mid = segs[0].mean(axis=0)
+            server.scene.add_label(
+                f"{root}/{name}_label", {"alpha": "α", "beta": "β", "gamma": "γ", "delta": "δ"}[name],
+                position=mid + np.array([0.0, 0.0, 0.02]), font_screen_scale=0.8,
+                anchor="center-center",
+            )
+        server.scene.add_label(f"{root}/title", "hip (top) / knee (bottom)",
+                               position=(0.0, 0.0, size_m + 0.09), font_screen_scale=0.7,
+                               anchor="bottom-center")
+        self._last = np.full(8, np.nan)
+
+    def set_potentials(self, x: np.ndarray) -> None:
+        for i, (sphere, value) in enumerate(zip(self.spheres, np.asarray(x, dtype=float))):
+            if abs(value - self._last[i]) < 0.01:
+                continue
+            self._last[i] = value
+            sphere.color = potential_colour(value)
+            sphere.scale = float(0.7 + 0.5 * np.clip(value / 1.6, 0.0, 1.0)) if np.isfinite(value) else 0.7
+
+    def follow(self, base_position_m) -> None:
+        self.frame.position = (float(base_position_m[0]), float(base_position_m[1]) - 0.7, 0.15)
+
+
+class FootTrails:
+    """Foot paths of the last few cycles as line segments, one colour per foot."""
+
+    COLOURS = np.array([(230, 80, 80), (80, 160, 230), (90, 200, 90), (230, 190, 60)], dtype=np.uint8)
+
+    def __init__(self, server: viser.ViserServer, root: str = "/trails"):
+        self.server = server
+        self.root = root
+        self.handle = None
+
+    def set_paths(self, feet_m: np.ndarray) -> None:
+        """feet_m: (m, 4, 3) foot positions oldest first."""
+        feet_m = np.asarray(feet_m, dtype=np.float32)
+        if feet_m.shape[0] < 2:
+            return
+        segs = np.stack([feet_m[:-1], feet_m[1:]], axis=2)  # (m-1, 4, 2, 3)
+        segs = segs.transpose(1, 0, 2, 3).reshape(-1, 2, 3)
+        colours = np.repeat(self.COLOURS, feet_m.shape[0] - 1, axis=0)
+        colours = np.stack([colours, colours], axis=1)
+        if self.handle is None or self.handle.points.shape != segs.shape:
+            if self.handle is not None:
+                self.handle.remove()
+            self.handle = self.server.scene.add_line_segments(
+                self.root, segs, colours, thickness=2.0, thickness_units="screen"
+            )
+        else:
+            self.handle.points = segs
+
+
+def add_ground(server: viser.ViserServer) -> None:
+    server.scene.add_grid(
+        "/ground", width=40.0, height=40.0, cell_size=0.25, section_size=1.0,
+        plane="xy", position=(0.0, 0.0, 0.0), infinite_grid=True, fade_distance=12.0,
+    )
