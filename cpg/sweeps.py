@@ -683,10 +683,17 @@ def gamma_sweep(
     n_steps = int(round(duration_s / dt))
     skip = int(round((duration_s - analyse_s) / dt))
     skip -= skip % record_every
-    state, _ = integrate(initial_state(), params, 0.0, dt, skip, 0)
-    if progress is not None:
-        progress(skip, n_steps)
-    state, rec = integrate(state, params, skip * dt, dt, n_steps - skip, record_every)
+    args = _kernel.kernel_args(params)
+    state = np.repeat(initial_state()[None], g.size, axis=0)
+    chunk = max(1, int(round(1.0 / dt)))  # report progress every simulated second
+    done = 0
+    while done < skip:
+        k = min(chunk, skip - done)
+        state, _ = integrate(state, params, done * dt, dt, k, 0, kernel_args=args)
+        done += k
+        if progress is not None:
+            progress(done, n_steps)
+    state, rec = integrate(state, params, skip * dt, dt, n_steps - skip, record_every, kernel_args=args)
     if progress is not None:
         progress(n_steps, n_steps)
     t = dt * (skip + record_every * np.arange(1, rec.shape[0] + 1))

@@ -1,0 +1,490 @@
+"""Command line of the CPG library: ``python -m cpg <command>`` (console script ``cpg``).
+
+Commands: simulate, transition, table, windows, classify, symmetry, gamma-sweep.
+Bad input ends with one line naming the value and what is allowed, exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from typing import Sequence
+
+import numpy as np
+
+from .constants import DEFAULT_DT_S, GAIT_NAMES, MAX_DT_S, PAPER_TRANSITIONS, STRATEGY_NAMES
+
+CSV_HEADER = "t," + ",".join(f"x{i}" for i in range(1, 9))
+
+
+class InputError(ValueError):
+    """Bad input from the command line."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (the usage itself stays in --help)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+# ---------------------------------------------------------------------------
+# Argument types: each names the value and the allowed range.
+
+
+def _number(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number")
+    return value
+
+
+def _dt(text: str) -> float:
+    value = _number(text)
+    if not 0.0 < value <= MAX_DT_S:
+        raise argparse.ArgumentTypeError(f"dt = {text}: allowed range is (0, {MAX_DT_S:g}] s")
+    return value
+
+
+def _positive(text: str) -> float:
+    value = _number(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text}: must be > 0")
+    return value
+
+
+def _non_negative(text: str) -> float:
+    value = _number(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text}: must be >= 0")
+    return value
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text}: must be >= 1")
+    return value
+
+
+# ---------------------------------------------------------------------------
+# Helpers
+
+
+def _progress_bar(total: int, desc: str, unit: str = "trial"):
+    """A tqdm bar on stderr and a progress(done, total) callback that drives it."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, leave=False, dynamic_ncols=True)
+
+    def update(done: int, new_total: int) -> None:
+        if bar.total != new_total:
+            bar.total = new_total
+        bar.update(done - bar.n)
+
+    return bar, update
+
+
+def _write_json(path: str | None, data: dict) -> None:
+    if path:
+        with open(path, "w") as fh:
+            json.dump(data, fh, indent=2, default=_json_default)
+            fh.write("\n")
+
+
+def _json_default(value):
+    if isinstance(value, (np.floating, float)):
+        v = float(value)
+        return None if not math.isfinite(v) else v
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def _finite_or_none(v) -> float | None:
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def write_csv(path: str, t_s: np.ndarray, x: np.ndarray) -> None:
+    """Write a trace as CSV: header t,x1,...,x8, one row per sample."""
+    data = np.column_stack([t_s, x])
+    np.savetxt(path, data, delimiter=",", header=CSV_HEADER, comments="", fmt="%.10g")
+
+
+def read_csv(path: str) -> tuple[np.ndarray, np.ndarray]:
+    """Read a trace written by ``simulate`` or ``transition``. Raises InputError if it is not one."""
+    what = f"file {path!r}: not a CSV with header {CSV_HEADER} and numeric rows"
+    try:
+        with open(path) as fh:
+            header = fh.readline().strip()
+            if header.replace(" ", "") != CSV_HEADER:
+                raise InputError(f"{what} (header is {header[:60]!r})")
+            data = np.loadtxt(fh, delimiter=",", ndmin=2)
+    except FileNotFoundError:
+        raise InputError(f"file {path!r}: does not exist") from None
+    except IsADirectoryError:
+        raise InputError(f"file {path!r}: is a directory, need a CSV file") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{what} (binary content)") from None
+    except ValueError as exc:
+        if isinstance(exc, InputError):
+            raise
+        raise InputError(f"{what} ({str(exc).splitlines()[0][:80]})") from None
+    if data.shape[1] != 9 or data.shape[0] < 2:
+        raise InputError(f"{what} (found {data.shape[0]} rows of {data.shape[1]} columns; need >= 2 rows of 9)")
+    if not np.all(np.isfinite(data)):
+        raise InputError(f"{what} (contains NaN or infinite values)")
+    t = data[:, 0]
+    if not np.all(np.diff(t) > 0):
+        raise InputError(f"{what} (t must increase strictly)")
+    return t, data[:, 1:]
+
+
+def _fmt_rate(r: float) -> str:
+    return "   \\  " if (r is None or (isinstance(r, float) and math.isnan(r))) else f"{100 * r:5.1f}%"
+
+
+def format_matrix(matrix: np.ndarray, title: str) -> str:
+    """A 5x5 table of rates: rows = source gait ("from"), columns = target gait ("to")."""
+    lines = [title, "from \\ to " + "".join(f"{g:>8}" for g in GAIT_NAMES)]
+    for i, g in enumerate(GAIT_NAMES):
+        lines.append(f"{g:<10}" + "".join(f"{_fmt_rate(matrix[i, j]):>8}" for j in range(len(GAIT_NAMES))))
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------
+# Commands
+
+
+def cmd_simulate(args) -> int:
+    from .classify import classify
+    from .integrate import simulate
+    from .network import gait_params
+
+    if args.duration <= 0:
+        raise InputError(f"duration = {args.duration} s: must be > 0")
+    run = simulate(gait_params(args.gait), args.duration, args.dt, record_every=1)
+    x = run.x[:, 0, :]
+    write_csv(args.out, run.t_s, x)
+    reading = classify(run.t_s, x)
+    print(f"{args.gait}: {run.t_s.size} rows to {args.out}; classifier: {reading.label}"
+          + (f", period {reading.period_s:.4f} s" if math.isfinite(reading.period_s) else ""))
+    return 0
+
+
+def _plan_from_args(args):
+    from .transitions import plan_for
+
+    pulse = None
+    if args.pulse is not None:
+        pulse = list(args.pulse)
+        if args.neurons is not None:
+            pulse.append(tuple(args.neurons))
+    return plan_for(args.source, args.target, args.strategy, pulse=pulse, window=args.window)
+
+
+def cmd_transition(args) -> int:
+    from .transitions import run_transition
+
+    if args.source == args.target:
+        raise InputError(f"--from {args.source} --to {args.target}: the gaits must differ")
+    if not args.command_time < args.duration:
+        raise InputError(
+            f"command time = {args.command_time} s: must be < duration = {args.duration} s"
+        )
+    plan = _plan_from_args(args)
+    result = run_transition(
+        args.source, args.target, args.command_time, plan=plan, dt_s=args.dt,
+        duration_s=args.duration, clock_restart=not args.literal_clock,
+    )
+    if args.out:
+        write_csv(args.out, result.t_s, result.x)
+    pulse = None
+    if plan.pulse is not None:
+        p = plan.pulse
+        pulse = {"gain_ratio": p.gain_ratio, "duration_s": p.duration_s, "rise_fraction": p.rise_fraction,
+                 "fall_fraction": p.fall_fraction, "neurons": list(p.neurons)}
+    r = result.reading
+    data = {
+        "source": plan.source, "target": plan.target, "strategy": plan.strategy,
+        "window": list(plan.window) if plan.window else None, "pulse": pulse,
+        "command_time": result.command_time_s,
+        "execution_time": _finite_or_none(result.execution_time_s),
+        "switch_time": _finite_or_none(result.switch_time_s),
+        "F_at_command": _finite_or_none(result.f_at_command),
+        "F_at_execution": _finite_or_none(result.f_at_execution),
+        "outcome": result.outcome, "success": result.success,
+        "lags": None if r is None else [_finite_or_none(v) for v in r.lags],
+        "period_s": None if r is None else _finite_or_none(r.period_s),
+        "duration": args.duration, "dt": args.dt, "clock_restart": not args.literal_clock,
+    }
+    _write_json(args.json, data)
+    ex = "never (window not reached)" if data["execution_time"] is None else f"{data['execution_time']:.4f} s"
+    print(f"{plan.source} -> {plan.target} by {plan.strategy}: command {args.command_time:.4f} s "
+          f"(F = {result.f_at_command:.3f}), executed {ex}; outcome {result.outcome}"
+          + (" (success)" if result.success else " (failure)"))
+    return 0
+
+
+def cmd_table(args) -> int:
+    from .sweeps import VARIANT_TITLES, success_table
+
+    variants = args.variants or ["paper", "switch", "found"]
+    bar, update = _progress_bar(1, "table")
+    try:
+        table = success_table(n_trials=args.trials, variants=variants, settle_s=args.settle,
+                              after_s=args.after, dt_s=args.dt, progress=update)
+    finally:
+        bar.close()
+    data = table.to_dict()
+    data["paper_claim"] = "every transition succeeds with its strategy (section 'Gait transition strategy')"
+    _write_json(args.json, data)
+    claim = np.where(np.eye(len(GAIT_NAMES), dtype=bool), np.nan, 1.0)
+    print(f"Success rates: {args.trials} command times per transition, outcome {args.after:g} s after execution")
+    print(format_matrix(claim, "paper's claim (S.1-S.4): every transition succeeds"))
+    for v in variants:
+        print()
+        print(format_matrix(table.matrix(v), VARIANT_TITLES[v]))
+    if "found" in variants:
+        print()
+        print("windows of F(x1): paper vs found (from the no-wait outcome map)")
+        for key, found in table.settings.get("found_windows", {}).items():
+            s, t = key.split("->")
+            paper = PAPER_TRANSITIONS[(s, t)].window
+            f = "none" if found is None else f"[{found['low']:.3f}, {found['high']:.3f}]" + (" wraps" if found["wraps"] else "")
+            print(f"  {key:<14} paper [{paper[0]:.3f}, {paper[1]:.3f}]   found {f}")
+    return 0
+
+
+def cmd_windows(args) -> int:
+    from .sweeps import best_window, outcome_map, underlying_strategy
+
+    if args.source == args.target:
+        raise InputError(f"--from {args.source} --to {args.target}: the gaits must differ")
+    paper = PAPER_TRANSITIONS[(args.source, args.target)]
+    strategy = args.strategy or underlying_strategy(paper.strategy)
+    if strategy in ("wait_switch", "wait_power_pair"):
+        raise InputError(f"strategy {strategy!r}: windows are found from a strategy that does not wait; "
+                         "allowed are switch, power_pair")
+    pulse = paper.pulse if strategy == "power_pair" else None
+    bar, update = _progress_bar(args.trials, f"{args.source}->{args.target}")
+    try:
+        m = outcome_map(args.source, args.target, strategy, n_commands=args.trials, pulse=pulse,
+                        settle_s=args.settle, after_s=args.after, dt_s=args.dt, progress=update)
+    finally:
+        bar.close()
+    ivs = m.intervals()
+    best = best_window(ivs)
+    print(f"{args.source} -> {args.target} by {strategy} without waiting: {m.n_trials} commands, "
+          f"success {100 * m.success_rate:.1f}%; outcomes {m.counts()}")
+    print(f"paper's strategy {paper.strategy}, window {list(paper.window) if paper.window else 'none'}")
+    if not ivs:
+        print("no successful interval of F(x1)")
+    for iv in ivs:
+        mark = "  <- best" if iv is best else ""
+        print(f"  F in [{iv.low:.3f}, {iv.high:.3f}]{' (wraps through 2=0)' if iv.wraps else ''}: "
+              f"{iv.n_success}/{iv.n_samples} succeed ({100 * iv.success_fraction:.0f}%){mark}")
+    data = m.to_dict(trials=True)
+    data["intervals"] = [iv.to_dict() for iv in ivs]
+    data["best"] = None if best is None else best.to_dict()
+    data["paper_window"] = list(paper.window) if paper.window else None
+    _write_json(args.json, data)
+    return 0
+
+
+def cmd_classify(args) -> int:
+    from .classify import classify
+
+    t, x = read_csv(args.file)
+    if args.last is not None:
+        sel = t >= t[-1] - args.last
+        t, x = t[sel], x[sel]
+    r = classify(t, x)
+    lags = ", ".join("nan" if math.isnan(v) else f"{v:.3f}" for v in r.lags)
+    print(f"{r.label}: lags of neurons 2-4 behind 1 ({lags}) cycles, period {r.period_s:.4f} s, "
+          f"nearest {r.nearest or '-'} at {r.distance:.3f} cycle, stable {r.stable}, cycles {r.n_cycles}")
+    _write_json(args.json, {
+        "label": r.label, "nearest": r.nearest, "distance": _finite_or_none(r.distance),
+        "lags": [_finite_or_none(v) for v in r.lags], "period_s": _finite_or_none(r.period_s),
+        "stable": r.stable, "n_cycles": r.n_cycles,
+    })
+    return 0
+
+
+def cmd_symmetry(args) -> int:
+    from . import symmetry
+
+    text, data = symmetry.describe_gait(args.gait, dt_s=args.dt) if hasattr(symmetry, "describe_gait") \
+        else _describe_symmetry(args.gait, args.dt)
+    print(text)
+    _write_json(args.json, data)
+    return 0
+
+
+def _describe_symmetry(gait: str, dt_s: float) -> tuple[str, dict]:
+    """Table "subgroup" row beside the symmetries measured on a simulated trace."""
+    from . import symmetry
+    from .constants import GAIT_SYMMETRIES, Couplings
+    from .integrate import simulate
+    from .network import gait_params
+
+    row = GAIT_SYMMETRIES[gait]
+    run = simulate(gait_params(gait), 12.0, dt_s, record_every=10)
+    sel = run.t_s >= 8.0
+    t, x = run.t_s[sel], run.x[sel, 0, :]
+    measured = symmetry.trace_symmetries(t, x)
+    auto = symmetry.graph_automorphisms(Couplings())
+    lines = [
+        f"{gait}: Table 'subgroup' H = {row.H}, K = {row.K}, H/K = {row.H_over_K}, "
+        f"shifts of x2..x4 {row.shifts}",
+        f"measured on neurons 1-4 (t = 8-12 s): {measured}",
+        f"automorphisms of the coupling graph (alpha, beta, gamma, delta) = {Couplings().as_tuple()}: {auto}",
+    ]
+    data = {"gait": gait, "paper": {"H": row.H, "K": row.K, "H_over_K": row.H_over_K, "shifts": list(row.shifts)},
+            "measured": str(measured), "automorphisms": str(auto)}
+    return "\n".join(lines), data
+
+
+def cmd_gamma_sweep(args) -> int:
+    from .constants import GAMMA_SWEEP_CLAIM
+    from .sweeps import gamma_sweep
+
+    if args.gammas:
+        gammas = np.array(args.gammas, float)
+    else:
+        lo, hi = GAMMA_SWEEP_CLAIM.gamma_range
+        gammas = np.round(np.linspace(lo, hi, args.n), 6)
+    bad = gammas[(gammas < -2.0) | (gammas > 2.0)]
+    if bad.size:
+        raise InputError(f"gamma = {bad[0]}: allowed range is [-2, 2]")
+    if not args.duration > args.analyse:
+        raise InputError(f"duration = {args.duration} s: must be > the analysed span {args.analyse} s")
+    steps = int(round(args.duration / args.dt))
+    bar, update = _progress_bar(steps, "gamma sweep", unit="step")
+    try:
+        sweep = gamma_sweep(gammas, duration_s=args.duration, analyse_s=args.analyse, dt_s=args.dt, progress=update)
+    finally:
+        bar.close()
+    claim = GAMMA_SWEEP_CLAIM
+    print(f"gamma sweep with walk settings ({gammas.size} values, last {args.analyse:g} s of {args.duration:g} s)")
+    print(f"paper: phase {claim.stable_phase_range[0]}-{claim.stable_phase_range[1]} where stable; "
+          f"no stable limit cycle at gamma = {', '.join(str(g) for g in claim.unstable_gammas)}")
+    print(" gamma   x5 shift  lag 5<-1  stable  hip rhythm")
+    for g, s, l, st, h in zip(sweep.gammas, sweep.shift_5, sweep.lag_5_behind_1, sweep.stable, sweep.hip_label):
+        print(f"{g:6.3f}   {s:8.3f}  {l:8.3f}  {str(bool(st)):6}  {h}")
+    st = sweep.stable
+    if st.any():
+        print(f"measured: shift {sweep.shift_5[st].min():.3f}-{sweep.shift_5[st].max():.3f} where stable; "
+              f"unstable at gamma = {', '.join(f'{g:g}' for g in sweep.gammas[~st]) or 'none'}")
+    _write_json(args.json, sweep.to_dict())
+    return 0
+
+
+# ---------------------------------------------------------------------------
+# Parser
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="cpg", description="The eight-neuron CPG of Liu et al.: "
+                                     "simulate gaits and transitions, reproduce the paper's sweeps.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
+
+    def add_dt(p):
+        p.add_argument("--dt", type=_dt, default=DEFAULT_DT_S, help=f"RK4 step in s, (0, {MAX_DT_S:g}] (default {DEFAULT_DT_S:g})")
+
+    p = sub.add_parser("simulate", help="run one gait from Table 'initial state' and write x1..x8 as CSV")
+    p.add_argument("--gait", choices=GAIT_NAMES, default="walk")
+    p.add_argument("--duration", type=_positive, default=2.0, help="simulated time in s (default 2)")
+    add_dt(p)
+    p.add_argument("--out", required=True, help="CSV file: header t,x1,...,x8, one row per step from t = 0")
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("transition", help="one gait transition with its trace and outcome")
+    p.add_argument("--from", dest="source", choices=GAIT_NAMES, required=True)
+    p.add_argument("--to", dest="target", choices=GAIT_NAMES, required=True)
+    p.add_argument("--command-time", type=_non_negative, default=1.0, help="when the command is given, s")
+    p.add_argument("--duration", type=_positive, default=3.0, help="end of the trace, s (> command time)")
+    add_dt(p)
+    p.add_argument("--strategy", choices=STRATEGY_NAMES, default=None, help="default: the paper's for this pair")
+    p.add_argument("--window", type=_non_negative, nargs=2, metavar=("LO", "HI"), help="F(x1) window of a Wait strategy")
+    p.add_argument("--pulse", type=_positive, nargs=4, metavar=("R_P", "T_P", "ETA_R", "ETA_F"), help="Power Pair pulse")
+    p.add_argument("--neurons", type=int, nargs="+", help="stimulated hip neurons (1-4) with --pulse")
+    p.add_argument("--literal-clock", action="store_true", help="keep t absolute in the sinusoid (no clock restart)")
+    p.add_argument("--out", help="CSV trace file")
+    p.add_argument("--json", help="JSON result file (strategy, command_time, execution_time, outcome, ...)")
+    p.set_defaults(func=cmd_transition)
+
+    p = sub.add_parser("table", help="the 20-transition success table (three variants)")
+    p.add_argument("--trials", type=_count, default=500, help="command times per transition (default 500)")
+    p.add_argument("--variants", nargs="+", choices=("paper", "switch", "found"))
+    p.add_argument("--settle", type=_non_negative, default=10.0, help="source gait settling time, s (default 10)")
+    p.add_argument("--after", type=_positive, default=4.0, help="outcome read this long after execution, s (default 4)")
+    add_dt(p)
+    p.add_argument("--json", help="JSON file with every entry")
+    p.set_defaults(func=cmd_table)
+
+    p = sub.add_parser("windows", help="successful intervals of F(x1) from an outcome map")
+    p.add_argument("--from", dest="source", choices=GAIT_NAMES, required=True)
+    p.add_argument("--to", dest="target", choices=GAIT_NAMES, required=True)
+    p.add_argument("--strategy", choices=("switch", "power_pair"), default=None,
+                   help="strategy without waiting (default: the paper's, without its wait)")
+    p.add_argument("--trials", type=_count, default=500)
+    p.add_argument("--settle", type=_non_negative, default=10.0)
+    p.add_argument("--after", type=_positive, default=4.0)
+    add_dt(p)
+    p.add_argument("--json", help="JSON file with the map and intervals")
+    p.set_defaults(func=cmd_windows)
+
+    p = sub.add_parser("classify", help="classify the rhythm of a CSV trace (hip neurons 1-4)")
+    p.add_argument("file", help="CSV with header t,x1,...,x8")
+    p.add_argument("--last", type=_positive, default=None, help="use only the last LAST seconds")
+    p.add_argument("--json")
+    p.set_defaults(func=cmd_classify)
+
+    p = sub.add_parser("symmetry", help="Table 'subgroup' beside the symmetries measured on a gait")
+    p.add_argument("--gait", choices=GAIT_NAMES, required=True)
+    add_dt(p)
+    p.add_argument("--json")
+    p.set_defaults(func=cmd_symmetry)
+
+    p = sub.add_parser("gamma-sweep", help="hip-knee phase against gamma, walk settings (Fig. 'phase relation')")
+    p.add_argument("--n", type=_count, default=101, help="number of gamma values from 0 to -1 (default 101)")
+    p.add_argument("--gammas", type=_number, nargs="+", help="explicit gamma values instead of --n")
+    p.add_argument("--duration", type=_positive, default=20.0)
+    p.add_argument("--analyse", type=_positive, default=5.0, help="analysed span at the end, s")
+    add_dt(p)
+    p.add_argument("--json")
+    p.set_defaults(func=cmd_gamma_sweep)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except (ValueError, FloatingPointError, OSError) as exc:
+        # Library and input errors: one line, no traceback (FloatingPointError: non-finite state).
+        message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"cpg {args.command}: error: {message}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"cpg {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
