@@ -1,0 +1,123 @@
+"""Command line: ``python -m robots run | table | speeds``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from cpg.constants import GAIT_NAMES
+
+from .constants import GAITS_AND_STAND, MAPPING_NAMES
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit code 2
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _bad(message: str) -> "SystemExit":
+    print(f"error: {message}", file=sys.stderr)
+    return SystemExit(2)
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number")
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="python -m robots", description="The Go1 in PyBullet driven by the eight neurons.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    r = sub.add_parser("run", help="one run: a gait, or a transition with --from/--to/--command-time")
+    r.add_argument("--gait", default="trot", help=f"one of {', '.join(GAITS_AND_STAND)} (default trot)")
+    r.add_argument("--mapping", default="linear", help=f"one of {', '.join(MAPPING_NAMES)} (default linear)")
+    r.add_argument("--duration", type=_finite, default=20.0, help="simulated seconds (default 20)")
+    r.add_argument("--from", dest="source", help="transition: gait before")
+    r.add_argument("--to", dest="target", help="transition: gait after")
+    r.add_argument("--command-time", type=_finite, default=None, help="transition: command time in s")
+    r.add_argument("--settle", type=_finite, default=3.0, help="speed statistics after this time (s)")
+    r.add_argument("--json", help="write the figures and the sampled arrays to this file")
+    r.add_argument("--physics-hz", type=_finite, default=1000.0)
+
+    t = sub.add_parser("table", help="Table 6: success rate of the 20 transitions")
+    t.add_argument("--trials", type=int, default=100, help="command times per transition, spread over 10-11 s")
+    t.add_argument("--workers", type=int, default=2, help="processes (>= 1)")
+    t.add_argument("--mapping", default="linear", help=f"one of {', '.join(MAPPING_NAMES)}")
+    t.add_argument("--duration", type=_finite, default=20.0, help="simulated seconds per trial (default 20)")
+    t.add_argument("--pairs", default=None, help="comma list like bound:trot,walk:pace (default all 20)")
+    t.add_argument("--json", help="write every trial to this file")
+
+    s = sub.add_parser("speeds", help="Table 5: speed of the five gaits for each mapping")
+    s.add_argument("--duration", type=_finite, default=20.0)
+    s.add_argument("--settle", type=_finite, default=3.0)
+    s.add_argument("--mappings", default=",".join(MAPPING_NAMES), help="comma list of mappings")
+    s.add_argument("--workers", type=int, default=2)
+    s.add_argument("--json", help="write the figures to this file")
+    return parser
+
+
+def _print_summary(result) -> None:
+    s = result.summary
+    head = result.gait if result.source is None else f"{result.source} -> {result.target} at {result.command_time_s} s"
+    print(f"{head}  mapping={result.mapping}  duration={result.duration_s} s")
+    print(f"  forward speed   {s['mean_speed_m_per_s']:.3f} m/s  (std {s['std_speed_m_per_s']:.3f}, after {s['settle_s']} s)")
+    print(f"  COM height      {s['mean_com_height_m']:.3f} m  (std {s['std_com_height_m']:.4f})")
+    print(f"  max |roll|      {s['max_abs_roll_rad']:.3f} rad   max |pitch| {s['max_abs_pitch_rad']:.3f} rad")
+    print(f"  heading drift   {s['heading_drift_rad']:.3f} rad   distance {s['distance_m']:.2f} m")
+    fall = f"yes at {s['fall_time_s']:.2f} s" if s["fallen"] else "no"
+    print(f"  fall            {fall}")
+    print(f"  network gait    {result.final_gait}")
+    if result.success is not None:
+        print(f"  transition      {'success' if result.success else 'failure'}")
+    if result.error:
+        print(f"  stopped         {result.error}")
+
+
+def cmd_run(args) -> int:
+    from .runs import check_run_args, run
+
+    try:
+        check_run_args(args.gait, args.mapping, args.duration, args.source, args.target,
+                       args.command_time if args.source is not None else None)
+        if args.source is None and args.command_time is not None:
+            raise ValueError("--command-time needs --from and --to")
+        if not args.settle >= 0:
+            raise ValueError(f"settle {args.settle} s: must be >= 0")
+        if not 100 <= args.physics_hz <= 20000:
+            raise ValueError(f"physics rate {args.physics_hz} Hz: allowed range is [100, 20000]")
+    except ValueError as exc:
+        raise _bad(str(exc))
+    result, samples = run(
+        args.gait, args.mapping, args.duration, args.source, args.target, args.command_time,
+        settle_s=args.settle, physics_hz=args.physics_hz, keep_samples=bool(args.json), stop_on_fall=False,
+    )
+    _print_summary(result)
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"result": result.as_dict(), "samples": samples}, fh)
+        print(f"wrote {args.json}")
+    return 1 if result.error else 0
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.command == "run":
+        return cmd_run(args)
+    if args.command == "table":
+        from .batch import cmd_table
+
+        return cmd_table(args, _bad)
+    if args.command == "speeds":
+        from .batch import cmd_speeds
+
+        return cmd_speeds(args, _bad)
+    return 2

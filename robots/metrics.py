@@ -1,0 +1,167 @@
+"""Per-run figures of a Go1 simulation: bounded sample arrays and their summary.
+
+Sampled at a fixed period (default 10 ms). The arrays are what the dashboard plots;
+:meth:`MetricsRecorder.summary` gives the figures of Table 5 (mean and std of the
+forward speed after the network has settled) and the fall flag.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .constants import FALL_HEIGHT_M, FALL_TILT_RAD
+
+FIELDS = (
+    "t_s",
+    "forward_speed_m_per_s",
+    "com_height_m",
+    "roll_rad",
+    "pitch_rad",
+    "yaw_rad",
+    "base_x_m",
+    "base_y_m",
+    "fallen",
+)
+
+
+def is_fall(com_height_m: float, roll_rad: float, pitch_rad: float) -> bool:
+    """The fall rule: trunk COM below FALL_HEIGHT_M or |roll| or |pitch| beyond FALL_TILT_RAD."""
+    return (
+        not math.isfinite(com_height_m)
+        or com_height_m < FALL_HEIGHT_M
+        or abs(roll_rad) > FALL_TILT_RAD
+        or abs(pitch_rad) > FALL_TILT_RAD
+    )
+
+
+@dataclass
+class RunSummary:
+    """The figures of one run. Speeds are means over [settle_s, end] (paper: after the signals stabilised)."""
+
+    duration_s: float
+    settle_s: float
+    mean_speed_m_per_s: float
+    std_speed_m_per_s: float
+    mean_com_height_m: float
+    std_com_height_m: float
+    max_abs_roll_rad: float
+    max_abs_pitch_rad: float
+    heading_drift_rad: float
+    distance_m: float
+    fallen: bool
+    fall_time_s: float | None
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+class MetricsRecorder:
+    """Ring buffer of samples, at most ``capacity`` of them (oldest dropped first)."""
+
+    def __init__(self, sample_period_s: float = 0.01, capacity: int = 60_000):
+        if not (sample_period_s > 0 and math.isfinite(sample_period_s)):
+            raise ValueError(f"sample_period_s = {sample_period_s}: must be > 0")
+        if capacity < 2:
+            raise ValueError(f"capacity = {capacity}: must be >= 2")
+        self.sample_period_s = float(sample_period_s)
+        self.capacity = int(capacity)
+        self._data = np.zeros((self.capacity, len(FIELDS)))
+        self.clear()
+
+    def clear(self) -> None:
+        self._start = 0
+        self._count = 0
+        self.fall_time_s: float | None = None
+        self._yaw_unwrapped = None
+        self._yaw0 = None
+
+    def __len__(self) -> int:
+        return self._count
+
+    def record(self, t_s, forward_speed, com_height, roll, pitch, yaw, base_x, base_y) -> bool:
+        """Append one sample; returns the fall flag (latched once set)."""
+        if self._yaw_unwrapped is None:
+            self._yaw_unwrapped = yaw
+            self._yaw0 = yaw
+        else:
+            prev = self._yaw_unwrapped
+            self._yaw_unwrapped = prev + math.remainder(yaw - prev, 2 * math.pi)
+        fallen = self.fall_time_s is not None or is_fall(com_height, roll, pitch)
+        if fallen and self.fall_time_s is None:
+            self.fall_time_s = float(t_s)
+        row = (t_s, forward_speed, com_height, roll, pitch, self._yaw_unwrapped, base_x, base_y, float(fallen))
+        index = (self._start + self._count) % self.capacity
+        self._data[index] = row
+        if self._count < self.capacity:
+            self._count += 1
+        else:
+            self._start = (self._start + 1) % self.capacity
+        return fallen
+
+    def array(self, name: str) -> np.ndarray:
+        """Samples of one field in time order (a copy)."""
+        column = FIELDS.index(name)
+        idx = (self._start + np.arange(self._count)) % self.capacity
+        return self._data[idx, column].copy()
+
+    # Short names the dashboard plots.
+    @property
+    def t(self) -> np.ndarray:
+        return self.array("t_s")
+
+    @property
+    def forward_speed(self) -> np.ndarray:
+        return self.array("forward_speed_m_per_s")
+
+    @property
+    def com_height(self) -> np.ndarray:
+        return self.array("com_height_m")
+
+    @property
+    def roll(self) -> np.ndarray:
+        return self.array("roll_rad")
+
+    @property
+    def pitch(self) -> np.ndarray:
+        return self.array("pitch_rad")
+
+    @property
+    def yaw(self) -> np.ndarray:
+        return self.array("yaw_rad")
+
+    @property
+    def fall(self) -> np.ndarray:
+        return self.array("fallen").astype(bool)
+
+    def as_dict(self) -> dict[str, list[float]]:
+        return {name: self.array(name).tolist() for name in FIELDS}
+
+    def summary(self, settle_s: float = 2.0) -> RunSummary:
+        t = self.t
+        if t.size == 0:
+            nan = float("nan")
+            return RunSummary(0.0, settle_s, nan, nan, nan, nan, nan, nan, nan, nan, False, None)
+        end = self.fall_time_s if self.fall_time_s is not None else t[-1]
+        use = (t >= t[0] + settle_s) & (t <= end)
+        if not np.any(use):
+            use = t <= end
+        v, h = self.forward_speed[use], self.com_height[use]
+        x, y = self.array("base_x_m"), self.array("base_y_m")
+        last = np.flatnonzero(t <= end)[-1]
+        return RunSummary(
+            duration_s=float(t[-1]),
+            settle_s=float(settle_s),
+            mean_speed_m_per_s=float(np.mean(v)),
+            std_speed_m_per_s=float(np.std(v)),
+            mean_com_height_m=float(np.mean(h)),
+            std_com_height_m=float(np.std(h)),
+            max_abs_roll_rad=float(np.max(np.abs(self.roll[use]))),
+            max_abs_pitch_rad=float(np.max(np.abs(self.pitch[use]))),
+            heading_drift_rad=float(self.yaw[last] - self._yaw0),
+            distance_m=float(math.hypot(x[last] - x[0], y[last] - y[0])),
+            fallen=self.fall_time_s is not None,
+            fall_time_s=self.fall_time_s,
+        )

@@ -1,0 +1,397 @@
+"""The Go1 in PyBullet driven by the eight-neuron network (paper section "Physical simulation").
+
+One :class:`Go1Simulation` owns one PyBullet client (``p.DIRECT``; its id goes to
+every call, so several simulations can live in one process) and one network. Each
+physics step (1 ms by default) the network integrates at its own dt (1e-4 s) over
+the same span, the mapping turns the neuron signals into joint targets, and a
+torque PD loop (:class:`robots.constants.ControllerGains`) tracks them. Hip
+abduction is held at 0 by the same loop.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._quiet import quiet_fd
+
+with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
+    import pybullet as p
+
+from cpg.constants import DEFAULT_DT_S, GAIT_NAMES
+
+from .assets import go1_urdf_path
+from .constants import (
+    ABDUCTION_JOINTS,
+    CALF_LENGTH_M,
+    DEFAULT_GAINS,
+    DRIVEN_JOINTS,
+    FOOT_FRICTION,
+    FOOT_RADIUS_M,
+    GROUND_FRICTION,
+    JOINT_LIMITS,
+    JOINTS,
+    LEGS,
+    MAPPING_NAMES,
+    STAND_POSE_RAD,
+    GAITS_AND_STAND,
+    ControllerGains,
+)
+from .frames import roll_pitch_yaw_xyzw
+from .kinematics import forward
+from .mappings import VELOCITY_RAD_PER_S, NonFiniteTargetError, make_mapping
+from .metrics import MetricsRecorder
+
+try:  # the live network of cpg (gait commands and transition strategies)
+    from cpg.live import LiveNetwork
+except ImportError:  # pragma: no cover - until cpg.live exists
+    LiveNetwork = None
+
+START_RAMP_S = 1.0
+"""Joint targets blend from the standing pose to the mapped neuron signals over this time
+(raised cosine), so the network's start-up transient (x_1 = 1 at t = 0, Table "initial
+state") does not throw the robot over."""
+CHUNK_S = 0.05
+"""Network span integrated per call inside :meth:`Go1Simulation.advance` (the result does not depend on it)."""
+
+
+class SimulationBlowUpError(FloatingPointError):
+    """The physics produced non-finite or absurd values; samples recorded so far are kept."""
+
+
+@dataclass
+class RobotState:
+    """Snapshot of the robot and the network at ``t_s``."""
+
+    t_s: float
+    base_position_m: np.ndarray  # (3,), world, the trunk's centre of mass
+    base_quat_xyzw: np.ndarray  # (4,), PyBullet order
+    joint_angles_rad: dict[str, float]  # all 12 revolute joints by URDF name
+    foot_positions_m: np.ndarray  # (4, 3), world, legs in LEGS order (RL, RR, FR, FL)
+    neuron_x: np.ndarray  # (8,), x_1..x_8
+
+
+def _make_network(gait: str, dt_s: float):
+    if LiveNetwork is not None:
+        return LiveNetwork(gait=gait, dt_s=dt_s)
+    from ._fallback_network import FallbackNetwork
+
+    return FallbackNetwork(gait=gait, dt_s=dt_s)
+
+
+class Go1Simulation:
+    """A Go1 on flat ground whose thigh and calf joints follow the neurons through a mapping.
+
+    ``gait`` is one of the five gaits or ``"stand"`` (targets held at the standing pose
+    while the network runs the walk). ``mapping`` is ``"linear"`` (eq. (eq.mapping)),
+    ``"fitted"`` (the mapping-function library) or ``"top_layer"`` (hip neurons and foot
+    trajectories through inverse kinematics).
+    """
+
+    def __init__(
+        self,
+        gait: str = "walk",
+        mapping: str = "linear",
+        physics_hz: float = 1000.0,
+        cpg_dt_s: float = DEFAULT_DT_S,
+        network=None,
+        seed: int = 0,
+        gains: ControllerGains = DEFAULT_GAINS,
+        sample_period_s: float = 0.01,
+        metrics_capacity: int = 60_000,
+        trace_s: float = 4.0,
+        start_ramp_s: float = START_RAMP_S,
+    ):
+        if gait not in GAITS_AND_STAND:
+            raise ValueError(f"gait {gait!r}: allowed are {', '.join(GAITS_AND_STAND)}")
+        if mapping not in MAPPING_NAMES:
+            raise ValueError(f"mapping {mapping!r}: allowed are {', '.join(MAPPING_NAMES)}")
+        if not (math.isfinite(physics_hz) and 100.0 <= physics_hz <= 20_000.0):
+            raise ValueError(f"physics_hz = {physics_hz}: allowed range is [100, 20000]")
+        steps = (1.0 / physics_hz) / cpg_dt_s
+        if not (math.isfinite(steps) and steps >= 1.0 - 1e-9 and abs(steps - round(steps)) < 1e-6):
+            raise ValueError(
+                f"cpg_dt_s = {cpg_dt_s}: must divide the physics step 1/{physics_hz} s into whole steps"
+            )
+        self.physics_hz = float(physics_hz)
+        self.physics_dt_s = 1.0 / self.physics_hz
+        self.cpg_steps_per_physics_step = int(round(steps))
+        self.cpg_dt_s = float(cpg_dt_s)
+        self.seed = int(seed)
+        self.gains = gains
+        self.standing = gait == "stand"
+        if not (math.isfinite(start_ramp_s) and start_ramp_s >= 0):
+            raise ValueError(f"start_ramp_s = {start_ramp_s}: must be >= 0")
+        self.start_ramp_s = float(start_ramp_s)
+        self.network = network if network is not None else _make_network(
+            "walk" if self.standing else gait, self.cpg_dt_s
+        )
+        self.mapping = mapping
+        self._mapper = make_mapping(mapping)
+        self.metrics = MetricsRecorder(sample_period_s, metrics_capacity)
+        self._sample_every = max(1, int(round(sample_period_s * self.physics_hz)))
+        self._chunk_steps = max(1, int(round(CHUNK_S * self.physics_hz)))
+        trace_len = max(2, int(round(trace_s * self.physics_hz)))
+        self._trace_t = np.zeros(trace_len)
+        self._trace_x = np.zeros((trace_len, 8))
+        self.error: str | None = None
+        self._client = p.connect(p.DIRECT)
+        self._build_world()
+        self._reset_robot()
+
+    # ------------------------------------------------------------------ world
+    def _build_world(self) -> None:
+        c = self._client
+        p.resetSimulation(physicsClientId=c)
+        p.setGravity(0, 0, -9.81, physicsClientId=c)
+        p.setTimeStep(self.physics_dt_s, physicsClientId=c)
+        plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
+        self._ground = p.createMultiBody(0, plane, physicsClientId=c)
+        p.changeDynamics(self._ground, -1, lateralFriction=GROUND_FRICTION, physicsClientId=c)
+        flags = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_MERGE_FIXED_LINKS | p.URDF_IGNORE_VISUAL_SHAPES
+        with quiet_fd(1):  # Bullet prints every merged link to the C stdout
+            self._robot = p.loadURDF(str(go1_urdf_path()), [0, 0, 0.4], flags=flags, physicsClientId=c)
+        by_name = {}
+        for j in range(p.getNumJoints(self._robot, physicsClientId=c)):
+            info = p.getJointInfo(self._robot, j, physicsClientId=c)
+            by_name[info[1].decode()] = j
+        missing = [name for name in JOINTS if name not in by_name]
+        if missing:
+            raise RuntimeError(f"Go1 URDF lacks joints {missing}")
+        self.joint_index = {name: by_name[name] for name in JOINTS}
+        self._all = [self.joint_index[n] for n in JOINTS]
+        self._driven = [self.joint_index[n] for n in DRIVEN_JOINTS]
+        self._abduction = [self.joint_index[n] for n in ABDUCTION_JOINTS]
+        self._control = self._driven + self._abduction
+        self._calf_links = [self.joint_index[f"{leg}_calf_joint"] for leg in LEGS]
+        self._effort = np.array([JOINT_LIMITS[n].effort_nm for n in DRIVEN_JOINTS])
+        g = self.gains
+        self._kp = np.full(8, g.kp_nm_per_rad)
+        self._kd = np.full(8, g.kd_nm_s_per_rad)
+        # Free the driven joints from PyBullet's default velocity motors: torque control only.
+        p.setJointMotorControlArray(
+            self._robot, self._driven, p.VELOCITY_CONTROL, forces=[0.0] * 8, physicsClientId=c
+        )
+        # Hip abduction is locked at 0 (the paper locks it): Bullet's constraint motor,
+        # limited to the URDF effort. Its stiffness depends on dt, which does not matter
+        # for a lock.
+        p.setJointMotorControlArray(
+            self._robot, self._abduction, p.POSITION_CONTROL, targetPositions=[0.0] * 4,
+            targetVelocities=[0.0] * 4, forces=[JOINT_LIMITS[n].effort_nm for n in ABDUCTION_JOINTS],
+            positionGains=[g.abduction_position_gain] * 4, velocityGains=[1.0] * 4, physicsClientId=c,
+        )
+        for link in range(-1, p.getNumJoints(self._robot, physicsClientId=c)):
+            p.changeDynamics(self._robot, link, lateralFriction=FOOT_FRICTION, physicsClientId=c)
+
+    def _stand_targets(self) -> np.ndarray:
+        return np.array([STAND_POSE_RAD["thigh"]] * 4 + [STAND_POSE_RAD["calf"]] * 4)
+
+    def _reset_robot(self) -> None:
+        c = self._client
+        q0 = self._stand_targets()
+        for i, j in enumerate(self._driven):
+            p.resetJointState(self._robot, j, q0[i], 0.0, physicsClientId=c)
+        for j in self._abduction:
+            p.resetJointState(self._robot, j, 0.0, 0.0, physicsClientId=c)
+        # Place the feet on the ground: the base COM sits above the hip axes by the leg's reach.
+        foot_z = forward(q0[0], q0[4])[1]
+        p.resetBasePositionAndOrientation(self._robot, [0, 0, 0], [0, 0, 0, 1], physicsClientId=c)
+        p.resetBaseVelocity(self._robot, [0, 0, 0], [0, 0, 0], physicsClientId=c)
+        feet = self._foot_positions()
+        height = -float(np.min(feet[:, 2])) + FOOT_RADIUS_M + 0.002
+        del foot_z
+        p.resetBasePositionAndOrientation(self._robot, [0, 0, height], [0, 0, 0, 1], physicsClientId=c)
+        self._step_count = 0
+        self._targets = q0.copy()
+        self._x_now = np.asarray(self.network.x, float).copy()
+        self._trace_start = 0
+        self._trace_count = 0
+        self._mapper.reset()
+        self.metrics.clear()
+        self.error = None
+        self._sample()
+
+    # ---------------------------------------------------------------- control
+    @property
+    def t_s(self) -> float:
+        return self._step_count * self.physics_dt_s
+
+    def set_mapping(self, name) -> None:
+        """Switch the mapping: a name of MAPPING_NAMES, or an object with ``name`` and
+        ``targets(x (8,), gait, t_s) -> (8,) rad`` (and ``reset()``)."""
+        if isinstance(name, str):
+            if name not in MAPPING_NAMES:
+                raise ValueError(f"mapping {name!r}: allowed are {', '.join(MAPPING_NAMES)}")
+            self._mapper = make_mapping(name)
+            self.mapping = name
+        else:
+            if not callable(getattr(name, "targets", None)):
+                raise ValueError(f"mapping {name!r}: needs a targets(x, gait, t_s) method")
+            self._mapper = name
+            self.mapping = str(getattr(name, "name", "custom"))
+
+    def set_standing(self, standing: bool) -> None:
+        """Hold the standing pose (True) or follow the neurons (False)."""
+        self.standing = bool(standing)
+
+    def _joint_targets(self, x: np.ndarray) -> np.ndarray:
+        if self.standing:
+            raw = self._stand_targets()
+        else:
+            raw = self._mapper.targets(x, self._running_gait(), self.t_s)
+            if self.t_s < self.start_ramp_s:  # soft start from the standing pose
+                w = 0.5 - 0.5 * math.cos(math.pi * self.t_s / self.start_ramp_s)
+                raw = self._stand_targets() + w * (raw - self._stand_targets())
+        if not np.all(np.isfinite(raw)):
+            bad = [f"neuron {i + 1} ({DRIVEN_JOINTS[i]}) = {raw[i]!r}" for i in np.flatnonzero(~np.isfinite(raw))]
+            raise NonFiniteTargetError(f"t = {self.t_s:.4f} s: non-finite joint target: {', '.join(bad)}")
+        # No jump beyond what the joint's velocity limit allows in one physics step.
+        max_step = VELOCITY_RAD_PER_S * self.physics_dt_s
+        return self._targets + np.clip(raw - self._targets, -max_step, max_step)
+
+    def _running_gait(self) -> str:
+        return getattr(self.network, "gait", "walk")
+
+    def advance(self, span_s: float) -> None:
+        """Advance network and physics together by span_s (rounded to whole physics steps).
+
+        Raises :class:`NonFiniteTargetError` or :class:`SimulationBlowUpError` after
+        recording every sample up to the failure (``self.error`` holds the message).
+        """
+        if not math.isfinite(span_s) or span_s < 0:
+            raise ValueError(f"span = {span_s!r} s: must be a finite number >= 0")
+        if self.error is not None:
+            raise SimulationBlowUpError(f"run stopped earlier: {self.error}")
+        n = int(round(span_s * self.physics_hz))
+        done = 0
+        while done < n:
+            chunk = min(n - done, self._chunk_steps)
+            # The network is open loop: integrating it over the chunk first, at its own dt,
+            # and reading its state at every physics step gives the same numbers as
+            # alternating one physics step and one network span.
+            x_before = self._x_now
+            _, x_rec = self.network.advance(
+                chunk * self.physics_dt_s, record_every=self.cpg_steps_per_physics_step
+            )
+            for k in range(chunk):
+                self._physics_step(x_before if k == 0 else x_rec[k - 1])
+            self._x_now = np.array(x_rec[-1], float)
+            self._push_trace(x_rec)
+            done += chunk
+
+    def _push_trace(self, x_rec: np.ndarray) -> None:
+        cap = self._trace_x.shape[0]
+        m = x_rec.shape[0]
+        if m >= cap:
+            x_rec, m = x_rec[-cap:], cap
+        idx = (self._trace_start + self._trace_count + np.arange(m)) % cap
+        self._trace_x[idx] = x_rec
+        self._trace_t[idx] = self.t_s - self.physics_dt_s * np.arange(m - 1, -1, -1)
+        overflow = max(0, self._trace_count + m - cap)
+        self._trace_start = (self._trace_start + overflow) % cap
+        self._trace_count = min(cap, self._trace_count + m)
+
+    def neuron_trace(self) -> tuple[np.ndarray, np.ndarray]:
+        """The last ``trace_s`` seconds of the neurons, one sample per physics step: t (m,), x (m, 8)."""
+        cap = self._trace_x.shape[0]
+        idx = (self._trace_start + np.arange(self._trace_count)) % cap
+        return self._trace_t[idx].copy(), self._trace_x[idx].copy()
+
+    def _physics_step(self, x: np.ndarray) -> None:
+        c, robot = self._client, self._robot
+        try:
+            self._targets = self._joint_targets(x)
+        except NonFiniteTargetError as exc:
+            self.error = str(exc)
+            raise
+        states = p.getJointStates(robot, self._driven, physicsClientId=c)
+        q = np.fromiter((s[0] for s in states), float, 8)
+        dq = np.fromiter((s[1] for s in states), float, 8)
+        tau = np.clip(self._kp * (self._targets - q) - self._kd * dq, -self._effort, self._effort)
+        p.setJointMotorControlArray(robot, self._driven, p.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
+        p.stepSimulation(physicsClientId=c)
+        self._step_count += 1
+        if self._step_count % self._sample_every == 0:
+            self._sample()
+
+    def _sample(self) -> None:
+        c = self._client
+        pos, quat = p.getBasePositionAndOrientation(self._robot, physicsClientId=c)
+        vel, _ = p.getBaseVelocity(self._robot, physicsClientId=c)
+        roll, pitch, yaw = roll_pitch_yaw_xyzw(quat)
+        forward_speed = vel[0] * math.cos(yaw) + vel[1] * math.sin(yaw)
+        values = (*pos, *vel, roll, pitch)
+        if not all(math.isfinite(v) for v in values) or max(abs(v) for v in vel) > 50.0 or abs(pos[2]) > 50.0:
+            self.metrics.record(self.t_s, float("nan"), float("nan"), roll, pitch, yaw, pos[0], pos[1])
+            self.error = f"t = {self.t_s:.4f} s: simulation blew up (base position {pos}, velocity {vel})"
+            raise SimulationBlowUpError(self.error)
+        self.metrics.record(self.t_s, forward_speed, pos[2], roll, pitch, yaw, pos[0], pos[1])
+
+    # ------------------------------------------------------------------ state
+    def fallen(self) -> bool:
+        return self.metrics.fall_time_s is not None
+
+    def _foot_positions(self) -> np.ndarray:
+        c = self._client
+        feet = np.empty((4, 3))
+        for k, link in enumerate(self._calf_links):
+            ls = p.getLinkState(self._robot, link, computeForwardKinematics=1, physicsClientId=c)
+            frame_pos, frame_quat = ls[4], ls[5]  # URDF link frame (the calf's knee axis)
+            rot = np.array(p.getMatrixFromQuaternion(frame_quat, physicsClientId=c)).reshape(3, 3)
+            feet[k] = np.array(frame_pos) + rot @ np.array([0.0, 0.0, -CALF_LENGTH_M])
+        return feet
+
+    def state(self) -> RobotState:
+        c = self._client
+        pos, quat = p.getBasePositionAndOrientation(self._robot, physicsClientId=c)
+        states = p.getJointStates(self._robot, self._all, physicsClientId=c)
+        return RobotState(
+            t_s=self.t_s,
+            base_position_m=np.array(pos),
+            base_quat_xyzw=np.array(quat),
+            joint_angles_rad={name: float(s[0]) for name, s in zip(JOINTS, states)},
+            foot_positions_m=self._foot_positions(),
+            neuron_x=np.asarray(self.network.x, float).copy(),
+        )
+
+    @property
+    def joint_targets_rad(self) -> dict[str, float]:
+        """The current targets of the eight driven joints."""
+        return {name: float(v) for name, v in zip(DRIVEN_JOINTS, self._targets)}
+
+    def reset(self, gait: str | None = None) -> None:
+        """Back to t = 0, standing pose, network at its initial state (optionally a new gait)."""
+        if gait is not None and gait not in GAITS_AND_STAND:
+            raise ValueError(f"gait {gait!r}: allowed are {', '.join(GAITS_AND_STAND)}")
+        if gait is not None:
+            self.standing = gait == "stand"
+        self.network.reset("walk" if gait == "stand" else gait)
+        self._reset_robot()
+
+    def close(self) -> None:
+        if self._client is not None and self._client >= 0:
+            try:
+                p.disconnect(physicsClientId=self._client)
+            except p.error:
+                pass
+            self._client = -1
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    @property
+    def client_id(self) -> int:
+        return self._client
