@@ -559,3 +559,53 @@ def report_as_dict(report: SymmetryReport) -> dict:
             for c in report.cosets
         ],
     }
+
+
+def describe_gait(
+    gait: str, dt_s: float = 1e-4, duration_s: float = 10.0, analyse_s: float = 2.0
+) -> tuple[str, dict]:
+    """Table "subgroup" beside the symmetries of the template pattern and of a simulated trace.
+
+    Simulates the gait of Table "gait parameter" from the paper's initial state for
+    ``duration_s`` and analyses the last ``analyse_s`` seconds. Returns (text, JSON-ready dict).
+    Used by ``python -m cpg symmetry --gait G``.
+    """
+    from .constants import GAIT_NAMES as _NAMES, GAIT_SYMMETRIES, Couplings
+    from .integrate import simulate
+    from .network import coupling_weights, gait_params
+
+    if gait not in _NAMES:
+        raise ValueError(f"gait {gait!r}: allowed are {', '.join(_NAMES)}")
+    if not (math.isfinite(analyse_s) and 0.0 < analyse_s < duration_s):
+        raise ValueError(f"analyse_s = {analyse_s}: must be > 0 and < duration_s = {duration_s}")
+    row = GAIT_SYMMETRIES[gait]
+    ideal = symmetries_from_lags(row.lags)
+    run = simulate(gait_params(gait), duration_s, dt_s, record_every=max(1, int(round(1e-3 / dt_s))))
+    sel = run.t_s >= run.t_s[-1] - analyse_s - 1e-12
+    measured = spatiotemporal_symmetries(run.t_s[sel], run.x[sel, 0, :4])
+    auto = network_automorphisms(coupling_weights(Couplings()))
+
+    def line(label, rep: SymmetryReport) -> str:
+        els = ", ".join(e.label for e in rep.elements)
+        return f"{label}: H = {rep.H_name}, K = {rep.K_name}, H/K = {rep.H_over_K}  [{els}]"
+
+    lags = ", ".join(f"{v:.3f}" for v in measured.lags)
+    text = "\n".join(
+        [
+            f"{gait}: Table 'subgroup' H = {row.H}, K = {row.K}, H/K = {row.H_over_K}; "
+            f"lags of x2..x4 {tuple(round(v, 3) for v in row.lags)}",
+            line("  template pattern", ideal),
+            line(f"  measured (lags {lags}, last {analyse_s:g} s of {duration_s:g} s)", measured),
+            f"  network automorphisms (alpha, beta, gamma, delta) = {Couplings().as_tuple()}: "
+            f"{auto.name}; omega {auto.generators['omega']}, kappa {auto.generators['kappa']}, "
+            f"lambda {auto.generators['lambda']}",
+        ]
+    )
+    data = {
+        "gait": gait,
+        "paper": {"H": row.H, "K": row.K, "H_over_K": row.H_over_K, "lags": list(row.lags)},
+        "template": report_as_dict(ideal),
+        "measured": report_as_dict(measured),
+        "automorphisms": {"name": auto.name, "generators": dict(auto.generators), "order": len(auto.elements)},
+    }
+    return text, data

@@ -299,3 +299,18 @@ def test_symmetry_of_a_trace_needs_a_stable_rhythm():
         symmetries_from_lags((0.5, 0.0, 0.5), tolerance=0.3)
     with pytest.raises(ValueError, match="lags"):
         symmetries_from_lags((0.5, 0.0))
+
+
+def test_describe_gait_puts_paper_beside_measured():
+    from cpg.symmetry import describe_gait
+
+    text, data = describe_gait("pace", dt_s=1e-4)
+    assert "Table 'subgroup' H = D2(k, omega^2)" in text
+    assert data["paper"]["K"] == "Z2(k omega^2)"
+    assert data["template"]["K"] == "Z2(k omega^2)"
+    assert data["measured"]["H"] == "Z2(omega^2)"
+    assert data["automorphisms"] == {
+        "name": "Z4(omega)", "generators": {"omega": True, "kappa": False, "lambda": False}, "order": 4,
+    }
+    with pytest.raises(ValueError, match="gait 'amble'"):
+        describe_gait("amble")
