@@ -325,37 +325,12 @@ def cmd_classify(args) -> int:
 
 
 def cmd_symmetry(args) -> int:
-    from . import symmetry
+    from .symmetry import describe_gait
 
-    text, data = symmetry.describe_gait(args.gait, dt_s=args.dt) if hasattr(symmetry, "describe_gait") \
-        else _describe_symmetry(args.gait, args.dt)
+    text, data = describe_gait(args.gait, dt_s=args.dt)
     print(text)
     _write_json(args.json, data)
     return 0
-
-
-def _describe_symmetry(gait: str, dt_s: float) -> tuple[str, dict]:
-    """Table "subgroup" row beside the symmetries measured on a simulated trace."""
-    from . import symmetry
-    from .constants import GAIT_SYMMETRIES, Couplings
-    from .integrate import simulate
-    from .network import gait_params
-
-    row = GAIT_SYMMETRIES[gait]
-    run = simulate(gait_params(gait), 12.0, dt_s, record_every=10)
-    sel = run.t_s >= 8.0
-    t, x = run.t_s[sel], run.x[sel, 0, :]
-    measured = symmetry.trace_symmetries(t, x)
-    auto = symmetry.graph_automorphisms(Couplings())
-    lines = [
-        f"{gait}: Table 'subgroup' H = {row.H}, K = {row.K}, H/K = {row.H_over_K}, "
-        f"shifts of x2..x4 {row.shifts}",
-        f"measured on neurons 1-4 (t = 8-12 s): {measured}",
-        f"automorphisms of the coupling graph (alpha, beta, gamma, delta) = {Couplings().as_tuple()}: {auto}",
-    ]
-    data = {"gait": gait, "paper": {"H": row.H, "K": row.K, "H_over_K": row.H_over_K, "shifts": list(row.shifts)},
-            "measured": str(measured), "automorphisms": str(auto)}
-    return "\n".join(lines), data
 
 
 def cmd_gamma_sweep(args) -> int:
