@@ -274,9 +274,10 @@ def _read_trial(t, x, crossings, n_cycles, tolerance, stability) -> GaitReading:
         j = np.searchsorted(c1, ci, side="right") - 1  # preceding crossing of neuron 1
         phase = j + (ci - c1[j]) / periods[j]
         lags[i - 1] = circular_mean(phase)
-        # A lag near 0 can fall just before the first or just after the last crossing
-        # of neuron 1, so n_cyc - 1 crossings inside the window are still 1:1.
-        if ci.size < n_cyc - 1 or ci.size > n_cyc:
+        # A lag near 0 puts crossings of neuron i within rounding of the window's ends,
+        # so n_cyc - 1 to n_cyc + 1 of them fall inside; 1:1 locking is judged by the
+        # spacing of their phases (one cycle apart), not by their count alone.
+        if ci.size < n_cyc - 1 or ci.size > n_cyc + 1:
             locked = False
         elif ci.size > 1:
             lag_var = max(lag_var, float(np.abs(np.diff(phase) - 1.0).max()))

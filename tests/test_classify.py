@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from cpg.classify import (
@@ -126,6 +126,8 @@ def synthetic(lags, period_s, wave="sinusoid", offset=0.0, n_cycles=8.5, dt_s=1e
     wave=st.sampled_from(sorted(WAVES)),
     offset=st.floats(0.0, 1.0),
 )
+# a lag of 1 - 1e-262 wraps to exactly 1.0: crossings within rounding of neuron 1's
+@example(gait="pace", jitter=[0.0, 0.0, -4.3e-262], period_s=0.125, wave="pulse", offset=0.3671875)
 def test_synthetic_lags_recovered_and_template_found(gait, jitter, period_s, wave, offset):
     lags = (np.array(GAIT_SYMMETRIES[gait].lags) + jitter) % 1.0
     t, x = synthetic(lags, period_s, wave, offset)
