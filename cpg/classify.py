@@ -27,9 +27,14 @@ Definition (all times from the samples given; neurons 1-based in labels, 0-based
    its template (lags 0.5, 0.60, 0.10), so at 0.05 the paper's pace is never recognised.
 6. **Stable** only if, cycle to cycle, the period of neuron 1 and the swing
    (max - min) of each hip neuron change by at most ``stability`` (5 %) of their
-   mean, each hip neuron crosses exactly once per cycle of neuron 1 (1:1 locking),
-   and each lag changes by at most ``stability`` cycle between consecutive cycles.
-   Otherwise the label is ``"unstable"`` (still reporting lags and nearest template).
+   mean, each hip neuron is locked 1:1 to neuron 1 (its consecutive crossings are one
+   cycle of neuron 1 apart, within half a cycle), and each lag changes by at most
+   ``stability`` cycle between consecutive cycles. Otherwise the label is
+   ``"unstable"`` (still reporting lags and nearest template).
+   Limits: there is no hysteresis, so sample-to-sample noise around a mid-level
+   crossing produces extra crossings and reads "unstable"; a swing that grows or
+   shrinks by more than ~15 % per cycle can leave early cycles of the window below its
+   mid-level and read "no rhythm".
 7. **Invalid rhythm**: stable, but no template within tolerance. The label is the
    partition of neurons 1-4 into groups that move together: neurons i and j are
    joined when their lags (neuron 1's is 0) differ by at most ``tolerance``
