@@ -1,0 +1,77 @@
+"""``python -m app`` / ``cpg-dashboard``: serve the live dashboard."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import threading
+from pathlib import Path
+
+from cpg.constants import GAIT_NAMES
+
+from . import commands as cmd
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(
+        prog="cpg-dashboard",
+        description="Live dashboard: the Go1 in PyBullet driven by the eight-neuron network, in the browser.",
+    )
+    parser.add_argument("--host", default="127.0.0.1",
+                        help="address to listen on (default 127.0.0.1; others are reachable from the network)")
+    parser.add_argument("--port", type=int, default=8080, help="port (default 8080; a busy port is an error)")
+    parser.add_argument("--gait", choices=GAIT_NAMES, default=None, help="gait to start in (default walk)")
+    parser.add_argument("--mapping", choices=cmd.MAPPINGS, default=None, help="joint mapping (default linear)")
+    parser.add_argument("--config", type=Path, default=None, help="settings JSON exported by the dashboard")
+    return parser.parse_args(argv)
+
+
+def load_settings(args: argparse.Namespace) -> cmd.Settings:
+    settings = cmd.Settings()
+    if args.config is not None:
+        try:
+            text = args.config.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ValueError(f"--config {args.config}: cannot read ({exc.strerror})") from None
+        settings = cmd.Settings.from_json(text)
+    if args.gait is not None and args.gait != settings.gait:
+        settings = settings.with_gait_defaults(args.gait)
+    if args.mapping is not None:
+        settings.mapping = args.mapping
+    if not 1 <= args.port <= 65535:
+        raise ValueError(f"--port {args.port}: allowed range is [1, 65535]")
+    return settings.validate()
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    try:
+        settings = load_settings(args)
+    except ValueError as exc:
+        print(f"cpg-dashboard: error: {exc}", file=sys.stderr)
+        return 2
+    from .server import Dashboard
+
+    dashboard = Dashboard(settings, host=args.host, port=args.port,
+                          log=lambda line: print(line, file=sys.stderr, flush=True))
+    try:
+        try:
+            dashboard.start()
+        except (OSError, ValueError) as exc:
+            print(f"cpg-dashboard: error: {exc}", file=sys.stderr)
+            return 2
+        print(f"cpg-dashboard: serving {dashboard.url} (Ctrl-C stops)", flush=True)
+        stop = threading.Event()
+        while not stop.wait(0.5):
+            if dashboard.loop is not None and not dashboard.loop.alive:
+                print("cpg-dashboard: error: the simulation thread ended", file=sys.stderr)
+                return 1
+    except KeyboardInterrupt:
+        print("cpg-dashboard: stopping", file=sys.stderr)
+    finally:
+        dashboard.stop()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

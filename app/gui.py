@@ -1,0 +1,501 @@
+"""The page: controls (callbacks only put commands), readouts, uPlot plots, the scene view.
+
+:class:`DashboardView` is what the simulation loop hands poses, plots and readouts to.
+Callbacks run in viser's threads and never touch the simulation: they validate and
+put a command. Programmatic widget updates (client None) are ignored by callbacks.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import threading
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import viser
+import viser.uplot as uplot
+
+from cpg.constants import (
+    COUPLING_LIMIT,
+    GAIT_NAMES,
+    GAITS,
+    LAYER_LIMITS,
+    LEG_OF_PAIR,
+    PULSE_LIMITS,
+    STRATEGY_LABELS,
+    Couplings,
+    LayerDrive,
+)
+from cpg.transitions import plan_for
+
+from . import commands as cmd
+from .scene import FootTrails, NetworkView, RobotView, add_ground
+
+STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
+PLOT_POINTS = 300
+"""Points per plotted series (the rolling window is decimated to this)."""
+COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#ff7f0e")
+LAYER_LABELS = {"rate_per_s": "a", "drive": "f", "sine_gain": "k1", "sine_rad_per_s": "k2"}
+LAYER_STEPS = {"rate_per_s": 0.1, "drive": 0.5, "sine_gain": 0.005, "sine_rad_per_s": 0.5}
+PULSE_LABELS = {"gain_ratio": "R_P", "duration_s": "T_P (s)", "rise_fraction": "eta_R", "fall_fraction": "eta_F"}
+STRATEGY_TEXT = {cmd.PAPER_STRATEGY: "paper's strategy for this pair", **STRATEGY_LABELS}
+TRAIL_S = 1.0
+
+
+def help_text(name: str) -> str:
+    """A help page of static/help (fixed names only; nothing from the page becomes a path)."""
+    if name not in ("gait", "network", "run", "plots", "export"):
+        raise ValueError(f"help page {name!r}: unknown")
+    return (STATIC_DIR / "help" / f"{name}.md").read_text(encoding="utf-8")
+
+
+def _decimate(rows: np.ndarray, n: int = PLOT_POINTS) -> np.ndarray:
+    if len(rows) <= n:
+        return rows
+    index = np.linspace(0, len(rows) - 1, n).round().astype(int)
+    return rows[index]
+
+
+def _finite(a: np.ndarray, fill: float = 0.0) -> np.ndarray:
+    """uPlot reads NaN as a number (and a band with NaN fills everything): no NaN is sent."""
+    return np.where(np.isfinite(a), a, fill)
+
+
+def _series(label: str, colour: str, width: float = 1.5, **extra) -> dict:
+    return {"label": label, "stroke": colour, "width": width, **extra}
+
+
+class DashboardView:
+    """Builds the GUI and scene on ``server``; callbacks write into ``commands``."""
+
+    def __init__(self, server: viser.ViserServer, commands: cmd.Commands, settings: cmd.Settings, urdf):
+        self.server = server
+        self.commands = commands
+        self.settings = settings.validate()
+        self.loop = None  # set by the Dashboard once the loop exists (for export)
+        self._gui_lock = threading.Lock()
+        self.follow_camera = self.settings.follow_camera
+        self.plot_window_s = self.settings.plot_window_s
+        self.last_readout = None
+        self.errors: list[str] = []
+        server.gui.configure_theme(control_width="large", show_share_button=False)
+        server.scene.set_up_direction("+z")
+        add_ground(server)
+        self.robot = RobotView(server, urdf)
+        self.network = NetworkView(server)
+        self.trails = FootTrails(server)
+        self._last_base = None
+        self._last_trail = 0.0
+        self._last_camera = 0.0
+        self._build_gui()
+        server.on_client_connect(self._on_connect)
+
+    # ------------------------------------------------------------------ GUI
+    def _build_gui(self) -> None:
+        gui = self.server.gui
+        s = self.settings
+        self.readout_md = gui.add_markdown("**Gait seen:** -")
+        self.message_md = gui.add_markdown(" ")
+        tabs = gui.add_tab_group()
+
+        # -- Gait tab
+        with tabs.add_tab("Gait", viser.Icon.WALK):
+            self.gait_buttons = gui.add_button_group("Target gait", GAIT_NAMES)
+            self.gait_buttons.on_click(self._on_gait)
+            self.strategy = gui.add_dropdown(
+                "Strategy", tuple(STRATEGY_TEXT[k] for k in cmd.STRATEGY_CHOICES),
+                initial_value=STRATEGY_TEXT[s.strategy],
+            )
+            self.use_edited = gui.add_checkbox("Use edited parameters", False)
+            self.pair_target = gui.add_dropdown("Parameters for target", GAIT_NAMES, initial_value="trot")
+            self.pair_target.on_update(lambda e: self._fill_pair_defaults())
+            with gui.add_folder("Power Pair (Appendix C)"):
+                self.pulse_inputs = {
+                    k: gui.add_number(PULSE_LABELS[k], 1.0 if k == "gain_ratio" else 0.1,
+                                      min=lo, max=hi, step=0.001)
+                    for k, (lo, hi) in PULSE_LIMITS.items()
+                }
+                self.pulse_neurons = [gui.add_checkbox(f"stimulate neuron {n}", n in (1, 3)) for n in (1, 2, 3, 4)]
+            with gui.add_folder("Wait interval of F(x1)"):
+                self.window_lo = gui.add_number("from", 0.0, min=0.0, max=2.0, step=0.001)
+                self.window_hi = gui.add_number("to", 2.0, min=0.0, max=2.0, step=0.001)
+            with gui.add_folder("Help", expand_by_default=False):
+                gui.add_markdown(help_text("gait"))
+
+        # -- Network tab
+        with tabs.add_tab("Network", viser.Icon.TOPOLOGY_STAR_3):
+            self.layer_sliders: dict[str, dict[str, viser.GuiSliderHandle]] = {}
+            for layer in ("hip", "knee"):
+                with gui.add_folder(f"MLR, {layer} layer"):
+                    values = getattr(s, layer)
+                    self.layer_sliders[layer] = {}
+                    for k, (lo, hi) in LAYER_LIMITS.items():
+                        hi_shown = min(hi, {"rate_per_s": 40.0, "drive": 120.0, "sine_gain": 1.0,
+                                            "sine_rad_per_s": 120.0}[k])
+                        slider = gui.add_slider(
+                            f"{LAYER_LABELS[k]}^{layer[0]}", min=lo if k == "rate_per_s" else 0.0,
+                            max=hi_shown, step=LAYER_STEPS[k], initial_value=float(values[k]),
+                            marks=self._paper_marks(layer, k, s.gait),
+                        )
+                        slider.on_update(self._on_layers)
+                        self.layer_sliders[layer][k] = slider
+            with gui.add_folder("Couplings"):
+                paper = Couplings()
+                self.coupling_sliders = {}
+                for k in cmd.COUPLING_FIELDS:
+                    slider = gui.add_slider(
+                        k, min=-1.0, max=1.0, step=0.01, initial_value=float(s.couplings[k]),
+                        marks=((getattr(paper, k), "paper"), (0.0, "0")),
+                    )
+                    slider.on_update(self._on_couplings)
+                    self.coupling_sliders[k] = slider
+            gui.add_button("Reset to paper values", icon=viser.Icon.RESTORE).on_click(self._on_paper_values)
+            with gui.add_folder("Help", expand_by_default=False):
+                gui.add_markdown(help_text("network"))
+
+        # -- Run tab
+        with tabs.add_tab("Run", viser.Icon.PLAYER_PLAY):
+            self.run_buttons = gui.add_button_group("Run", ("play", "pause", "step", "reset"))
+            self.run_buttons.on_click(self._on_run)
+            self.speed = gui.add_slider("Speed (x real time)", min=0.25, max=4.0, step=0.25,
+                                        initial_value=float(s.speed), marks=((0.25, "0.25"), (1.0, "1"), (4.0, "4")))
+            self.speed.on_update(self._on_speed)
+            self.mapping = gui.add_dropdown("Mapping", tuple(cmd.MAPPING_LABELS[m] for m in cmd.MAPPINGS),
+                                            initial_value=cmd.MAPPING_LABELS[s.mapping])
+            self.mapping.on_update(self._on_mapping)
+            self.perturb = gui.add_button_group("Perturb hip neurons", ("constant", "random", "noise 0.008", "noise 0.005"))
+            self.perturb.on_click(self._on_perturb)
+            self.auto_reset = gui.add_checkbox("Reset automatically after a fall", s.auto_reset)
+            self.auto_reset.on_update(self._on_auto_reset)
+            self.follow = gui.add_checkbox("Camera follows the robot", s.follow_camera)
+            self.follow.on_update(self._on_follow)
+            self.window_slider = gui.add_slider("Plot window (s)", min=1.0, max=20.0, step=0.5,
+                                                initial_value=float(s.plot_window_s))
+            self.window_slider.on_update(self._on_plot_window)
+            with gui.add_folder("Help", expand_by_default=False):
+                gui.add_markdown(help_text("run"))
+
+        # -- Export tab
+        with tabs.add_tab("Export", viser.Icon.DOWNLOAD):
+            self.export_span = gui.add_number("Last N seconds", float(s.export_s), min=1.0, max=120.0, step=1.0)
+            gui.add_button("Download CSV", icon=viser.Icon.FILE_SPREADSHEET).on_click(self._on_export_csv)
+            gui.add_button("Download settings JSON", icon=viser.Icon.SETTINGS).on_click(self._on_export_json)
+            with gui.add_folder("Help", expand_by_default=False):
+                gui.add_markdown(help_text("export"))
+
+        # -- Plots
+        with gui.add_folder("Plots"):
+            self._build_plots()
+            with gui.add_folder("Help", expand_by_default=False):
+                gui.add_markdown(help_text("plots"))
+        self._layers_shown = self._slider_layers()
+        self._couplings_shown = self._slider_couplings()
+        self._fill_pair_defaults()
+
+    def _build_plots(self) -> None:
+        gui = self.server.gui
+        z = np.zeros(2)
+        t = np.array([0.0, 1.0])
+        self.plot_hip = gui.add_uplot(
+            (t,) + (z,) * 4,
+            ({"label": "t (s)"},) + tuple(_series(f"x{i + 1}", COLOURS[i]) for i in range(4)),
+            title="hip neurons x1-x4", aspect=2.2,
+        )
+        self.plot_knee = gui.add_uplot(
+            (t,) + (z,) * 4,
+            ({"label": "t (s)"},) + tuple(_series(f"x{i + 5}", COLOURS[i]) for i in range(4)),
+            title="knee neurons x5-x8", aspect=2.2,
+        )
+        self.plot_f = gui.add_uplot(
+            (t, z, z, z, z),
+            (
+                {"label": "t (s)"},
+                _series("F(x1)", "#333333"),
+                _series("window high", "rgba(44,160,44,0.6)", 1.0),
+                _series("window low", "rgba(44,160,44,0.6)", 1.0),
+                _series("command / execution", "#9467bd", 1.0),
+            ),
+            bands=({"series": (2, 3), "fill": "rgba(44,160,44,0.25)"},),
+            scales={"y": {"auto": False, "range": (0.0, 2.0)}},
+            title="F(x1) and the successful interval", aspect=2.2,
+        )
+        self.plot_phase = gui.add_uplot(
+            (np.array([0.0, 1.0]), z),
+            ({"label": "x1"}, _series("x5 vs x1", "#8c564b", points={"show": False})),
+            scales={"x": {"time": False, "auto": False, "range": (-0.1, 1.8)},
+                    "y": {"auto": False, "range": (-0.1, 1.8)}},
+            title="hip-knee phase portrait x5 vs x1", aspect=1.3,
+        )
+        self.plot_feet = gui.add_uplot(
+            (t,) + (z,) * 4,
+            ({"label": "t (s)"},) + tuple(_series(LEG_OF_PAIR[k], COLOURS[k], 2.0) for k in range(4)),
+            scales={"y": {"auto": False, "range": (-0.2, 4.0)}},
+            title="footfalls (raised: stance)", aspect=2.2,
+        )
+
+    @staticmethod
+    def _paper_marks(layer: str, key: str, gait: str | None = None):
+        """Marks at the paper's value of each gait (Table "gait parameter"), labelled by initials."""
+        by_value: dict[float, list[str]] = {}
+        for name in GAIT_NAMES:
+            value = float(getattr(getattr(GAITS[name], layer), key))
+            by_value.setdefault(value, []).append(name[:2] if name == "pronk" else name[0].upper())
+        return tuple((v, "/".join(labels)) for v, labels in sorted(by_value.items()))
+
+    # ------------------------------------------------------------ callbacks
+    def _put(self, command_factory) -> None:
+        """Build (validating) and queue a command; a bad value shows as the message."""
+        try:
+            self.commands.put(command_factory())
+        except (ValueError, TypeError) as exc:
+            self.message_md.content = f"**Input rejected:** {exc}"
+
+    def _on_gait(self, event) -> None:
+        target = event.target.value
+        self._put(lambda: self._transition_command(target))
+
+    def _transition_command(self, target: str) -> cmd.Transition:
+        choice = next(k for k, v in STRATEGY_TEXT.items() if v == self.strategy.value)
+        strategy = None if choice == cmd.PAPER_STRATEGY else choice
+        if not self.use_edited.value:
+            return cmd.Transition(target, strategy)
+        pulse = window = None
+        if strategy in ("power_pair", "wait_power_pair") or (strategy is None and self._paper_strategy(target) in ("power_pair", "wait_power_pair")):
+            pulse = {k: float(h.value) for k, h in self.pulse_inputs.items()}
+            pulse["neurons"] = [n for n, box in zip((1, 2, 3, 4), self.pulse_neurons) if box.value]
+        if strategy in ("wait_switch", "wait_power_pair") or (strategy is None and self._paper_strategy(target) in ("wait_switch", "wait_power_pair")):
+            window = (float(self.window_lo.value), float(self.window_hi.value))
+        if strategy is None:
+            strategy = self._paper_strategy(target)
+        return cmd.Transition(target, strategy, pulse, window)
+
+    def _paper_strategy(self, target: str) -> str | None:
+        current = self.last_gait()
+        if current == target:
+            return None
+        return plan_for(current, target).strategy
+
+    def last_gait(self) -> str:
+        net = getattr(self.loop, "sim", None)
+        return net.network.gait if net is not None else self.settings.gait
+
+    def _fill_pair_defaults(self) -> None:
+        """Fill pulse and window fields with Appendix C's values for (current gait, chosen target)."""
+        source, target = self.last_gait(), self.pair_target.value
+        if source == target:
+            return
+        try:
+            pp = plan_for(source, target, "wait_power_pair", window=plan_for(source, target).window or (0.0, 2.0))
+        except ValueError:
+            return
+        for k, handle in self.pulse_inputs.items():
+            handle.value = float(getattr(pp.pulse, k))
+        for n, box in zip((1, 2, 3, 4), self.pulse_neurons):
+            box.value = n in pp.pulse.neurons
+        self.window_lo.value, self.window_hi.value = (float(v) for v in pp.window)
+
+    def _slider_layers(self) -> tuple[dict, dict]:
+        return tuple({k: float(h.value) for k, h in self.layer_sliders[layer].items()} for layer in ("hip", "knee"))
+
+    def _slider_couplings(self) -> dict:
+        return {k: float(h.value) for k, h in self.coupling_sliders.items()}
+
+    def _on_layers(self, event) -> None:
+        if event.client is None:
+            return
+        hip, knee = self._slider_layers()
+        self._layers_shown = (hip, knee)
+        self._put(lambda: cmd.SetLayers(hip, knee))
+
+    def _on_couplings(self, event) -> None:
+        if event.client is None:
+            return
+        values = self._slider_couplings()
+        self._couplings_shown = values
+        self._put(lambda: cmd.SetCouplings(values))
+
+    def _on_paper_values(self, event) -> None:
+        gait = self.last_gait()
+        hip, knee = asdict(GAITS[gait].hip), asdict(GAITS[gait].knee)
+        self._set_sliders(hip, knee, asdict(Couplings()))
+        self._put(lambda: cmd.SetLayers(hip, knee))
+        self._put(lambda: cmd.SetCouplings(Couplings()))
+
+    def _set_sliders(self, hip: dict, knee: dict, couplings: dict | None) -> None:
+        with self._gui_lock:
+            for layer, values in (("hip", hip), ("knee", knee)):
+                for k, handle in self.layer_sliders[layer].items():
+                    v = float(np.clip(values[k], handle.min, handle.max))
+                    if abs(handle.value - v) > 1e-9:
+                        handle.value = v
+            self._layers_shown = (dict(hip), dict(knee))
+            if couplings is not None:
+                for k, handle in self.coupling_sliders.items():
+                    v = float(np.clip(couplings[k], handle.min, handle.max))
+                    if abs(handle.value - v) > 1e-9:
+                        handle.value = v
+                self._couplings_shown = dict(couplings)
+
+    def _on_run(self, event) -> None:
+        action = event.target.value
+        factory = {"play": cmd.Play, "pause": cmd.Pause, "step": cmd.Step, "reset": cmd.Reset}.get(action)
+        if factory is None:
+            self.message_md.content = f"**Input rejected:** run action {action!r}"
+            return
+        self._put(factory)
+
+    def _on_speed(self, event) -> None:
+        if event.client is None:
+            return
+        value = self.speed.value
+        self._put(lambda: cmd.SetSpeed(value))
+
+    def _on_mapping(self, event) -> None:
+        if event.client is None:
+            return
+        label = self.mapping.value
+        name = next((k for k, v in cmd.MAPPING_LABELS.items() if v == label), label)
+        self._put(lambda: cmd.SetMapping(name))
+
+    def _on_perturb(self, event) -> None:
+        kind = {"constant": "constant", "random": "random", "noise 0.008": "noise_large",
+                "noise 0.005": "noise_small"}.get(event.target.value, event.target.value)
+        self._put(lambda: cmd.Perturb(kind))
+
+    def _on_auto_reset(self, event) -> None:
+        if event.client is None:
+            return
+        value = self.auto_reset.value
+        self._put(lambda: cmd.SetAutoReset(value))
+
+    def _on_follow(self, event) -> None:
+        self.follow_camera = bool(self.follow.value)
+
+    def _on_plot_window(self, event) -> None:
+        try:
+            self.plot_window_s = cmd._number("plot window", self.window_slider.value, *cmd.PLOT_WINDOW_LIMITS_S)
+        except ValueError as exc:
+            self.message_md.content = f"**Input rejected:** {exc}"
+
+    def _on_export_csv(self, event) -> None:
+        if event.client is None or self.loop is None:
+            return
+        try:
+            text = self.loop.export_csv(self.export_span.value)
+        except ValueError as exc:
+            self.message_md.content = f"**Input rejected:** {exc}"
+            return
+        event.client.send_file_download(f"cpg8-trace-{time.strftime('%Y%m%d-%H%M%S')}.csv", text.encode())
+
+    def view_settings(self) -> cmd.Settings:
+        """The settings shown on the page (view options and strategy choices)."""
+        s = cmd.Settings(**asdict(self.settings))
+        choice = next(k for k, v in STRATEGY_TEXT.items() if v == self.strategy.value)
+        s.strategy = choice
+        s.plot_window_s = float(self.plot_window_s)
+        s.export_s = float(self.export_span.value)
+        s.follow_camera = bool(self.follow_camera)
+        if self.use_edited.value:
+            s.pulse = {k: float(h.value) for k, h in self.pulse_inputs.items()}
+            s.pulse["neurons"] = [n for n, box in zip((1, 2, 3, 4), self.pulse_neurons) if box.value]
+            s.window = [float(self.window_lo.value), float(self.window_hi.value)]
+        return s
+
+    def settings_json(self) -> str:
+        base = self.view_settings()
+        if self.loop is not None:
+            base = self.loop.current_settings(base)
+        return base.to_json()
+
+    def _on_export_json(self, event) -> None:
+        if event.client is None:
+            return
+        try:
+            text = self.settings_json()
+        except ValueError as exc:
+            self.message_md.content = f"**Cannot export settings:** {exc}"
+            return
+        event.client.send_file_download("cpg8-settings.json", text.encode())
+
+    def _on_connect(self, client: viser.ClientHandle) -> None:
+        client.camera.position = (1.1, -1.3, 0.7)
+        client.camera.look_at = (0.0, -0.3, 0.2)
+
+    # --------------------------------------------------------- from the loop
+    def show_pose(self, state, robot_rows) -> None:
+        with self.server.atomic():
+            self.robot.set_base(state.base_position_m, state.base_quat_xyzw)
+            self.robot.set_joints(state.joint_angles_rad)
+            self.network.set_potentials(state.neuron_x)
+            self.network.follow(state.base_position_m)
+        now = time.perf_counter()
+        if now - self._last_trail > 0.1:
+            self._last_trail = now
+            rows = robot_rows.last(TRAIL_S)
+            if len(rows) > 2:
+                feet = rows[::2, 8:20].reshape(-1, 4, 3)
+                self.trails.set_paths(feet)
+        if self.follow_camera and now - self._last_camera > 0.1:
+            self._last_camera = now
+            base = np.asarray(state.base_position_m, float)
+            if self._last_base is not None:
+                delta = base - self._last_base
+                delta[2] = 0.0
+                if np.all(np.isfinite(delta)) and np.linalg.norm(delta) > 1e-4:
+                    for client in self.server.get_clients().values():
+                        if client.camera.update_timestamp != 0.0:
+                            client.camera.position = client.camera.position + delta
+            self._last_base = base
+
+    def show_plots(self, network_rows, robot_rows, marks) -> None:
+        rows = _decimate(network_rows.last(self.plot_window_s))
+        if len(rows) < 2:
+            return
+        t = rows[:, 0]
+        self.plot_hip.data = (t,) + tuple(_finite(rows[:, 1 + i]) for i in range(4))
+        self.plot_knee.data = (t,) + tuple(_finite(rows[:, 5 + i]) for i in range(4))
+        lo, hi = marks.window if marks.window is not None else (0.0, 0.0)
+        spikes = np.zeros_like(t)
+        for when in (marks.command_s, marks.execute_s):
+            if when is not None and t[0] <= when <= t[-1]:
+                spikes[int(np.argmin(np.abs(t - when)))] = 2.0
+        self.plot_f.data = (t, _finite(rows[:, 9]), np.full_like(t, hi), np.full_like(t, lo), spikes)
+        # x1 against x5: uPlot needs no sorting when the x scale has a fixed range.
+        phase = network_rows.last(min(self.plot_window_s, 1.5))
+        phase = _decimate(phase, 400)
+        self.plot_phase.data = (_finite(phase[:, 1]), _finite(phase[:, 5]))
+        feet = _decimate(robot_rows.last(self.plot_window_s))
+        if len(feet) >= 2:
+            self.plot_feet.data = (feet[:, 0],) + tuple(k + 0.6 * _finite(feet[:, 20 + k]) for k in range(4))
+
+    def show_readout(self, r, net) -> None:
+        self.last_readout = r
+        lags = ", ".join(f"{v:.2f}" for v in r.lags) if r.lags and all(math.isfinite(v) for v in r.lags) else "-"
+        period = f"{r.period_s:.3f} s" if math.isfinite(r.period_s) else "-"
+
+        def num(v, fmt):
+            return format(v, fmt) if math.isfinite(v) else "-"
+
+        rtf = num(r.rtf, ".2f")
+        state = "playing" if r.playing else "paused"
+        self.readout_md.content = (
+            f"**Gait seen:** {r.reading} &nbsp; (lags {lags}; period {period})  \n"
+            f"**Symmetry:** {r.symmetry}  \n"
+            f"**Command:** {r.gait_command} &nbsp; **Transition:** {r.transition}  \n"
+            f"**Speed** {num(r.forward_speed_m_per_s, '.2f')} m/s &nbsp; **height** {num(r.height_m, '.3f')} m"
+            f" &nbsp; **roll** {num(math.degrees(r.roll_rad) if math.isfinite(r.roll_rad) else math.nan, '.1f')}°"
+            f" &nbsp; **pitch** {num(math.degrees(r.pitch_rad) if math.isfinite(r.pitch_rad) else math.nan, '.1f')}°  \n"
+            f"**t** = {r.t_s:.2f} s &nbsp; {state} at {r.speed:g}x &nbsp; **RTF** {rtf}"
+            f" &nbsp; mapping {cmd.MAPPING_LABELS.get(r.mapping, r.mapping)}"
+        )
+        self.message_md.content = f"**{r.message}**" if r.message else " "
+        # Sliders follow the network (a transition changes the MLR parameters).
+        hip = {k: float(getattr(net.hip, k)) for k in cmd.LAYER_FIELDS}
+        knee = {k: float(getattr(net.knee, k)) for k in cmd.LAYER_FIELDS}
+        couplings = asdict(net.couplings)
+        if len(self.commands) == 0 and ((hip, knee) != self._layers_shown or couplings != self._couplings_shown):
+            self._set_sliders(hip, knee, couplings)
+            self._fill_pair_defaults()

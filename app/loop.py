@@ -1,0 +1,463 @@
+"""The one simulation thread: owns the Go1Simulation (and through it the LiveNetwork).
+
+Each frame it applies the pending commands, advances the simulation by the wall time
+since the last frame times the chosen speed, records into bounded buffers, and hands
+poses, plots and readouts to the view (:class:`app.gui.DashboardView`). No other
+thread touches PyBullet or the network.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+import traceback
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from cpg.constants import GAITS, PERTURBATIONS, Couplings, LayerDrive
+from cpg.transitions import f_of_x1, plan_for
+from robots.frames import roll_pitch_yaw_xyzw
+from robots.constants import FOOT_RADIUS_M
+
+from . import commands as cmd
+from .record import RingBuffer, merge_on_time, to_csv
+
+FRAME_S = 1.0 / 40.0
+"""Target frame period: scene pose at 40 Hz."""
+PLOT_EVERY_S = 1.0 / 25.0
+"""Plots at 25 Hz."""
+READOUT_EVERY_S = 0.25
+CLASSIFY_EVERY_S = 0.5
+CHUNK_S = 0.005
+"""Sim span per robot sample (robot buffer at 200 Hz)."""
+MAX_DEBT_S = 0.1
+"""Most simulated time owed after a slow frame; beyond it the run falls behind (RTF < 1)."""
+NETWORK_COLUMNS = ("t_s",) + tuple(f"x{i}" for i in range(1, 9)) + ("F_x1",)
+ROBOT_COLUMNS = (
+    ("t_s", "base_x_m", "base_y_m", "base_z_m", "roll_rad", "pitch_rad", "yaw_rad", "forward_speed_m_per_s")
+    + tuple(f"foot{k}_{a}_m" for k in range(1, 5) for a in "xyz")
+    + tuple(f"contact{k}" for k in range(1, 5))
+)
+NETWORK_RATE_HZ = 500.0
+NETWORK_CAPACITY = int(120 * NETWORK_RATE_HZ)
+ROBOT_CAPACITY = int(120 / CHUNK_S)
+CONTACT_HEIGHT_M = FOOT_RADIUS_M + 0.012
+"""A foot whose centre is below this height counts as on the ground (footfall diagram)."""
+
+
+@dataclass
+class Readout:
+    """What the page shows as text; written by the loop, read by the view."""
+
+    t_s: float = 0.0
+    playing: bool = True
+    speed: float = 1.0
+    rtf: float = float("nan")
+    gait_command: str = "walk"
+    reading: str = "-"
+    lags: tuple = ()
+    period_s: float = float("nan")
+    symmetry: str = "-"
+    transition: str = "idle"
+    forward_speed_m_per_s: float = float("nan")
+    height_m: float = float("nan")
+    roll_rad: float = float("nan")
+    pitch_rad: float = float("nan")
+    message: str = ""
+    mapping: str = "linear"
+    fallen: bool = False
+
+
+@dataclass
+class Marks:
+    """Times of the last transition command and its execution (F(x1) plot markers)."""
+
+    command_s: float | None = None
+    execute_s: float | None = None
+    window: tuple[float, float] | None = None
+
+
+class SimulationLoop:
+    """The simulation thread. ``view`` may be None (tests, benchmarks)."""
+
+    def __init__(self, settings: cmd.Settings, commands: cmd.Commands, view=None, sim=None):
+        from robots.sim import Go1Simulation
+
+        self.settings = settings.validate()
+        self.commands = commands
+        self.view = view
+        self.sim = sim if sim is not None else Go1Simulation(gait=self.settings.gait, mapping=self.settings.mapping)
+        self.network_rows = RingBuffer(NETWORK_COLUMNS, NETWORK_CAPACITY)
+        self.robot_rows = RingBuffer(ROBOT_COLUMNS, ROBOT_CAPACITY)
+        self.readout = Readout(mapping=self.settings.mapping, speed=self.settings.speed,
+                               gait_command=self.settings.gait)
+        self.marks = Marks()
+        self.playing = True
+        self.speed = self.settings.speed
+        self.auto_reset = self.settings.auto_reset
+        self.frames = 0
+        self.pose_pushes = 0
+        self.plot_pushes = 0
+        self.latencies_s: list[float] = []  # put -> applied, last 1000 commands
+        self.applied = 0
+        self._lock = threading.Lock()  # guards settings snapshot for export
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._last_net_t = -math.inf
+        self._pending_step_s = 0.0
+        self._noise: list[tuple[float, float]] = []  # (end_t_s, amplitude) of running noises
+        self._rng = np.random.default_rng(0)
+        self._fall_seen_wall: float | None = None
+        self._rtf_window: list[tuple[float, float]] = []
+        self._apply_initial()
+
+    # ---------------------------------------------------------------- setup
+    def _apply_initial(self) -> None:
+        s = self.settings
+        net = self.sim.network
+        default = self.settings.with_gait_defaults(s.gait)
+        if s.hip != default.hip or s.knee != default.knee:
+            net.set_layers(hip=LayerDrive(**s.hip), knee=LayerDrive(**s.knee))
+        if s.couplings != asdict(Couplings()):
+            net.set_couplings(Couplings(**s.couplings))
+
+    # --------------------------------------------------------------- thread
+    def start(self) -> None:
+        self._thread = threading.Thread(target=self._run, name="cpg8-simulation", daemon=True)
+        self._thread.start()
+
+    def stop(self, timeout_s: float = 5.0) -> None:
+        self._stop.set()
+        self.commands.wakeup.set()
+        if self._thread is not None:
+            self._thread.join(timeout_s)
+        self.sim.close()
+
+    @property
+    def alive(self) -> bool:
+        return self._thread is not None and self._thread.is_alive()
+
+    def _run(self) -> None:
+        last_wall = time.perf_counter()
+        next_plot = next_readout = next_classify = last_wall
+        while not self._stop.is_set():
+            start = time.perf_counter()
+            try:
+                self.apply_commands()
+                elapsed = start - last_wall
+                self.advance_for_wall(elapsed)
+                now = time.perf_counter()
+                self._publish_pose()
+                if now >= next_plot:
+                    self._publish_plots()
+                    next_plot = now + PLOT_EVERY_S
+                if now >= next_classify:
+                    self._classify()
+                    next_classify = now + CLASSIFY_EVERY_S
+                if now >= next_readout:
+                    self._publish_readout()
+                    next_readout = now + READOUT_EVERY_S
+                self._check_fall()
+            except Exception as exc:  # nothing ends the server: report, reset, go on
+                self._recover(exc)
+            last_wall = start
+            self.frames += 1
+            delay = FRAME_S - (time.perf_counter() - start)
+            if delay > 0:
+                self.commands.wakeup.wait(delay)
+                self.commands.wakeup.clear()
+
+    def _recover(self, exc: Exception) -> None:
+        kind = type(exc).__name__
+        where = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
+        text = f"{kind}: {exc}"
+        if where is not None:
+            text += f" ({where.filename.rsplit('/', 1)[-1]}:{where.lineno})"
+        self.readout.message = f"error at t = {self.sim.t_s:.2f} s, robot reset: {text}"
+        try:
+            self.sim.reset(self.sim.network.gait)
+        except Exception as inner:  # pragma: no cover - a broken reset: stop advancing
+            self.playing = False
+            self.readout.message += f"; reset failed ({inner}); paused"
+        self._after_reset()
+        self._publish_readout()
+
+    # ------------------------------------------------------------- commands
+    def apply_commands(self) -> int:
+        """Apply every pending command now; returns how many."""
+        items = self.commands.drain()
+        for put_time, command in items:
+            try:
+                self._apply(command)
+                self.readout.message = "" if not isinstance(command, cmd.Transition) else self.readout.message
+            except ValueError as exc:
+                self.readout.message = str(exc)
+            self.latencies_s.append(time.perf_counter() - put_time)
+            self.applied += 1
+        if len(self.latencies_s) > 1000:
+            del self.latencies_s[:-1000]
+        if items:
+            self._publish_readout()
+        return len(items)
+
+    def _apply(self, c) -> None:
+        net = self.sim.network
+        if isinstance(c, cmd.Transition):
+            source = net.gait
+            if c.target == source and getattr(net, "status", "idle") == "idle":
+                self.readout.message = f"already in {source}"
+                return
+            plan = None
+            if c.strategy is not None or c.pulse is not None or c.window is not None:
+                plan = plan_for(source, c.target, c.strategy, c.pulse, c.window)
+            net.command(c.target, plan)
+            used = getattr(net, "plan", None) or plan or plan_for(source, c.target)
+            self.marks = Marks(command_s=net.t_s, execute_s=None, window=getattr(used, "window", None))
+            self.readout.gait_command = c.target
+            self.readout.message = ""
+        elif isinstance(c, cmd.SetLayers):
+            net.set_layers(hip=c.hip, knee=c.knee)
+        elif isinstance(c, cmd.SetCouplings):
+            net.set_couplings(c.couplings)
+        elif isinstance(c, cmd.Play):
+            self.playing = True
+        elif isinstance(c, cmd.Pause):
+            self.playing = False
+        elif isinstance(c, cmd.Step):
+            self._pending_step_s += c.span_s
+        elif isinstance(c, cmd.Reset):
+            gait = c.gait or net.gait
+            self.sim.reset(gait)
+            self._after_reset()
+            self.readout.gait_command = gait
+        elif isinstance(c, cmd.SetSpeed):
+            self.speed = c.speed
+        elif isinstance(c, cmd.Perturb):
+            self._perturb(c.kind)
+        elif isinstance(c, cmd.SetMapping):
+            self.sim.set_mapping(c.mapping)
+            self.readout.mapping = c.mapping
+        elif isinstance(c, cmd.SetAutoReset):
+            self.auto_reset = c.enabled
+        else:  # pragma: no cover - Commands.put admits only the types above
+            raise ValueError(f"command {c!r}: unknown")
+
+    def _after_reset(self) -> None:
+        self.network_rows.clear()
+        self.robot_rows.clear()
+        self._last_net_t = -math.inf
+        self._noise.clear()
+        self.marks = Marks()
+        self._fall_seen_wall = None
+        self._rtf_window.clear()
+
+    # Fig. "5gaits and perturbations"(f): perturbations of the hip neurons' x (neurons 1-4).
+    def _perturb(self, kind: str) -> None:
+        state = self.sim.network.stepper.state  # (1, 3, 8); x is row 0
+        if kind == "constant":
+            state[0, 0, :4] += PERTURBATIONS.constant
+        elif kind == "random":
+            a = PERTURBATIONS.random_amplitude
+            state[0, 0, :4] += self._rng.uniform(-a, a, 4)
+        else:
+            start, end, amplitude = PERTURBATIONS.noise[0 if kind == "noise_large" else 1]
+            self._noise.append((self.sim.t_s + (end - start), amplitude))
+        self.readout.message = f"perturbation: {kind.replace('_', ' ')} at t = {self.sim.t_s:.2f} s"
+
+    # -------------------------------------------------------------- advance
+    def advance_for_wall(self, wall_elapsed_s: float) -> float:
+        """Advance by wall_elapsed_s times the speed (plus any single steps). Returns sim seconds."""
+        owed = self._pending_step_s
+        self._pending_step_s = 0.0
+        if self.playing:
+            owed += min(max(wall_elapsed_s, 0.0) * self.speed, MAX_DEBT_S * self.speed)
+        self._debt = getattr(self, "_debt", 0.0) + owed
+        done = 0.0
+        while self._debt >= CHUNK_S - 1e-12:
+            self._advance_chunk()
+            self._debt -= CHUNK_S
+            done += CHUNK_S
+        if self.playing:
+            now = time.perf_counter()
+            self._rtf_window.append((now, done / self.speed))
+            while self._rtf_window and self._rtf_window[0][0] < now - 2.0:
+                self._rtf_window.pop(0)
+        return done
+
+    def _advance_chunk(self) -> None:
+        if self._noise:
+            # Uniform noise on x1..x4, one draw a millisecond, while a noise perturbation runs.
+            state = self.sim.network.stepper.state
+            for k in range(int(round(CHUNK_S / 0.001))):
+                amplitude = max(a for _, a in self._noise)
+                state[0, 0, :4] += self._rng.uniform(-amplitude, amplitude, 4)
+                self.sim.advance(0.001)
+            self._noise = [(end, a) for end, a in self._noise if end > self.sim.t_s]
+        else:
+            self.sim.advance(CHUNK_S)
+        x = np.asarray(self.sim.network.x, float)
+        if not np.all(np.isfinite(x)):
+            raise FloatingPointError(f"network state is not finite at t = {self.sim.t_s:.3f} s: x = {x}")
+        self._record()
+        self._note_execution()
+
+    def _note_execution(self) -> None:
+        if self.marks.command_s is None or self.marks.execute_s is not None:
+            return
+        net = self.sim.network
+        for event in reversed(list(getattr(net, "events", ()))):
+            if event.t_s < self.marks.command_s - 1e-9:
+                break
+            if event.kind == "execute":  # cpg.live.EVENT_KINDS
+                self.marks.execute_s = float(event.t_s)
+                return
+
+    def _record(self) -> None:
+        t, x = self.sim.neuron_trace()
+        new = t > self._last_net_t + 1e-12
+        if np.any(new):
+            t, x = t[new], x[new]
+            keep = max(1, int(round(1.0 / (NETWORK_RATE_HZ * self.sim.physics_dt_s))))
+            if np.isfinite(self._last_net_t):
+                phase = np.round(t / self.sim.physics_dt_s).astype(np.int64) % keep == 0
+            else:
+                phase = np.ones(len(t), bool)
+            dx1 = np.gradient(x[:, 0], t) if len(t) > 1 else np.zeros(1)
+            f = f_of_x1(x[:, 0], dx1)
+            rows = np.column_stack([t, x, np.atleast_1d(f)])[phase]
+            if len(rows):
+                self.network_rows.append(rows)
+            self._last_net_t = float(t[-1])
+        state = self.sim.state()
+        self._state = state
+        roll, pitch, yaw = roll_pitch_yaw_xyzw(state.base_quat_xyzw)
+        recent = self.robot_rows.last(0.5)
+        speed = float("nan")
+        if len(recent) > 1 and state.t_s - recent[0, 0] > 0.05:
+            d = state.base_position_m[:2] - recent[0, 1:3]
+            speed = float((d[0] * math.cos(yaw) + d[1] * math.sin(yaw)) / (state.t_s - recent[0, 0]))
+        feet = np.asarray(state.foot_positions_m, float)
+        contact = (feet[:, 2] < CONTACT_HEIGHT_M).astype(float)
+        self.robot_rows.append(
+            np.concatenate([[state.t_s], state.base_position_m, [roll, pitch, yaw, speed], feet.ravel(), contact])
+        )
+
+    # -------------------------------------------------------------- reading
+    def _classify(self) -> None:
+        from cpg.classify import classify
+
+        rows = self.network_rows.last(2.5)
+        if len(rows) < 50:
+            self.readout.reading = "-"
+            return
+        reading = classify(rows[:, 0], rows[:, 1:5])
+        self.readout.reading = reading.label
+        self.readout.lags = tuple(float(v) for v in reading.lags)
+        self.readout.period_s = float(reading.period_s)
+        self.readout.symmetry = symmetry_text(reading)
+
+    def _check_fall(self) -> None:
+        if not self.sim.fallen():
+            self._fall_seen_wall = None
+            self.readout.fallen = False
+            return
+        self.readout.fallen = True
+        now = time.perf_counter()
+        if self._fall_seen_wall is None:
+            self._fall_seen_wall = now
+            self.readout.message = f"the robot fell at t = {self.sim.metrics.fall_time_s:.2f} s" + (
+                "; resetting" if self.auto_reset else "; press reset"
+            )
+            self._publish_readout()
+        elif self.auto_reset and now - self._fall_seen_wall > 1.0:
+            message = self.readout.message.replace("; resetting", "; robot was reset")
+            self.sim.reset(self.sim.network.gait)
+            self._after_reset()
+            self.readout.message = message
+
+    def rtf(self) -> float:
+        """Real-time factor over the last 2 s of wall time, relative to the chosen speed."""
+        w = self._rtf_window
+        if len(w) < 2 or w[-1][0] - w[0][0] < 0.5:
+            return float("nan")
+        return sum(d for _, d in w[1:]) / (w[-1][0] - w[0][0])
+
+    def _update_readout(self) -> Readout:
+        r = self.readout
+        net = self.sim.network
+        r.t_s = self.sim.t_s
+        r.playing = self.playing
+        r.speed = self.speed
+        r.rtf = self.rtf()
+        status = net.status_text() if hasattr(net, "status_text") else getattr(net, "status", "idle")
+        events = list(getattr(net, "events", ()))
+        if events and events[-1].kind == "cancel":
+            status = f"cancelled: {events[-1].detail}"
+        elif status.startswith("executed") and self.marks.execute_s is not None:
+            status += f"; outcome: {r.reading}"
+        r.transition = status
+        if len(self.robot_rows):
+            last = self.robot_rows.last(0.0)[-1]
+            r.forward_speed_m_per_s = float(last[7])
+            r.height_m, r.roll_rad, r.pitch_rad = float(last[3]), float(last[4]), float(last[5])
+        return r
+
+    # -------------------------------------------------------------- publish
+    def _publish_pose(self) -> None:
+        state = getattr(self, "_state", None)
+        if self.view is None or state is None:
+            return
+        self.view.show_pose(state, self.robot_rows)
+        self.pose_pushes += 1
+
+    def _publish_plots(self) -> None:
+        if self.view is None:
+            return
+        self.view.show_plots(self.network_rows, self.robot_rows, self.marks)
+        self.plot_pushes += 1
+
+    def _publish_readout(self) -> None:
+        r = self._update_readout()
+        if self.view is not None:
+            net = self.sim.network
+            self.view.show_readout(r, net)
+
+    # ---------------------------------------------------------------- export
+    def export_csv(self, span_s: float) -> str:
+        """Traces (neurons, F(x1)) and robot state of the last span_s seconds as CSV."""
+        span_s = cmd._number("export span", span_s, *cmd.EXPORT_LIMITS_S)
+        net = self.network_rows.last(span_s)
+        robot = self.robot_rows.last(span_s)
+        return to_csv(NETWORK_COLUMNS + ROBOT_COLUMNS[1:], merge_on_time(net, robot))
+
+    def current_settings(self, base: cmd.Settings) -> cmd.Settings:
+        """``base`` (the page's view settings) with what the running network really uses."""
+        net = self.sim.network
+        out = cmd.Settings(**asdict(base))
+        out.gait = net.gait
+        out.mapping = self.sim.mapping
+        out.speed = self.speed
+        out.hip = {k: float(getattr(net.hip, k)) for k in cmd.LAYER_FIELDS}
+        out.knee = {k: float(getattr(net.knee, k)) for k in cmd.LAYER_FIELDS}
+        out.couplings = asdict(net.couplings)
+        out.auto_reset = self.auto_reset
+        return out.validate()
+
+
+def symmetry_text(reading) -> str:
+    """H, K and H/K of the measured rhythm (cpg.symmetry from its phase lags); '-' if unstable."""
+    from cpg.symmetry import symmetries_from_lags
+
+    if not getattr(reading, "stable", False):
+        return "-"
+    try:
+        report = symmetries_from_lags(reading.lags, tolerance=0.12)
+    except ValueError:
+        return "-"
+    return f"H = {report.H_name}, K = {report.K_name}, H/K = {report.H_over_K_short}"
+
+
+def paper_layers(gait: str) -> tuple[LayerDrive, LayerDrive]:
+    return GAITS[gait].hip, GAITS[gait].knee

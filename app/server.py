@@ -1,0 +1,106 @@
+"""The dashboard as one object: viser server, scene and GUI, simulation thread."""
+
+from __future__ import annotations
+
+import ipaddress
+import socket
+import time
+
+import viser
+
+from . import commands as cmd
+from .gui import DashboardView
+from .loop import SimulationLoop
+from .meshes import cached_urdf, load_urdf
+
+LOOPBACK_WARNING = (
+    "warning: listening on {host}, not on loopback: anyone who can reach port {port} "
+    "can control the simulation"
+)
+
+
+def is_loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def check_port_free(host: str, port: int) -> None:
+    """Raise OSError with a clear line when host:port cannot be bound (viser would move on)."""
+    if not 1 <= int(port) <= 65535:
+        raise ValueError(f"port = {port}: allowed range is [1, 65535]")
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    with socket.socket(family, socket.SOCK_STREAM) as sock:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            sock.bind((host, int(port)))
+        except OSError as exc:
+            raise OSError(f"port {port} on {host} is busy or not available ({exc.strerror}); "
+                          "choose another with --port") from None
+
+
+def free_port(host: str = "127.0.0.1") -> int:
+    with socket.socket() as sock:
+        sock.bind((host, 0))
+        return int(sock.getsockname()[1])
+
+
+class Dashboard:
+    """Start with :meth:`start`, stop with :meth:`stop` (idempotent)."""
+
+    def __init__(self, settings: cmd.Settings | None = None, host: str = "127.0.0.1", port: int = 8080,
+                 log=print, cache_dir=None):
+        self.settings = (settings or cmd.Settings()).validate()
+        self.host = host
+        self.port = int(port)
+        self.log = log
+        self.cache_dir = cache_dir
+        self.server: viser.ViserServer | None = None
+        self.loop: SimulationLoop | None = None
+        self.view: DashboardView | None = None
+        self.commands = cmd.Commands()
+        self.timings: dict[str, float] = {}
+
+    @property
+    def url(self) -> str:
+        host = f"[{self.host}]" if ":" in self.host else self.host
+        return f"http://{host}:{self.port}"
+
+    def start(self) -> "Dashboard":
+        t0 = time.perf_counter()
+        check_port_free(self.host, self.port)
+        if not is_loopback(self.host):
+            self.log(LOOPBACK_WARNING.format(host=self.host, port=self.port))
+        urdf_path = cached_urdf(self.cache_dir, log=self.log)
+        self.timings["mesh_cache_s"] = time.perf_counter() - t0
+        urdf = load_urdf(urdf_path)
+        self.timings["urdf_load_s"] = time.perf_counter() - t0
+        self.server = viser.ViserServer(host=self.host, port=self.port, label="cpg8 dashboard", verbose=False)
+        try:
+            if self.server.get_port() != self.port:
+                raise OSError(f"port {self.port} on {self.host} is busy; choose another with --port")
+            self.view = DashboardView(self.server, self.commands, self.settings, urdf)
+            self.loop = SimulationLoop(self.settings, self.commands, self.view)
+            self.view.loop = self.loop
+            self.loop.start()
+        except BaseException:
+            self.stop()
+            raise
+        self.timings["ready_s"] = time.perf_counter() - t0
+        return self
+
+    def stop(self) -> None:
+        if self.loop is not None:
+            self.loop.stop()
+        if self.server is not None:
+            self.server.stop()
+            self.server = None
+
+    def __enter__(self):
+        return self.start()
+
+    def __exit__(self, *exc):
+        self.stop()
