@@ -1,0 +1,147 @@
+"""The command line, run as users run it: ``python -m cpg ...`` in a subprocess."""
+
+import json
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from cpg.constants import PAPER_TRANSITIONS, initial_state
+from cpg.cli import CSV_HEADER, read_csv
+
+
+def cpg(*args, cwd=None, timeout=300):
+    return subprocess.run(
+        [sys.executable, "-m", "cpg", *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=timeout
+    )
+
+
+def ok(proc):
+    assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stderr
+    return proc.stdout
+
+
+def test_simulate_writes_the_csv_format(tmp_path):
+    out = tmp_path / "run.csv"
+    ok(cpg("simulate", "--gait", "walk", "--duration", "0.5", "--dt", "1e-4", "--out", out))
+    lines = out.read_text().splitlines()
+    assert lines[0] == CSV_HEADER == "t,x1,x2,x3,x4,x5,x6,x7,x8"
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert data.shape == (5001, 9)  # t = 0 plus one row per step
+    np.testing.assert_array_equal(data[0, 1:], initial_state()[0])
+    assert data[0, 0] == 0.0
+    np.testing.assert_allclose(np.diff(data[:, 0]), 1e-4, rtol=1e-6)
+    t, x = read_csv(str(out))
+    assert t.size == 5001 and x.shape == (5001, 8)
+
+
+def test_simulate_then_classify_bound(tmp_path):
+    out = tmp_path / "bound.csv"
+    text = ok(cpg("simulate", "--gait", "bound", "--duration", "3", "--out", out))
+    assert "bound" in text
+    js = tmp_path / "c.json"
+    text = ok(cpg("classify", out, "--json", js))
+    assert text.startswith("bound:")
+    reading = json.loads(js.read_text())
+    assert reading["label"] == "bound" and reading["period_s"] == pytest.approx(0.2130, rel=5e-3)
+
+
+def test_transition_walk_to_trot_json(tmp_path):
+    out, js = tmp_path / "run.csv", tmp_path / "result.json"
+    ok(cpg("transition", "--from", "walk", "--to", "trot", "--command-time", "1.0", "--duration", "3",
+           "--dt", "1e-4", "--out", out, "--json", js))
+    result = json.loads(js.read_text())
+    for key in ("strategy", "command_time", "execution_time", "outcome"):
+        assert key in result
+    assert result["strategy"] == "wait_switch"
+    lo, hi = PAPER_TRANSITIONS[("walk", "trot")].window
+    assert result["command_time"] == 1.0 and result["execution_time"] >= 1.0
+    assert lo <= result["F_at_execution"] <= hi
+    t, x = read_csv(str(out))
+    assert t[0] == 0.0 and t[-1] == pytest.approx(3.0) and t.size == 30001
+
+
+def test_transition_other_strategy_and_literal_clock(tmp_path):
+    js = tmp_path / "r.json"
+    ok(cpg("transition", "--from", "pronk", "--to", "walk", "--strategy", "switch", "--command-time", "0.5",
+           "--duration", "1.5", "--dt", "5e-4", "--literal-clock", "--json", js))
+    result = json.loads(js.read_text())
+    assert result["strategy"] == "switch" and result["execution_time"] == pytest.approx(0.5)
+    assert result["clock_restart"] is False and result["pulse"] is None
+
+
+def test_table_small_run(tmp_path):
+    js = tmp_path / "table.json"
+    text = ok(cpg("table", "--trials", "2", "--variants", "paper", "--settle", "2", "--after", "2.5",
+                  "--dt", "5e-4", "--json", js))
+    assert "paper's claim" in text and "(a) paper's strategy" in text
+    data = json.loads(js.read_text())
+    assert len(data["entries"]) == 20
+    assert all(e["n_trials"] == 2 for e in data["entries"])
+
+
+def test_windows_walk_to_trot(tmp_path):
+    js = tmp_path / "w.json"
+    text = ok(cpg("windows", "--from", "walk", "--to", "trot", "--trials", "60", "--settle", "5", "--after", "3",
+                  "--json", js))
+    assert "F in [" in text and "paper's strategy wait_switch" in text
+    data = json.loads(js.read_text())
+    assert data["strategy"] == "switch" and len(data["trials"]) == 60
+    assert any(not iv["wraps"] and iv["low"] < 1.70 and iv["high"] > 1.52 for iv in data["intervals"])
+
+
+def test_symmetry_trot():
+    text = ok(cpg("symmetry", "--gait", "trot", "--dt", "5e-4"))
+    assert "D2(k, omega^2)" in text and "Z4(omega)" in text
+
+
+def test_gamma_sweep_command(tmp_path):
+    js = tmp_path / "g.json"
+    text = ok(cpg("gamma-sweep", "--gammas", "-0.6", "-0.53", "--duration", "16", "--analyse", "4", "--json", js))
+    assert "paper: phase 0.25-0.62" in text
+    rows = json.loads(js.read_text())["rows"]
+    assert [r["gamma"] for r in rows] == [-0.6, -0.53]
+    assert rows[0]["stable"] and not rows[1]["stable"]
+
+
+BAD = [
+    (["simulate", "--gait", "gallop", "--out", "x.csv"], "gallop"),
+    (["simulate", "--dt", "0", "--out", "x.csv"], "dt = 0"),
+    (["simulate", "--dt=-1e-4", "--out", "x.csv"], "dt = -1e-4"),
+    (["simulate", "--dt", "2e-3", "--out", "x.csv"], "(0, 0.001]"),
+    (["simulate", "--dt", "nan", "--out", "x.csv"], "nan"),
+    (["simulate", "--duration", "nan", "--out", "x.csv"], "nan"),
+    (["simulate", "--duration", "-2", "--out", "x.csv"], "-2"),
+    (["simulate", "--duration", "abc", "--out", "x.csv"], "abc"),
+    (["transition", "--from", "walk", "--to", "trot", "--strategy", "fly"], "fly"),
+    (["transition", "--from", "walk", "--to", "trot", "--command-time", "5", "--duration", "3"], "command time = 5.0"),
+    (["transition", "--from", "walk", "--to", "trot", "--command-time", "nan"], "nan"),
+    (["transition", "--from", "walk", "--to", "walk"], "walk"),
+    (["transition", "--from", "walk", "--to", "bound", "--strategy", "wait_switch", "--duration", "2"], "window"),
+    (["transition", "--from", "walk", "--to", "trot", "--window", "1.9", "1.2", "--duration", "2"], "window"),
+    (["windows", "--from", "bound", "--to", "trot", "--trials", "0"], "0"),
+    (["table", "--trials", "-5"], "-5"),
+    (["gamma-sweep", "--gammas", "5"], "gamma = 5.0"),
+    (["classify", "missing.csv"], "missing.csv"),
+    (["classify", "bad.csv"], "bad.csv"),
+    (["classify", "short.csv"], "short.csv"),
+    (["symmetry", "--gait", "amble"], "amble"),
+    (["fly"], "fly"),
+]
+
+
+def test_bad_input_one_line_exit_2_no_traceback(tmp_path):
+    (tmp_path / "bad.csv").write_text("time,a,b\n1,2,3\n")
+    (tmp_path / "short.csv").write_text(CSV_HEADER + "\n0,1,2,3\n")
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        procs = list(pool.map(lambda a: cpg(*a[0], cwd=tmp_path), BAD))
+    for (args, needle), proc in zip(BAD, procs):
+        assert proc.returncode == 2, (args, proc.stderr)
+        assert "Traceback" not in proc.stderr, (args, proc.stderr)
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1, (args, proc.stderr)
+        assert needle in lines[0], (args, lines[0])
+        assert proc.stdout == "", (args, proc.stdout)
