@@ -31,8 +31,11 @@ Definition (all times from the samples given; neurons 1-based in labels, 0-based
    cycle of neuron 1 apart, within half a cycle), and each lag changes by at most
    ``stability`` cycle between consecutive cycles. Otherwise the label is
    ``"unstable"`` (still reporting lags and nearest template).
-   Limits: there is no hysteresis, so sample-to-sample noise around a mid-level
-   crossing produces extra crossings and reads "unstable"; a swing that grows or
+   Crossings use a Schmitt trigger: one counts only if the signal has been below
+   mid-level - ``hysteresis`` x swing (5 %) since the previous one, so sample noise
+   of up to about +-0.01 around the level adds no crossings (measured: the five gaits
+   plus uniform noise +-0.01 keep their labels; +-0.02 reads "unstable" except bound).
+   Limits: a swing that grows or
    shrinks by more than ~15 % per cycle can leave early cycles of the window below its
    mid-level and read "no rhythm".
 7. **Invalid rhythm**: stable, but no template within tolerance. The label is the
@@ -160,22 +163,38 @@ def _check_inputs(t_s: np.ndarray, x: np.ndarray, batch: bool, n_cycles, toleran
     return t, np.ascontiguousarray(xs[..., :4])
 
 
-def _upward_crossings(t: np.ndarray, x: np.ndarray, level: np.ndarray, start: np.ndarray):
-    """Crossing times of x (m, n, 4) upward through level (n, 4) at samples >= start (n,).
+def _upward_crossings(
+    t: np.ndarray, x: np.ndarray, level: np.ndarray, start: np.ndarray, rearm: np.ndarray | None = None
+):
+    """Crossing times of x (m, n, c) upward through level (n, c) at samples >= start (n,).
 
-    Returns (trial, neuron, time) arrays sorted by trial, neuron, time.
+    With ``rearm`` (n, c), a Schmitt trigger: a crossing counts only if the signal was
+    below ``rearm`` at some sample since the previous upward crossing (so noise around
+    the level cannot add crossings). Returns (trial, neuron, time) sorted by trial,
+    neuron, time.
     """
     below = x[:-1] < level
     above = x[1:] >= level
-    idx = np.arange(x.shape[0] - 1)[:, None, None]
-    mask = below & above & (idx >= start[None, :, None])
-    k, trial, neuron = np.nonzero(mask)
+    k, trial, neuron = np.nonzero(below & above)
+    order = np.lexsort((k, neuron, trial))
+    k, trial, neuron = k[order], trial[order], neuron[order]
+    if rearm is not None and k.size:
+        # Low samples counted cumulatively; a raw crossing is valid iff a low sample lies
+        # between it and the previous raw crossing of the same series (or the window start).
+        # The trigger runs from the first sample; only then is the window applied.
+        low = np.cumsum(x[:-1] < rearm, axis=0, dtype=np.int32)  # (m-1, n, c)
+        here = low[k, trial, neuron]
+        same = np.concatenate([[False], (trial[1:] == trial[:-1]) & (neuron[1:] == neuron[:-1])])
+        prev = np.where(same, np.concatenate([[0], here[:-1]]), 0)
+        keep = here - prev > 0
+        k, trial, neuron = k[keep], trial[keep], neuron[keep]
+    keep = k >= start[trial]
+    k, trial, neuron = k[keep], trial[keep], neuron[keep]
     x0 = x[k, trial, neuron]
     x1 = x[k + 1, trial, neuron]
     frac = (level[trial, neuron] - x0) / (x1 - x0)
     times = t[k] + frac * (t[k + 1] - t[k])
-    order = np.lexsort((times, neuron, trial))
-    return trial[order], neuron[order], times[order]
+    return trial, neuron, times
 
 
 def _no_rhythm(n_cycles: int = 0, period_s: float = math.nan) -> GaitReading:
@@ -190,6 +209,7 @@ def classify_batch(
     tolerance: float = 0.125,
     stability: float = 0.05,
     min_swing: float = 1e-3,
+    hysteresis: float = 0.05,
 ) -> list[GaitReading]:
     """Classify many trials: t_s (m,), x (m, n_trials, k>=4), hip neurons 1-4 in columns 0-3.
 
@@ -197,7 +217,7 @@ def classify_batch(
     remainder works on a few dozen crossing times.
     """
     t, xs = _check_inputs(t_s, x, True, n_cycles, tolerance, stability)
-    return _classify(t, xs, int(n_cycles), float(tolerance), float(stability), float(min_swing))
+    return _classify(t, xs, int(n_cycles), float(tolerance), float(stability), float(min_swing), float(hysteresis))
 
 
 def classify(
@@ -207,21 +227,25 @@ def classify(
     tolerance: float = 0.125,
     stability: float = 0.05,
     min_swing: float = 1e-3,
+    hysteresis: float = 0.05,
 ) -> GaitReading:
     """Classify one trace: t_s (m,), x (m, k>=4) with hip neurons 1-4 in columns 0-3.
 
     Analyses the last ``n_cycles`` cycles of neuron 1; see the module docstring.
     """
     t, xs = _check_inputs(t_s, x, False, n_cycles, tolerance, stability)
-    return _classify(t, xs, int(n_cycles), float(tolerance), float(stability), float(min_swing))[0]
+    return _classify(t, xs, int(n_cycles), float(tolerance), float(stability), float(min_swing), float(hysteresis))[0]
 
 
-def _classify(t, xs, n_cycles, tolerance, stability, min_swing) -> list[GaitReading]:
+def _classify(t, xs, n_cycles, tolerance, stability, min_swing, hysteresis) -> list[GaitReading]:
+    if not 0.0 <= hysteresis < 0.5:
+        raise ValueError(f"hysteresis = {hysteresis}: allowed range is [0, 0.5) of the swing")
     m, n, _ = xs.shape
     # Pass 1: whole-trace mid-level of neuron 1 to locate the analysed window.
     hi, lo = xs.max(axis=0), xs.min(axis=0)  # (n, 4)
     level = 0.5 * (hi + lo)
-    tr, nr, tc = _upward_crossings(t, xs[:, :, :1], level[:, :1], np.zeros(n, dtype=int))
+    rearm = level - hysteresis * (hi - lo)
+    tr, nr, tc = _upward_crossings(t, xs[:, :, :1], level[:, :1], np.zeros(n, dtype=int), rearm[:, :1])
     start = np.full(n, -1, dtype=int)
     counts = np.bincount(tr, minlength=n)
     ends = np.cumsum(counts)
@@ -236,7 +260,7 @@ def _classify(t, xs, n_cycles, tolerance, stability, min_swing) -> list[GaitRead
     lo = np.where(inside[:, :, None], xs, np.inf).min(axis=0)
     level = 0.5 * (hi + lo)
     swing_ok = np.all((hi - lo) >= min_swing, axis=1) & has_enough
-    tr, nr, tc = _upward_crossings(t, xs, level, start)
+    tr, nr, tc = _upward_crossings(t, xs, level, start, level - hysteresis * (hi - lo))
     key = tr * 4 + nr
     bounds = np.searchsorted(key, np.arange(4 * n + 1))
     out = []

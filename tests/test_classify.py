@@ -83,6 +83,13 @@ def test_walk_and_bound_lags_match_table_subgroup(five_gaits):
         assert lag_error(five_gaits[gait][2].lags, GAIT_SYMMETRIES[gait].lags) <= 0.005
 
 
+def test_noise_around_the_mid_level_adds_no_crossings(five_gaits):
+    t, x, reading = five_gaits["walk"]
+    noisy = x + np.random.default_rng(7).uniform(-0.01, 0.01, x.shape)
+    assert classify(t, noisy).label == "walk"
+    assert classify(t, noisy, hysteresis=0.0).label == "unstable"  # without the trigger
+
+
 def test_pronk_locked_one_to_one_to_the_mlr_sinusoid(five_gaits):
     # Documented discrepancy: the paper's Table 4 says 0.209 s, twice the measured period.
     reading = five_gaits["pronk"][2]
