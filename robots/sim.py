@@ -46,10 +46,7 @@ from .kinematics import forward
 from .mappings import VELOCITY_RAD_PER_S, NonFiniteTargetError, make_mapping
 from .metrics import MetricsRecorder
 
-try:  # the live network of cpg (gait commands and transition strategies)
-    from cpg.live import LiveNetwork
-except ImportError:  # pragma: no cover - until cpg.live exists
-    LiveNetwork = None
+from cpg.live import LiveNetwork
 
 START_RAMP_S = 1.0
 """Joint targets blend from the standing pose to the mapped neuron signals over this time
@@ -75,12 +72,8 @@ class RobotState:
     neuron_x: np.ndarray  # (8,), x_1..x_8
 
 
-def _make_network(gait: str, dt_s: float):
-    if LiveNetwork is not None:
-        return LiveNetwork(gait=gait, dt_s=dt_s)
-    from ._fallback_network import FallbackNetwork
-
-    return FallbackNetwork(gait=gait, dt_s=dt_s)
+def _make_network(gait: str, dt_s: float) -> LiveNetwork:
+    return LiveNetwork(gait=gait, dt_s=dt_s)
 
 
 class Go1Simulation:

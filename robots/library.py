@@ -1,0 +1,330 @@
+"""The mapping-function library (paper Fig. "control_architecture") and the top-layer mapping.
+
+Step 1 (preparation), for each gait:
+
+1. a designed foot trajectory (:class:`FootTrajectory`, our design: the paper's Fig.
+   "control_architecture"(b) gives only pictures);
+2. the network is run to its settled gait and one period is cut out;
+3. each neuron's signal is *monotonized within its period* -- the idea of F(x1)
+   (Appendix C, eq. Function_neuron1) with the signal normalised to its swing:
+   s = (x - x_min) / (x_max - x_min), m = s while rising, 2 - s while falling,
+   phase = m / 2 in [0, 1) (:func:`monotonized_phase`);
+4. inverse kinematics of the planar leg turns the trajectory into thigh and calf
+   angles over that period, the leg's time origin being its hip neuron's trough;
+5. a periodic shape-preserving cubic spline (scipy PCHIP over the repeated period) maps
+   each neuron's phase to its joint's angle.
+
+Step 2 (run): :class:`FittedMapping` computes each neuron's phase from its live signal
+(direction from the previous sample) and evaluates the spline of the gait running.
+
+:class:`TopLayerMapping` (section "Top layer for foot trajectory control"): only hip
+neurons 1-4 are read; each gives its leg's phase, a trajectory shape gives the foot
+position, inverse kinematics the hip and knee angles.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+from scipy.interpolate import PchipInterpolator
+
+from cpg.constants import DEFAULT_DT_S, GAIT_NAMES
+from cpg.network import gait_params
+from cpg.stream import Stepper
+
+from . import kinematics
+from .constants import DRIVEN_JOINTS, JOINT_LIMITS
+
+TRAJECTORY_SHAPES = ("half_ellipse", "ellipse", "rectangle", "triangle")
+
+
+@dataclass(frozen=True)
+class FootTrajectory:
+    """A closed foot path in the hip frame (x forward, z up), as a function of the cycle fraction.
+
+    Stance (the first ``duty`` of the cycle) moves the foot backward along the ground
+    line z = -hip_height_m from +stride/2 to -stride/2 around ``x_centre_m``; swing
+    brings it forward, raised by up to ``clearance_m``, along the chosen shape.
+    """
+
+    stride_m: float = 0.14
+    clearance_m: float = 0.05
+    hip_height_m: float = 0.20
+    """Paper Fig. "control_architecture"(b): the hip at (0, 20) above the ground line."""
+    duty: float = 0.5
+    x_centre_m: float = 0.0
+    shape: str = "half_ellipse"
+
+    def __post_init__(self) -> None:
+        if self.shape not in TRAJECTORY_SHAPES:
+            raise ValueError(f"shape {self.shape!r}: allowed are {', '.join(TRAJECTORY_SHAPES)}")
+        checks = {
+            "stride_m": (0.0, 0.3), "clearance_m": (0.0, 0.12), "hip_height_m": (0.12, 0.38),
+            "duty": (0.05, 0.95), "x_centre_m": (-0.15, 0.15),
+        }
+        for name, (low, high) in checks.items():
+            v = getattr(self, name)
+            if not (math.isfinite(v) and low <= v <= high):
+                raise ValueError(f"{name} = {v}: allowed range is [{low}, {high}]")
+
+    def foot_xz(self, cycle) -> np.ndarray:
+        """Foot (x, z) at cycle fraction(s) in [0, 1) (wrapped). Shape (..., 2)."""
+        u = np.mod(np.asarray(cycle, float), 1.0)
+        half = 0.5 * self.stride_m
+        ground = -self.hip_height_m
+        stance = u < self.duty
+        a = np.where(stance, u / self.duty, (u - self.duty) / (1.0 - self.duty))  # 0..1 within the part
+        x = np.empty_like(u)
+        z = np.empty_like(u)
+        if self.shape == "ellipse":
+            # Stance: lower half of an ellipse (front to back), swing: its upper half.
+            ang = np.where(stance, math.pi * a, math.pi + math.pi * a)  # 0..pi stance, pi..2pi swing
+            x = self.x_centre_m + half * np.cos(ang)
+            z = ground + 0.5 * self.clearance_m * (1.0 - np.sin(ang))
+            return np.stack([x, z], axis=-1)
+        # Stance: straight line backward on the ground (common to the other shapes).
+        x_st = self.x_centre_m + half - self.stride_m * a
+        if self.shape == "half_ellipse":
+            ang = math.pi * a
+            x_sw = self.x_centre_m - half * np.cos(ang)
+            z_sw = ground + self.clearance_m * np.sin(ang)
+        elif self.shape == "rectangle":
+            # lift (first quarter), carry forward (middle half), lower (last quarter)
+            lift = np.clip(a / 0.25, 0, 1)
+            carry = np.clip((a - 0.25) / 0.5, 0, 1)
+            lower = np.clip((a - 0.75) / 0.25, 0, 1)
+            ease = lambda v: 0.5 - 0.5 * np.cos(math.pi * v)  # noqa: E731
+            x_sw = self.x_centre_m - half + self.stride_m * ease(carry)
+            z_sw = ground + self.clearance_m * (ease(lift) - ease(lower))
+        else:  # triangle: straight up-forward to the apex at mid-stride, straight down-forward
+            ease = 0.5 - 0.5 * np.cos(math.pi * a)
+            x_sw = self.x_centre_m - half + self.stride_m * ease
+            z_sw = ground + self.clearance_m * (1.0 - np.abs(2.0 * ease - 1.0))
+        x = np.where(stance, x_st, x_sw)
+        z = np.where(stance, ground, z_sw)
+        return np.stack([x, z], axis=-1)
+
+
+# Our design of the five gaits' foot trajectories (the paper shows them only as a figure).
+# The same path for the four two-beat and one-beat gaits; the four-beat walk keeps three
+# feet on the ground (duty 0.75) and takes a shorter step.
+GAIT_TRAJECTORIES: Mapping[str, FootTrajectory] = MappingProxyType(
+    {
+        "walk": FootTrajectory(stride_m=0.10, clearance_m=0.04, duty=0.75),
+        "trot": FootTrajectory(),
+        "pace": FootTrajectory(),
+        "bound": FootTrajectory(),
+        "pronk": FootTrajectory(),
+    }
+)
+
+SETTLE_S = 6.0
+"""The library cuts its period out of the network after this much time (the gait has settled)."""
+
+
+def monotonized_phase(x, rising, x_min, x_max) -> np.ndarray:
+    """Phase in [0, 1) of a neuron from its value and direction (the idea of F(x1)).
+
+    s = clip((x - x_min) / (x_max - x_min), 0, 1); rising: s / 2, falling: 1 - s / 2.
+    Continuous at the peak (s = 1 either way) and, on the circle, at the trough.
+    """
+    s = np.clip((np.asarray(x, float) - x_min) / (x_max - x_min), 0.0, 1.0)
+    return np.mod(np.where(rising, 0.5 * s, 1.0 - 0.5 * s), 1.0)
+
+
+@dataclass
+class GaitLibrary:
+    """Library entries of one gait (arrays in neuron order, index i is neuron i+1)."""
+
+    gait: str
+    trajectory: FootTrajectory
+    period_s: float
+    x_min: np.ndarray  # (8,)
+    x_max: np.ndarray  # (8,)
+    splines: list  # 8 periodic splines, phase -> joint angle (rad)
+    phase_to_cycle: list  # 8 tables (phase knots, unwrapped cycle fraction) for linear interpolation
+    trough_t_s: np.ndarray  # (8,) time of each neuron's trough that starts its period
+    t_s: np.ndarray  # the stretch used, (m,)
+    x: np.ndarray  # (m, 8) the neuron signals over that period
+    angles_rad: np.ndarray  # (m, 8) the designed joint angles over that period
+
+    def joint_angles(self, phase: np.ndarray) -> np.ndarray:
+        """Joint angles (8,) for phases (8,) of neurons 1..8."""
+        return np.array([float(self.splines[i](phase[i])) for i in range(8)])
+
+    def cycle_of(self, neuron_index: int, phase) -> np.ndarray:
+        """Fraction of the period since its leg's hip-neuron trough, at this phase of a neuron (0-based index)."""
+        knots, cyc = self.phase_to_cycle[neuron_index]
+        u = knots[0] + np.mod(np.asarray(phase, float) - knots[0], 1.0)
+        return np.mod(np.interp(u, knots, cyc), 1.0)
+
+
+def _monotone_knots(phase: np.ndarray, values: np.ndarray, min_step: float = 1e-9):
+    """Phase made non-decreasing (unwrapped, running max), then strictly increasing knots."""
+    unwrapped = np.unwrap(phase, period=1.0)
+    unwrapped = unwrapped - np.floor(unwrapped[0])
+    mono = np.maximum.accumulate(unwrapped)
+    keep = [0]
+    for k in range(1, mono.size):
+        if mono[k] - mono[keep[-1]] >= min_step and mono[k] < mono[0] + 1.0 - min_step:
+            keep.append(k)
+    keep = np.array(keep)
+    return mono[keep], values[keep], keep
+
+
+def build_gait_library(gait: str, trajectory: FootTrajectory | None = None, dt_s: float = DEFAULT_DT_S) -> GaitLibrary:
+    """Step 1 of the two-step framework for one gait."""
+    if gait not in GAIT_NAMES:
+        raise ValueError(f"gait {gait!r}: allowed are {', '.join(GAIT_NAMES)}")
+    trajectory = GAIT_TRAJECTORIES[gait] if trajectory is None else trajectory
+    stepper = Stepper(gait_params(gait), dt_s)
+    stepper.advance(SETTLE_S)
+    t, x = stepper.advance(2.0, 1)
+    # Period of neuron 1 from its upward mid-level crossings.
+    mid = 0.5 * (x[:, 0].max() + x[:, 0].min())
+    up = np.flatnonzero((x[:-1, 0] < mid) & (x[1:, 0] >= mid))
+    if up.size < 4:
+        raise RuntimeError(f"gait {gait}: network shows no rhythm after {SETTLE_S} s")
+    period_steps = int(round((up[-1] - up[0]) / (up.size - 1)))
+    period_s = period_steps * dt_s
+    # Window: one period per neuron starting at its trough before a crossing, taken from
+    # a three-period stretch so every neuron's trough lies inside.
+    seg = slice(up[0], up[0] + 3 * period_steps)
+    ts, xs = t[seg], x[seg]
+    x_min = xs.min(axis=0)
+    x_max = xs.max(axis=0)
+    dx = np.gradient(xs, axis=0)
+    rising = dx > 0
+    n = period_steps
+    troughs = np.empty(8, dtype=int)
+    for i in range(8):
+        # the last minimum before the steep rise in the middle period
+        mid_i = 0.5 * (x_max[i] + x_min[i])
+        ups = np.flatnonzero((xs[:-1, i] < mid_i) & (xs[1:, i] >= mid_i))
+        ups = ups[(ups >= n) & (ups < 2 * n)]
+        u0 = ups[0]
+        lo = max(0, u0 - n // 2)
+        troughs[i] = lo + int(np.argmin(xs[lo:u0 + 1, i]))
+    splines, tables = [], []
+    angles = np.empty((n, 8))
+    for i in range(8):
+        leg = i % 4
+        hip_trough = troughs[leg]
+        # Hip and knee of a leg are fitted over the same stretch (one period from the hip
+        # neuron's trough), so the leg's path is reproduced even where the gait is not
+        # exactly periodic (the walk's period varies by about 1 % from cycle to cycle).
+        idx = hip_trough + np.arange(n + 1)
+        idx = np.clip(idx, 0, len(ts) - 1)
+        cycle = ((idx - hip_trough) / n) % 1.0
+        q1, q2 = kinematics.inverse(trajectory.foot_xz(cycle))
+        theta = q1 if i < 4 else q2
+        phase = monotonized_phase(xs[idx, i], rising[idx, i], x_min[i], x_max[i])
+        knots, vals, keep = _monotone_knots(phase[:-1], theta[:-1])
+        # Periodic, shape-preserving piecewise cubic (PCHIP on the data repeated over
+        # three periods): no overshoot, so the map stays within the angles it was fitted on.
+        knots_3 = np.concatenate([knots - 1.0, knots, knots + 1.0])
+        vals_3 = np.concatenate([vals, vals, vals])
+        spline = PchipInterpolator(knots_3, vals_3, extrapolate=False)
+        splines.append(_PeriodicSpline(spline, knots[0]))
+        cyc_unwrapped = np.unwrap(cycle[:-1][keep], period=1.0)
+        tables.append((np.append(knots, knots[0] + 1.0), np.append(cyc_unwrapped, cyc_unwrapped[0] + 1.0)))
+        if i < 4:
+            angles[:, i] = q1[:-1]
+        else:
+            angles[:, i] = q2[:-1]
+    return GaitLibrary(gait, trajectory, period_s, x_min, x_max, splines, tables, ts[troughs], ts, xs, angles)
+
+
+class _PeriodicSpline:
+    """A periodic piecewise cubic on [start, start + 1), evaluated at any phase."""
+
+    def __init__(self, spline: PchipInterpolator, start: float):
+        self.spline = spline
+        self.start = start
+
+    def __call__(self, phase):
+        u = self.start + np.mod(np.asarray(phase, float) - self.start, 1.0)
+        return self.spline(u)
+
+
+@functools.lru_cache(maxsize=None)
+def gait_library(gait: str) -> GaitLibrary:
+    """The library entry of one gait with the default trajectory (built once per process)."""
+    return build_gait_library(gait)
+
+
+LOWER = np.array([JOINT_LIMITS[j].lower_rad for j in DRIVEN_JOINTS])
+UPPER = np.array([JOINT_LIMITS[j].upper_rad for j in DRIVEN_JOINTS])
+
+
+class _PhaseTracker:
+    """Direction of each neuron from the previous sample (rising if it has not fallen)."""
+
+    def __init__(self):
+        self.reset()
+
+    def reset(self) -> None:
+        self.prev = None
+        self.rising = np.ones(8, dtype=bool)
+
+    def update(self, x: np.ndarray) -> np.ndarray:
+        if self.prev is not None:
+            d = x - self.prev
+            self.rising = np.where(d > 0, True, np.where(d < 0, False, self.rising))
+        self.prev = np.array(x, float)
+        return self.rising
+
+
+class FittedMapping:
+    """Step 2: joint angle = spline of the running gait (phase of the neuron). Clipped to the URDF limits."""
+
+    name = "fitted"
+
+    def __init__(self):
+        self.tracker = _PhaseTracker()
+
+    def reset(self) -> None:
+        self.tracker.reset()
+
+    def phases(self, x: np.ndarray, gait: str) -> np.ndarray:
+        lib = gait_library(gait)
+        rising = self.tracker.update(np.asarray(x, float))
+        return monotonized_phase(x, rising, lib.x_min, lib.x_max)
+
+    def targets(self, x: np.ndarray, gait: str, t_s: float) -> np.ndarray:
+        lib = gait_library(gait)
+        return np.clip(lib.joint_angles(self.phases(x, gait)), LOWER, UPPER)
+
+
+class TopLayerMapping:
+    """Hip neurons 1-4 give each leg's cycle fraction; the foot path and IK give both joints."""
+
+    name = "top_layer"
+
+    def __init__(self, shape: str = "half_ellipse", trajectory: FootTrajectory | None = None):
+        if shape not in TRAJECTORY_SHAPES:
+            raise ValueError(f"shape {shape!r}: allowed are {', '.join(TRAJECTORY_SHAPES)}")
+        self.shape = shape
+        self.trajectory = trajectory
+        self.tracker = _PhaseTracker()
+
+    def reset(self) -> None:
+        self.tracker.reset()
+
+    def path(self, gait: str) -> FootTrajectory:
+        base = self.trajectory if self.trajectory is not None else GAIT_TRAJECTORIES[gait]
+        return FootTrajectory(base.stride_m, base.clearance_m, base.hip_height_m, base.duty, base.x_centre_m, self.shape)
+
+    def targets(self, x: np.ndarray, gait: str, t_s: float) -> np.ndarray:
+        lib = gait_library(gait)
+        x = np.asarray(x, float)
+        rising = self.tracker.update(x)
+        phase = monotonized_phase(x[:4], rising[:4], lib.x_min[:4], lib.x_max[:4])
+        cycles = np.array([lib.cycle_of(i, phase[i]) for i in range(4)])
+        q1, q2 = kinematics.inverse(self.path(gait).foot_xz(cycles))
+        return np.clip(np.concatenate([q1, q2]), LOWER, UPPER)
