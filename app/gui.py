@@ -112,14 +112,14 @@ class DashboardView:
             self.use_edited = gui.add_checkbox("Use edited parameters", False)
             self.pair_target = gui.add_dropdown("Parameters for target", GAIT_NAMES, initial_value="trot")
             self.pair_target.on_update(lambda e: self._fill_pair_defaults())
-            with gui.add_folder("Power Pair (Appendix C)"):
+            with gui.add_folder("Power Pair (Appendix C)", expand_by_default=False):
                 self.pulse_inputs = {
                     k: gui.add_number(PULSE_LABELS[k], 1.0 if k == "gain_ratio" else 0.1,
                                       min=lo, max=hi, step=0.001)
                     for k, (lo, hi) in PULSE_LIMITS.items()
                 }
                 self.pulse_neurons = [gui.add_checkbox(f"stimulate neuron {n}", n in (1, 3)) for n in (1, 2, 3, 4)]
-            with gui.add_folder("Wait interval of F(x1)"):
+            with gui.add_folder("Wait interval of F(x1)", expand_by_default=False):
                 self.window_lo = gui.add_number("from", 0.0, min=0.0, max=2.0, step=0.001)
                 self.window_hi = gui.add_number("to", 2.0, min=0.0, max=2.0, step=0.001)
             with gui.add_folder("Help", expand_by_default=False):
@@ -186,11 +186,14 @@ class DashboardView:
             with gui.add_folder("Help", expand_by_default=False):
                 gui.add_markdown(help_text("export"))
 
-        # -- Plots
-        with gui.add_folder("Plots"):
+        # -- Plots: a panel of their own, docked left of the scene
+        self.plot_panel = gui.add_panel()
+        with self.plot_panel.add_tab("Live plots", viser.Icon.CHART_LINE):
             self._build_plots()
             with gui.add_folder("Help", expand_by_default=False):
                 gui.add_markdown(help_text("plots"))
+        self.plot_panel.dock_left()
+        self.plot_panel.set_width(380)
         self._layers_shown = self._slider_layers()
         self._couplings_shown = self._slider_couplings()
         self._fill_pair_defaults()
@@ -202,12 +205,12 @@ class DashboardView:
         self.plot_hip = gui.add_uplot(
             (t,) + (z,) * 4,
             ({"label": "t (s)"},) + tuple(_series(f"x{i + 1}", COLOURS[i]) for i in range(4)),
-            title="hip neurons x1-x4", aspect=2.2,
+            scales={"x": {"time": False}}, title="hip neurons x1-x4", aspect=2.2,
         )
         self.plot_knee = gui.add_uplot(
             (t,) + (z,) * 4,
             ({"label": "t (s)"},) + tuple(_series(f"x{i + 5}", COLOURS[i]) for i in range(4)),
-            title="knee neurons x5-x8", aspect=2.2,
+            scales={"x": {"time": False}}, title="knee neurons x5-x8", aspect=2.2,
         )
         self.plot_f = gui.add_uplot(
             (t, z, z, z, z),
@@ -219,20 +222,20 @@ class DashboardView:
                 _series("command / execution", "#9467bd", 1.0),
             ),
             bands=({"series": (2, 3), "fill": "rgba(44,160,44,0.25)"},),
-            scales={"y": {"auto": False, "range": (0.0, 2.0)}},
+            scales={"x": {"time": False}, "y": {"auto": False, "range": (0.0, 2.0)}},
             title="F(x1) and the successful interval", aspect=2.2,
         )
         self.plot_phase = gui.add_uplot(
             (np.array([0.0, 1.0]), z),
             ({"label": "x1"}, _series("x5 vs x1", "#8c564b", points={"show": False})),
-            scales={"x": {"time": False, "auto": False, "range": (-0.1, 1.8)},
-                    "y": {"auto": False, "range": (-0.1, 1.8)}},
+            scales={"x": {"time": False, "auto": False, "range": (0.0, 1.0)},
+                    "y": {"auto": False, "range": (0.0, 1.0)}},
             title="hip-knee phase portrait x5 vs x1", aspect=1.3,
         )
         self.plot_feet = gui.add_uplot(
             (t,) + (z,) * 4,
             ({"label": "t (s)"},) + tuple(_series(LEG_OF_PAIR[k], COLOURS[k], 2.0) for k in range(4)),
-            scales={"y": {"auto": False, "range": (-0.2, 4.0)}},
+            scales={"x": {"time": False}, "y": {"auto": False, "range": (-0.2, 4.0)}},
             title="footfalls (raised: stance)", aspect=2.2,
         )
 
@@ -441,14 +444,17 @@ class DashboardView:
         if self.follow_camera and now - self._last_camera > 0.1:
             self._last_camera = now
             base = np.asarray(state.base_position_m, float)
-            if self._last_base is not None:
-                delta = base - self._last_base
-                delta[2] = 0.0
-                if np.all(np.isfinite(delta)) and np.linalg.norm(delta) > 1e-4:
-                    for client in self.server.get_clients().values():
-                        if client.camera.update_timestamp != 0.0:
-                            client.camera.position = client.camera.position + delta
-            self._last_base = base
+            target = np.array([base[0], base[1] - 0.3, 0.2])
+            if np.all(np.isfinite(target)):
+                for client in self.server.get_clients().values():
+                    camera = client.camera
+                    if camera.update_timestamp == 0.0:
+                        continue
+                    offset = camera.position - camera.look_at  # keep the user's orbit
+                    if np.linalg.norm(target - camera.look_at) > 1e-3:
+                        with client.atomic():
+                            camera.position = target + offset
+                            camera.look_at = target
 
     def show_plots(self, network_rows, robot_rows, marks) -> None:
         rows = _decimate(network_rows.last(self.plot_window_s))

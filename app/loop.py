@@ -24,15 +24,15 @@ from robots.constants import FOOT_RADIUS_M
 from . import commands as cmd
 from .record import RingBuffer, merge_on_time, to_csv
 
-FRAME_S = 1.0 / 40.0
-"""Target frame period: scene pose at 40 Hz."""
+FRAME_S = 1.0 / 35.0
+"""Target frame period: scene pose at 35 Hz."""
 PLOT_EVERY_S = 1.0 / 25.0
 """Plots at 25 Hz."""
 READOUT_EVERY_S = 0.25
 CLASSIFY_EVERY_S = 0.5
-CHUNK_S = 0.005
-"""Sim span per robot sample (robot buffer at 200 Hz)."""
-MAX_DEBT_S = 0.1
+CHUNK_S = 0.01
+"""Sim span per robot sample (robot buffer at 100 Hz)."""
+MAX_DEBT_S = 0.25
 """Most simulated time owed after a slow frame; beyond it the run falls behind (RTF < 1)."""
 NETWORK_COLUMNS = ("t_s",) + tuple(f"x{i}" for i in range(1, 9)) + ("F_x1",)
 ROBOT_COLUMNS = (
@@ -152,7 +152,7 @@ class SimulationLoop:
                 self._publish_pose()
                 if now >= next_plot:
                     self._publish_plots()
-                    next_plot = now + PLOT_EVERY_S
+                    next_plot = max(next_plot + PLOT_EVERY_S, now - PLOT_EVERY_S)
                 if now >= next_classify:
                     self._classify()
                     next_classify = now + CLASSIFY_EVERY_S
@@ -279,6 +279,8 @@ class SimulationLoop:
             self._advance_chunk()
             self._debt -= CHUNK_S
             done += CHUNK_S
+        if done > 0:
+            self._record_network()
         if self.playing:
             now = time.perf_counter()
             self._rtf_window.append((now, done / self.speed))
@@ -314,7 +316,8 @@ class SimulationLoop:
                 self.marks.execute_s = float(event.t_s)
                 return
 
-    def _record(self) -> None:
+    def _record_network(self) -> None:
+        """Append the neuron samples (physics rate, decimated to NETWORK_RATE_HZ) since the last call."""
         t, x = self.sim.neuron_trace()
         new = t > self._last_net_t + 1e-12
         if np.any(new):
@@ -330,6 +333,8 @@ class SimulationLoop:
             if len(rows):
                 self.network_rows.append(rows)
             self._last_net_t = float(t[-1])
+
+    def _record(self) -> None:
         state = self.sim.state()
         self._state = state
         roll, pitch, yaw = roll_pitch_yaw_xyzw(state.base_quat_xyzw)
