@@ -54,12 +54,14 @@ def test_fitted_maps_within_limits_and_reproduce_designed_foot_path(gait):
     feet = kinematics.forward(ang[:, :4], ang[:, 4:])
     cycle = ((t[:, None] - lib.trough_t_s[None, :4]) / lib.period_s) % 1.0
     design = lib.trajectory.foot_xz(cycle)
-    # Each leg's fitted stretch: one period from its hip trough. Its last 3 % is left out:
-    # the walk's period varies by about 1 % from cycle to cycle, so there the knee neuron's
-    # phase has already passed a full turn and the map closes its period across the gap.
+    # Each leg's fitted stretch: one period from its hip trough. For the walk its first and
+    # last 5 % are left out: the walk's period varies by about 1 % from cycle to cycle, so
+    # there a neuron's phase has already passed a full turn and the map closes its period
+    # across that gap (docs/robots-reproduction.md gives the error there).
     t0 = np.searchsorted(t, lib.trough_t_s[:4])
+    edge = int(0.05 * n) if gait == "walk" else 0
     for leg in range(4):
-        span = slice(t0[leg], t0[leg] + int(0.97 * n))
+        span = slice(t0[leg] + edge, t0[leg] + n - edge)
         err_m = np.linalg.norm(feet[span, leg] - design[span, leg], axis=-1)
         assert err_m.max() < 0.005, (gait, leg, err_m.max())
 
