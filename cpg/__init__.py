@@ -1,4 +1,39 @@
-"""The eight-neuron CPG of Liu et al. as a pure numerical library."""
-from .constants import GAIT_NAMES, GAITS, PAPER_TRANSITIONS, Couplings, initial_state
-from .integrate import NonFiniteStateError, integrate, rk4_step, simulate
-from .network import NetworkParams, coupling_weights, gait_params, vector_field
+"""The eight-neuron CPG of Liu et al. as a pure numerical library.
+
+Layers, bottom up: ``constants`` (every number of the paper), ``network`` (the vector
+field), ``integrate`` (RK4: numpy reference and compiled batched kernel), ``stream`` and
+``live`` (one network advanced span by span, with gait commands), ``classify`` (gait
+labels from traces), ``transitions`` (the four strategies), ``symmetry`` (H, K, H/K),
+``sweeps`` (the paper's figures and tables). ``cli`` is the command line.
+"""
+
+from .classify import GaitReading, classify, classify_batch
+from .constants import (
+    GAIT_NAMES,
+    GAIT_SYMMETRIES,
+    GAITS,
+    PAPER_TRANSITIONS,
+    STRATEGY_NAMES,
+    TRANSITION_PAIRS,
+    Couplings,
+    GaitParams,
+    LayerDrive,
+    PowerPairPulse,
+    TransitionPlan,
+    initial_state,
+)
+from .integrate import NonFiniteStateError, integrate, integrate_reference, rk4_step, simulate
+from .live import LiveNetwork
+from .network import NetworkParams, coupling_weights, gait_params, layer_params, vector_field
+from .stream import Stepper
+from .transitions import f_of_x1, plan_for, run_transition, run_transitions
+
+__all__ = [
+    "GAIT_NAMES", "GAIT_SYMMETRIES", "GAITS", "PAPER_TRANSITIONS", "STRATEGY_NAMES",
+    "TRANSITION_PAIRS", "Couplings", "GaitParams", "LayerDrive", "PowerPairPulse",
+    "TransitionPlan", "initial_state", "NonFiniteStateError", "integrate",
+    "integrate_reference", "rk4_step", "simulate", "LiveNetwork", "NetworkParams",
+    "coupling_weights", "gait_params", "layer_params", "vector_field", "Stepper",
+    "GaitReading", "classify", "classify_batch", "f_of_x1", "plan_for", "run_transition",
+    "run_transitions",
+]
