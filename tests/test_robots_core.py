@@ -228,3 +228,20 @@ def test_cli_run_prints_and_writes_json(tmp_path):
     data = json.loads(path.read_text())
     assert data["result"]["summary"]["fallen"] is False
     assert len(data["samples"]["t_s"]) == 201
+
+
+def test_table_command_times_and_layout():
+    from robots.batch import command_times, format_table6, parse_pairs, success_table
+
+    times = command_times(50)
+    assert times[0] == 10.0 and times[-1] < 11.0 and np.allclose(np.diff(times), 0.02)
+    assert len(parse_pairs(None)) == 20
+    with pytest.raises(ValueError, match="transition pair 'walk:walk'"):
+        parse_pairs("walk:walk")
+    ours = success_table([
+        {"source": "bound", "target": "trot", "success": True},
+        {"source": "bound", "target": "trot", "success": False},
+    ])
+    assert ours == {("bound", "trot"): 50.0}
+    text = format_table6(ours)
+    assert "50.0 / 100.0" in text and text.count("\n") == 6
