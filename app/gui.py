@@ -424,8 +424,8 @@ class DashboardView:
         event.client.send_file_download("cpg8-settings.json", text.encode())
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
-        client.camera.position = (1.1, -1.3, 0.7)
-        client.camera.look_at = (0.0, -0.3, 0.2)
+        client.camera.position = (0.9, -1.5, 0.75)
+        client.camera.look_at = (0.0, 0.25, 0.15)
 
     # --------------------------------------------------------- from the loop
     def show_pose(self, state, robot_rows) -> None:
@@ -444,7 +444,7 @@ class DashboardView:
         if self.follow_camera and now - self._last_camera > 0.1:
             self._last_camera = now
             base = np.asarray(state.base_position_m, float)
-            target = np.array([base[0], base[1] - 0.3, 0.2])
+            target = np.array([base[0], base[1] + 0.25, 0.15])
             if np.all(np.isfinite(target)):
                 for client in self.server.get_clients().values():
                     camera = client.camera

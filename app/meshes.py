@@ -21,8 +21,10 @@ from pathlib import Path
 import numpy as np
 
 MAX_FACES = 20_000
-"""Face budget of one converted mesh (issue 4: at most about 20k faces a mesh)."""
-CACHE_FORMAT = 1
+"""Face budget of one converted mesh (issue 4: at most about 20k faces a mesh). The
+decimation stops early where removing more would tear the surface (the trunk ends
+near 28k faces)."""
+CACHE_FORMAT = 2
 """Bumped when the conversion changes, so old caches are not reused."""
 
 
@@ -89,6 +91,9 @@ def convert_mesh(source: Path, target: Path, max_faces: int = MAX_FACES) -> int:
 
     mesh = trimesh.load(source, force="mesh")
     colour = _part_colour(mesh)
+    # COLLADA files split vertices by normal and texture coordinate; unmerged, the
+    # decimation sees thousands of loose triangles and removes whole surfaces.
+    mesh.merge_vertices(merge_tex=True, merge_norm=True)
     vertices = np.asarray(mesh.vertices, dtype=float)
     faces = np.asarray(mesh.faces, dtype=np.int64)
     if len(faces) > max_faces:

@@ -143,7 +143,7 @@ class NetworkView:
     """The eight neurons as spheres on the cube, the couplings as labelled arrows."""
 
     def __init__(self, server: viser.ViserServer, root: str = "/network", size_m: float = 0.25):
-        self.frame = server.scene.add_frame(root, show_axes=False, position=(0.0, -0.7, 0.15))
+        self.frame = server.scene.add_frame(root, show_axes=False, position=(0.0, 0.65, 0.1))
         self.positions = neuron_positions(size_m)
         self.spheres = []
         for i, p in enumerate(self.positions):
@@ -182,7 +182,7 @@ class NetworkView:
             sphere.scale = float(0.7 + 0.5 * np.clip(value / 1.6, 0.0, 1.0)) if np.isfinite(value) else 0.7
 
     def follow(self, base_position_m) -> None:
-        self.frame.position = (float(base_position_m[0]), float(base_position_m[1]) - 0.7, 0.15)
+        self.frame.position = (float(base_position_m[0]), float(base_position_m[1]) + 0.65, 0.1)
 
 
 class FootTrails:

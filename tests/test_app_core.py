@@ -106,7 +106,9 @@ def test_mesh_cache_simplifies_keeps_colour_and_rebuilds_on_change(tmp_path):
     glbs = sorted(path.parent.glob("meshes/*.glb"))
     assert [g.name for g in glbs] == ["cam.glb", "hip.glb"]
     hip = trimesh.load(path.parent / "meshes" / "hip.glb", force="mesh")
-    assert 1000 < len(hip.faces) <= 5000  # the source has about 30k faces
+    original = trimesh.load(tmp_path / "src" / "hip.dae", force="mesh")
+    assert len(original.faces) > 25_000 and 1000 < len(hip.faces) <= 7500
+    assert abs(hip.area - original.area) < 0.1 * original.area  # the surface survives decimation
     assert tuple(hip.visual.material.baseColorFactor[:3]) == (114, 134, 171)  # the .dae's colour
     model = load_urdf(path)
     assert len(model.scene.geometry) == 2
@@ -129,6 +131,13 @@ def test_mesh_cache_of_go1_is_small():
     sizes = [g.stat().st_size for g in path.parent.glob("meshes/*.glb")]
     assert len(sizes) == 7
     assert sum(sizes) < 5_000_000  # the .dae sources are about 38 MB
+    import trimesh
+
+    from robots.assets import go1_urdf_path
+
+    trunk = trimesh.load(path.parent / "meshes" / "trunk.glb", force="mesh")
+    source = trimesh.load(go1_urdf_path().parent.parent / "meshes" / "trunk.dae", force="mesh")
+    assert len(trunk.faces) < 40_000 and abs(trunk.area - source.area) < 0.1 * source.area
 
 
 # ------------------------------------------------------- command handling
