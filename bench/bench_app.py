@@ -1,0 +1,150 @@
+"""Benchmark of the dashboard: start-up (cold and warm cache), real-time factor, scene and
+plot update rates, command latency, fast joint update against ViserUrdf.update_cfg.
+
+    python bench/bench_app.py [--seconds 20] [--browser]
+
+With --browser a headless Chromium (Debian's /usr/bin/chromium) is attached while the
+rates are measured, as in the issue's "one browser attached". Figures are printed;
+nothing is asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+CHROMIUM_ARGS = [
+    "--headless=new", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+    "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-dev-shm-usage",
+    "--enable-unsafe-swiftshader",
+]
+
+
+def bench_cache() -> None:
+    from app.meshes import cached_urdf, load_urdf
+
+    tmp = Path(tempfile.mkdtemp(prefix="cpg8-bench-"))
+    try:
+        t = time.perf_counter()
+        path = cached_urdf(tmp)
+        cold = time.perf_counter() - t
+        t = time.perf_counter()
+        load_urdf(path)
+        load = time.perf_counter() - t
+        t = time.perf_counter()
+        cached_urdf(tmp)
+        warm = time.perf_counter() - t
+        size = sum(f.stat().st_size for f in path.parent.rglob("*.glb"))
+        print(f"mesh cache: cold build {cold:.2f} s, warm lookup {warm * 1000:.1f} ms, "
+              f"URDF load from GLB {load:.2f} s, {size / 1e6:.2f} MB of GLB")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def bench_joints() -> None:
+    import viser
+
+    from app.meshes import cached_urdf, load_urdf
+    from app.scene import RobotView
+    from app.server import free_port
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        view = RobotView(server, load_urdf(cached_urdf()))
+        q = np.random.default_rng(0).uniform(-1, 1, 12)
+        n = 300
+        t = time.perf_counter()
+        for i in range(n):
+            view.set_joints(dict(zip(view.joint_names, q + 1e-3 * i)))
+        fast = (time.perf_counter() - t) / n
+        t = time.perf_counter()
+        for i in range(n // 3):
+            view.urdf.update_cfg(q + 1e-3 * i)
+        slow = (time.perf_counter() - t) / (n // 3)
+        print(f"joint update: fast {fast * 1000:.2f} ms, update_cfg {slow * 1000:.2f} ms, ratio {slow / fast:.1f}x")
+    finally:
+        server.stop()
+
+
+def bench_live(seconds: float, browser: bool) -> None:
+    from app import commands as cmd
+    from app.server import Dashboard, free_port
+
+    t0 = time.perf_counter()
+    dashboard = Dashboard(port=free_port(), log=lambda line: None).start()
+    ready = time.perf_counter() - t0
+    pw = chromium = None
+    page_s = float("nan")
+    try:
+        if browser:
+            from playwright.sync_api import sync_playwright
+
+            pw = sync_playwright().start()
+            chromium = pw.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS, headless=True)
+            page = chromium.new_page(viewport={"width": 1400, "height": 900})
+            page.goto(dashboard.url)
+            page.get_by_text("Gait seen:").first.wait_for(timeout=120_000)
+            page.locator("canvas").first.wait_for(timeout=120_000)
+            page_s = time.perf_counter() - t0
+        loop = dashboard.loop
+        time.sleep(2.0)
+        f0, p0, s0, w0 = loop.pose_pushes, loop.plot_pushes, loop.sim.t_s, time.perf_counter()
+        rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        rtfs = []
+        latencies = []
+        deadline = w0 + seconds
+        k = 0
+        while time.perf_counter() < deadline:
+            time.sleep(0.5)
+            rtfs.append(loop.rtf())
+            gamma = -0.6 + 0.05 * (k % 2)
+            t_put = time.perf_counter()
+            dashboard.commands.put(cmd.SetCouplings({"alpha": -0.15, "beta": -0.15, "gamma": gamma, "delta": -0.1}))
+            while loop.sim.network.couplings.gamma != gamma and time.perf_counter() - t_put < 2.0:
+                time.sleep(0.0005)
+            latencies.append(time.perf_counter() - t_put)
+            k += 1
+        wall = time.perf_counter() - w0
+        sim = loop.sim.t_s - s0
+        rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        rtfs = np.array([r for r in rtfs if np.isfinite(r)])
+        print(f"{'with' if browser else 'without'} browser, {wall:.1f} s wall:")
+        print(f"  start-up: dashboard ready {ready:.2f} s" + (f", page with robot {page_s:.2f} s" if browser else ""))
+        print(f"  real-time factor: overall {sim / wall:.3f}; shown (2 s window) min {rtfs.min():.3f}, "
+              f"median {np.median(rtfs):.3f}")
+        print(f"  scene updates {(loop.pose_pushes - f0) / wall:.1f} Hz, plot updates {(loop.plot_pushes - p0) / wall:.1f} Hz")
+        print(f"  slider command -> network: median {np.median(latencies) * 1000:.1f} ms, "
+              f"max {np.max(latencies) * 1000:.1f} ms ({len(latencies)} changes)")
+        print(f"  max RSS {rss0 / 1024:.0f} MB -> {rss1 / 1024:.0f} MB over the run")
+    finally:
+        if chromium is not None:
+            chromium.close()
+        if pw is not None:
+            pw.stop()
+        dashboard.stop()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=20.0)
+    parser.add_argument("--browser", action="store_true", help="attach headless Chromium")
+    args = parser.parse_args()
+    if not 2.0 <= args.seconds <= 3600.0:
+        parser.error(f"--seconds {args.seconds}: allowed range is [2, 3600]")
+    os.environ.setdefault("PYTHONWARNINGS", "ignore")
+    bench_cache()
+    bench_joints()
+    bench_live(args.seconds, browser=False)
+    if args.browser:
+        bench_live(args.seconds, browser=True)
+
+
+if __name__ == "__main__":
+    main()
