@@ -69,6 +69,8 @@ never exceeds one cycle."""
 
 NEVER_REACHED = "window never reached"
 """Outcome of a Wait trial whose window F(x1) did not enter in time."""
+UNFINISHED = "not in effect before the end"
+"""Outcome of a single run whose trace ends before the target parameters take effect."""
 
 
 # ---------------------------------------------------------------------------
@@ -570,6 +572,8 @@ def run_transition(
     x = np.concatenate(xs, axis=0)
     t = record_every * dt * np.arange(x.shape[0])
     outcome, reading = NEVER_REACHED, None
+    if reached and end_step <= switch_step:
+        outcome = UNFINISHED
     if reached and end_step > switch_step:
         lo = max(switch_step * dt, end_step * dt - record_span_s) - 1e-12
         sel = t >= lo

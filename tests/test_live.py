@@ -75,6 +75,14 @@ def test_power_pair_runs_its_pulse_then_takes_the_target():
     assert net.gait == "walk" and net.hip == GAITS["walk"].hip
     assert net.stepper.params.clock_origin_s[0] == pytest.approx(net.events[2].t_s)
     assert label_of(t, x) == "walk"
+    # the same schedule as the single-run runner, sample for sample
+    single = run_transition("pronk", "walk", 8.0, record_every=10, duration_s=12.25)
+    assert single.execution_time_s == pytest.approx(net.events[1].t_s, abs=1e-9)
+    assert single.switch_time_s == pytest.approx(net.events[2].t_s, abs=1e-9)
+    keep = single.t_s > 8.05 + 1e-9
+    np.testing.assert_array_equal(single.t_s[keep].round(9), t.round(9))
+    np.testing.assert_allclose(single.x[keep][:500], x[:500], atol=1e-8)
+    assert single.outcome == "walk"
 
 
 def test_literal_clock_keeps_absolute_time():
