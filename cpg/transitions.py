@@ -375,9 +375,18 @@ def _source_states(
     params = gait_params(plan.source, 1, couplings)
     args = _kernel.kernel_args(params)
     waits = plan.strategy in WAITING_STRATEGIES
-    first, last = int(command_steps.min()), int(command_steps.max())
     if waits:
-        needed = np.arange(first, last + max_wait_steps + 1)
+        # every step of every command's wait [c, c + max_wait], overlapping waits merged
+        starts = np.unique(command_steps)
+        pieces, lo, hi = [], int(starts[0]), int(starts[0]) + max_wait_steps
+        for c in starts[1:]:
+            if c <= hi + 1:
+                hi = int(c) + max_wait_steps
+            else:
+                pieces.append(np.arange(lo, hi + 1))
+                lo, hi = int(c), int(c) + max_wait_steps
+        pieces.append(np.arange(lo, hi + 1))
+        needed = np.concatenate(pieces)
     else:
         needed = np.unique(command_steps)
     # One trajectory, full state at every needed step.
@@ -392,18 +401,17 @@ def _source_states(
     # F at each stored state, exactly: one vector-field call, time carried by per-row clock origins.
     rows = params.take(np.zeros(needed.size, dtype=int)).with_(clock_origin_s=-needed * dt_s)
     f_all = f_of_state(states, rows, 0.0)
-    index_of = {int(v): i for i, v in enumerate(needed)}
-    cmd_rows = np.array([index_of[int(c)] for c in command_steps])
+    cmd_rows = np.searchsorted(needed, command_steps)  # needed holds every command step
     f_cmd = f_all[cmd_rows]
     if not waits:
         return command_steps.copy(), states[cmd_rows], f_cmd, f_cmd.copy()
     ok = in_window(f_all, plan.window)
-    # next_ok[i] = first row >= i that is inside the window (or -1)
-    next_ok = np.full(needed.size + 1, -1, dtype=int)
-    for i in range(needed.size - 1, -1, -1):
-        next_ok[i] = i if ok[i] else next_ok[i + 1]
+    # next_ok[i] = first row >= i inside the window (or -1)
+    rows = np.where(ok, np.arange(needed.size), needed.size)
+    next_ok = np.minimum.accumulate(rows[::-1])[::-1]
+    next_ok = np.where(next_ok >= needed.size, -1, next_ok)
     exec_rows = next_ok[cmd_rows]
-    too_late = (exec_rows < 0) | (exec_rows - cmd_rows > max_wait_steps)
+    too_late = (exec_rows < 0) | (needed[np.maximum(exec_rows, 0)] - command_steps > max_wait_steps)
     exec_rows = np.where(too_late, -1, exec_rows)
     exec_steps = np.where(too_late, -1, needed[np.maximum(exec_rows, 0)])
     f_exec = np.where(too_late, np.nan, f_all[np.maximum(exec_rows, 0)])
