@@ -243,10 +243,24 @@ def cmd_table(args) -> int:
     from .sweeps import VARIANT_TITLES, success_table
 
     variants = args.variants or ["paper", "switch", "found"]
+    from .constants import TRANSITION_PAIRS
+
+    pairs = TRANSITION_PAIRS
+    if args.pairs:
+        pairs = []
+        for text in args.pairs:
+            pair = tuple(text.replace(" ", "").split("->"))
+            if pair not in TRANSITION_PAIRS:
+                raise InputError(f"pair {text!r}: allowed are FROM->TO with two different gaits of "
+                                 f"{', '.join(GAIT_NAMES)}")
+            pairs.append(pair)
+    if not args.entry_margin < 1.0:
+        raise InputError(f"entry margin = {args.entry_margin}: allowed range is [0, 1)")
     bar, update = _progress_bar(1, "table")
     try:
-        table = success_table(n_trials=args.trials, variants=variants, settle_s=args.settle,
-                              after_s=args.after, dt_s=args.dt, progress=update)
+        table = success_table(n_trials=args.trials, pairs=pairs, variants=variants, settle_s=args.settle,
+                              after_s=args.after, dt_s=args.dt, entry_margin=args.entry_margin,
+                              progress=update)
     finally:
         bar.close()
     data = table.to_dict()
@@ -407,6 +421,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--variants", nargs="+", choices=("paper", "switch", "found"))
     p.add_argument("--settle", type=_non_negative, default=10.0, help="source gait settling time, s (default 10)")
     p.add_argument("--after", type=_positive, default=4.0, help="outcome read this long after execution, s (default 4)")
+    p.add_argument("--pairs", nargs="+", metavar="FROM->TO", help="only these transitions, e.g. walk->trot")
+    p.add_argument("--entry-margin", type=_non_negative, default=0.0,
+                   help="(c): move a found window's entry end inwards by this fraction of its width")
     add_dt(p)
     p.add_argument("--json", help="JSON file with every entry")
     p.set_defaults(func=cmd_table)

@@ -93,15 +93,22 @@ class FInterval:
             return (f >= self.low) | (f <= self.high)
         return (f >= self.low) & (f <= self.high)
 
-    def as_window(self) -> tuple[float, float]:
+    def as_window(self, entry_margin: float = 0.0) -> tuple[float, float]:
         """A (low, high) window with low <= high, as :class:`TransitionPlan` takes.
 
         A wrapping interval is cut at F = 2 = 0 and the part with more successes is kept
-        (a Wait window in this project is a plain interval of [0, 2]).
+        (a Wait window in this project is a plain interval of [0, 2]). F(x1) only
+        increases along the cycle, so a Wait strategy executes where F enters the window,
+        at its low end; ``entry_margin`` (a fraction of the width) moves that end inwards,
+        away from the last failure before the interval.
         """
         if not self.wraps:
-            return (self.low, self.high)
-        return (self.low, F_RANGE) if F_RANGE - self.low >= self.high else (0.0, self.high)
+            lo, hi = self.low, self.high
+        else:
+            lo, hi = (self.low, F_RANGE) if F_RANGE - self.low >= self.high else (0.0, self.high)
+        if not 0.0 <= entry_margin < 1.0:
+            raise ValueError(f"entry margin = {entry_margin}: allowed range is [0, 1)")
+        return (lo + entry_margin * (hi - lo), hi)
 
     def to_dict(self) -> dict:
         return {
@@ -430,6 +437,7 @@ def success_table(
     settle_s: float = 10.0,
     after_s: float = 4.0,
     dt_s: float = DEFAULT_DT_S,
+    entry_margin: float = 0.0,
     progress: Progress | None = None,
 ) -> SuccessTable:
     """The 20-transition success table (section "Gait transition strategy"'s claim).
@@ -439,7 +447,8 @@ def success_table(
     (:func:`command_span_s`); the outcome is the classifier's label ``after_s`` after
     execution. Variants: "paper" (S.1-S.4 with Appendix C's windows), "switch" (plain
     Switch), "found" (the paper's strategy, windows from :func:`find_window`; the
-    Switch map doubles as Wait & Switch's no-wait map). Runs that coincide are run once.
+    Switch map doubles as Wait & Switch's no-wait map; ``entry_margin`` see
+    :meth:`FInterval.as_window`). Runs that coincide are run once.
     """
     for v in variants:
         if v not in VARIANTS:
@@ -467,6 +476,7 @@ def success_table(
     maps: dict[tuple, OutcomeMap] = {}
     table = SuccessTable(settings={
         "n_trials": n_trials, "settle_s": settle_s, "after_s": after_s, "dt_s": dt_s,
+        "entry_margin": entry_margin,
         "command_span_s": {s: command_span_s(s) for s in GAIT_NAMES},
         "success": "classifier label after_s after execution equals the target gait",
     })
@@ -488,7 +498,7 @@ def success_table(
                 maps[(pair, kind)] = base
             else:
                 maps[(pair, kind)] = outcome_map(*pair, paper.strategy, pulse=paper.pulse,
-                                                 window=best.as_window(), **common)
+                                                 window=best.as_window(entry_margin), **common)
         done[0] += n_trials
     for pair in pairs:
         paper = PAPER_TRANSITIONS[pair]

@@ -136,6 +136,20 @@ def fig_outcome_maps(out: str, n: int) -> dict:
     return found
 
 
+def perturbation_seeds(n_seeds: int) -> dict:
+    """How often each gait keeps its phase relations, over seeds and two noise sampling intervals."""
+    out = {}
+    for interval in (0.01, 0.001):
+        kept = {g: 0 for g in GAIT_NAMES}
+        after = {g: {} for g in GAIT_NAMES}
+        for seed in range(n_seeds):
+            for r in perturbation_test(seed=seed, noise_interval_s=interval).results:
+                kept[r.gait] += int(r.kept)
+                after[r.gait][r.after.label] = after[r.gait].get(r.after.label, 0) + 1
+        out[f"noise every {interval:g} s"] = {"n_seeds": n_seeds, "kept": kept, "after": after}
+    return out
+
+
 def fig_gamma(out: str, n: int) -> dict:
     lo, hi = GAMMA_SWEEP_CLAIM.gamma_range
     sweep = gamma_sweep(np.round(np.linspace(lo, hi, n), 4), duration_s=20.0)
@@ -216,6 +230,7 @@ def main(argv=None) -> int:
     fig_gaits(args.out)
     fig_pulse(args.out)
     numbers["perturbations"] = fig_perturbations(args.out)
+    numbers["perturbation_seeds"] = perturbation_seeds(3 if args.quick else 10)
     numbers["gamma_sweep"] = fig_gamma(args.out, 21 if args.quick else 101)
     numbers["outcome_maps"] = fig_outcome_maps(args.out, 100 if args.quick else 500)
     if args.table:
