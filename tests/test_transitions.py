@@ -289,3 +289,13 @@ def test_single_run_matches_the_batch_and_starts_at_the_initial_state():
     assert single.t_s[-1] == pytest.approx(single.switch_time_s + 4.0, abs=1e-3)
     np.testing.assert_allclose(np.diff(single.t_s), 1e-3)
     assert command_grid("walk", 4).tolist() == pytest.approx([8.0 + k * 0.259 for k in range(4)])
+
+
+def test_bound_to_walk_settles_late():
+    """Wait & Power Pair bound->walk: often "unstable" 4 s after the pulse, walk by 6 s
+    (measured: 32/100 walk early, 100/100 at 10 s; the paper's "unstable transition process")."""
+    batch = run_transitions("bound", "walk", one_cycle("bound", 6), late_after_s=6.0)
+    assert "unstable" in batch.outcome
+    assert batch.late_outcome == ["walk"] * 6 and batch.late_success.all()
+    lo, hi = batch.plan.window
+    assert np.all((batch.f_at_execution >= lo) & (batch.f_at_execution <= hi))
