@@ -154,8 +154,14 @@ class GaitLibrary:
     angles_rad: np.ndarray  # (m, 8) the designed joint angles over that period
 
     def joint_angles(self, phase: np.ndarray) -> np.ndarray:
-        """Joint angles (8,) for phases (8,) of neurons 1..8."""
-        return np.array([float(self.splines[i](phase[i])) for i in range(8)])
+        """Joint angles for phases of neurons 1..8: shape (8,) or (m, 8), all eight splines at once."""
+        return self._stacked()(phase)
+
+    def _stacked(self) -> "_StackedSplines":
+        stacked = getattr(self, "_stacked_cache", None)
+        if stacked is None:
+            stacked = self._stacked_cache = _StackedSplines(self.splines)
+        return stacked
 
     def cycle_of(self, neuron_index: int, phase) -> np.ndarray:
         """Fraction of the period since its leg's hip-neuron trough, at this phase of a neuron (0-based index)."""
@@ -240,6 +246,41 @@ def build_gait_library(gait: str, trajectory: FootTrajectory | None = None, dt_s
     return GaitLibrary(gait, trajectory, period_s, x_min, x_max, splines, tables, ts[troughs], ts, xs, angles)
 
 
+class _StackedSplines:
+    """The eight periodic splines of a gait evaluated together (one searchsorted, one Horner).
+
+    Each spline is a piecewise cubic (scipy PPoly: breakpoints b, coefficients c (4, n));
+    the breakpoint arrays are laid side by side, neuron i shifted by 10 i (every domain
+    lies within [-1, 3)), so one sorted array finds every interval at once. The cubic is
+    evaluated at u - b[j] with the unshifted breakpoint, as PPoly does.
+    """
+
+    SHIFT = 10.0
+
+    def __init__(self, splines: list):
+        self.start = np.array([s.start for s in splines])  # (8,)
+        breaks, shifted, coeffs = [], [], []
+        for i, s in enumerate(splines):
+            b, c = s.spline.x, s.spline.c  # (n+1,), (4, n)
+            if not (b[0] > -self.SHIFT / 2 and b[-1] < self.SHIFT / 2):
+                raise ValueError(f"spline {i + 1}: domain [{b[0]}, {b[-1]}] outside [-5, 5]")
+            breaks.append(b)
+            shifted.append(b + self.SHIFT * i)
+            coeffs.append(np.concatenate([c, np.full((4, 1), np.nan)], axis=1))  # no interval at the last break
+        self.breaks = np.concatenate(breaks)
+        self.shifted = np.concatenate(shifted)
+        self.coeffs = np.concatenate(coeffs, axis=1)  # (4, total)
+        self.offset = self.SHIFT * np.arange(len(splines))
+
+    def __call__(self, phase) -> np.ndarray:
+        phase = np.asarray(phase, float)
+        u = self.start + np.mod(phase - self.start, 1.0)
+        j = np.searchsorted(self.shifted, u + self.offset, side="right") - 1
+        dx = u - self.breaks[j]
+        c = self.coeffs[:, j]
+        return ((c[0] * dx + c[1]) * dx + c[2]) * dx + c[3]
+
+
 class _PeriodicSpline:
     """A periodic piecewise cubic on [start, start + 1), evaluated at any phase."""
 
@@ -273,11 +314,20 @@ class _PhaseTracker:
         self.rising = np.ones(8, dtype=bool)
 
     def update(self, x: np.ndarray) -> np.ndarray:
-        if self.prev is not None:
-            d = x - self.prev
-            self.rising = np.where(d > 0, True, np.where(d < 0, False, self.rising))
-        self.prev = np.array(x, float)
-        return self.rising
+        return self.update_batch(np.asarray(x, float)[None])[0]
+
+    def update_batch(self, xs: np.ndarray) -> np.ndarray:
+        """Directions (m, 8) for consecutive samples xs (m, 8); an unchanged value keeps the last direction."""
+        xs = np.asarray(xs, float)
+        prev = xs[:1] if self.prev is None else self.prev[None]
+        d = np.diff(np.concatenate([prev, xs], axis=0), axis=0)
+        moved = d != 0
+        rows = np.arange(xs.shape[0])[:, None]
+        last = np.maximum.accumulate(np.where(moved, rows, -1), axis=0)  # last row that moved
+        rising = np.where(last >= 0, np.take_along_axis(d > 0, np.maximum(last, 0), axis=0), self.rising[None])
+        self.prev = xs[-1].copy()
+        self.rising = rising[-1].copy()
+        return rising
 
 
 class FittedMapping:
@@ -292,13 +342,19 @@ class FittedMapping:
         self.tracker.reset()
 
     def phases(self, x: np.ndarray, gait: str) -> np.ndarray:
+        """Phases of x (8,) or of consecutive samples (m, 8)."""
         lib = gait_library(gait)
-        rising = self.tracker.update(np.asarray(x, float))
+        x = np.asarray(x, float)
+        rising = self.tracker.update_batch(x.reshape(-1, 8)).reshape(x.shape)
         return monotonized_phase(x, rising, lib.x_min, lib.x_max)
 
     def targets(self, x: np.ndarray, gait: str, t_s: float) -> np.ndarray:
+        return self.targets_batch(np.asarray(x, float)[None], gait, np.array([t_s]))[0]
+
+    def targets_batch(self, xs: np.ndarray, gait: str, t_s: np.ndarray) -> np.ndarray:
+        """Targets (m, 8) for consecutive samples xs (m, 8) of one gait."""
         lib = gait_library(gait)
-        return np.clip(lib.joint_angles(self.phases(x, gait)), LOWER, UPPER)
+        return np.clip(lib.joint_angles(self.phases(xs, gait)), LOWER, UPPER)
 
 
 class TopLayerMapping:
@@ -321,10 +377,21 @@ class TopLayerMapping:
         return FootTrajectory(base.stride_m, base.clearance_m, base.hip_height_m, base.duty, base.x_centre_m, self.shape)
 
     def targets(self, x: np.ndarray, gait: str, t_s: float) -> np.ndarray:
+        return self.targets_batch(np.asarray(x, float)[None], gait, np.array([t_s]))[0]
+
+    def targets_batch(self, xs: np.ndarray, gait: str, t_s: np.ndarray) -> np.ndarray:
+        """Targets (m, 8) for consecutive samples xs (m, 8) of one gait."""
         lib = gait_library(gait)
-        x = np.asarray(x, float)
-        rising = self.tracker.update(x)
-        phase = monotonized_phase(x[:4], rising[:4], lib.x_min[:4], lib.x_max[:4])
-        cycles = np.array([lib.cycle_of(i, phase[i]) for i in range(4)])
-        q1, q2 = kinematics.inverse(self.path(gait).foot_xz(cycles))
-        return np.clip(np.concatenate([q1, q2]), LOWER, UPPER)
+        xs = np.asarray(xs, float)
+        rising = self.tracker.update_batch(xs)
+        phase = monotonized_phase(xs[:, :4], rising[:, :4], lib.x_min[:4], lib.x_max[:4])
+        cycles = np.stack([lib.cycle_of(i, phase[:, i]) for i in range(4)], axis=1)  # (m, 4)
+        q1, q2 = kinematics.inverse(self._path(gait).foot_xz(cycles))
+        return np.clip(np.concatenate([q1, q2], axis=1), LOWER, UPPER)
+
+    def _path(self, gait: str) -> FootTrajectory:
+        cache = self.__dict__.setdefault("_paths", {})
+        key = (gait, self.shape, self.trajectory)
+        if key not in cache:
+            cache[key] = self.path(gait)
+        return cache[key]

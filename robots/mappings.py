@@ -3,6 +3,10 @@
 Every mapping takes x (8,) in neuron order (index i is neuron i+1) and returns
 joint targets (8,) in rad in the same order: thighs of RL, RR, FR, FL, then calves.
 
+A mapping has ``targets(x (8,), gait, t_s) -> (8,)`` and may have ``targets_batch(xs (m, 8),
+gait, t_s (m,)) -> (m, 8)`` for consecutive samples (the simulation calls it once per
+network chunk; :func:`mapping_targets` falls back to ``targets`` sample by sample).
+
 - :class:`LinearMapping`: eq. (eq.mapping) of the paper.
 - :class:`FittedMapping`: the mapping-function library of Fig. "control_architecture"
   (see :mod:`robots.library`).
@@ -40,6 +44,19 @@ class LinearMapping:
 
     def targets(self, x: np.ndarray, gait: str, t_s: float) -> np.ndarray:
         return LINEAR_GAIN * (np.asarray(x, float) - LINEAR_X0) + LINEAR_OFFSET_RAD
+
+    def targets_batch(self, xs: np.ndarray, gait: str, t_s: np.ndarray) -> np.ndarray:
+        """Targets (m, 8) for samples xs (m, 8)."""
+        return self.targets(xs, gait, 0.0)
+
+
+def mapping_targets(mapper, xs: np.ndarray, gait: str, t_s: np.ndarray) -> np.ndarray:
+    """Targets (m, 8) of consecutive samples xs (m, 8) at times t_s (m,): the mapper's
+    ``targets_batch`` if it has one, else its ``targets(x, gait, t_s)`` sample by sample."""
+    batch = getattr(mapper, "targets_batch", None)
+    if batch is not None:
+        return np.asarray(batch(xs, gait, t_s), float).reshape(xs.shape)
+    return np.array([np.asarray(mapper.targets(x, gait, float(t)), float) for x, t in zip(xs, t_s)]).reshape(xs.shape)
 
 
 def make_mapping(name: str, gait: str = "walk"):

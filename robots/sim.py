@@ -43,7 +43,7 @@ from .constants import (
 )
 from .frames import roll_pitch_yaw_xyzw
 from .kinematics import forward
-from .mappings import VELOCITY_RAD_PER_S, NonFiniteTargetError, make_mapping
+from .mappings import VELOCITY_RAD_PER_S, NonFiniteTargetError, make_mapping, mapping_targets
 from .metrics import MetricsRecorder
 
 from cpg.live import LiveNetwork
@@ -132,6 +132,8 @@ class Go1Simulation:
         self._trace_t = np.zeros(trace_len)
         self._trace_x = np.zeros((trace_len, 8))
         self.error: str | None = None
+        self.torque_log: list | None = None
+        """Set to a list to collect the eight PD torques (N m) of every physics step (bench replay)."""
         self._client = p.connect(p.DIRECT)
         self._build_world()
         self._reset_robot()
@@ -163,8 +165,11 @@ class Go1Simulation:
         self._calf_links = [self.joint_index[f"{leg}_calf_joint"] for leg in LEGS]
         self._effort = np.array([JOINT_LIMITS[n].effort_nm for n in DRIVEN_JOINTS])
         g = self.gains
-        self._kp = np.full(8, g.kp_nm_per_rad)
-        self._kd = np.full(8, g.kd_nm_s_per_rad)
+        self._kp_scalar = float(g.kp_nm_per_rad)
+        self._kd_scalar = float(g.kd_nm_s_per_rad)
+        self._effort_list = [float(e) for e in self._effort]
+        self._max_step = VELOCITY_RAD_PER_S * self.physics_dt_s
+        self._stand = self._stand_targets()
         # Free the driven joints from PyBullet's default velocity motors: torque control only.
         p.setJointMotorControlArray(
             self._robot, self._driven, p.VELOCITY_CONTROL, forces=[0.0] * 8, physicsClientId=c
@@ -231,20 +236,40 @@ class Go1Simulation:
         """Hold the standing pose (True) or follow the neurons (False)."""
         self.standing = bool(standing)
 
-    def _joint_targets(self, x: np.ndarray) -> np.ndarray:
+    def _chunk_targets(self, xs: np.ndarray, gait: str, first_step: int) -> tuple[np.ndarray, str | None]:
+        """Joint targets (k, 8) for the physics steps first_step, first_step + 1, ... whose
+        network states are xs (m, 8), and an error message if row k (k < m) was not finite."""
+        m = xs.shape[0]
+        t_s = (first_step + np.arange(m)) * self.physics_dt_s
+        stand = self._stand
         if self.standing:
-            raw = self._stand_targets()
+            raw = np.broadcast_to(stand, (m, 8))
         else:
-            raw = self._mapper.targets(x, self._running_gait(), self.t_s)
-            if self.t_s < self.start_ramp_s:  # soft start from the standing pose
-                w = 0.5 - 0.5 * math.cos(math.pi * self.t_s / self.start_ramp_s)
-                raw = self._stand_targets() + w * (raw - self._stand_targets())
-        if not np.all(np.isfinite(raw)):
-            bad = [f"neuron {i + 1} ({DRIVEN_JOINTS[i]}) = {raw[i]!r}" for i in np.flatnonzero(~np.isfinite(raw))]
-            raise NonFiniteTargetError(f"t = {self.t_s:.4f} s: non-finite joint target: {', '.join(bad)}")
-        # No jump beyond what the joint's velocity limit allows in one physics step.
-        max_step = VELOCITY_RAD_PER_S * self.physics_dt_s
-        return self._targets + np.clip(raw - self._targets, -max_step, max_step)
+            raw = mapping_targets(self._mapper, xs, gait, t_s)
+            ramp = t_s < self.start_ramp_s
+            if ramp.any():  # soft start from the standing pose (raised cosine)
+                w = 0.5 - 0.5 * np.cos(np.pi * t_s[ramp] / self.start_ramp_s)
+                raw = raw.copy()
+                raw[ramp] = stand + w[:, None] * (raw[ramp] - stand)
+        error = None
+        finite = np.isfinite(raw).all(axis=1)
+        if not finite.all():
+            k = int(np.argmin(finite))
+            bad = [f"neuron {i + 1} ({DRIVEN_JOINTS[i]}) = {raw[k, i]!r}" for i in np.flatnonzero(~np.isfinite(raw[k]))]
+            error = f"t = {t_s[k]:.4f} s: non-finite joint target: {', '.join(bad)}"
+            raw = raw[:k]
+        # No jump beyond what the joint's velocity limit allows in one physics step:
+        # a target more than max_step from the previous one moves by max_step toward it.
+        max_step = self._max_step
+        prev = self._targets
+        if raw.shape[0] == 0 or np.all(np.abs(np.diff(raw, axis=0, prepend=prev[None])) <= max_step):
+            return np.array(raw), error
+        out = np.empty_like(raw)
+        for k in range(raw.shape[0]):
+            step = raw[k] - prev
+            prev = np.where(np.abs(step) <= max_step, raw[k], prev + np.clip(step, -max_step, max_step))
+            out[k] = prev
+        return out, error
 
     def _running_gait(self) -> str:
         return getattr(self.network, "gait", "walk")
@@ -254,6 +279,7 @@ class Go1Simulation:
 
         Raises :class:`NonFiniteTargetError` or :class:`SimulationBlowUpError` after
         recording every sample up to the failure (``self.error`` holds the message).
+        The result does not depend on how a span is split into calls.
         """
         if not math.isfinite(span_s) or span_s < 0:
             raise ValueError(f"span = {span_s!r} s: must be a finite number >= 0")
@@ -262,19 +288,52 @@ class Go1Simulation:
         n = int(round(span_s * self.physics_hz))
         done = 0
         while done < n:
-            chunk = min(n - done, self._chunk_steps)
-            # The network is open loop: integrating it over the chunk first, at its own dt,
+            # The network is open loop: integrating it over a chunk first, at its own dt,
             # and reading its state at every physics step gives the same numbers as
-            # alternating one physics step and one network span.
-            x_before = self._x_now
-            _, x_rec = self.network.advance(
-                chunk * self.physics_dt_s, record_every=self.cpg_steps_per_physics_step
-            )
-            for k in range(chunk):
-                self._physics_step(x_before if k == 0 else x_rec[k - 1])
+            # alternating one physics step and one network span. An idle network keeps its
+            # gait over the chunk (only a command changes it); while a transition waits or
+            # pulses, chunks are one physics step, so the mapping follows the gait in effect
+            # at each step.
+            idle = getattr(self.network, "status", "idle") == "idle"
+            chunk = min(n - done, self._chunk_steps if idle else 1)
+            gait = self._running_gait()
+            first_step = self._step_count
+            _, x_rec = self.network.advance(chunk * self.physics_dt_s, record_every=self.cpg_steps_per_physics_step)
+            xs = np.concatenate([self._x_now[None], x_rec[:-1]], axis=0)
+            targets, error = self._chunk_targets(xs, gait, first_step)
+            self._step_physics(targets)
+            if error is not None:
+                self.error = error
+                raise NonFiniteTargetError(error)
             self._x_now = np.array(x_rec[-1], float)
             self._push_trace(x_rec)
             done += chunk
+
+    def _step_physics(self, targets: np.ndarray) -> None:
+        """One physics step per row of targets (k, 8): torque PD on the driven joints (one
+        getJointStates and one setJointMotorControlArray call per step), metrics every
+        ``sample_period_s``."""
+        if targets.shape[0] == 0:
+            return
+        c, robot, driven = self._client, self._robot, self._driven
+        get_states, set_motors, step = p.getJointStates, p.setJointMotorControlArray, p.stepSimulation
+        torque_control = p.TORQUE_CONTROL
+        kp, kd, effort = self._kp_scalar, self._kd_scalar, self._effort_list
+        every = self._sample_every
+        for k, row in enumerate(targets.tolist()):
+            tau = []
+            for s, target, e in zip(get_states(robot, driven, physicsClientId=c), row, effort):
+                v = kp * (target - s[0]) - kd * s[1]  # tau = kp (q* - q) - kd dq/dt, clipped to the effort
+                tau.append(e if v > e else (-e if v < -e else v))
+            set_motors(robot, driven, torque_control, forces=tau, physicsClientId=c)
+            if self.torque_log is not None:
+                self.torque_log.append(tau)
+            step(physicsClientId=c)
+            self._step_count += 1
+            if self._step_count % every == 0:
+                self._targets = targets[k].copy()
+                self._sample()
+        self._targets = targets[-1].copy()
 
     def _push_trace(self, x_rec: np.ndarray) -> None:
         cap = self._trace_x.shape[0]
@@ -293,23 +352,6 @@ class Go1Simulation:
         cap = self._trace_x.shape[0]
         idx = (self._trace_start + np.arange(self._trace_count)) % cap
         return self._trace_t[idx].copy(), self._trace_x[idx].copy()
-
-    def _physics_step(self, x: np.ndarray) -> None:
-        c, robot = self._client, self._robot
-        try:
-            self._targets = self._joint_targets(x)
-        except NonFiniteTargetError as exc:
-            self.error = str(exc)
-            raise
-        states = p.getJointStates(robot, self._driven, physicsClientId=c)
-        q = np.fromiter((s[0] for s in states), float, 8)
-        dq = np.fromiter((s[1] for s in states), float, 8)
-        tau = np.clip(self._kp * (self._targets - q) - self._kd * dq, -self._effort, self._effort)
-        p.setJointMotorControlArray(robot, self._driven, p.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
-        p.stepSimulation(physicsClientId=c)
-        self._step_count += 1
-        if self._step_count % self._sample_every == 0:
-            self._sample()
 
     def _sample(self) -> None:
         c = self._client
