@@ -35,8 +35,13 @@ from . import commands as cmd
 from .scene import FootTrails, NetworkView, RobotView, add_ground
 
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
-PLOT_POINTS = 300
-"""Points per plotted series (the rolling window is decimated to this)."""
+PLOT_POINTS = 240
+"""Points per plotted series: the rolling window is decimated to about one point per
+1.5 px of the 380 px plot panel (float32 on the wire)."""
+PHASE_POINTS = 240
+JOINT_EPS_RAD = 2e-4
+"""A joint rotation is resent only when its angle moved by more than this."""
+BASE_EPS_M = 2e-4
 COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#ff7f0e")
 LAYER_LABELS = {"rate_per_s": "a", "drive": "f", "sine_gain": "k1", "sine_rad_per_s": "k2"}
 LAYER_STEPS = {"rate_per_s": 0.1, "drive": 0.5, "sine_gain": 0.005, "sine_rad_per_s": 0.5}
@@ -60,8 +65,9 @@ def _decimate(rows: np.ndarray, n: int = PLOT_POINTS) -> np.ndarray:
 
 
 def _finite(a: np.ndarray, fill: float = 0.0) -> np.ndarray:
-    """uPlot reads NaN as a number (and a band with NaN fills everything): no NaN is sent."""
-    return np.where(np.isfinite(a), a, fill)
+    """uPlot reads NaN as a number (and a band with NaN fills everything): no NaN is sent.
+    float32 halves the payload; the plots cannot show more digits."""
+    return np.where(np.isfinite(a), a, fill).astype(np.float32)
 
 
 def _series(label: str, colour: str, width: float = 1.5, **extra) -> dict:
@@ -88,6 +94,7 @@ class DashboardView:
         self.network = NetworkView(server)
         self.trails = FootTrails(server)
         self._last_base = None
+        self._last_joints = None
         self._last_trail = 0.0
         self._last_camera = 0.0
         self._build_gui()
@@ -429,13 +436,25 @@ class DashboardView:
 
     # --------------------------------------------------------- from the loop
     def show_pose(self, state, robot_rows) -> None:
+        """Push what changed since the last push: base, moved joints, neuron spheres."""
+        base = np.concatenate([np.asarray(state.base_position_m, float), np.asarray(state.base_quat_xyzw, float)])
+        joints = np.array([state.joint_angles_rad[n] for n in self.robot.joint_names], float)
         with self.server.atomic():
-            self.robot.set_base(state.base_position_m, state.base_quat_xyzw)
-            self.robot.set_joints(state.joint_angles_rad)
+            if self._last_base is None or np.abs(base - self._last_base).max() > BASE_EPS_M:
+                self.robot.set_base(state.base_position_m, state.base_quat_xyzw)
+                self.network.follow(state.base_position_m)
+                self._last_base = base
+            if self._last_joints is None:
+                self.robot.set_joints(state.joint_angles_rad)
+                self._last_joints = joints
+            else:
+                moved = np.abs(joints - self._last_joints) > JOINT_EPS_RAD
+                if np.any(moved):
+                    self.robot.set_joints_subset(joints, moved)
+                    self._last_joints = np.where(moved, joints, self._last_joints)
             self.network.set_potentials(state.neuron_x)
-            self.network.follow(state.base_position_m)
         now = time.perf_counter()
-        if now - self._last_trail > 0.1:
+        if now - self._last_trail > 0.2:
             self._last_trail = now
             rows = robot_rows.last(TRAIL_S)
             if len(rows) > 2:
@@ -460,7 +479,7 @@ class DashboardView:
         rows = _decimate(network_rows.last(self.plot_window_s))
         if len(rows) < 2:
             return
-        t = rows[:, 0]
+        t = rows[:, 0].astype(np.float32)
         self.plot_hip.data = (t,) + tuple(_finite(rows[:, 1 + i]) for i in range(4))
         self.plot_knee.data = (t,) + tuple(_finite(rows[:, 5 + i]) for i in range(4))
         lo, hi = marks.window if marks.window is not None else (0.0, 0.0)
@@ -471,13 +490,15 @@ class DashboardView:
         self.plot_f.data = (t, _finite(rows[:, 9]), np.full_like(t, hi), np.full_like(t, lo), spikes)
         # x1 against x5: uPlot needs no sorting when the x scale has a fixed range.
         phase = network_rows.last(min(self.plot_window_s, 1.5))
-        phase = _decimate(phase, 400)
+        phase = _decimate(phase, PHASE_POINTS)
         self.plot_phase.data = (_finite(phase[:, 1]), _finite(phase[:, 5]))
         feet = _decimate(robot_rows.last(self.plot_window_s))
         if len(feet) >= 2:
-            self.plot_feet.data = (feet[:, 0],) + tuple(k + 0.6 * _finite(feet[:, 20 + k]) for k in range(4))
+            self.plot_feet.data = (feet[:, 0].astype(np.float32),) + tuple(
+                k + 0.6 * _finite(feet[:, 20 + k]) for k in range(4))
 
-    def show_readout(self, r, net) -> None:
+    def show_readout(self, r) -> None:
+        """Readout text, message and (when they changed) the sliders, from a snapshot."""
         self.last_readout = r
         lags = ", ".join(f"{v:.2f}" for v in r.lags) if r.lags and all(math.isfinite(v) for v in r.lags) else "-"
         period = f"{r.period_s:.3f} s" if math.isfinite(r.period_s) else "-"
@@ -486,8 +507,9 @@ class DashboardView:
             return format(v, fmt) if math.isfinite(v) else "-"
 
         rtf = num(r.rtf, ".2f")
+        lag = num(r.lag_s * 1000.0, ".0f")
         state = "playing" if r.playing else "paused"
-        self.readout_md.content = (
+        text = (
             f"**Gait seen:** {r.reading} &nbsp; (lags {lags}; period {period})  \n"
             f"**Symmetry:** {r.symmetry}  \n"
             f"**Command:** {r.gait_command} &nbsp; **Transition:** {r.transition}  \n"
@@ -497,11 +519,13 @@ class DashboardView:
             f"**t** = {r.t_s:.2f} s &nbsp; {state} at {r.speed:g}x &nbsp; **RTF** {rtf}"
             f" &nbsp; mapping {cmd.MAPPING_LABELS.get(r.mapping, r.mapping)}"
         )
-        self.message_md.content = f"**{r.message}**" if r.message else " "
+        if text != self.readout_md.content:  # only what changed goes on the wire
+            self.readout_md.content = text
+        message = f"**{r.message}**" if r.message else " "
+        if message != self.message_md.content:
+            self.message_md.content = message
         # Sliders follow the network (a transition changes the MLR parameters).
-        hip = {k: float(getattr(net.hip, k)) for k in cmd.LAYER_FIELDS}
-        knee = {k: float(getattr(net.knee, k)) for k in cmd.LAYER_FIELDS}
-        couplings = asdict(net.couplings)
-        if len(self.commands) == 0 and ((hip, knee) != self._layers_shown or couplings != self._couplings_shown):
+        hip, knee, couplings = r.hip, r.knee, r.couplings
+        if hip and knee and couplings and len(self.commands) == 0 and ((hip, knee) != self._layers_shown or couplings != self._couplings_shown):
             self._set_sliders(hip, knee, couplings)
             self._fill_pair_defaults()

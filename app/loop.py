@@ -1,13 +1,26 @@
-"""The one simulation thread: owns the Go1Simulation (and through it the LiveNetwork).
+"""The simulation thread (owns the Go1Simulation and through it the LiveNetwork) and the
+publisher thread (hands poses, plots and readouts to :class:`app.gui.DashboardView`).
 
-Each frame it applies the pending commands, advances the simulation by the wall time
-since the last frame times the chosen speed, records into bounded buffers, and hands
-poses, plots and readouts to the view (:class:`app.gui.DashboardView`). No other
-thread touches PyBullet or the network.
+Simulated time is locked to wall time: the physics thread owes ``speed`` simulated
+seconds per wall second and pays the debt in 10 ms chunks (headless physics runs
+several times faster than real time), applying pending commands between chunks. A
+stall (CPU starvation by a browser on the same machine) is caught up afterwards, up to
+:data:`MAX_CATCHUP_S` of wall time; a longer stall is dropped and counted, so the run
+never spirals. The publisher thread reads only snapshots (the latest robot state, the
+ring buffers, a copy of the readout), so a slow client or a slow push never slows the
+physics. No thread but the physics thread touches PyBullet or the network.
+
+Real-time factor (RTF, :meth:`SimulationLoop.rtf`): simulated seconds advanced over the
+last 2 s of wall time, divided by those wall seconds times the chosen speed, both ends
+taken at passes of the physics thread that ended in step with the clock (1.0: the
+simulation keeps up; a stall that is caught up within 0.25 s does not lower it, a
+longer one does). The lag (:meth:`SimulationLoop.lag_s`, the most wall time the
+simulation was behind the clock in the last 2 s) is shown beside it.
 """
 
 from __future__ import annotations
 
+import collections
 import math
 import threading
 import time
@@ -24,16 +37,20 @@ from robots.constants import FOOT_RADIUS_M
 from . import commands as cmd
 from .record import RingBuffer, merge_on_time, to_csv
 
-FRAME_S = 1.0 / 35.0
-"""Target frame period: scene pose at 35 Hz."""
+POSE_EVERY_S = 1.0 / 40.0
+"""Scene pose pushes at up to 40 Hz (issue: 30 Hz or more)."""
 PLOT_EVERY_S = 1.0 / 25.0
-"""Plots at 25 Hz."""
+"""Plots at up to 25 Hz (issue: 20 Hz or more)."""
 READOUT_EVERY_S = 0.25
 CLASSIFY_EVERY_S = 0.5
 CHUNK_S = 0.01
-"""Sim span per robot sample (robot buffer at 100 Hz)."""
-MAX_DEBT_S = 0.25
-"""Most simulated time owed after a slow frame; beyond it the run falls behind (RTF < 1)."""
+"""Sim span per robot sample (robot buffer at 100 Hz); commands apply between chunks."""
+MAX_CATCHUP_S = 1.0
+"""Most wall time of simulation owed after a stall (caught up at several times real
+time); a longer stall is dropped (counted in ``dropped_s``) so the loop never spirals."""
+BATCH_WALL_S = 0.03
+"""Longest the physics thread advances before it records and reads the clock again."""
+RTF_WINDOW_S = 2.0
 NETWORK_COLUMNS = ("t_s",) + tuple(f"x{i}" for i in range(1, 9)) + ("F_x1",)
 ROBOT_COLUMNS = (
     ("t_s", "base_x_m", "base_y_m", "base_z_m", "roll_rad", "pitch_rad", "yaw_rad", "forward_speed_m_per_s")
@@ -55,6 +72,7 @@ class Readout:
     playing: bool = True
     speed: float = 1.0
     rtf: float = float("nan")
+    lag_s: float = float("nan")
     gait_command: str = "walk"
     reading: str = "-"
     lags: tuple = ()
@@ -68,6 +86,9 @@ class Readout:
     message: str = ""
     mapping: str = "linear"
     fallen: bool = False
+    hip: dict = field(default_factory=dict)
+    knee: dict = field(default_factory=dict)
+    couplings: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -100,6 +121,14 @@ class SimulationLoop:
         self.frames = 0
         self.pose_pushes = 0
         self.plot_pushes = 0
+        self.readout_pushes = 0
+        self.dropped_s = 0.0  # wall time of stalls longer than MAX_CATCHUP_S, not simulated
+        self.timings_s = dict.fromkeys(("physics", "pose", "plots", "readout"), 0.0)
+        self._debt = 0.0
+        self._readout_snapshot: Readout | None = None
+        self._readout_dirty = threading.Event()
+        self._state = None
+        self._publisher: threading.Thread | None = None
         self.latencies_s: list[float] = []  # put -> applied, last 1000 commands
         self.applied = 0
         self._lock = threading.Lock()  # guards settings snapshot for export
@@ -110,7 +139,7 @@ class SimulationLoop:
         self._noise: list[tuple[float, float]] = []  # (end_t_s, amplitude) of running noises
         self._rng = np.random.default_rng(0)
         self._fall_seen_wall: float | None = None
-        self._rtf_window: list[tuple[float, float]] = []
+        self._rtf_window: collections.deque = collections.deque()  # (wall_s, sim_s) while playing
         self._apply_initial()
 
     # ---------------------------------------------------------------- setup
@@ -127,47 +156,91 @@ class SimulationLoop:
     def start(self) -> None:
         self._thread = threading.Thread(target=self._run, name="cpg8-simulation", daemon=True)
         self._thread.start()
+        if self.view is not None:
+            self._publisher = threading.Thread(target=self._publish_run, name="cpg8-publisher", daemon=True)
+            self._publisher.start()
 
     def stop(self, timeout_s: float = 5.0) -> None:
         self._stop.set()
         self.commands.wakeup.set()
-        if self._thread is not None:
-            self._thread.join(timeout_s)
+        self._readout_dirty.set()
+        for thread in (self._thread, self._publisher):
+            if thread is not None:
+                thread.join(timeout_s)
         self.sim.close()
 
     @property
     def alive(self) -> bool:
-        return self._thread is not None and self._thread.is_alive()
+        return self._thread is not None and self._thread.is_alive() and (
+            self._publisher is None or self._publisher.is_alive())
 
     def _run(self) -> None:
+        """Physics thread: pay the time owed since the last pass, then sleep until a chunk is due."""
         last_wall = time.perf_counter()
-        next_plot = next_readout = next_classify = last_wall
+        next_readout = next_classify = last_wall
         while not self._stop.is_set():
-            start = time.perf_counter()
             try:
                 self.apply_commands()
-                elapsed = start - last_wall
-                self.advance_for_wall(elapsed)
                 now = time.perf_counter()
-                self._publish_pose()
-                if now >= next_plot:
-                    self._publish_plots()
-                    next_plot = max(next_plot + PLOT_EVERY_S, now - PLOT_EVERY_S)
+                self.advance_for_wall(now - last_wall, budget_s=BATCH_WALL_S)
+                last_wall = now
+                now = time.perf_counter()
                 if now >= next_classify:
                     self._classify()
                     next_classify = now + CLASSIFY_EVERY_S
+                self._check_fall()
                 if now >= next_readout:
                     self._publish_readout()
                     next_readout = now + READOUT_EVERY_S
-                self._check_fall()
             except Exception as exc:  # nothing ends the server: report, reset, go on
                 self._recover(exc)
-            last_wall = start
+                last_wall = time.perf_counter()
             self.frames += 1
-            delay = FRAME_S - (time.perf_counter() - start)
+            if self._debt >= CHUNK_S and self.playing:
+                continue  # still behind (a batch ran out of its budget): no sleep
+            wait = (CHUNK_S - self._debt) / self.speed if self.playing else 0.05
+            self.commands.wakeup.wait(min(max(wait, 0.001), 0.05))
+            self.commands.wakeup.clear()
+
+    def _publish_run(self) -> None:
+        """Publisher thread: pose, plots and readout from snapshots, each at its own rate."""
+        next_pose = next_plot = time.perf_counter()
+        pushed_state = None
+        plotted_t = None
+        while not self._stop.is_set():
+            now = time.perf_counter()
+            try:
+                state = self._state
+                if now >= next_pose:
+                    next_pose = max(next_pose + POSE_EVERY_S, now - POSE_EVERY_S)
+                    if state is not None and state is not pushed_state:
+                        self.view.show_pose(state, self.robot_rows)
+                        pushed_state = state
+                        self.pose_pushes += 1
+                        self.timings_s["pose"] += time.perf_counter() - now
+                now = time.perf_counter()
+                if now >= next_plot:
+                    next_plot = max(next_plot + PLOT_EVERY_S, now - PLOT_EVERY_S)
+                    newest = self.network_rows.newest_t()
+                    if newest is not None and newest != plotted_t:
+                        self.view.show_plots(self.network_rows, self.robot_rows, self.marks)
+                        plotted_t = newest
+                        self.plot_pushes += 1
+                        self.timings_s["plots"] += time.perf_counter() - now
+                if self._readout_dirty.is_set():
+                    self._readout_dirty.clear()
+                    now = time.perf_counter()
+                    snapshot = self._readout_snapshot
+                    if snapshot is not None:
+                        self.view.show_readout(snapshot)
+                        self.readout_pushes += 1
+                        self.timings_s["readout"] += time.perf_counter() - now
+            except Exception as exc:  # a failed push never ends the server
+                self.readout.message = f"display error: {type(exc).__name__}: {exc}"
+                time.sleep(0.1)
+            delay = min(next_pose, next_plot) - time.perf_counter()
             if delay > 0:
-                self.commands.wakeup.wait(delay)
-                self.commands.wakeup.clear()
+                self._readout_dirty.wait(delay)
 
     def _recover(self, exc: Exception) -> None:
         kind = type(exc).__name__
@@ -222,9 +295,12 @@ class SimulationLoop:
         elif isinstance(c, cmd.SetCouplings):
             net.set_couplings(c.couplings)
         elif isinstance(c, cmd.Play):
+            if not self.playing:
+                self._rtf_window.clear()  # the pause is no time the simulation owed
             self.playing = True
         elif isinstance(c, cmd.Pause):
             self.playing = False
+            self._debt = 0.0
         elif isinstance(c, cmd.Step):
             self._pending_step_s += c.span_s
         elif isinstance(c, cmd.Reset):
@@ -233,6 +309,8 @@ class SimulationLoop:
             self._after_reset()
             self.readout.gait_command = gait
         elif isinstance(c, cmd.SetSpeed):
+            if c.speed != self.speed:
+                self._rtf_window.clear()
             self.speed = c.speed
         elif isinstance(c, cmd.Perturb):
             self._perturb(c.kind)
@@ -267,25 +345,44 @@ class SimulationLoop:
         self.readout.message = f"perturbation: {kind.replace('_', ' ')} at t = {self.sim.t_s:.2f} s"
 
     # -------------------------------------------------------------- advance
-    def advance_for_wall(self, wall_elapsed_s: float) -> float:
-        """Advance by wall_elapsed_s times the speed (plus any single steps). Returns sim seconds."""
+    def advance_for_wall(self, wall_elapsed_s: float, budget_s: float | None = None) -> float:
+        """Owe wall_elapsed_s times the speed (plus any single steps) and pay it in chunks.
+
+        The debt is capped at MAX_CATCHUP_S of wall time (the rest is dropped and counted
+        in ``dropped_s``). With ``budget_s`` the payment stops after that much wall time
+        and the remaining debt waits for the next call. Returns the simulated seconds done.
+        """
+        t_start = time.perf_counter()
         owed = self._pending_step_s
         self._pending_step_s = 0.0
         if self.playing:
-            owed += min(max(wall_elapsed_s, 0.0) * self.speed, MAX_DEBT_S * self.speed)
-        self._debt = getattr(self, "_debt", 0.0) + owed
+            owed += max(wall_elapsed_s, 0.0) * self.speed
+        self._debt += owed
+        cap = MAX_CATCHUP_S * self.speed + (owed if not self.playing else 0.0)
+        if self._debt > cap:
+            self.dropped_s += (self._debt - cap) / self.speed
+            self._debt = cap
         done = 0.0
         while self._debt >= CHUNK_S - 1e-12:
             self._advance_chunk()
             self._debt -= CHUNK_S
             done += CHUNK_S
+            if budget_s is not None:
+                if time.perf_counter() - t_start > budget_s:
+                    break
+                if len(self.commands):  # a command from the page: apply it now, not after the batch
+                    self.apply_commands()
         if done > 0:
             self._record_network()
+            self._state = self._latest_state
+        self.timings_s["physics"] += time.perf_counter() - t_start
         if self.playing:
             now = time.perf_counter()
-            self._rtf_window.append((now, done / self.speed))
-            while self._rtf_window and self._rtf_window[0][0] < now - 2.0:
-                self._rtf_window.pop(0)
+            lag_s = (self._debt + done) / self.speed  # behind the clock at the start of this pass
+            caught_up = self._debt < CHUNK_S
+            self._rtf_window.append((now, self.sim.t_s, lag_s, caught_up))
+            while len(self._rtf_window) > 2 and self._rtf_window[1][0] < now - RTF_WINDOW_S:
+                self._rtf_window.popleft()
         return done
 
     def _advance_chunk(self) -> None:
@@ -336,7 +433,7 @@ class SimulationLoop:
 
     def _record(self) -> None:
         state = self.sim.state()
-        self._state = state
+        self._latest_state = state
         roll, pitch, yaw = roll_pitch_yaw_xyzw(state.base_quat_xyzw)
         recent = self.robot_rows.last(0.5)
         speed = float("nan")
@@ -383,11 +480,24 @@ class SimulationLoop:
             self.readout.message = message
 
     def rtf(self) -> float:
-        """Real-time factor over the last 2 s of wall time, relative to the chosen speed."""
-        w = self._rtf_window
+        """Simulated seconds over wall seconds in the last RTF_WINDOW_S while playing, over the speed.
+
+        Both ends are passes of the physics thread (each after paying what was owed), so
+        a stall shows only if it is not caught up. NaN right after a reset or a pause.
+        """
+        w = [e for e in list(self._rtf_window) if e[3]]
         if len(w) < 2 or w[-1][0] - w[0][0] < 0.5:
             return float("nan")
-        return sum(d for _, d in w[1:]) / (w[-1][0] - w[0][0])
+        (wall0, sim0, _, _), (wall1, sim1, _, _) = w[0], w[-1]
+        now = time.perf_counter()
+        if now - wall1 > 0.25:  # not in step for a while: count the wall time up to now
+            wall1, sim1 = now, self.sim.t_s
+        return (sim1 - sim0) / ((wall1 - wall0) * self.speed)
+
+    def lag_s(self) -> float:
+        """Most wall time the simulation was behind the clock over the last 2 s (NaN: no data)."""
+        w = list(self._rtf_window)
+        return max(e[2] for e in w) if w else float("nan")
 
     def _update_readout(self) -> Readout:
         r = self.readout
@@ -396,6 +506,7 @@ class SimulationLoop:
         r.playing = self.playing
         r.speed = self.speed
         r.rtf = self.rtf()
+        r.lag_s = self.lag_s()
         status = net.status_text() if hasattr(net, "status_text") else getattr(net, "status", "idle")
         events = list(getattr(net, "events", ()))
         if events and events[-1].kind == "cancel":
@@ -403,6 +514,9 @@ class SimulationLoop:
         elif status.startswith("executed") and self.marks.execute_s is not None:
             status += f"; outcome: {r.reading}"
         r.transition = status
+        r.hip = {k: float(getattr(net.hip, k)) for k in cmd.LAYER_FIELDS}
+        r.knee = {k: float(getattr(net.knee, k)) for k in cmd.LAYER_FIELDS}
+        r.couplings = asdict(net.couplings)
         if len(self.robot_rows):
             last = self.robot_rows.last(0.0)[-1]
             r.forward_speed_m_per_s = float(last[7])
@@ -410,24 +524,11 @@ class SimulationLoop:
         return r
 
     # -------------------------------------------------------------- publish
-    def _publish_pose(self) -> None:
-        state = getattr(self, "_state", None)
-        if self.view is None or state is None:
-            return
-        self.view.show_pose(state, self.robot_rows)
-        self.pose_pushes += 1
-
-    def _publish_plots(self) -> None:
-        if self.view is None:
-            return
-        self.view.show_plots(self.network_rows, self.robot_rows, self.marks)
-        self.plot_pushes += 1
-
     def _publish_readout(self) -> None:
+        """Physics thread: snapshot the readout for the publisher thread."""
         r = self._update_readout()
-        if self.view is not None:
-            net = self.sim.network
-            self.view.show_readout(r, net)
+        self._readout_snapshot = Readout(**{k: getattr(r, k) for k in r.__dataclass_fields__})
+        self._readout_dirty.set()
 
     # ---------------------------------------------------------------- export
     def export_csv(self, span_s: float) -> str:

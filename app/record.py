@@ -54,12 +54,30 @@ class RingBuffer:
                 return self._data[: self._count].copy()
             return np.concatenate([self._data[self._next:], self._data[: self._next]])
 
+    def tail(self, n: int) -> np.ndarray:
+        """The newest n rows (fewer if fewer are stored), oldest first (a copy)."""
+        with self._lock:
+            n = min(int(n), self._count)
+            index = (self._next - n + np.arange(n)) % self.capacity
+            return self._data[index]
+
     def last(self, span_s: float) -> np.ndarray:
-        """Rows whose time lies within span_s of the newest row."""
-        data = self.snapshot()
-        if len(data) == 0:
-            return data
-        return data[data[:, 0] >= data[-1, 0] - span_s]
+        """Rows whose time lies within span_s of the newest row (copies only a tail)."""
+        n = 256
+        while True:
+            data = self.tail(n)
+            if len(data) == 0:
+                return data
+            if len(data) < n or data[0, 0] < data[-1, 0] - span_s:
+                return data[data[:, 0] >= data[-1, 0] - span_s]
+            n *= 4
+
+    def newest_t(self) -> float | None:
+        """Time of the newest row (None when empty): a cheap "anything new?" check."""
+        with self._lock:
+            if self._count == 0:
+                return None
+            return float(self._data[(self._next - 1) % self.capacity, 0])
 
     def clear(self) -> None:
         with self._lock:

@@ -6,6 +6,7 @@ Only wiring of viser objects; poses come from :class:`robots.sim.RobotState`.
 from __future__ import annotations
 
 import numpy as np
+import trimesh
 import viser
 from viser.extras import ViserUrdf
 
@@ -78,6 +79,12 @@ class RobotView:
         for handle, wxyz in zip(self._handles, self.joint_wxyz(values)):
             handle.wxyz = wxyz
 
+    def set_joints_subset(self, angles_rad: np.ndarray, which: np.ndarray) -> None:
+        """Send the rotations of the joints where ``which`` is True (angles in joint_names order)."""
+        wxyz = self.joint_wxyz(angles_rad)
+        for k in np.flatnonzero(which):
+            self._handles[k].wxyz = wxyz[k]
+
     def set_base(self, position_m, quat_xyzw) -> None:
         self.base.position = np.asarray(position_m, dtype=float)
         self.base.wxyz = xyzw_to_wxyz(quat_xyzw)
@@ -145,16 +152,18 @@ class NetworkView:
     def __init__(self, server: viser.ViserServer, root: str = "/network", size_m: float = 0.25):
         self.frame = server.scene.add_frame(root, show_axes=False, position=(0.0, 0.65, 0.1))
         self.positions = neuron_positions(size_m)
-        self.spheres = []
+        # One batched mesh for the eight spheres: a push is two messages (colours, scales),
+        # not sixteen.
+        ball = trimesh.creation.icosphere(subdivisions=2, radius=0.03)
+        self.spheres = server.scene.add_batched_meshes_simple(
+            f"{root}/neurons", np.asarray(ball.vertices, np.float32), np.asarray(ball.faces, np.uint32),
+            batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (8, 1)), batched_positions=self.positions,
+            batched_scales=np.full(8, 0.7), batched_colors=np.array([potential_colour(0.0)] * 8, np.uint8),
+            cast_shadow=False, receive_shadow=False,
+        )
         for i, p in enumerate(self.positions):
-            self.spheres.append(
-                server.scene.add_icosphere(
-                    f"{root}/x{i + 1}", radius=0.03, color=potential_colour(0.0), position=p,
-                    subdivisions=2, cast_shadow=False,
-                )
-            )
             server.scene.add_label(
-                f"{root}/x{i + 1}/label", f"{i + 1}", position=(0.0, 0.0, 0.045),
+                f"{root}/x{i + 1}_label", f"{i + 1}", position=p + np.array([0.0, 0.0, 0.045]),
                 font_screen_scale=0.7, anchor="bottom-center",
             )
         for name, segs in coupling_arrows(size_m).items():
@@ -173,13 +182,22 @@ class NetworkView:
                                anchor="bottom-center")
         self._last = np.full(8, np.nan)
 
+    def colours_and_scales(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Colour (8, 3) uint8 and scale (8,) of the spheres for potentials x (8,)."""
+        x = np.asarray(x, dtype=float)
+        colours = np.array([potential_colour(v) for v in x], np.uint8)
+        scales = np.where(np.isfinite(x), 0.7 + 0.5 * np.clip(np.nan_to_num(x) / 1.6, 0.0, 1.0), 0.7)
+        return colours, scales.astype(np.float32)
+
     def set_potentials(self, x: np.ndarray) -> None:
-        for i, (sphere, value) in enumerate(zip(self.spheres, np.asarray(x, dtype=float))):
-            if abs(value - self._last[i]) < 0.01:
-                continue
-            self._last[i] = value
-            sphere.color = potential_colour(value)
-            sphere.scale = float(0.7 + 0.5 * np.clip(value / 1.6, 0.0, 1.0)) if np.isfinite(value) else 0.7
+        """Update the spheres when some x_i moved by 0.01 or more (only what changed is sent)."""
+        x = np.asarray(x, dtype=float)
+        if np.all(np.abs(x - self._last) < 0.01):
+            return
+        self._last = x.copy()
+        colours, scales = self.colours_and_scales(x)
+        self.spheres.batched_colors = colours
+        self.spheres.batched_scales = scales
 
     def follow(self, base_position_m) -> None:
         self.frame.position = (float(base_position_m[0]), float(base_position_m[1]) + 0.65, 0.1)

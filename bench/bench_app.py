@@ -1,18 +1,21 @@
 """Benchmark of the dashboard: start-up (cold and warm cache), real-time factor, scene and
 plot update rates, command latency, fast joint update against ViserUrdf.update_cfg.
 
-    python bench/bench_app.py [--seconds 20] [--browser]
+    python bench/bench_app.py [--seconds 20] [--browser] [--mapping fitted] [--memory 600]
 
 With --browser a headless Chromium (Debian's /usr/bin/chromium) is attached while the
-rates are measured, as in the issue's "one browser attached". Figures are printed;
-nothing is asserted.
+rates are measured, as in the issue's "one browser attached". --memory N runs the
+dashboard N seconds (with the browser if --browser) and prints the server's resident
+memory every N/10 s. Figures are printed; nothing is asserted.
+
+RTF: simulated seconds over wall seconds in the last 2 s (loop.rtf(), what the page
+shows), sampled every 0.5 s; "overall" is simulated over wall time of the whole run.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import resource
 import shutil
 import tempfile
 import time
@@ -48,6 +51,40 @@ def bench_cache() -> None:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+def bench_command_startup() -> None:
+    """``python -m app`` to a served page (HTTP 200 after the "serving" line; the robot is
+    in the scene before the line is printed), warm and with an empty mesh cache."""
+    import subprocess
+    import sys
+    import urllib.request
+
+    from app.server import free_port
+
+    root = Path(__file__).resolve().parent.parent
+    for label, cache in (("warm", None), ("cold mesh cache", tempfile.mkdtemp(prefix="cpg8-cold-"))):
+        env = dict(os.environ)
+        if cache is not None:
+            env["XDG_CACHE_HOME"] = cache
+        port = free_port()
+        t = time.perf_counter()
+        proc = subprocess.Popen([sys.executable, "-m", "app", "--port", str(port)], cwd=root, env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        try:
+            line = ""
+            while "serving" not in line:
+                line = proc.stdout.readline()
+                if not line and proc.poll() is not None:
+                    raise RuntimeError("the dashboard ended before serving")
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=30) as page:
+                page.read()
+            print(f"command -> served page ({label}): {time.perf_counter() - t:.2f} s")
+        finally:
+            proc.terminate()
+            proc.wait(timeout=20)
+            if cache is not None:
+                shutil.rmtree(cache, ignore_errors=True)
+
+
 def bench_joints() -> None:
     import viser
 
@@ -73,12 +110,21 @@ def bench_joints() -> None:
         server.stop()
 
 
-def bench_live(seconds: float, browser: bool) -> None:
+def rss_mb() -> float:
+    """Current resident memory of this process (not the peak)."""
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: bool = False) -> None:
     from app import commands as cmd
     from app.server import Dashboard, free_port
 
     t0 = time.perf_counter()
-    dashboard = Dashboard(port=free_port(), log=lambda line: None).start()
+    dashboard = Dashboard(cmd.Settings(mapping=mapping), port=free_port(), log=lambda line: None).start()
     ready = time.perf_counter() - t0
     pw = chromium = None
     page_s = float("nan")
@@ -96,14 +142,24 @@ def bench_live(seconds: float, browser: bool) -> None:
         loop = dashboard.loop
         time.sleep(2.0)
         f0, p0, s0, w0 = loop.pose_pushes, loop.plot_pushes, loop.sim.t_s, time.perf_counter()
-        rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        timings0 = dict(loop.timings_s)
+        dropped0 = loop.dropped_s
+        loop.latencies_s.clear()
+        rss0 = rss_mb()
+        rss_series = [(0.0, rss0)]
         rtfs = []
+        lags = []
         latencies = []
         deadline = w0 + seconds
+        next_rss = w0 + seconds / 10
         k = 0
         while time.perf_counter() < deadline:
             time.sleep(0.5)
+            if memory and time.perf_counter() >= next_rss:
+                rss_series.append((time.perf_counter() - w0, rss_mb()))
+                next_rss += seconds / 10
             rtfs.append(loop.rtf())
+            lags.append(loop.lag_s())
             gamma = -0.6 + 0.05 * (k % 2)
             t_put = time.perf_counter()
             dashboard.commands.put(cmd.SetCouplings({"alpha": -0.15, "beta": -0.15, "gamma": gamma, "delta": -0.1}))
@@ -113,16 +169,24 @@ def bench_live(seconds: float, browser: bool) -> None:
             k += 1
         wall = time.perf_counter() - w0
         sim = loop.sim.t_s - s0
-        rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        rss1 = rss_mb()
+        server_latency = np.array(loop.latencies_s)
         rtfs = np.array([r for r in rtfs if np.isfinite(r)])
-        print(f"{'with' if browser else 'without'} browser, {wall:.1f} s wall:")
+        print(f"{'with' if browser else 'without'} browser, mapping {mapping}, {wall:.1f} s wall:")
         print(f"  start-up: dashboard ready {ready:.2f} s" + (f", page with robot {page_s:.2f} s" if browser else ""))
         print(f"  real-time factor: overall {sim / wall:.3f}; shown (2 s window) min {rtfs.min():.3f}, "
-              f"median {np.median(rtfs):.3f}")
+              f"median {np.median(rtfs):.3f}; lag behind the clock (2 s max, shown) median "
+              f"{np.nanmedian(lags) * 1000:.0f} ms, max {np.nanmax(lags) * 1000:.0f} ms")
         print(f"  scene updates {(loop.pose_pushes - f0) / wall:.1f} Hz, plot updates {(loop.plot_pushes - p0) / wall:.1f} Hz")
-        print(f"  slider command -> network: median {np.median(latencies) * 1000:.1f} ms, "
-              f"max {np.max(latencies) * 1000:.1f} ms ({len(latencies)} changes)")
-        print(f"  max RSS {rss0 / 1024:.0f} MB -> {rss1 / 1024:.0f} MB over the run")
+        print(f"  slider command -> network (put to seen in the network): median {np.median(latencies) * 1000:.1f} ms, "
+              f"max {np.max(latencies) * 1000:.1f} ms ({len(latencies)} changes); put -> applied in the loop: "
+              f"median {np.median(server_latency) * 1000:.1f} ms, max {np.max(server_latency) * 1000:.1f} ms")
+        busy = {k: (loop.timings_s[k] - timings0[k]) / wall for k in timings0}
+        print("  thread time per wall second: " + ", ".join(f"{k} {v * 100:.1f} %" for k, v in busy.items())
+              + f"; stalls dropped {loop.dropped_s - dropped0:.2f} s")
+        print(f"  resident memory {rss0:.0f} MB -> {rss1:.0f} MB over the run")
+        if memory:
+            print("  resident memory (s, MB): " + ", ".join(f"({t:.0f}, {m:.0f})" for t, m in rss_series + [(wall, rss1)]))
     finally:
         if chromium is not None:
             chromium.close()
@@ -135,15 +199,25 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=20.0)
     parser.add_argument("--browser", action="store_true", help="attach headless Chromium")
+    parser.add_argument("--mapping", choices=("linear", "fitted", "top_layer"), default="fitted")
+    parser.add_argument("--memory", type=float, default=None, help="only the memory run, this many seconds")
+    parser.add_argument("--live-only", action="store_true", help="skip the cache and joint benchmarks")
     args = parser.parse_args()
     if not 2.0 <= args.seconds <= 3600.0:
         parser.error(f"--seconds {args.seconds}: allowed range is [2, 3600]")
+    if args.memory is not None and not 10.0 <= args.memory <= 3600.0:
+        parser.error(f"--memory {args.memory}: allowed range is [10, 3600]")
     os.environ.setdefault("PYTHONWARNINGS", "ignore")
-    bench_cache()
-    bench_joints()
-    bench_live(args.seconds, browser=False)
+    if args.memory is not None:
+        bench_live(args.memory, browser=args.browser, mapping=args.mapping, memory=True)
+        return
+    if not args.live_only:
+        bench_cache()
+        bench_command_startup()
+        bench_joints()
+    bench_live(args.seconds, browser=False, mapping=args.mapping)
     if args.browser:
-        bench_live(args.seconds, browser=True)
+        bench_live(args.seconds, browser=True, mapping=args.mapping)
 
 
 if __name__ == "__main__":
