@@ -21,7 +21,7 @@ def parse_args(argv=None) -> argparse.Namespace:
                         help="address to listen on (default 127.0.0.1; others are reachable from the network)")
     parser.add_argument("--port", type=int, default=8080, help="port (default 8080; a busy port is an error)")
     parser.add_argument("--gait", choices=GAIT_NAMES, default=None, help="gait to start in (default walk)")
-    parser.add_argument("--mapping", choices=cmd.MAPPINGS, default=None, help="joint mapping (default linear)")
+    parser.add_argument("--mapping", choices=cmd.MAPPINGS, default=None, help="joint mapping (default fitted: the mapping-function library, as in the paper)")
     parser.add_argument("--config", type=Path, default=None, help="settings JSON exported by the dashboard")
     return parser.parse_args(argv)
 

@@ -275,7 +275,8 @@ class Settings:
     """Every setting the page can change, with the paper's defaults."""
 
     gait: str = "walk"
-    mapping: str = "linear"
+    mapping: str = "fitted"
+    """The paper's physical simulation uses the mapping-function library (robots.library)."""
     speed: float = 1.0
     hip: dict = field(default_factory=lambda: _layer_dict(GAITS["walk"].hip))
     knee: dict = field(default_factory=lambda: _layer_dict(GAITS["walk"].knee))

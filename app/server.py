@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ipaddress
 import socket
+import threading
 import time
 
 import viser
@@ -48,6 +49,30 @@ def free_port(host: str = "127.0.0.1") -> int:
         return int(sock.getsockname()[1])
 
 
+def prewarm_libraries(settings: cmd.Settings) -> threading.Thread | None:
+    """Build the mapping-function library of the starting gait now (about 0.1-0.3 s) and
+    of the other four in a background thread, so a gait change with the fitted or
+    top-layer mapping does not stall the physics thread while its entry is built."""
+    from cpg.constants import GAIT_NAMES
+    from robots.library import gait_library
+
+    gaits = list(GAIT_NAMES)
+    if settings.mapping != "linear":
+        gait_library(settings.gait)
+        gaits.remove(settings.gait)
+
+    def build():
+        for gait in gaits:
+            try:
+                gait_library(gait)
+            except Exception:  # pragma: no cover - built again (and reported) on first use
+                pass
+
+    thread = threading.Thread(target=build, name="cpg8-library", daemon=True)
+    thread.start()
+    return thread
+
+
 class Dashboard:
     """Start with :meth:`start`, stop with :meth:`stop` (idempotent)."""
 
@@ -78,6 +103,8 @@ class Dashboard:
         self.timings["mesh_cache_s"] = time.perf_counter() - t0
         urdf = load_urdf(urdf_path)
         self.timings["urdf_load_s"] = time.perf_counter() - t0
+        prewarm_libraries(self.settings)
+        self.timings["library_s"] = time.perf_counter() - t0
         self.server = viser.ViserServer(host=self.host, port=self.port, label="cpg8 dashboard", verbose=False)
         try:
             if self.server.get_port() != self.port:
