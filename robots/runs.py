@@ -64,6 +64,50 @@ def check_run_args(gait, mapping, duration_s, source=None, target=None, command_
         )
 
 
+SPAN_S = 0.5
+"""Runs advance on an absolute grid of this span (and stop at the command time): a fall is
+checked at the end of each span, so a run started from a snapshot sees the same spans."""
+
+
+def drive(sim: Go1Simulation, t_end_s: float, target: str | None = None, command_time_s: float | None = None,
+          stop_on_fall: bool = True) -> None:
+    """Advance ``sim`` to ``t_end_s``, commanding ``target`` at ``command_time_s`` (if given and
+    not yet past). Spans end on the SPAN_S grid and at the command time. Raises what
+    :meth:`Go1Simulation.advance` raises."""
+    commanded = target is None or command_time_s is None or sim.t_s > command_time_s + 1e-9
+    while sim.t_s < t_end_s - 1e-9:
+        if not commanded and sim.t_s >= command_time_s - 1e-9:
+            sim.network.command(target)
+            commanded = True
+        edge = (math.floor(sim.t_s / SPAN_S + 1e-9) + 1) * SPAN_S
+        stop = min(edge, t_end_s) if commanded else min(edge, t_end_s, command_time_s)
+        sim.advance(stop - sim.t_s)
+        if stop_on_fall and sim.fallen():
+            return
+    if not commanded and sim.t_s >= command_time_s - 1e-9:
+        sim.network.command(target)
+
+
+def summarize(sim: Go1Simulation, result: RunResult, settle_s: float) -> RunResult:
+    """Fill result's figures from the simulation's metrics, neuron trace and network events."""
+    source, target, command_time_s = result.source, result.target, result.command_time_s
+    summary = sim.metrics.summary(settle_s if source is None else max(settle_s, command_time_s or 0.0))
+    result.summary = summary.as_dict()
+    t, x = sim.neuron_trace()
+    if t.size > 10:
+        keep = t >= t[-1] - CLASSIFY_WINDOW_S
+        result.final_gait = classify(t[keep], x[keep]).label
+    events = getattr(sim.network, "events", [])
+    result.events = [
+        {"kind": getattr(e, "kind", str(e)), "t_s": getattr(e, "t_s", None), "detail": str(getattr(e, "detail", ""))}
+        for e in list(events)
+    ]
+    if target is not None:
+        result.reached_target = result.final_gait == target
+        result.success = bool(result.reached_target and not summary.fallen and result.error is None)
+    return result
+
+
 def run(
     gait: str = "trot",
     mapping: str = "linear",
@@ -87,38 +131,10 @@ def run(
                        source, target, command_time_s)
     sim = Go1Simulation(start_gait, mapping, physics_hz=physics_hz)
     try:
-        chunk_s = 0.5
-        t_end = float(duration_s)
-        commanded = source is None
-        while sim.t_s < t_end - 1e-9:
-            span = min(chunk_s, t_end - sim.t_s)
-            if not commanded:
-                span = min(span, command_time_s - sim.t_s)
-                if span <= 1e-9:
-                    sim.network.command(target)
-                    commanded = True
-                    continue
-            sim.advance(span)
-            if stop_on_fall and sim.fallen():
-                break
-        if not commanded and sim.t_s >= command_time_s - 1e-9:
-            sim.network.command(target)
+        drive(sim, float(duration_s), target, command_time_s, stop_on_fall)
     except (NonFiniteTargetError, SimulationBlowUpError) as exc:
         result.error = str(exc)
-    summary = sim.metrics.summary(settle_s if source is None else max(settle_s, command_time_s or 0.0))
-    result.summary = summary.as_dict()
-    t, x = sim.neuron_trace()
-    keep = t >= t[-1] - CLASSIFY_WINDOW_S if t.size else slice(None)
-    if t.size > 10:
-        result.final_gait = classify(t[keep], x[keep]).label
-    events = getattr(sim.network, "events", [])
-    result.events = [
-        {"kind": getattr(e, "kind", str(e)), "t_s": getattr(e, "t_s", None), "detail": str(getattr(e, "detail", ""))}
-        for e in list(events)
-    ]
-    if target is not None:
-        result.reached_target = result.final_gait == target
-        result.success = bool(result.reached_target and not summary.fallen and result.error is None)
+    summarize(sim, result, settle_s)
     samples = sim.metrics.as_dict() if keep_samples else None
     sim.close()
     return result, samples

@@ -10,9 +10,8 @@ abduction is held at 0 by the same loop.
 
 from __future__ import annotations
 
+import copy
 import math
-import os
-import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -70,6 +69,24 @@ class RobotState:
     joint_angles_rad: dict[str, float]  # all 12 revolute joints by URDF name
     foot_positions_m: np.ndarray  # (4, 3), world, legs in LEGS order (RL, RR, FR, FL)
     neuron_x: np.ndarray  # (8,), x_1..x_8
+
+
+@dataclass
+class SimSnapshot:
+    """Everything a :class:`Go1Simulation` needs to go on from ``t_s`` exactly as it would have:
+    PyBullet's in-memory state (saveState, same client), and copies of the network (state,
+    clock, transition status), the mapping's phase tracker, the metrics and the trace."""
+
+    t_s: float
+    bullet_state_id: int
+    client_id: int
+    fields: dict
+
+
+_SNAPSHOT_FIELDS = (
+    "network", "_mapper", "mapping", "metrics", "standing", "_step_count", "_targets", "_x_now",
+    "_trace_t", "_trace_x", "_trace_start", "_trace_count", "error",
+)
 
 
 def _make_network(gait: str, dt_s: float) -> LiveNetwork:
@@ -144,6 +161,10 @@ class Go1Simulation:
         p.resetSimulation(physicsClientId=c)
         p.setGravity(0, 0, -9.81, physicsClientId=c)
         p.setTimeStep(self.physics_dt_s, physicsClientId=c)
+        # Contact pairs in a fixed order: without it a run continued from restoreState
+        # drifts from the original by about 1e-7 m within 0.4 s (measured); with it the
+        # two are bit-identical (bullet3 saveRestoreStateTest sets it too).
+        p.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=c)
         plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
         self._ground = p.createMultiBody(0, plane, physicsClientId=c)
         p.changeDynamics(self._ground, -1, lateralFriction=GROUND_FRICTION, physicsClientId=c)
@@ -397,6 +418,25 @@ class Go1Simulation:
     def joint_targets_rad(self) -> dict[str, float]:
         """The current targets of the eight driven joints."""
         return {name: float(v) for name, v in zip(DRIVEN_JOINTS, self._targets)}
+
+    def snapshot(self) -> SimSnapshot:
+        """Save the whole simulation now; :meth:`restore` goes back to it (as often as wanted)."""
+        state_id = p.saveState(physicsClientId=self._client)
+        fields = {name: copy.deepcopy(getattr(self, name)) for name in _SNAPSHOT_FIELDS}
+        return SimSnapshot(self.t_s, state_id, self._client, fields)
+
+    def restore(self, snap: SimSnapshot) -> None:
+        """Back to a snapshot of this simulation: the run goes on bit-identically to the original."""
+        if snap.client_id != self._client:
+            raise ValueError("snapshot belongs to another simulation (PyBullet client)")
+        p.restoreState(stateId=snap.bullet_state_id, physicsClientId=self._client)
+        for name, value in snap.fields.items():
+            setattr(self, name, copy.deepcopy(value))
+
+    def drop(self, snap: SimSnapshot) -> None:
+        """Free PyBullet's memory of a snapshot."""
+        if snap.client_id == self._client:
+            p.removeState(snap.bullet_state_id, physicsClientId=self._client)
 
     def reset(self, gait: str | None = None) -> None:
         """Back to t = 0, standing pose, network at its initial state (optionally a new gait)."""

@@ -1,0 +1,72 @@
+"""Table 6 runner: trials started from a snapshot of the settled source gait (real PyBullet)."""
+
+import numpy as np
+import pytest
+
+from conftest import require
+
+require("pybullet")
+
+from robots.batch import table_tasks, trials_from_snapshot  # noqa: E402
+from robots.runs import run  # noqa: E402
+from robots.sim import Go1Simulation  # noqa: E402
+
+
+def test_trial_from_snapshot_is_bit_identical_to_a_run_from_zero():
+    # Snapshot at 2 s (Table 6 uses 10 s); trials out of time order and of two targets,
+    # so each restore must undo the trial before it.
+    jobs = [("pace", 2.45), ("walk", 2.2), ("pace", 2.2)]
+    got = trials_from_snapshot("trot", jobs, "fitted", after_s=1.0, settle_at_s=2.0, keep_samples=True)
+    for (target, command_time_s), (result, samples) in zip(jobs, got):
+        ref, ref_samples = run(mapping="fitted", source="trot", target=target, command_time_s=command_time_s,
+                               duration_s=command_time_s + 1.0, keep_samples=True)
+        assert result.summary == ref.summary, (target, command_time_s)
+        assert result.final_gait == ref.final_gait and result.success == ref.success
+        assert result.events == ref.events and any(e["kind"] == "execute" for e in ref.events)
+        assert samples.keys() == ref_samples.keys()
+        for name in samples:
+            assert np.array_equal(samples[name], ref_samples[name]), name
+        assert samples["t_s"][-1] == pytest.approx(command_time_s + 1.0)
+
+
+def test_snapshot_restore_repeats_the_same_future():
+    # PyBullet restoreState is exact in this state (linear bound); it is not in every one
+    # (robots.batch.SNAPSHOT_METHODS), which is why the table forks instead.
+    with Go1Simulation("bound", "linear") as sim:
+        sim.advance(0.6)
+        snap = sim.snapshot()
+        sim.advance(0.4)
+        first = (sim.state(), sim.metrics.forward_speed, sim.neuron_trace()[1])
+        sim.restore(snap)
+        assert sim.t_s == pytest.approx(0.6) and sim.network.t_s == pytest.approx(0.6)
+        assert len(sim.metrics.t) == 61
+        sim.advance(0.1)
+        sim.advance(0.3)
+        second = (sim.state(), sim.metrics.forward_speed, sim.neuron_trace()[1])
+        assert np.array_equal(first[0].base_position_m, second[0].base_position_m)
+        assert first[0].joint_angles_rad == second[0].joint_angles_rad
+        assert np.array_equal(first[1], second[1]) and np.array_equal(first[2], second[2])
+        sim.drop(snap)
+        other = Go1Simulation("trot")
+        with pytest.raises(ValueError, match="another simulation"):
+            other.restore(snap)
+        other.close()
+
+
+def test_table_tasks_cover_every_trial_once_in_balanced_chunks():
+    pairs = [("bound", "trot"), ("bound", "walk"), ("walk", "pace")]
+    times = 10.0 + np.arange(30) / 30
+    tasks = table_tasks(pairs, times, "fitted", 9.0, chunk_trials=25)
+    jobs = [(s, t, c) for s, chunk, _, _ in tasks for t, c in chunk]
+    assert sorted(jobs) == sorted((s, t, float(c)) for s, t in pairs for c in times)
+    sizes = [len(chunk) for _, chunk, _, _ in tasks]
+    assert max(sizes) <= 25 and max(sizes) - min(sizes) <= 5
+    assert {s for s, *_ in tasks} == {"bound", "walk"}
+    assert all({t for t, _ in chunk} == {"trot", "walk"} for s, chunk, _, _ in tasks if s == "bound")
+
+
+def test_snapshot_needs_command_times_after_it_and_a_known_method():
+    with pytest.raises(ValueError, match="command time 1.5 s: must be >= the snapshot time 2.0 s"):
+        trials_from_snapshot("trot", [("pace", 1.5)], "linear", after_s=1.0, settle_at_s=2.0)
+    with pytest.raises(ValueError, match="snapshot method 'copy'"):
+        trials_from_snapshot("trot", [("pace", 2.5)], "linear", after_s=1.0, settle_at_s=2.0, method="copy")
