@@ -241,8 +241,11 @@ def _classify(t, xs, n_cycles, tolerance, stability, min_swing, hysteresis) -> l
     if not 0.0 <= hysteresis < 0.5:
         raise ValueError(f"hysteresis = {hysteresis}: allowed range is [0, 0.5) of the swing")
     m, n, _ = xs.shape
-    # Pass 1: whole-trace mid-level of neuron 1 to locate the analysed window.
-    hi, lo = xs.max(axis=0), xs.min(axis=0)  # (n, 4)
+    # Pass 1: mid-level of neuron 1 over the second half of the trace (a start-up
+    # transient, such as Table "initial state"'s x = 1, would lift a whole-trace level
+    # above the later cycles), to locate the analysed window.
+    late = xs[m // 2 :]
+    hi, lo = late.max(axis=0), late.min(axis=0)  # (n, 4)
     level = 0.5 * (hi + lo)
     rearm = level - hysteresis * (hi - lo)
     tr, nr, tc = _upward_crossings(t, xs[:, :, :1], level[:, :1], np.zeros(n, dtype=int), rearm[:, :1])
