@@ -68,14 +68,18 @@ def _in_fork(fn):
     read_fd, write_fd = os.pipe()
     pid = os.fork()
     if pid == 0:  # child: run, send, leave without running the parent's exit handlers
-        os.close(read_fd)
-        try:
-            payload = pickle.dumps(("ok", fn()))
-        except BaseException as exc:  # noqa: BLE001 - reported to the parent
-            payload = pickle.dumps(("error", f"{type(exc).__name__}: {exc}"))
-        with os.fdopen(write_fd, "wb") as fh:
-            fh.write(payload)
-        os._exit(0)
+        code = 1
+        try:  # whatever happens (even a broken pipe when the parent died), never return
+            os.close(read_fd)
+            try:
+                payload = pickle.dumps(("ok", fn()))
+            except BaseException as exc:  # noqa: BLE001 - reported to the parent
+                payload = pickle.dumps(("error", f"{type(exc).__name__}: {exc}"))
+            with os.fdopen(write_fd, "wb") as fh:
+                fh.write(payload)
+            code = 0
+        finally:
+            os._exit(code)
     os.close(write_fd)
     with os.fdopen(read_fd, "rb") as fh:
         data = fh.read()
