@@ -23,6 +23,13 @@ KNEE_NEURONS = (5, 6, 7, 8)  # bottom layer (paper: k)
 GAIT_NAMES = ("walk", "trot", "pace", "bound", "pronk")
 
 
+def check_gait(name: str, what: str = "gait") -> str:
+    """``name`` if it is a gait of Table "gait parameter", else a one-line ValueError."""
+    if name not in GAIT_NAMES:
+        raise ValueError(f"{what} {name!r}: allowed are {', '.join(GAIT_NAMES)}")
+    return name
+
+
 def _check_finite(owner: object) -> None:
     for field in fields(owner):  # type: ignore[arg-type]
         value = getattr(owner, field.name)
@@ -205,6 +212,10 @@ MAX_DT_S = 1e-3
 
 STRATEGY_NAMES = ("switch", "power_pair", "wait_switch", "wait_power_pair")
 """S.1 Switch, S.2 Power Pair, S.3 Wait & Switch, S.4 Wait & Power Pair."""
+WAITING_STRATEGIES = ("wait_switch", "wait_power_pair")
+"""Strategies that hold the command until F(x1) is in a window (S.3, S.4)."""
+PULSE_STRATEGIES = ("power_pair", "wait_power_pair")
+"""Strategies that stimulate with a Power Pair pulse (S.2, S.4)."""
 STRATEGY_LABELS: Mapping[str, str] = MappingProxyType(
     {
         "switch": "Switch",
@@ -258,15 +269,14 @@ class TransitionPlan:
     """Successful interval of F(x1) for the Wait strategies (Appendix C); None otherwise."""
 
     def __post_init__(self) -> None:
-        for gait in (self.source, self.target):
-            if gait not in GAIT_NAMES:
-                raise ValueError(f"gait {gait!r}: allowed are {', '.join(GAIT_NAMES)}")
+        check_gait(self.source, "source gait")
+        check_gait(self.target, "target gait")
         if self.source == self.target:
             raise ValueError(f"transition {self.source} -> {self.target}: gaits must differ")
         if self.strategy not in STRATEGY_NAMES:
             raise ValueError(f"strategy {self.strategy!r}: allowed are {', '.join(STRATEGY_NAMES)}")
-        needs_pulse = self.strategy in ("power_pair", "wait_power_pair")
-        needs_window = self.strategy in ("wait_switch", "wait_power_pair")
+        needs_pulse = self.strategy in PULSE_STRATEGIES
+        needs_window = self.strategy in WAITING_STRATEGIES
         if needs_pulse != (self.pulse is not None):
             raise ValueError(f"strategy {self.strategy}: pulse must be {'given' if needs_pulse else 'None'}")
         if needs_window != (self.window is not None):

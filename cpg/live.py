@@ -16,13 +16,20 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .constants import DEFAULT_DT_S, GAIT_NAMES, GAITS, Couplings, LayerDrive, TransitionPlan
+from .constants import (
+    DEFAULT_DT_S,
+    GAITS,
+    PULSE_STRATEGIES,
+    WAITING_STRATEGIES,
+    Couplings,
+    LayerDrive,
+    TransitionPlan,
+    check_gait,
+)
 from .network import gait_params, layer_params
 from .stream import Stepper
 from .transitions import (
     DEFAULT_MAX_WAIT_CYCLES,
-    PULSE_STRATEGIES,
-    WAITING_STRATEGIES,
     f_of_state,
     in_window,
     plan_for,
@@ -39,12 +46,6 @@ class TransitionEvent(NamedTuple):
     kind: str
     t_s: float
     detail: str
-
-
-def _check_gait(name) -> str:
-    if name not in GAIT_NAMES:
-        raise ValueError(f"gait {name!r}: allowed are {', '.join(GAIT_NAMES)}")
-    return name
 
 
 class LiveNetwork:
@@ -68,7 +69,7 @@ class LiveNetwork:
         couplings: Couplings = Couplings(),
         clock_restart: bool = True,
     ):
-        _check_gait(gait)
+        check_gait(gait)
         if not isinstance(couplings, Couplings):
             raise ValueError(f"couplings {couplings!r}: give a cpg.constants.Couplings")
         self.clock_restart = bool(clock_restart)
@@ -144,7 +145,7 @@ class LiveNetwork:
         target == gait is a no-op (and cancels a pending wait); a new command replaces a
         pending one; during a pulse it is held until the pulse ends.
         """
-        _check_gait(target)
+        check_gait(target)
         if plan is not None:
             if not isinstance(plan, TransitionPlan):
                 raise ValueError(f"plan {plan!r}: give a cpg.constants.TransitionPlan or None")
@@ -260,7 +261,7 @@ class LiveNetwork:
 
     def reset(self, gait: str | None = None) -> None:
         """Table "initial state" at t = 0 with the parameters of gait (default: the current one)."""
-        gait = self.gait if gait is None else _check_gait(gait)
+        gait = self.gait if gait is None else check_gait(gait)
         self.stepper = Stepper(gait_params(gait, 1, self.couplings), self.dt_s)
         self._set_gait_fields(gait)
         self._idle()

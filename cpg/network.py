@@ -13,7 +13,6 @@ import numpy as np
 
 from .constants import (
     BOTTOM_RING,
-    GAIT_NAMES,
     GAITS,
     N_NEURONS,
     TOP_RING,
@@ -22,6 +21,7 @@ from .constants import (
     GaitParams,
     LayerDrive,
     SteinConstants,
+    check_gait,
 )
 
 STEIN = SteinConstants()
@@ -115,9 +115,7 @@ def gait_params(
 ) -> NetworkParams:
     """Network parameters of one gait of Table "gait parameter", repeated over n_trials."""
     if isinstance(gait, str):
-        if gait not in GAITS:
-            raise ValueError(f"gait {gait!r}: allowed are {', '.join(GAIT_NAMES)}")
-        gait = GAITS[gait]
+        gait = GAITS[check_gait(gait)]
     return layer_params(gait.hip, gait.knee, n_trials, couplings, clock_origin_s)
 
 

@@ -31,7 +31,9 @@ from .constants import (
     PERTURBATIONS,
     TRANSITION_PAIRS,
     Couplings,
+    WAITING_STRATEGIES,
     PerturbationSchedule,
+    check_gait,
     initial_state,
 )
 from .integrate import check_dt, integrate
@@ -42,12 +44,6 @@ Progress = Callable[[int, int], None]
 
 F_RANGE = 2.0
 """F(x1) lives on a circle of circumference 2: 0 -> 1 while x1 rises, 1 -> 2 while it falls."""
-
-
-def _check_gait(gait: str) -> str:
-    if gait not in GAIT_NAMES:
-        raise ValueError(f"gait {gait!r}: allowed are {', '.join(GAIT_NAMES)}")
-    return gait
 
 
 def stack_params(params: Sequence[NetworkParams]) -> NetworkParams:
@@ -221,7 +217,7 @@ def best_window(intervals: Sequence[FInterval], min_fraction: float = 0.9) -> FI
 
 def command_span_s(source: str, cycles: float = 4.0) -> float:
     """Span of command times covering at least ``cycles`` cycles of the source gait (>= 1 s)."""
-    return max(1.0, cycles * GAITS[_check_gait(source)].paper_period_s)
+    return max(1.0, cycles * GAITS[check_gait(source)].paper_period_s)
 
 
 @dataclass
@@ -300,7 +296,7 @@ def outcome_map(
     """
     from .transitions import plan_for, run_transitions
 
-    _check_gait(source), _check_gait(target)
+    check_gait(source), check_gait(target)
     check_dt(dt_s)
     if int(n_commands) != n_commands or n_commands < 1:
         raise ValueError(f"n_commands = {n_commands}: must be an integer >= 1")
@@ -463,7 +459,7 @@ def success_table(
                 jobs.append((pair, "switch"))
         if "found" in variants and paper.strategy == "wait_power_pair":
             jobs.append((pair, "power_pair_map"))
-        if "found" in variants and paper.strategy in ("wait_switch", "wait_power_pair"):
+        if "found" in variants and paper.strategy in WAITING_STRATEGIES:
             jobs.append((pair, "found"))
     total = len(jobs) * n_trials
     done = [0]
@@ -508,7 +504,7 @@ def success_table(
             m = maps.get((pair, "switch")) or maps[(pair, "paper")]
             table.entries.append(_entry(m, "switch"))
         if "found" in variants:
-            if paper.strategy in ("wait_switch", "wait_power_pair"):
+            if paper.strategy in WAITING_STRATEGIES:
                 best, ivs, base = windows[pair]
                 note = "found intervals: " + ", ".join(
                     f"[{iv.low:.3f}, {iv.high:.3f}]{' (wraps)' if iv.wraps else ''} {iv.success_fraction:.0%}"
@@ -576,7 +572,7 @@ def perturbation_test(
     ``numpy.random.default_rng(seed)``. The rhythm is read over the ``analyse_s``
     before the first perturbation and over the last ``analyse_s`` of the run.
     """
-    gaits = [_check_gait(g) for g in gaits]
+    gaits = [check_gait(g) for g in gaits]
     dt = check_dt(dt_s)
     last_noise_end = max([schedule.random_time_s] + [e for _, e, _ in schedule.noise])
     if not (math.isfinite(end_s) and end_s >= last_noise_end + analyse_s):
@@ -688,7 +684,7 @@ def gamma_sweep(
     if not (math.isfinite(duration_s) and duration_s > analyse_s > 0):
         raise ValueError(f"duration = {duration_s!r} s, analyse = {analyse_s!r} s: need duration > analyse > 0")
     weights = np.stack([coupling_weights(Couplings(gamma=float(v))) for v in g])  # validates range
-    spec = GAITS[_check_gait(gait)]
+    spec = GAITS[check_gait(gait)]
     params = layer_params(spec.hip, spec.knee, g.size, couplings=weights)
     n_steps = int(round(duration_s / dt))
     skip = int(round((duration_s - analyse_s) / dt))

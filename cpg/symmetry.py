@@ -28,7 +28,7 @@ from typing import Iterable, Mapping
 
 import numpy as np
 
-from .constants import D4_GENERATORS, EIGHT_NEURON_GENERATORS, N_NEURONS
+from .constants import D4_GENERATORS, EIGHT_NEURON_GENERATORS, GAIT_SYMMETRIES, N_NEURONS, Couplings, check_gait
 
 
 # ---------------------------------------------------------------------------
@@ -570,12 +570,10 @@ def describe_gait(
     ``duration_s`` and analyses the last ``analyse_s`` seconds. Returns (text, JSON-ready dict).
     Used by ``python -m cpg symmetry --gait G``.
     """
-    from .constants import GAIT_NAMES as _NAMES, GAIT_SYMMETRIES, Couplings
     from .integrate import simulate
     from .network import coupling_weights, gait_params
 
-    if gait not in _NAMES:
-        raise ValueError(f"gait {gait!r}: allowed are {', '.join(_NAMES)}")
+    check_gait(gait)
     if not (math.isfinite(analyse_s) and 0.0 < analyse_s < duration_s):
         raise ValueError(f"analyse_s = {analyse_s}: must be > 0 and < duration_s = {duration_s}")
     row = GAIT_SYMMETRIES[gait]

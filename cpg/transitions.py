@@ -36,22 +36,21 @@ import numpy as np
 from . import _kernel
 from .constants import (
     DEFAULT_DT_S,
-    GAIT_NAMES,
     GAIT_SYMMETRIES,
     GAITS,
     HIP_NEURONS,
     PAPER_TRANSITIONS,
+    PULSE_STRATEGIES,
     STRATEGY_NAMES,
+    WAITING_STRATEGIES,
     Couplings,
     PowerPairPulse,
     TransitionPlan,
+    check_gait,
     initial_state,
 )
 from .integrate import check_dt, integrate
 from .network import NetworkParams, batch_state, gait_params, vector_field
-
-WAITING_STRATEGIES = ("wait_switch", "wait_power_pair")
-PULSE_STRATEGIES = ("power_pair", "wait_power_pair")
 
 _DEFAULT_PULSE = PAPER_TRANSITIONS[("pronk", "walk")].pulse
 DEFAULT_PULSE_SHAPE = (
@@ -95,12 +94,6 @@ def f_of_state(state: np.ndarray, params: NetworkParams, t_s: float = 0.0) -> np
 # Plans
 
 
-def _check_gait(name: str, what: str = "gait") -> str:
-    if name not in GAIT_NAMES:
-        raise ValueError(f"{what} {name!r}: allowed are {', '.join(GAIT_NAMES)}")
-    return name
-
-
 def in_phase_neurons(target: str) -> tuple[int, ...]:
     """Hip neurons in phase with neuron 1 in the target gait (Table "subgroup"), 1-based.
 
@@ -108,7 +101,7 @@ def in_phase_neurons(target: str) -> tuple[int, ...]:
     gait. Walk has none in phase with neuron 1; then the diagonal pair of the pronk->walk
     plan (1, 3) is used.
     """
-    shifts = GAIT_SYMMETRIES[_check_gait(target)].shifts
+    shifts = GAIT_SYMMETRIES[check_gait(target)].shifts
     neurons = (1,) + tuple(n for n, phi in zip(HIP_NEURONS[1:], shifts) if phi % 1.0 == 0.0)
     return neurons if len(neurons) > 1 else _DEFAULT_PULSE.neurons
 
@@ -141,8 +134,8 @@ def plan_for(
     :func:`in_phase_neurons` of the target. Wait strategies without ``window`` use the
     pair's paper window if it has one; otherwise a window must be given.
     """
-    _check_gait(source, "source gait")
-    _check_gait(target, "target gait")
+    check_gait(source, "source gait")
+    check_gait(target, "target gait")
     if source == target:
         raise ValueError(f"transition {source} -> {target}: source and target must differ")
     paper = PAPER_TRANSITIONS[(source, target)]
@@ -346,7 +339,7 @@ def _check_times(values, what: str) -> np.ndarray:
 
 def command_grid(source: str, n_times: int, settle_s: float = 8.0, cycles: float = 4.0) -> np.ndarray:
     """n_times command times spread evenly over `cycles` paper periods of the source gait after settle_s."""
-    _check_gait(source, "source gait")
+    check_gait(source, "source gait")
     if int(n_times) < 1:
         raise ValueError(f"number of command times = {n_times}: must be >= 1")
     if not (math.isfinite(settle_s) and settle_s >= 0):
