@@ -37,6 +37,13 @@ def _check_finite(owner: object) -> None:
             raise ValueError(f"{type(owner).__name__}.{field.name} = {value!r} must be a finite number")
 
 
+def _check_ranges(owner: object, limits: Mapping[str, tuple[float, float]]) -> None:
+    for name, (low, high) in limits.items():
+        value = getattr(owner, name)
+        if not low <= value <= high:
+            raise ValueError(f"{name} = {value}: allowed range is [{low}, {high}]")
+
+
 @dataclass(frozen=True)
 class SteinConstants:
     """Constants of the Stein neuron, eq. (stein model); values from Table "network parameter"."""
@@ -71,13 +78,7 @@ class Couplings:
 
     def __post_init__(self) -> None:
         _check_finite(self)
-        for field in fields(self):
-            value = getattr(self, field.name)
-            if not -COUPLING_LIMIT <= value <= COUPLING_LIMIT:
-                raise ValueError(
-                    f"{field.name} = {value}: allowed range is "
-                    f"[{-COUPLING_LIMIT}, {COUPLING_LIMIT}]"
-                )
+        _check_ranges(self, {f.name: (-COUPLING_LIMIT, COUPLING_LIMIT) for f in fields(self)})
 
     def as_tuple(self) -> tuple[float, float, float, float]:
         return (self.alpha, self.beta, self.gamma, self.delta)
@@ -102,10 +103,7 @@ class LayerDrive:
 
     def __post_init__(self) -> None:
         _check_finite(self)
-        for name, (low, high) in LAYER_LIMITS.items():
-            value = getattr(self, name)
-            if not low <= value <= high:
-                raise ValueError(f"{name} = {value}: allowed range is [{low}, {high}]")
+        _check_ranges(self, LAYER_LIMITS)
 
 
 LAYER_LIMITS: Mapping[str, tuple[float, float]] = MappingProxyType(
@@ -243,10 +241,7 @@ class PowerPairPulse:
 
     def __post_init__(self) -> None:
         _check_finite(self)
-        for name, (low, high) in PULSE_LIMITS.items():
-            value = getattr(self, name)
-            if not low <= value <= high:
-                raise ValueError(f"{name} = {value}: allowed range is [{low}, {high}]")
+        _check_ranges(self, PULSE_LIMITS)
         if self.rise_fraction + self.fall_fraction > 1.0 + 1e-12:
             raise ValueError(
                 f"eta_R + eta_F = {self.rise_fraction + self.fall_fraction}: "
