@@ -26,7 +26,7 @@ from .constants import (
     TransitionPlan,
     check_gait,
 )
-from .network import gait_params, layer_params
+from .network import coupling_weights, gait_params, layer_params, with_pulse
 from .stream import Stepper
 from .transitions import (
     DEFAULT_MAX_WAIT_CYCLES,
@@ -192,19 +192,8 @@ class LiveNetwork:
         self._executed_t_s = self.t_s
         if plan.strategy in PULSE_STRATEGIES:
             n_pulse = pulse_steps(plan.pulse, self.dt_s)
-            params = self._params(self.hip, self.knee)
-            target = gait_params(plan.target, 1, self.couplings)
-            mask = np.zeros((1, 8))
-            mask[0, [k - 1 for k in plan.pulse.neurons]] = 1.0
-            params = params.with_(
-                pulse_start_s=np.array([self.t_s]),
-                pulse_duration_s=np.array([n_pulse * self.dt_s]),
-                pulse_rise_fraction=np.array([plan.pulse.rise_fraction]),
-                pulse_fall_fraction=np.array([plan.pulse.fall_fraction]),
-                pulse_peak_drive=plan.pulse.gain_ratio * params.drive,
-                pulse_end_drive=target.drive.copy(),
-                pulse_mask=mask,
-            )
+            target_drive = gait_params(plan.target, 1, self.couplings).drive
+            params = with_pulse(self._params(self.hip, self.knee), plan.pulse, self.t_s, n_pulse * self.dt_s, target_drive)
             self.stepper.set_params(params)
             self.status = "pulse"
             self._pulse_end_step = self._step + n_pulse
@@ -255,8 +244,6 @@ class LiveNetwork:
         if not isinstance(couplings, Couplings):
             raise ValueError(f"couplings {couplings!r}: give a cpg.constants.Couplings")
         self.couplings = couplings
-        from .network import coupling_weights
-
         self.stepper.set_params(self.stepper.params.with_(weights=coupling_weights(couplings)[None].copy()))
 
     def reset(self, gait: str | None = None) -> None:

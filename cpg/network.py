@@ -20,6 +20,7 @@ from .constants import (
     Couplings,
     GaitParams,
     LayerDrive,
+    PowerPairPulse,
     SteinConstants,
     check_gait,
 )
@@ -153,6 +154,33 @@ def layer_params(
         pulse_peak_drive=drive.copy(),
         pulse_end_drive=drive.copy(),
         pulse_mask=np.zeros((n_trials, N_NEURONS)),
+    )
+
+
+def with_pulse(
+    params: NetworkParams,
+    pulse: PowerPairPulse,
+    start_s: float | np.ndarray,
+    duration_s: float,
+    end_drive: np.ndarray,
+) -> NetworkParams:
+    """params with a Power Pair pulse (Appendix C) on ``pulse.neurons`` from start_s for duration_s.
+
+    The stimulated neurons' f rises from ``params.drive`` to R_P times it and falls to
+    ``end_drive`` (n, 8), the target gait's f; duration_s is T_P (rounded to whole steps
+    by the caller).
+    """
+    n = params.n_trials
+    mask = np.zeros((n, N_NEURONS))
+    mask[:, [k - 1 for k in pulse.neurons]] = 1.0  # neurons 1-based, columns 0-based
+    return params.with_(
+        pulse_start_s=np.broadcast_to(np.asarray(start_s, float), (n,)).copy(),
+        pulse_duration_s=np.full(n, float(duration_s)),
+        pulse_rise_fraction=np.full(n, pulse.rise_fraction),
+        pulse_fall_fraction=np.full(n, pulse.fall_fraction),
+        pulse_peak_drive=pulse.gain_ratio * params.drive,
+        pulse_end_drive=np.broadcast_to(np.asarray(end_drive, float), (n, N_NEURONS)).copy(),
+        pulse_mask=mask,
     )
 
 

@@ -50,7 +50,7 @@ from .constants import (
     initial_state,
 )
 from .integrate import check_dt, integrate
-from .network import NetworkParams, batch_state, gait_params, vector_field
+from .network import NetworkParams, batch_state, gait_params, vector_field, with_pulse
 
 _DEFAULT_PULSE = PAPER_TRANSITIONS[("pronk", "walk")].pulse
 DEFAULT_PULSE_SHAPE = (
@@ -220,18 +220,7 @@ def transition_phases(
         pulse = plan.pulse
         switch_s = pulse_steps(pulse, dt_s) * dt_s
         src = gait_params(plan.source, n, couplings, clock_origin_s=absolute_origin)
-        tgt = gait_params(plan.target, n, couplings)
-        mask = np.zeros((n, 8))
-        mask[:, [k - 1 for k in pulse.neurons]] = 1.0
-        src = src.with_(
-            pulse_start_s=np.zeros(n),
-            pulse_duration_s=np.full(n, switch_s),
-            pulse_rise_fraction=np.full(n, pulse.rise_fraction),
-            pulse_fall_fraction=np.full(n, pulse.fall_fraction),
-            pulse_peak_drive=pulse.gain_ratio * src.drive,
-            pulse_end_drive=tgt.drive.copy(),
-            pulse_mask=mask,
-        )
+        src = with_pulse(src, pulse, 0.0, switch_s, gait_params(plan.target, n, couplings).drive)
         phases.append(Phase(0.0, switch_s, src, "pulse"))
     origin = np.full(n, switch_s) if clock_restart else absolute_origin
     phases.append(Phase(switch_s, None, gait_params(plan.target, n, couplings, clock_origin_s=origin), "target"))
