@@ -39,6 +39,17 @@ def check_dt(dt_s: float) -> float:
     return dt
 
 
+def check_record_every(record_every: int, minimum: int = 1) -> int:
+    """Validate a recording interval in steps: an integer >= minimum."""
+    try:
+        ok = int(record_every) == record_every and record_every >= minimum
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise ValueError(f"record_every = {record_every!r}: must be an integer >= {minimum}")
+    return int(record_every)
+
+
 def _raise_if_nonfinite(state: np.ndarray, t_s: float) -> None:
     bad = ~np.isfinite(state)
     if bad.any():
@@ -92,6 +103,7 @@ def integrate(
     dt = check_dt(dt_s)
     if n_steps < 0:
         raise ValueError(f"n_steps = {n_steps}: must be >= 0")
+    record_every = check_record_every(record_every, 0)
     s = batch_state(state, params.n_trials)
     n_rec = n_steps // record_every if record_every > 0 else 0
     records = np.empty((n_rec, s.shape[0], 8))
@@ -111,9 +123,13 @@ def integrate(
 
 def steps_in(span_s: float, dt_s: float) -> int:
     """Number of whole steps of dt_s in span_s (rounded to the nearest step)."""
-    if not math.isfinite(span_s) or span_s < 0:
+    try:
+        span = float(span_s)
+    except (TypeError, ValueError):
+        span = math.nan
+    if not math.isfinite(span) or span < 0:
         raise ValueError(f"span = {span_s!r} s: must be a finite number >= 0")
-    return int(round(span_s / dt_s))
+    return int(round(span / dt_s))
 
 
 @dataclass

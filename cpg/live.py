@@ -27,11 +27,13 @@ from .constants import (
     check_gait,
 )
 from .network import coupling_weights, gait_params, layer_params, with_pulse
+from .integrate import check_record_every, steps_in
 from .stream import Stepper
 from .transitions import (
     DEFAULT_MAX_WAIT_CYCLES,
     f_of_state,
     in_window,
+    max_wait_s,
     plan_for,
     pulse_steps,
 )
@@ -122,7 +124,7 @@ class LiveNetwork:
 
     @property
     def _step(self) -> int:
-        return self.stepper._step_index
+        return self.stepper.step_index
 
     def status_text(self) -> str:
         if self.status == "waiting":
@@ -170,7 +172,7 @@ class LiveNetwork:
         self._event("command", f"{plan.source} -> {plan.target} by {plan.strategy}")
         if plan.strategy in WAITING_STRATEGIES:
             self.status = "waiting"
-            self._wait_deadline_s = self.t_s + self.max_wait_cycles * GAITS[plan.source].paper_period_s
+            self._wait_deadline_s = self.t_s + max_wait_s(plan.source, self.max_wait_cycles)
             self._try_execute()
         else:
             self._execute()
@@ -263,13 +265,9 @@ class LiveNetwork:
         While waiting, F(x1) is checked before every step and the transition executes at
         the first step inside the window; a pulse ends exactly at its last step.
         """
-        if not (isinstance(span_s, (int, float, np.floating)) and math.isfinite(span_s) and span_s >= 0):
-            raise ValueError(f"span = {span_s!r} s: must be a finite number >= 0")
-        if int(record_every) < 1:
-            raise ValueError(f"record_every = {record_every}: must be >= 1")
-        every = int(record_every)
+        every = check_record_every(record_every)
         start = self._step
-        end = start + int(round(span_s / self.dt_s))
+        end = start + steps_in(span_s, self.dt_s)
         ts: list[np.ndarray] = []
         xs: list[np.ndarray] = []
         while self._step < end:

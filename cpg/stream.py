@@ -11,7 +11,7 @@ import numpy as np
 
 from .constants import DEFAULT_DT_S, initial_state
 from . import _kernel
-from .integrate import check_dt, integrate
+from .integrate import check_dt, integrate, steps_in
 from .network import NetworkParams, batch_state, gait_params
 
 
@@ -31,12 +31,20 @@ class Stepper:
         t0_s: float = 0.0,
     ):
         self.dt_s = check_dt(dt_s)
-        self.t_s = float(t0_s)
-        self.set_params(gait_params(params) if isinstance(params, str) else params)
-        self.t_s = float(t0_s)
-        self.state = batch_state(initial_state() if state is None else state, 1)
-        self._step_index = 0
         self._t0_s = float(t0_s)
+        self._step_index = 0
+        self.set_params(gait_params(params) if isinstance(params, str) else params)
+        self.state = batch_state(initial_state() if state is None else state, 1)
+
+    @property
+    def step_index(self) -> int:
+        """Number of RK4 steps taken since t0_s."""
+        return self._step_index
+
+    @property
+    def t_s(self) -> float:
+        """Simulated time now, s: t0_s plus the whole steps taken (no summed rounding)."""
+        return self._t0_s + self._step_index * self.dt_s
 
     def set_params(self, params: NetworkParams, restart_clock: bool = False) -> None:
         if params.n_trials != 1:
@@ -48,17 +56,13 @@ class Stepper:
 
     def advance(self, span_s: float, record_every: int = 1) -> tuple[np.ndarray, np.ndarray]:
         """Advance by span_s (rounded to whole steps). Returns (t (m,), x (m, 8)) of the recorded steps."""
-        n_steps = int(round(span_s / self.dt_s))
-        if n_steps < 0:
-            raise ValueError(f"span = {span_s!r} s: must be >= 0")
+        n_steps = steps_in(span_s, self.dt_s)
         start_index = self._step_index
-        t0 = self._t0_s + start_index * self.dt_s
         self.state, rec = integrate(
-            self.state, self.params, t0, self.dt_s, n_steps, record_every, parallel=False,
+            self.state, self.params, self.t_s, self.dt_s, n_steps, record_every, parallel=False,
             kernel_args=self._kernel_args,
         )
         self._step_index += n_steps
-        self.t_s = self._t0_s + self._step_index * self.dt_s
         steps = start_index + record_every * np.arange(1, rec.shape[0] + 1)
         return self._t0_s + steps * self.dt_s, rec[:, 0, :]
 

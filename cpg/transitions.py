@@ -49,7 +49,7 @@ from .constants import (
     check_gait,
     initial_state,
 )
-from .integrate import check_dt, integrate
+from .integrate import check_dt, check_record_every, integrate
 from .network import NetworkParams, batch_state, gait_params, vector_field, with_pulse
 
 _DEFAULT_PULSE = PAPER_TRANSITIONS[("pronk", "walk")].pulse
@@ -345,6 +345,22 @@ def _resolve_plan(source: str, target: str, plan: TransitionPlan | None) -> Tran
     return plan
 
 
+def _command_steps(command_times_s: np.ndarray, dt_s: float) -> np.ndarray:
+    """The first step at or after each command time (a time on the grid is its own step)."""
+    return np.ceil(command_times_s / dt_s - 1e-9).astype(np.int64)
+
+
+def max_wait_s(source: str, max_wait_cycles: float) -> float:
+    """How long a Wait strategy holds a command from source: max_wait_cycles paper periods."""
+    if not (math.isfinite(max_wait_cycles) and max_wait_cycles >= 0):
+        raise ValueError(f"max_wait_cycles = {max_wait_cycles!r}: must be a finite number >= 0")
+    return max_wait_cycles * GAITS[check_gait(source, "source gait")].paper_period_s
+
+
+def _max_wait_steps(source: str, max_wait_cycles: float, dt_s: float) -> int:
+    return int(round(max_wait_s(source, max_wait_cycles) / dt_s))
+
+
 def _source_states(
     plan: TransitionPlan,
     command_steps: np.ndarray,
@@ -436,11 +452,9 @@ def run_transitions(
             raise ValueError(f"{name} = {value!r} s: must be a finite number > 0")
     if late_after_s is not None and not (math.isfinite(late_after_s) and late_after_s > after_s):
         raise ValueError(f"late_after_s = {late_after_s!r} s: must be finite and > after_s = {after_s}")
-    if int(record_every) < 1:
-        raise ValueError(f"record_every = {record_every}: must be >= 1")
-    record_every = int(record_every)
-    command_steps = np.ceil(cmd_t / dt - 1e-9).astype(np.int64)
-    max_wait_steps = int(round(max_wait_cycles * GAITS[source].paper_period_s / dt))
+    record_every = check_record_every(record_every)
+    command_steps = _command_steps(cmd_t, dt)
+    max_wait_steps = _max_wait_steps(source, max_wait_cycles, dt)
     exec_steps, states, f_cmd, f_exec = _source_states(plan, command_steps, dt, couplings, max_wait_steps)
     n = cmd_t.size
     reached = exec_steps >= 0
@@ -508,11 +522,9 @@ def run_transition(
     dt = check_dt(dt_s)
     plan = _resolve_plan(source, target, plan)
     t_cmd = float(_check_times([command_time_s], "command time")[0])
-    if int(record_every) < 1:
-        raise ValueError(f"record_every = {record_every}: must be >= 1")
-    record_every = int(record_every)
-    cmd_step = int(math.ceil(t_cmd / dt - 1e-9))
-    max_wait_steps = int(round(max_wait_cycles * GAITS[source].paper_period_s / dt))
+    record_every = check_record_every(record_every)
+    cmd_step = int(_command_steps(np.array([t_cmd]), dt)[0])
+    max_wait_steps = _max_wait_steps(source, max_wait_cycles, dt)
     exec_steps, states, f_cmd, f_exec = _source_states(plan, np.array([cmd_step]), dt, couplings, max_wait_steps)
     exec_step = int(exec_steps[0])
     reached = exec_step >= 0
