@@ -62,7 +62,6 @@ from .constants import GAIT_NAMES, GAIT_SYMMETRIES
 
 UNSTABLE = "unstable"
 NO_RHYTHM = "no rhythm"
-LABELS_OF_GAITS = GAIT_NAMES
 
 # Lags of neurons 2, 3, 4 behind neuron 1 for each gait, Table "subgroup"; shape (5, 3).
 TEMPLATE_LAGS = np.array([GAIT_SYMMETRIES[g].lags for g in GAIT_NAMES], dtype=float)
@@ -103,7 +102,7 @@ class GaitReading:
         return self.label in GAIT_NAMES
 
 
-def circular_difference(a, b):
+def circular_difference(a, b=0.0):
     """(a - b) wrapped to [-0.5, 0.5) cycles."""
     return (np.asarray(a, float) - np.asarray(b, float) + 0.5) % 1.0 - 0.5
 
@@ -139,7 +138,7 @@ def partition_label(lags, tolerance: float = 0.125) -> str:
     return "".join("(" + "".join(str(n) for n in members) + ")" for members in ordered)
 
 
-def _check_inputs(t_s: np.ndarray, x: np.ndarray, batch: bool, n_cycles, tolerance, stability):
+def _check_inputs(t_s, x, batch: bool, n_cycles, tolerance, stability, min_swing, hysteresis):
     t = np.asarray(t_s, dtype=float)
     xs = np.asarray(x, dtype=float)
     want = 3 if batch else 2
@@ -158,6 +157,10 @@ def _check_inputs(t_s: np.ndarray, x: np.ndarray, batch: bool, n_cycles, toleran
         raise ValueError(f"tolerance = {tolerance}: allowed range is (0, 0.25] cycle")
     if not (0.0 < stability < 1.0):
         raise ValueError(f"stability = {stability}: allowed range is (0, 1)")
+    if not min_swing >= 0.0:
+        raise ValueError(f"min_swing = {min_swing}: must be >= 0")
+    if not 0.0 <= hysteresis < 0.5:
+        raise ValueError(f"hysteresis = {hysteresis}: allowed range is [0, 0.5) of the swing")
     if not batch:
         xs = xs[:, None, :]
     return t, np.ascontiguousarray(xs[..., :4])
@@ -197,9 +200,11 @@ def _upward_crossings(
     return trial, neuron, times
 
 
-def _no_rhythm(n_cycles: int = 0, period_s: float = math.nan) -> GaitReading:
+def _no_rhythm(
+    n_cycles: int = 0, period_s: float = math.nan, period_var: float = math.nan, amp_var: float = math.nan
+) -> GaitReading:
     nan = math.nan
-    return GaitReading(NO_RHYTHM, "", nan, (nan, nan, nan), period_s, False, nan, nan, n_cycles)
+    return GaitReading(NO_RHYTHM, "", nan, (nan, nan, nan), period_s, False, period_var, amp_var, n_cycles)
 
 
 def classify_batch(
@@ -216,7 +221,7 @@ def classify_batch(
     Mid-levels, crossings and window selection are vectorised over trials; the per-trial
     remainder works on a few dozen crossing times.
     """
-    t, xs = _check_inputs(t_s, x, True, n_cycles, tolerance, stability)
+    t, xs = _check_inputs(t_s, x, True, n_cycles, tolerance, stability, min_swing, hysteresis)
     return _classify(t, xs, int(n_cycles), float(tolerance), float(stability), float(min_swing), float(hysteresis))
 
 
@@ -233,13 +238,11 @@ def classify(
 
     Analyses the last ``n_cycles`` cycles of neuron 1; see the module docstring.
     """
-    t, xs = _check_inputs(t_s, x, False, n_cycles, tolerance, stability)
+    t, xs = _check_inputs(t_s, x, False, n_cycles, tolerance, stability, min_swing, hysteresis)
     return _classify(t, xs, int(n_cycles), float(tolerance), float(stability), float(min_swing), float(hysteresis))[0]
 
 
 def _classify(t, xs, n_cycles, tolerance, stability, min_swing, hysteresis) -> list[GaitReading]:
-    if not 0.0 <= hysteresis < 0.5:
-        raise ValueError(f"hysteresis = {hysteresis}: allowed range is [0, 0.5) of the swing")
     m, n, _ = xs.shape
     # Pass 1: mid-level of neuron 1 over the second half of the trace (a start-up
     # transient, such as Table "initial state"'s x = 1, would lift a whole-trace level
@@ -248,8 +251,7 @@ def _classify(t, xs, n_cycles, tolerance, stability, min_swing, hysteresis) -> l
     hi, lo = late.max(axis=0), late.min(axis=0)  # (n, 4)
     level = 0.5 * (hi + lo)
     rearm = level - hysteresis * (hi - lo)
-    tr, nr, tc = _upward_crossings(t, xs[:, :, :1], level[:, :1], np.zeros(n, dtype=int), rearm[:, :1])
-    start = np.full(n, -1, dtype=int)
+    tr, _, tc = _upward_crossings(t, xs[:, :, :1], level[:, :1], np.zeros(n, dtype=int), rearm[:, :1])
     counts = np.bincount(tr, minlength=n)
     ends = np.cumsum(counts)
     has_enough = (counts >= n_cycles + 1) & ((hi[:, 0] - lo[:, 0]) >= min_swing)
@@ -301,8 +303,7 @@ def _read_trial(t, x, crossings, n_cycles, tolerance, stability) -> GaitReading:
         ci = crossings[i]
         ci = ci[(ci >= c1[0]) & (ci < c1[-1])]
         if ci.size == 0:  # neuron i never crosses upward inside the window
-            nan = math.nan
-            return GaitReading(NO_RHYTHM, "", nan, (nan, nan, nan), period_s, False, period_var, amp_var, n_cyc)
+            return _no_rhythm(n_cyc, period_s, period_var, amp_var)
         j = np.searchsorted(c1, ci, side="right") - 1  # preceding crossing of neuron 1
         phase = j + (ci - c1[j]) / periods[j]
         lags[i - 1] = circular_mean(phase)

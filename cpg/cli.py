@@ -14,7 +14,16 @@ from typing import Sequence
 
 import numpy as np
 
-from .constants import DEFAULT_DT_S, GAIT_NAMES, MAX_DT_S, PAPER_TRANSITIONS, STRATEGY_NAMES
+from .constants import (
+    COUPLING_LIMIT,
+    DEFAULT_DT_S,
+    GAIT_NAMES,
+    MAX_DT_S,
+    NO_WAIT_STRATEGIES,
+    PAPER_TRANSITIONS,
+    STRATEGY_NAMES,
+    TRANSITION_PAIRS,
+)
 
 CSV_HEADER = "t," + ",".join(f"x{i}" for i in range(1, 9))
 
@@ -174,8 +183,6 @@ def cmd_simulate(args) -> int:
     from .integrate import simulate
     from .network import gait_params
 
-    if args.duration <= 0:
-        raise InputError(f"duration = {args.duration} s: must be > 0")
     run = simulate(gait_params(args.gait), args.duration, args.dt, record_every=1)
     x = run.x[:, 0, :]
     write_csv(args.out, run.t_s, x)
@@ -243,8 +250,6 @@ def cmd_table(args) -> int:
     from .sweeps import VARIANT_TITLES, success_table
 
     variants = args.variants or ["paper", "switch", "found"]
-    from .constants import TRANSITION_PAIRS
-
     pairs = TRANSITION_PAIRS
     if args.pairs:
         pairs = []
@@ -284,24 +289,19 @@ def cmd_table(args) -> int:
 
 
 def cmd_windows(args) -> int:
-    from .sweeps import best_window, outcome_map, underlying_strategy
+    from .sweeps import find_window
 
     if args.source == args.target:
         raise InputError(f"--from {args.source} --to {args.target}: the gaits must differ")
     paper = PAPER_TRANSITIONS[(args.source, args.target)]
-    strategy = args.strategy or underlying_strategy(paper.strategy)
-    if strategy in ("wait_switch", "wait_power_pair"):
-        raise InputError(f"strategy {strategy!r}: windows are found from a strategy that does not wait; "
-                         "allowed are switch, power_pair")
-    pulse = paper.pulse if strategy == "power_pair" else None
     bar, update = _progress_bar(args.trials, f"{args.source}->{args.target}")
     try:
-        m = outcome_map(args.source, args.target, strategy, n_commands=args.trials, pulse=pulse,
-                        settle_s=args.settle, after_s=args.after, dt_s=args.dt, progress=update)
+        best, ivs, m = find_window(args.source, args.target, n_commands=args.trials, progress=update,
+                                   strategy=args.strategy, settle_s=args.settle, after_s=args.after,
+                                   dt_s=args.dt)
     finally:
         bar.close()
-    ivs = m.intervals()
-    best = best_window(ivs)
+    strategy = m.strategy
     print(f"{args.source} -> {args.target} by {strategy} without waiting: {m.n_trials} commands, "
           f"success {100 * m.success_rate:.1f}%; outcomes {m.counts()}")
     print(f"paper's strategy {paper.strategy}, window {list(paper.window) if paper.window else 'none'}")
@@ -356,9 +356,10 @@ def cmd_gamma_sweep(args) -> int:
     else:
         lo, hi = GAMMA_SWEEP_CLAIM.gamma_range
         gammas = np.round(np.linspace(lo, hi, args.n), 6)
-    bad = gammas[(gammas < -2.0) | (gammas > 2.0)]
+    # checked before the progress bar starts, so that the error stays one line
+    bad = gammas[np.abs(gammas) > COUPLING_LIMIT]
     if bad.size:
-        raise InputError(f"gamma = {bad[0]}: allowed range is [-2, 2]")
+        raise InputError(f"gamma = {bad[0]}: allowed range is [{-COUPLING_LIMIT:g}, {COUPLING_LIMIT:g}]")
     if not args.duration > args.analyse:
         raise InputError(f"duration = {args.duration} s: must be > the analysed span {args.analyse} s")
     steps = int(round(args.duration / args.dt))
@@ -431,7 +432,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("windows", help="successful intervals of F(x1) from an outcome map")
     p.add_argument("--from", dest="source", choices=GAIT_NAMES, required=True)
     p.add_argument("--to", dest="target", choices=GAIT_NAMES, required=True)
-    p.add_argument("--strategy", choices=("switch", "power_pair"), default=None,
+    p.add_argument("--strategy", choices=NO_WAIT_STRATEGIES, default=None,
                    help="strategy without waiting (default: the paper's, without its wait)")
     p.add_argument("--trials", type=_count, default=500)
     p.add_argument("--settle", type=_non_negative, default=10.0)

@@ -214,6 +214,8 @@ WAITING_STRATEGIES = ("wait_switch", "wait_power_pair")
 """Strategies that hold the command until F(x1) is in a window (S.3, S.4)."""
 PULSE_STRATEGIES = ("power_pair", "wait_power_pair")
 """Strategies that stimulate with a Power Pair pulse (S.2, S.4)."""
+NO_WAIT_STRATEGIES = ("switch", "power_pair")
+"""Strategies that execute at the command (S.1, S.2)."""
 STRATEGY_LABELS: Mapping[str, str] = MappingProxyType(
     {
         "switch": "Switch",

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _kernel
-from .constants import DEFAULT_DT_S, MAX_DT_S
+from .constants import DEFAULT_DT_S, MAX_DT_S, initial_state
 from .network import NetworkParams, batch_state, vector_field
 
 
@@ -154,8 +154,6 @@ def simulate(
 
     The first sample is the starting state at t0_s; then one every record_every steps.
     """
-    from .constants import initial_state
-
     dt = check_dt(dt_s)
     if not math.isfinite(duration_s) or duration_s <= 0:
         raise ValueError(f"duration = {duration_s!r} s: must be a finite number > 0")

@@ -22,11 +22,12 @@ from typing import Callable, Sequence
 import numpy as np
 
 from . import _kernel
-from .classify import GaitReading, classify_batch
+from .classify import GaitReading, circular_difference, classify_batch
 from .constants import (
     DEFAULT_DT_S,
     GAIT_NAMES,
     GAITS,
+    NO_WAIT_STRATEGIES,
     PAPER_TRANSITIONS,
     PERTURBATIONS,
     TRANSITION_PAIRS,
@@ -38,6 +39,7 @@ from .constants import (
 )
 from .integrate import check_dt, integrate
 from .network import NetworkParams, coupling_weights, gait_params, layer_params
+from .transitions import plan_for, run_transitions
 
 Progress = Callable[[int, int], None]
 """progress(done, total): called after each finished piece of work."""
@@ -294,8 +296,6 @@ def outcome_map(
     then fall over ``span_s`` (default :func:`command_span_s`, at least four cycles).
     ``strategy`` None is the paper's; ``pulse``/``window`` override the plan's.
     """
-    from .transitions import plan_for, run_transitions
-
     check_gait(source), check_gait(target)
     check_dt(dt_s)
     if int(n_commands) != n_commands or n_commands < 1:
@@ -344,13 +344,27 @@ def underlying_strategy(strategy: str) -> str:
 
 
 def find_window(
-    source: str, target: str, n_commands: int = 500, progress: Progress | None = None, **kwargs
+    source: str,
+    target: str,
+    n_commands: int = 500,
+    progress: Progress | None = None,
+    strategy: str | None = None,
+    **kwargs,
 ) -> tuple[FInterval | None, list[FInterval], OutcomeMap]:
-    """Successful F(x1) window of the paper's strategy for a pair, found from an outcome map of
-    the underlying strategy executed without waiting (with the paper's pulse for Power Pair)."""
+    """Successful F(x1) window for a pair, found from an outcome map of a strategy executed
+    without waiting: ``strategy`` ("switch" or "power_pair"; default the paper's strategy
+    without its wait), with the pair's paper pulse for Power Pair. Returns
+    (best window, all intervals, the map)."""
+    check_gait(source, "source gait"), check_gait(target, "target gait")
+    if (source, target) not in PAPER_TRANSITIONS:
+        raise ValueError(f"transition {source} -> {target}: source and target must differ")
     paper = PAPER_TRANSITIONS[(source, target)]
-    base = underlying_strategy(paper.strategy)
-    m = outcome_map(source, target, base, n_commands=n_commands, pulse=paper.pulse, progress=progress, **kwargs)
+    base = underlying_strategy(paper.strategy) if strategy is None else strategy
+    if base not in NO_WAIT_STRATEGIES:
+        raise ValueError(f"strategy {base!r}: windows are found from a strategy that does not wait; "
+                         f"allowed are {', '.join(NO_WAIT_STRATEGIES)}")
+    pulse = paper.pulse if base == "power_pair" else None
+    m = outcome_map(source, target, base, n_commands=n_commands, pulse=pulse, progress=progress, **kwargs)
     ivs = m.intervals()
     return best_window(ivs), ivs, m
 
@@ -442,7 +456,7 @@ def success_table(
     state"; ``n_trials`` commands fall evenly over at least four cycles
     (:func:`command_span_s`); the outcome is the classifier's label ``after_s`` after
     execution. Variants: "paper" (S.1-S.4 with Appendix C's windows), "switch" (plain
-    Switch), "found" (the paper's strategy, windows from :func:`find_window`; the
+    Switch), "found" (the paper's strategy, windows found as :func:`find_window` does; the
     Switch map doubles as Wait & Switch's no-wait map; ``entry_margin`` see
     :meth:`FInterval.as_window`). Runs that coincide are run once.
     """
@@ -622,7 +636,7 @@ def perturbation_test(
     after = classify_batch(t[sel_after], x[sel_after])
     results = []
     for g, b, a in zip(gaits, before, after):
-        change = float(np.max(np.abs((np.array(a.lags) - np.array(b.lags) + 0.5) % 1.0 - 0.5)))
+        change = float(np.max(np.abs(circular_difference(a.lags, b.lags))))
         kept = bool(a.label == b.label and math.isfinite(change) and change <= lag_tolerance)
         results.append(PerturbationResult(g, b, a, kept, change))
     settings = {"seed": seed, "end_s": end_s, "noise_interval_s": noise_interval_s, "dt_s": dt,

@@ -28,7 +28,10 @@ from typing import Iterable, Mapping
 
 import numpy as np
 
+from .classify import circular_difference, classify
 from .constants import D4_GENERATORS, EIGHT_NEURON_GENERATORS, GAIT_SYMMETRIES, N_NEURONS, Couplings, check_gait
+from .integrate import simulate
+from .network import coupling_weights, gait_params
 
 
 # ---------------------------------------------------------------------------
@@ -391,10 +394,6 @@ def _lags_array(lags) -> np.ndarray:
     return arr % 1.0
 
 
-def _circ(a):
-    return (np.asarray(a, float) + 0.5) % 1.0 - 0.5
-
-
 def _report(lags: np.ndarray, tolerance: float, waveform) -> SymmetryReport:
     if not 0.0 < tolerance < 0.25:
         raise ValueError(f"tolerance = {tolerance}: allowed range is (0, 0.25) cycle")
@@ -405,17 +404,17 @@ def _report(lags: np.ndarray, tolerance: float, waveform) -> SymmetryReport:
         idx = p.as_index()
         d = phi[idx] - phi  # theta candidates, one per neuron
         theta = float(np.angle(np.exp(2j * np.pi * d).mean()) / (2 * np.pi)) % 1.0
-        err = float(np.abs(_circ(d - theta)).max())
+        err = float(np.abs(circular_difference(d - theta)).max())
         if err > tolerance:
             continue
-        if abs(_circ(theta)) < 1e-9:
+        if abs(circular_difference(theta)) < 1e-9:
             theta = 0.0
         w_err = math.nan if waveform is None else waveform(idx, theta)
         if waveform is not None and w_err > waveform.tolerance:
             continue
         elements.append(SpatiotemporalElement(name, p, theta, err, w_err))
     # Spatial symmetries: theta = 0 within tolerance.
-    K_el = [e for e in elements if abs(_circ(e.shift)) <= tolerance]
+    K_el = [e for e in elements if abs(circular_difference(e.shift)) <= tolerance]
     H = frozenset(e.permutation for e in elements)
     K = frozenset(e.permutation for e in K_el)
     H_name = _safe_subgroup_name(H)
@@ -516,8 +515,6 @@ def spatiotemporal_symmetries(
     x_{sigma(i)}(t) - x_i(t + theta T) is at most that fraction of x_i's swing.
     Raises ValueError when the trace has no stable rhythm.
     """
-    from .classify import classify
-
     t = np.asarray(t_s, dtype=float)
     x = np.asarray(x_hip, dtype=float)
     if x.ndim != 2 or x.shape[1] < 4:
@@ -570,9 +567,6 @@ def describe_gait(
     ``duration_s`` and analyses the last ``analyse_s`` seconds. Returns (text, JSON-ready dict).
     Used by ``python -m cpg symmetry --gait G``.
     """
-    from .integrate import simulate
-    from .network import coupling_weights, gait_params
-
     check_gait(gait)
     if not (math.isfinite(analyse_s) and 0.0 < analyse_s < duration_s):
         raise ValueError(f"analyse_s = {analyse_s}: must be > 0 and < duration_s = {duration_s}")

@@ -34,6 +34,7 @@ from typing import Sequence
 import numpy as np
 
 from . import _kernel
+from .classify import GaitReading, classify_batch
 from .constants import (
     DEFAULT_DT_S,
     GAIT_SYMMETRIES,
@@ -289,7 +290,7 @@ class TransitionResult:
     f_at_command: float
     f_at_execution: float
     outcome: str
-    reading: object
+    reading: GaitReading | None
     t_s: np.ndarray  # (m,)
     x: np.ndarray  # (m, 8)
 
@@ -308,12 +309,6 @@ class TransitionResult:
 
 # ---------------------------------------------------------------------------
 # Runners
-
-
-def _classify_batch(t_s: np.ndarray, x: np.ndarray) -> list:
-    from .classify import classify_batch  # written alongside; imported late
-
-    return classify_batch(t_s, x)
 
 
 def _check_times(values, what: str) -> np.ndarray:
@@ -488,7 +483,7 @@ def run_transitions(
             s, rec = integrate(s, target, step * dt, dt, end - step, record_every, kernel_args=args)
             t_rec = (step + record_every * np.arange(1, rec.shape[0] + 1)) * dt
             step = end
-            found = _classify_batch(t_rec - switch_step * dt, rec)
+            found = classify_batch(t_rec - switch_step * dt, rec)
             for j, reading in zip(idx, found):
                 labels[j] = reading.label
                 store[j] = reading
@@ -580,7 +575,7 @@ def run_transition(
         lo = max(switch_step * dt, end_step * dt - record_span_s) - 1e-12
         sel = t >= lo
         if sel.sum() >= 4:
-            reading = _classify_batch(t[sel] - switch_step * dt, x[sel][:, None, :])[0]
+            reading = classify_batch(t[sel] - switch_step * dt, x[sel][:, None, :])[0]
             outcome = reading.label
     return TransitionResult(
         plan=plan, dt_s=dt, clock_restart=clock_restart, command_time_s=t_cmd,
