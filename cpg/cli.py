@@ -195,6 +195,8 @@ def cmd_simulate(args) -> int:
 def _plan_from_args(args):
     from .transitions import plan_for
 
+    if args.neurons is not None and args.pulse is None:
+        raise InputError(f"--neurons {' '.join(map(str, args.neurons))}: allowed only with --pulse")
     pulse = None
     if args.pulse is not None:
         pulse = list(args.pulse)
@@ -469,7 +471,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FloatingPointError, OSError) as exc:
+    except (ValueError, FloatingPointError, OSError, MemoryError) as exc:
         # Library and input errors: one line, no traceback (FloatingPointError: non-finite state).
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"cpg {args.command}: error: {message}", file=sys.stderr)

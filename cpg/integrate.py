@@ -106,7 +106,13 @@ def integrate(
     record_every = check_record_every(record_every, 0)
     s = batch_state(state, params.n_trials)
     n_rec = n_steps // record_every if record_every > 0 else 0
-    records = np.empty((n_rec, s.shape[0], 8))
+    try:
+        records = np.empty((n_rec, s.shape[0], 8))
+    except (MemoryError, ValueError):
+        raise ValueError(
+            f"n_steps = {n_steps:.4g} with record_every = {record_every}: {n_rec:.4g} samples of "
+            f"{s.shape[0]} trial(s) do not fit in memory; record less often or run fewer steps"
+        ) from None
     bad = np.full((s.shape[0], 2), -1, dtype=np.int64)
     if parallel is None:
         parallel = s.shape[0] > 1
@@ -159,6 +165,8 @@ def simulate(
         raise ValueError(f"duration = {duration_s!r} s: must be a finite number > 0")
     s0 = batch_state(initial_state() if state is None else state, params.n_trials)
     n_steps = steps_in(duration_s, dt)
+    if n_steps < 1:
+        raise ValueError(f"duration = {duration_s!r} s: must be at least one step, dt = {dt:g} s")
     final, rec = integrate(s0, params, t0_s, dt, n_steps, record_every)
     x = np.concatenate([s0[None, :, 0, :], rec], axis=0)
     t = t0_s + dt * record_every * np.arange(x.shape[0])

@@ -98,6 +98,17 @@ def test_simulate_starts_at_initial_state_and_samples_every_step():
     assert np.array_equal(tr.x[0, 0], initial_state()[0])
     with pytest.raises(ValueError, match="duration"):
         simulate(gait_params("walk"), -1.0)
+    with pytest.raises(ValueError, match=r"duration = 1e-05 s: must be at least one step, dt = 0.001 s"):
+        simulate(gait_params("walk"), 1e-5, 1e-3)
+
+
+def test_records_that_cannot_fit_and_bad_record_every_are_value_errors():
+    p = gait_params("walk")
+    with pytest.raises(ValueError, match=r"n_steps = 1e\+15 .* do not fit in memory"):
+        integrate(initial_state(), p, 0.0, 1e-4, 10**15, record_every=1)
+    for bad in (-1, 2.5, float("nan")):
+        with pytest.raises(ValueError, match="record_every"):
+            integrate(initial_state(), p, 0.0, 1e-4, 10, record_every=bad)
 
 
 def test_stepper_spans_equal_one_long_run():
@@ -105,7 +116,9 @@ def test_stepper_spans_equal_one_long_run():
     pieces = [stepper.advance(span)[1] for span in (0.0123, 0.05, 0.0377)]
     _, rec = integrate(initial_state(), gait_params("pace"), 0.0, 1e-4, 1000, record_every=1)
     assert np.array_equal(np.concatenate(pieces), rec[:, 0, :])
-    assert stepper.t_s == pytest.approx(0.1)
+    assert stepper.t_s == pytest.approx(0.1) and stepper.step_index == 1000
+    with pytest.raises(ValueError, match="span = nan s"):
+        stepper.advance(float("nan"))
 
 
 def test_stepper_clock_restart_moves_the_sinusoid_origin():
