@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from cpg.constants import PAPER_TRANSITIONS, initial_state
-from cpg.cli import CSV_HEADER, read_csv
+from cpg.cli import CSV_HEADER, main, read_csv
 
 
 def cpg(*args, cwd=None, timeout=300):
@@ -115,13 +115,19 @@ BAD = [
     (["simulate", "--dt", "nan", "--out", "x.csv"], "nan"),
     (["simulate", "--duration", "nan", "--out", "x.csv"], "nan"),
     (["simulate", "--duration", "-2", "--out", "x.csv"], "-2"),
+    (["simulate", "--duration", "-1", "--out", "x.csv"], "-1: must be > 0"),
     (["simulate", "--duration", "abc", "--out", "x.csv"], "abc"),
+    (["simulate", "--duration", "1e-5", "--dt", "1e-3", "--out", "x.csv"], "duration = 1e-05 s: must be at least one step"),
+    (["simulate", "--duration", "1e12", "--out", "x.csv"], "do not fit in memory"),
     (["transition", "--from", "walk", "--to", "trot", "--strategy", "fly"], "fly"),
     (["transition", "--from", "walk", "--to", "trot", "--command-time", "5", "--duration", "3"], "command time = 5.0"),
     (["transition", "--from", "walk", "--to", "trot", "--command-time", "nan"], "nan"),
     (["transition", "--from", "walk", "--to", "walk"], "walk"),
     (["transition", "--from", "walk", "--to", "bound", "--strategy", "wait_switch", "--duration", "2"], "window"),
     (["transition", "--from", "walk", "--to", "trot", "--window", "1.9", "1.2", "--duration", "2"], "window"),
+    (["transition", "--from", "walk", "--to", "trot", "--window", "nan", "1.6"], "nan"),
+    (["transition", "--from", "walk", "--to", "trot", "--neurons", "1", "3"], "--neurons 1 3: allowed only with --pulse"),
+    (["transition", "--from", "pronk", "--to", "walk", "--pulse", "2", "0.1", "0.1", "0.1", "--neurons", "7"], "(7,)"),
     (["windows", "--from", "bound", "--to", "trot", "--trials", "0"], "0"),
     (["table", "--trials", "-5"], "-5"),
     (["gamma-sweep", "--gammas", "5"], "gamma = 5.0"),
@@ -133,15 +139,39 @@ BAD = [
 ]
 
 
-def test_bad_input_one_line_exit_2_no_traceback(tmp_path):
+@pytest.fixture
+def bad_files(tmp_path, monkeypatch):
     (tmp_path / "bad.csv").write_text("time,a,b\n1,2,3\n")
     (tmp_path / "short.csv").write_text(CSV_HEADER + "\n0,1,2,3\n")
-    with ThreadPoolExecutor(max_workers=4) as pool:
-        procs = list(pool.map(lambda a: cpg(*a[0], cwd=tmp_path), BAD))
-    for (args, needle), proc in zip(BAD, procs):
-        assert proc.returncode == 2, (args, proc.stderr)
-        assert "Traceback" not in proc.stderr, (args, proc.stderr)
-        lines = proc.stderr.strip().splitlines()
-        assert len(lines) == 1, (args, proc.stderr)
-        assert needle in lines[0], (args, lines[0])
-        assert proc.stdout == "", (args, proc.stdout)
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def assert_one_line_exit_2(args, code, out, err, needle):
+    assert code == 2, (args, err)
+    assert "Traceback" not in err, (args, err)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, (args, err)
+    assert needle in lines[0], (args, lines[0])
+    assert out == "", (args, out)
+
+
+@pytest.mark.parametrize("args, needle", BAD, ids=[" ".join(a) for a, _ in BAD])
+def test_bad_input_one_line_exit_2_no_traceback(bad_files, capsys, args, needle):
+    """cli.main in this process (the code ``python -m cpg`` runs; a subprocess each costs ~1 s)."""
+    try:
+        code = main(args)
+    except SystemExit as exc:  # argparse's usage errors
+        code = exc.code
+    out, err = capsys.readouterr()
+    assert_one_line_exit_2(args, code, out, err, needle)
+
+
+def test_bad_input_in_a_real_process(bad_files):
+    """One usage error, one library error and one file error through ``python -m cpg``."""
+    cases = [c for c in BAD if c[1] in ("gallop", "command time = 5.0", "missing.csv")]
+    assert len(cases) == 3
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        procs = list(pool.map(lambda a: cpg(*a[0], cwd=bad_files), cases))
+    for (args, needle), proc in zip(cases, procs):
+        assert_one_line_exit_2(args, proc.returncode, proc.stdout, proc.stderr, needle)
