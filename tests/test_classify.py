@@ -16,20 +16,11 @@ from cpg.classify import (
 )
 from cpg.constants import GAIT_NAMES, GAIT_SYMMETRIES, GAITS
 from cpg.integrate import simulate
-from cpg.network import NetworkParams, gait_params
+from cpg.network import gait_params
+from cpg.sweeps import stack_params
 
 DURATION_S = 10.0
 TAIL_S = 2.0
-
-
-def stack_params(params: list[NetworkParams]) -> NetworkParams:
-    first = params[0]
-    return NetworkParams(
-        **{
-            name: (value if name == "stein" else np.concatenate([getattr(p, name) for p in params]))
-            for name, value in first.__dict__.items()
-        }
-    )
 
 
 @pytest.fixture(scope="module")
@@ -241,7 +232,7 @@ def test_partition_and_nearest_template_helpers():
     assert min(gaps) / 2 == 0.125
 
 
-def test_batch_matches_single_and_is_fast_enough_shape():
+def test_batch_matches_single_trial_readings():
     runs = [synthetic(GAIT_SYMMETRIES[g].lags, 0.2, "pulse") for g in GAIT_NAMES]
     t = runs[0][0]
     x = np.stack([r[1] for r in runs], axis=1)

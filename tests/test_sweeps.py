@@ -129,7 +129,7 @@ def test_perturbation_test_on_bound_keeps_phase_relations_and_is_seeded():
     run = perturbation_test(["bound"], seed=3, end_s=19.0)
     r = run.results[0]
     assert r.before.label == "bound" and r.after.label == "bound" and r.kept
-    # The kicks did reach the state: compare with the same run without perturbations.
+    # Seeded: the same seed repeats the run; another seed differs after the random kick at 12 s.
     again = perturbation_test(["bound"], seed=3, end_s=19.0)
     np.testing.assert_array_equal(run.x, again.x)
     other = perturbation_test(["bound"], seed=4, end_s=19.0)

@@ -6,7 +6,8 @@ from hypothesis import strategies as st
 
 from cpg.constants import GAIT_NAMES, GAIT_SYMMETRIES, Couplings
 from cpg.integrate import simulate
-from cpg.network import NetworkParams, coupling_weights, gait_params
+from cpg.network import coupling_weights, gait_params
+from cpg.sweeps import stack_params
 from cpg.symmetry import (
     D4,
     D4_NAMES,
@@ -249,14 +250,7 @@ def test_waveform_check_rejects_equal_timing_with_different_shape():
 
 @pytest.fixture(scope="module")
 def five_traces():
-    params = [gait_params(g) for g in GAIT_NAMES]
-    stacked = NetworkParams(
-        **{
-            name: (value if name == "stein" else np.concatenate([getattr(p, name) for p in params]))
-            for name, value in params[0].__dict__.items()
-        }
-    )
-    run = simulate(stacked, 10.0, 1e-4, record_every=10)
+    run = simulate(stack_params([gait_params(g) for g in GAIT_NAMES]), 10.0, 1e-4, record_every=10)
     tail = run.t_s >= 8.0 - 1e-9
     return {g: (run.t_s[tail], run.x[tail, k, :4]) for k, g in enumerate(GAIT_NAMES)}
 
