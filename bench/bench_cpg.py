@@ -10,7 +10,7 @@ Prints trial-seconds per second (simulated seconds of one trial per wall second)
 * scipy.integrate.solve_ivp (RK45, one trial at a time, the vector field in numpy),
 
 the real-time factor of one streaming trial (cpg.stream.Stepper, spans of 10 ms at
-dt = 1e-4; target >= 100x), and the wall time of the 20-transition table with the
+dt = 1e-4; target >= 100x) and of cpg.live.LiveNetwork while a Wait strategy waits, and the wall time of the 20-transition table with the
 paper's strategies (500 command times each, outcome 4 s after execution; target < 3 min).
 """
 
@@ -26,9 +26,11 @@ from scipy.integrate import solve_ivp
 
 from cpg.constants import initial_state
 from cpg.integrate import integrate, integrate_reference
+from cpg.live import LiveNetwork
 from cpg.network import gait_params, vector_field
 from cpg.stream import Stepper
 from cpg.sweeps import success_table
+from cpg.transitions import plan_for
 
 DT = 1e-4
 
@@ -75,6 +77,24 @@ def bench_stream(span_s: float) -> float:
     return span_s / wall
 
 
+def bench_stream_waiting(span_s: float) -> float:
+    """Real-time factor of cpg.live.LiveNetwork while a Wait strategy waits (F(x1) checked every step)."""
+    net = LiveNetwork("walk", dt_s=DT)
+    net.advance(1.0, record_every=10)
+    never = plan_for("walk", "pace", "wait_switch", window=(0.0, 0.0))  # walk's F(x1) never reaches 0
+
+    def run():
+        done = 0.0
+        while done < span_s:
+            net.command("pace", never)  # waits at most two walk cycles, then cancels
+            while net.status == "waiting":
+                net.advance(0.01, record_every=10)
+                done += 0.01
+
+    wall, _ = timed(run)
+    return span_s / wall
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="smaller run: short spans, table of 20 x 25")
@@ -91,6 +111,8 @@ def main(argv=None) -> int:
 
     rtf = bench_stream(span_s=2.0 if quick else 10.0)
     print(f"streaming one trial, spans of 10 ms: {rtf:9.1f}x real time   (target >= 100x: {'met' if rtf >= 100 else 'MISSED'})")
+    waiting = bench_stream_waiting(span_s=1.0 if quick else 5.0)
+    print(f"  the same while a Wait strategy waits: {waiting:9.1f}x real time   stream / waiting = {rtf / waiting:5.1f}x")
 
     n_trials = 25 if quick else 500
     last = [time.perf_counter()]

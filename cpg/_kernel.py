@@ -119,6 +119,30 @@ def advance_serial(state, t0, dt, n_steps, record_every, records, bad, *args):
         _advance_one(state, n, t0, dt, n_steps, record_every, records, bad, *args)
 
 
+@numba.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def steps_until_window(state, t0, dt, max_steps, lo, hi, bad, *args):
+    """Steps of trial 0 (state (1, 3, 8), not changed) until F(x1) first lies in [lo, hi].
+
+    F(x1) = x1 if dx1/dt >= 0 else 2 - x1 (Appendix C, eq. Function_neuron1) is checked
+    before each step, from the given state on; returns max_steps if it never enters, and
+    stops early (bad[0, 0] >= 0) if the state blows up.
+    """
+    s = state.copy()
+    d = np.empty((3, 8))
+    no_records = np.empty((0, 1, 8))
+    for k in range(max_steps):
+        t = t0 + k * dt
+        _derivative(s[0], d, 0, t, *args)
+        x1 = s[0, 0, 0]
+        f = x1 if d[0, 0] >= 0.0 else 2.0 - x1
+        if lo <= f <= hi:
+            return k
+        _advance_one(s, 0, t, dt, 1, 0, no_records, bad, *args)
+        if bad[0, 0] >= 0:
+            return k
+    return max_steps
+
+
 def senders_of(weights: np.ndarray) -> np.ndarray:
     """For each receiver i, the senders j with a non-zero weight in any trial (-1 pads). Shape (8, m)."""
     used = np.any(weights != 0.0, axis=0)  # (8 senders, 8 receivers)

@@ -94,6 +94,7 @@ class LiveNetwork:
         self.status = "idle"
         self._queued: TransitionPlan | None = None  # command given during a pulse
         self._wait_deadline_s = math.inf
+        self._not_ready_step = -1  # step at which a wait last found F(x1) outside its window
         self._pulse_end_step = -1
         self._executed_t_s: float | None = None
 
@@ -172,6 +173,7 @@ class LiveNetwork:
         self._event("command", f"{plan.source} -> {plan.target} by {plan.strategy}")
         if plan.strategy in WAITING_STRATEGIES:
             self.status = "waiting"
+            self._not_ready_step = -1
             self._wait_deadline_s = self.t_s + max_wait_s(plan.source, self.max_wait_cycles)
             self._try_execute()
         else:
@@ -179,6 +181,8 @@ class LiveNetwork:
 
     def _try_execute(self) -> bool:
         """While waiting: execute if F(x1) is in the window now; cancel past the deadline."""
+        if self._not_ready_step == self._step:  # this step was checked already (end of the last advance)
+            return False
         if bool(in_window(self.f_x1, self.plan.window)):
             self._execute()
             return True
@@ -186,6 +190,7 @@ class LiveNetwork:
             self.status = "idle"
             self._event("cancel", f"F(x1) never entered {list(self.plan.window)}; staying in {self.gait}")
             return True
+        self._not_ready_step = self._step
         return False
 
     def _execute(self) -> None:
@@ -246,6 +251,7 @@ class LiveNetwork:
         if not isinstance(couplings, Couplings):
             raise ValueError(f"couplings {couplings!r}: give a cpg.constants.Couplings")
         self.couplings = couplings
+        self._not_ready_step = -1  # F(x1) changes with the couplings: check this step again
         self.stepper.set_params(self.stepper.params.with_(weights=coupling_weights(couplings)[None].copy()))
 
     def reset(self, gait: str | None = None) -> None:
@@ -274,7 +280,12 @@ class LiveNetwork:
             if self.status == "waiting":
                 if self._try_execute():
                     continue
-                self._run(1, start, every, ts, xs)
+                # Skip ahead (compiled) to the first step that may be inside the window, never
+                # past the deadline's check; _try_execute then applies the exact criterion.
+                before_deadline = max(1, int((self._wait_deadline_s - self.t_s) / self.dt_s))
+                limit = min(end - self._step, before_deadline)
+                n = self.stepper.steps_until_window(self.plan.window, limit)
+                self._run(max(n, 1), start, every, ts, xs)
             elif self.status == "pulse":
                 if self._step >= self._pulse_end_step:
                     self._finish_pulse()

@@ -66,6 +66,22 @@ class Stepper:
         steps = start_index + record_every * np.arange(1, rec.shape[0] + 1)
         return self._t0_s + steps * self.dt_s, rec[:, 0, :]
 
+    def steps_until_window(self, window: tuple[float, float], max_steps: int) -> int:
+        """Whole steps from now until F(x1) first lies in the closed window (checked before each
+        step, now included), at most max_steps. Compiled; the state does not change.
+
+        F(x1) here comes from the compiled vector field, which may differ from
+        :func:`cpg.transitions.f_of_state` in the last bits: callers that need the exact
+        criterion check it again where this stops.
+        """
+        lo, hi = window
+        bad = np.full((1, 2), -1, dtype=np.int64)
+        return int(
+            _kernel.steps_until_window(
+                self.state, self.t_s, self.dt_s, int(max_steps), float(lo), float(hi), bad, *self._kernel_args
+            )
+        )
+
     @property
     def x(self) -> np.ndarray:
         """Membrane potentials x_1..x_8 now (0-based array of 8)."""

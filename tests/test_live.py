@@ -47,11 +47,12 @@ def test_wait_executes_at_the_first_step_inside_the_window_and_reaches_the_targe
     # an independent network, stepped one step at a time, finds the same first step
     probe = LiveNetwork("walk")
     probe.advance(8.1, record_every=1000)
+    predicted = probe.stepper.steps_until_window((1.52, 1.70), 10_000)  # compiled search, state kept
     steps = 0
     while not in_window(probe.f_x1, (1.52, 1.70)):
         probe.advance(DT, record_every=1000)
         steps += 1
-    assert steps > 0
+    assert steps > 0 and predicted == steps
     assert probe.t_s == pytest.approx(t_exec, abs=1e-9)
     # and the batched runner agrees
     assert run_transition("walk", "trot", 8.1, record_every=100).execution_time_s == pytest.approx(t_exec, abs=1e-9)
@@ -106,6 +107,9 @@ def test_new_command_replaces_a_pending_one_and_same_gait_is_a_noop():
     # walk's F(x1) never reaches 0: the wait gives up after two cycles and stays in walk
     net.advance(0.6, record_every=1000)
     assert net.status == "idle" and net.gait == "walk" and net.events[-1].kind == "cancel"
+    # at the first step past the deadline (command + two paper periods), as a step-by-step check gives
+    deadline_s = net.events[-2].t_s + 2 * GAITS["walk"].paper_period_s
+    assert net.events[-1].t_s == pytest.approx(deadline_s + DT, abs=1e-9)
     for _ in range(80):  # bounded event log
         net.command("trot")
         net.command("walk")
