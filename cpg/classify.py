@@ -62,6 +62,10 @@ from .constants import GAIT_NAMES, GAIT_SYMMETRIES
 
 UNSTABLE = "unstable"
 NO_RHYTHM = "no rhythm"
+LAG_TOLERANCE = 0.125
+"""Largest lag error to a template, cycles: half the smallest gap between templates (step 5)."""
+STABILITY = 0.05
+"""Largest cycle-to-cycle change of period, swing (relative) and lag (cycles) of a stable rhythm (step 6)."""
 
 # Lags of neurons 2, 3, 4 behind neuron 1 for each gait, Table "subgroup"; shape (5, 3).
 TEMPLATE_LAGS = np.array([GAIT_SYMMETRIES[g].lags for g in GAIT_NAMES], dtype=float)
@@ -121,7 +125,7 @@ def nearest_template(lags) -> tuple[str, float]:
     return GAIT_NAMES[k], float(err[k])
 
 
-def partition_label(lags, tolerance: float = 0.125) -> str:
+def partition_label(lags, tolerance: float = LAG_TOLERANCE) -> str:
     """Neurons 1-4 grouped by agreeing lags (single linkage on the circle), e.g. "(123)(4)"."""
     phase = np.concatenate([[0.0], np.asarray(lags, float)])
     close = np.abs(circular_difference(phase[:, None], phase[None, :])) <= tolerance + 1e-12
@@ -211,8 +215,8 @@ def classify_batch(
     t_s: np.ndarray,
     x: np.ndarray,
     n_cycles: int = 6,
-    tolerance: float = 0.125,
-    stability: float = 0.05,
+    tolerance: float = LAG_TOLERANCE,
+    stability: float = STABILITY,
     min_swing: float = 1e-3,
     hysteresis: float = 0.05,
 ) -> list[GaitReading]:
@@ -229,8 +233,8 @@ def classify(
     t_s: np.ndarray,
     x: np.ndarray,
     n_cycles: int = 6,
-    tolerance: float = 0.125,
-    stability: float = 0.05,
+    tolerance: float = LAG_TOLERANCE,
+    stability: float = STABILITY,
     min_swing: float = 1e-3,
     hysteresis: float = 0.05,
 ) -> GaitReading:

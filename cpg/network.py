@@ -14,6 +14,7 @@ import numpy as np
 from .constants import (
     BOTTOM_RING,
     GAITS,
+    HIP_NEURONS,
     N_NEURONS,
     TOP_RING,
     VERTICAL_PAIRS,
@@ -26,6 +27,7 @@ from .constants import (
 )
 
 STEIN = SteinConstants()
+N_HIP = len(HIP_NEURONS)
 
 
 def ring_edges(ring: tuple[int, ...]) -> list[tuple[int, int]]:
@@ -54,7 +56,7 @@ def coupling_weights(couplings: Couplings = Couplings()) -> np.ndarray:
     hip to knee: gamma; knee to hip: delta.
     """
     lam = coupling_structure().astype(float)
-    hip = np.arange(N_NEURONS) < 4
+    hip = np.arange(N_NEURONS) < N_HIP  # 0-based columns 0-3 are hip neurons 1-4
     strength = np.empty((N_NEURONS, N_NEURONS))
     strength[np.ix_(hip, hip)] = couplings.alpha
     strength[np.ix_(~hip, ~hip)] = couplings.beta
@@ -105,7 +107,8 @@ class NetworkParams:
 
 
 def _layer_columns(hip: LayerDrive, knee: LayerDrive, attr: str) -> np.ndarray:
-    return np.array([getattr(hip, attr)] * 4 + [getattr(knee, attr)] * 4, dtype=float)
+    """One parameter per neuron: the hip layer's for neurons 1-4, the knee layer's for 5-8."""
+    return np.array([getattr(hip, attr)] * N_HIP + [getattr(knee, attr)] * (N_NEURONS - N_HIP), dtype=float)
 
 
 def gait_params(
@@ -137,7 +140,7 @@ def layer_params(
     if isinstance(couplings, Couplings):
         weights = np.tile(coupling_weights(couplings), (n_trials, 1, 1))
     else:
-        weights = np.broadcast_to(np.asarray(couplings, float), (n_trials, 8, 8)).copy()
+        weights = np.broadcast_to(np.asarray(couplings, float), (n_trials, N_NEURONS, N_NEURONS)).copy()
     zeros = np.zeros(n_trials)
     drive = tile(_layer_columns(hip, knee, "drive"))
     return NetworkParams(
