@@ -288,6 +288,8 @@ class Settings:
     export_s: float = 20.0
     follow_camera: bool = True
     auto_reset: bool = True
+    shadows: bool = False
+    """Shadow maps triple the cost of a frame under software WebGL (no GPU): off by default."""
 
     def validate(self) -> "Settings":
         """A checked copy; raises ValueError with one line naming the bad value."""
@@ -305,6 +307,7 @@ class Settings:
             export_s=_number("export_s", self.export_s, *EXPORT_LIMITS_S),
             follow_camera=_flag("follow_camera", self.follow_camera),
             auto_reset=_flag("auto_reset", self.auto_reset),
+            shadows=_flag("shadows", self.shadows),
         )
         return out
 

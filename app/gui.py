@@ -48,6 +48,11 @@ LAYER_STEPS = {"rate_per_s": 0.1, "drive": 0.5, "sine_gain": 0.005, "sine_rad_pe
 PULSE_LABELS = {"gain_ratio": "R_P", "duration_s": "T_P (s)", "rise_fraction": "eta_R", "fall_fraction": "eta_F"}
 STRATEGY_TEXT = {cmd.PAPER_STRATEGY: "paper's strategy for this pair", **STRATEGY_LABELS}
 TRAIL_S = 1.0
+CAMERA_TARGET_M = np.array([0.0, 0.0, 0.4])
+"""Camera look-at relative to the robot's base (x, y) and the ground (z): between the
+robot and the network cube above it (app.scene.NETWORK_OFFSET_M)."""
+CAMERA_OFFSET_M = np.array([0.45, -1.75, 0.45])
+"""Initial camera position relative to its look-at: from the robot's right side."""
 
 
 def help_text(name: str) -> str:
@@ -89,6 +94,8 @@ class DashboardView:
         self.errors: list[str] = []
         server.gui.configure_theme(control_width="large", show_share_button=False)
         server.scene.set_up_direction("+z")
+        self.shadows_on = self.settings.shadows
+        server.scene.configure_default_lights(cast_shadow=self.shadows_on)
         add_ground(server)
         self.robot = RobotView(server, urdf)
         self.network = NetworkView(server)
@@ -97,8 +104,10 @@ class DashboardView:
         self._last_joints = None
         self._last_trail = 0.0
         self._last_camera = 0.0
+        self._follow_state: dict[int, dict] = {}  # client id -> last target and camera offset
         self._build_gui()
         server.on_client_connect(self._on_connect)
+        server.on_client_disconnect(lambda client: self._follow_state.pop(client.client_id, None))
 
     # ------------------------------------------------------------------ GUI
     def _build_gui(self) -> None:
@@ -179,6 +188,8 @@ class DashboardView:
             self.auto_reset.on_update(self._on_auto_reset)
             self.follow = gui.add_checkbox("Camera follows the robot", s.follow_camera)
             self.follow.on_update(self._on_follow)
+            self.shadows = gui.add_checkbox("Shadows (slow without a GPU)", s.shadows)
+            self.shadows.on_update(self._on_shadows)
             self.window_slider = gui.add_slider("Plot window (s)", min=1.0, max=20.0, step=0.5,
                                                 initial_value=float(s.plot_window_s))
             self.window_slider.on_update(self._on_plot_window)
@@ -212,12 +223,12 @@ class DashboardView:
         self.plot_hip = gui.add_uplot(
             (t,) + (z,) * 4,
             ({"label": "t (s)"},) + tuple(_series(f"x{i + 1}", COLOURS[i]) for i in range(4)),
-            scales={"x": {"time": False}}, title="hip neurons x1-x4", aspect=2.2,
+            scales={"x": {"time": False}}, title="hip neurons x1-x4", aspect=3.0,
         )
         self.plot_knee = gui.add_uplot(
             (t,) + (z,) * 4,
             ({"label": "t (s)"},) + tuple(_series(f"x{i + 5}", COLOURS[i]) for i in range(4)),
-            scales={"x": {"time": False}}, title="knee neurons x5-x8", aspect=2.2,
+            scales={"x": {"time": False}}, title="knee neurons x5-x8", aspect=3.0,
         )
         self.plot_f = gui.add_uplot(
             (t, z, z, z, z),
@@ -230,20 +241,20 @@ class DashboardView:
             ),
             bands=({"series": (2, 3), "fill": "rgba(44,160,44,0.25)"},),
             scales={"x": {"time": False}, "y": {"auto": False, "range": (0.0, 2.0)}},
-            title="F(x1) and the successful interval", aspect=2.2,
+            title="F(x1) and the successful interval", aspect=3.0,
         )
         self.plot_phase = gui.add_uplot(
             (np.array([0.0, 1.0]), z),
             ({"label": "x1"}, _series("x5 vs x1", "#8c564b", points={"show": False})),
             scales={"x": {"time": False, "auto": False, "range": (0.0, 1.0)},
                     "y": {"auto": False, "range": (0.0, 1.0)}},
-            title="hip-knee phase portrait x5 vs x1", aspect=1.3,
+            title="hip-knee phase portrait x5 vs x1", aspect=2.0,
         )
         self.plot_feet = gui.add_uplot(
             (t,) + (z,) * 4,
             ({"label": "t (s)"},) + tuple(_series(LEG_OF_PAIR[k], COLOURS[k], 2.0) for k in range(4)),
             scales={"x": {"time": False}, "y": {"auto": False, "range": (-0.2, 4.0)}},
-            title="footfalls (raised: stance)", aspect=2.2,
+            title="footfalls (raised: stance)", aspect=3.0,
         )
 
     @staticmethod
@@ -384,6 +395,12 @@ class DashboardView:
     def _on_follow(self, event) -> None:
         self.follow_camera = bool(self.follow.value)
 
+    def _on_shadows(self, event) -> None:
+        if event.client is None:
+            return
+        self.shadows_on = bool(self.shadows.value)
+        self.server.scene.configure_default_lights(cast_shadow=self.shadows_on)
+
     def _on_plot_window(self, event) -> None:
         try:
             self.plot_window_s = cmd._number("plot window", self.window_slider.value, *cmd.PLOT_WINDOW_LIMITS_S)
@@ -408,6 +425,7 @@ class DashboardView:
         s.plot_window_s = float(self.plot_window_s)
         s.export_s = float(self.export_span.value)
         s.follow_camera = bool(self.follow_camera)
+        s.shadows = bool(self.shadows_on)
         if self.use_edited.value:
             s.pulse = {k: float(h.value) for k, h in self.pulse_inputs.items()}
             s.pulse["neurons"] = [n for n, box in zip((1, 2, 3, 4), self.pulse_neurons) if box.value]
@@ -431,8 +449,8 @@ class DashboardView:
         event.client.send_file_download("cpg8-settings.json", text.encode())
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
-        client.camera.position = (0.9, -1.5, 0.75)
-        client.camera.look_at = (0.0, 0.25, 0.15)
+        client.camera.look_at = tuple(CAMERA_TARGET_M)
+        client.camera.position = tuple(CAMERA_TARGET_M + CAMERA_OFFSET_M)
 
     # --------------------------------------------------------- from the loop
     def show_pose(self, state, robot_rows) -> None:
@@ -463,17 +481,33 @@ class DashboardView:
         if self.follow_camera and now - self._last_camera > 0.1:
             self._last_camera = now
             base = np.asarray(state.base_position_m, float)
-            target = np.array([base[0], base[1] + 0.25, 0.15])
+            target = np.array([base[0] + CAMERA_TARGET_M[0], base[1] + CAMERA_TARGET_M[1], CAMERA_TARGET_M[2]])
             if np.all(np.isfinite(target)):
                 for client in self.server.get_clients().values():
-                    camera = client.camera
-                    if camera.update_timestamp == 0.0:
-                        continue
-                    offset = camera.position - camera.look_at  # keep the user's orbit
-                    if np.linalg.norm(target - camera.look_at) > 1e-3:
-                        with client.atomic():
-                            camera.position = target + offset
-                            camera.look_at = target
+                    self._follow_client(client, target)
+
+    def _follow_client(self, client, target: np.ndarray) -> None:
+        """Move one client's camera with the robot, keeping the orbit the user chose.
+
+        The offset (camera minus look-at) is kept server side per client. A camera
+        report from the page replaces it only when it looks at the last target we sent
+        (the user orbited or zoomed); a report from before our last move (a slow page)
+        is ignored, so the camera does not drift away.
+        """
+        camera = client.camera
+        if camera.update_timestamp == 0.0:
+            return
+        follow = self._follow_state.setdefault(client.client_id, {"target": None, "offset": CAMERA_OFFSET_M.copy()})
+        look_at, position = np.asarray(camera.look_at, float), np.asarray(camera.position, float)
+        if follow["target"] is not None and np.linalg.norm(look_at - follow["target"]) < 1e-3:
+            offset = position - look_at
+            if 0.2 < np.linalg.norm(offset) < 50.0:
+                follow["offset"] = offset
+        if follow["target"] is None or np.linalg.norm(target - follow["target"]) > 1e-3:
+            with client.atomic():
+                camera.position = target + follow["offset"]
+                camera.look_at = target
+            follow["target"] = target.copy()
 
     def show_plots(self, network_rows, robot_rows, marks) -> None:
         rows = _decimate(network_rows.last(self.plot_window_s))
@@ -516,7 +550,7 @@ class DashboardView:
             f"**Speed** {num(r.forward_speed_m_per_s, '.2f')} m/s &nbsp; **height** {num(r.height_m, '.3f')} m"
             f" &nbsp; **roll** {num(math.degrees(r.roll_rad) if math.isfinite(r.roll_rad) else math.nan, '.1f')}°"
             f" &nbsp; **pitch** {num(math.degrees(r.pitch_rad) if math.isfinite(r.pitch_rad) else math.nan, '.1f')}°  \n"
-            f"**t** = {r.t_s:.2f} s &nbsp; {state} at {r.speed:g}x &nbsp; **RTF** {rtf}"
+            f"**t** = {r.t_s:.2f} s &nbsp; {state} at {r.speed:g}x &nbsp; **RTF** {rtf} (lag {lag} ms)"
             f" &nbsp; mapping {cmd.MAPPING_LABELS.get(r.mapping, r.mapping)}"
         )
         if text != self.readout_md.content:  # only what changed goes on the wire

@@ -380,7 +380,9 @@ class SimulationLoop:
             now = time.perf_counter()
             lag_s = (self._debt + done) / self.speed  # behind the clock at the start of this pass
             caught_up = self._debt < CHUNK_S
-            self._rtf_window.append((now, self.sim.t_s, lag_s, caught_up))
+            # The debt was owed up to the start of this pass: that is the clock time the
+            # simulated time now matches (the pass itself may be preempted for a while).
+            self._rtf_window.append((t_start, self.sim.t_s, lag_s, caught_up))
             while len(self._rtf_window) > 2 and self._rtf_window[1][0] < now - RTF_WINDOW_S:
                 self._rtf_window.popleft()
         return done
@@ -485,6 +487,8 @@ class SimulationLoop:
         Both ends are passes of the physics thread (each after paying what was owed), so
         a stall shows only if it is not caught up. NaN right after a reset or a pause.
         """
+        if not self.playing:
+            return float("nan")
         w = [e for e in list(self._rtf_window) if e[3]]
         if len(w) < 2 or w[-1][0] - w[0][0] < 0.5:
             return float("nan")
@@ -497,7 +501,7 @@ class SimulationLoop:
     def lag_s(self) -> float:
         """Most wall time the simulation was behind the clock over the last 2 s (NaN: no data)."""
         w = list(self._rtf_window)
-        return max(e[2] for e in w) if w else float("nan")
+        return max(e[2] for e in w) if w and self.playing else float("nan")
 
     def _update_readout(self) -> Readout:
         r = self.readout

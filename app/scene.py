@@ -14,6 +14,9 @@ from cpg.constants import BOTTOM_RING, LEG_OF_PAIR, TOP_RING, VERTICAL_PAIRS
 from robots.frames import xyzw_to_wxyz
 
 ROBOT_ROOT = "/go1"
+NETWORK_OFFSET_M = np.array([0.0, 0.0, 0.5])
+"""Where the network cube floats relative to the robot's base (x, y) and the ground (z):
+above the robot, so any camera orbit and any heading of the robot show both."""
 
 
 def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -150,7 +153,7 @@ class NetworkView:
     """The eight neurons as spheres on the cube, the couplings as labelled arrows."""
 
     def __init__(self, server: viser.ViserServer, root: str = "/network", size_m: float = 0.25):
-        self.frame = server.scene.add_frame(root, show_axes=False, position=(0.0, 0.65, 0.1))
+        self.frame = server.scene.add_frame(root, show_axes=False, position=tuple(NETWORK_OFFSET_M))
         self.positions = neuron_positions(size_m)
         # One batched mesh for the eight spheres: a push is two messages (colours, scales),
         # not sixteen.
@@ -200,7 +203,8 @@ class NetworkView:
         self.spheres.batched_scales = scales
 
     def follow(self, base_position_m) -> None:
-        self.frame.position = (float(base_position_m[0]), float(base_position_m[1]) + 0.65, 0.1)
+        self.frame.position = (float(base_position_m[0]) + NETWORK_OFFSET_M[0],
+                               float(base_position_m[1]) + NETWORK_OFFSET_M[1], NETWORK_OFFSET_M[2])
 
 
 class FootTrails:

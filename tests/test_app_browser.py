@@ -34,22 +34,31 @@ def _wait(predicate, timeout_s: float, what: str):
 
 
 def _hip_knee_lag(rows: np.ndarray) -> float:
-    """Phase of x5 behind x1 in cycles, from the upward mid-level crossings."""
-    t, x1, x5 = rows[:, 0], rows[:, 1], rows[:, 5]
-
-    def ups(x):
-        level = 0.5 * (x.max() + x.min())
-        i = np.flatnonzero((x[:-1] < level) & (x[1:] >= level))
-        return t[i] + (level - x[i]) / (x[i + 1] - x[i]) * (t[i + 1] - t[i])
-
-    a, b = ups(x1), ups(x5)
-    period = np.median(np.diff(a))
-    lags = [((b[b >= s][0] - s) / period) % 1.0 for s in a[:-1] if np.any(b >= s)]
-    return float(np.median(lags))
+    """Phase of x5 behind x1 in cycles, at the fundamental of x1 (Hann-windowed FFT)."""
+    t, x1, x5 = rows[:, 0], rows[:, 1] - rows[:, 1].mean(), rows[:, 5] - rows[:, 5].mean()
+    window = np.hanning(len(t))
+    s1, s5 = np.fft.rfft(x1 * window), np.fft.rfft(x5 * window)
+    k = int(np.argmax(np.abs(s1[1:]))) + 1
+    return float(((np.angle(s1[k]) - np.angle(s5[k])) / (2 * np.pi)) % 1.0)
 
 
-@pytest.mark.browser
-def test_dashboard_in_chromium():
+def _cycle_distance(a: float, b: float) -> float:
+    return abs((a - b + 0.5) % 1.0 - 0.5)
+
+
+def _dismiss_toasts(page) -> None:
+    """Close viser's notifications (e.g. "Software WebGL rendering detected") before a screenshot."""
+    toasts = page.locator(".mantine-Notification-root")
+    for k in range(toasts.count()):
+        close = toasts.nth(k).locator("button")
+        if close.count():
+            close.first.click(force=True, no_wait_after=True, timeout=30_000)
+    page.get_by_text("Software WebGL rendering detected").wait_for(state="detached", timeout=30_000)
+
+
+@pytest.fixture(scope="module")
+def live():
+    """One dashboard and one headless Chromium for every browser test of this module."""
     require(module="playwright")
     require(executable=CHROMIUM)
     from playwright.sync_api import sync_playwright
@@ -58,58 +67,116 @@ def test_dashboard_in_chromium():
 
     t_start = time.perf_counter()
     dashboard = Dashboard(port=free_port(), log=lambda line: None).start()
-    loop = dashboard.loop
     try:
         with sync_playwright() as pw:
             browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
             try:
-                page = browser.new_page(viewport={"width": 1400, "height": 900})
-                page.goto(dashboard.url)
-                page.get_by_text("Gait seen:").first.wait_for(timeout=60_000)
-                page.locator("canvas").first.wait_for(timeout=60_000)
-                t_page = time.perf_counter() - t_start
-                assert len(dashboard.server.get_clients()) == 1
-
-                # The controls are there.
-                for gait in ("walk", "trot", "pace", "bound", "pronk"):
-                    assert page.get_by_role("button", name=gait, exact=True).count() == 1
-                for tab in ("Gait", "Network", "Run", "Export"):
-                    assert page.get_by_role("tab", name=tab).count() == 1
-
-                # Walk, then trot: the classifier's readout becomes trot and the base moves.
-                page.get_by_text("Gait seen: walk").first.wait_for(timeout=60_000)
-                page.get_by_role("button", name="trot", exact=True).click(force=True, no_wait_after=True, timeout=60_000)
-                _wait(lambda: loop.sim.network.gait == "trot", 30, "the network to take trot")
-                page.get_by_text("Gait seen: trot").first.wait_for(timeout=60_000)
-                x_trot = loop.robot_rows.last(0.0)[-1, 1:3].copy()
-                _wait(lambda: np.linalg.norm(loop.robot_rows.last(0.0)[-1, 1:3] - x_trot) > 0.1, 30,
-                      "the robot's base to move 10 cm")
-
-                # gamma: the slider at the paper's -0.6, moved to its minimum from the keyboard.
-                lag_before = _hip_knee_lag(loop.network_rows.last(2.0))
-                page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
-                gamma = page.locator('[role="slider"][aria-valuenow="-0.6"]')
-                assert gamma.count() == 1
-                gamma.first.focus(timeout=60_000)
-                t_key = time.perf_counter()
-                page.keyboard.press("Home")
-                _wait(lambda: loop.sim.network.couplings.gamma == -1.0, 30, "gamma = -1 in the network")
-                slider_latency_s = time.perf_counter() - t_key
-                t_changed = loop.sim.t_s
-                _wait(lambda: loop.network_rows.last(0.0)[-1, 0] > t_changed + 3.0, 60, "3 s of new network")
-                lag_after = _hip_knee_lag(loop.network_rows.last(1.5))
-                assert abs(lag_after - lag_before) > 0.02, (lag_before, lag_after)  # Fig. "phase relation"
-                page.get_by_text("Gait seen:").first.wait_for(timeout=60_000)
-
-                SCREENSHOT.parent.mkdir(exist_ok=True)
-                page.screenshot(path=str(SCREENSHOT), timeout=120_000)
-                assert SCREENSHOT.stat().st_size > 20_000
-                print(f"\npage with robot {t_page:.1f} s; slider -> network {slider_latency_s * 1000:.0f} ms "
-                      f"(browser, key press to network; server put->applied max {max(loop.latencies_s) * 1000:.1f} ms); RTF {loop.rtf():.3f}; frames {loop.frames}, "
-                      f"pose pushes {loop.pose_pushes}, plot pushes {loop.plot_pushes} in {loop.sim.t_s:.1f} s sim; "
-                      f"hip-knee lag {lag_before:.3f} -> {lag_after:.3f}")
-                assert loop.alive and loop.readout.message == ""
+                yield dashboard, browser, t_start
             finally:
                 browser.close()
     finally:
         dashboard.stop()
+    assert not dashboard.loop.alive
+
+
+@pytest.fixture(scope="module")
+def page(live):
+    """The first page, loaded once (a page load under software WebGL costs seconds)."""
+    dashboard, browser, t_start = live
+    page = browser.new_page(viewport={"width": 1400, "height": 900})
+    page.goto(dashboard.url)
+    page.get_by_text("Gait seen:").first.wait_for(timeout=60_000)
+    page.locator("canvas").first.wait_for(timeout=60_000)
+    page.t_page_s = time.perf_counter() - t_start
+    yield page
+    page.close()
+
+
+@pytest.mark.browser
+def test_dashboard_in_chromium(live, page):
+    dashboard, _, _ = live
+    loop = dashboard.loop
+    assert len(dashboard.server.get_clients()) == 1
+    assert loop.sim.mapping == "fitted"  # the paper's mapping-function library by default
+
+    # The controls are there.
+    for gait in ("walk", "trot", "pace", "bound", "pronk"):
+        assert page.get_by_role("button", name=gait, exact=True).count() == 1
+    for tab in ("Gait", "Network", "Run", "Export"):
+        assert page.get_by_role("tab", name=tab).count() == 1
+
+    # Walk, then trot: the classifier's readout becomes trot and the base moves.
+    page.get_by_text("Gait seen: walk").first.wait_for(timeout=60_000)
+    page.get_by_role("button", name="trot", exact=True).click(force=True, no_wait_after=True, timeout=60_000)
+    _wait(lambda: loop.sim.network.gait == "trot", 30, "the network to take trot")
+    x_trot = loop.robot_rows.last(0.0)[-1, 1:3].copy()
+    page.get_by_text("Gait seen: trot").first.wait_for(timeout=60_000)
+    _wait(lambda: np.linalg.norm(loop.robot_rows.last(0.0)[-1, 1:3] - x_trot) > 0.1, 30,
+          "the robot's base to move 10 cm")
+
+    # The README's screenshot: paused (so labels and meshes of a slow software-rendered
+    # page agree), toasts closed, two fresh frames drawn.
+    from app import commands as cmd
+
+    dashboard.commands.put(cmd.Pause())
+    page.get_by_text("paused at 1x").first.wait_for(timeout=60_000)
+    _dismiss_toasts(page)
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+    SCREENSHOT.parent.mkdir(exist_ok=True)
+    page.screenshot(path=str(SCREENSHOT), timeout=120_000)
+    assert SCREENSHOT.stat().st_size > 20_000
+    dashboard.commands.put(cmd.Play())
+
+    # gamma: the slider at the paper's -0.6, moved to its maximum +1 from the keyboard; an
+    # excitatory hip-to-knee coupling moves the hip-knee phase (Fig. "phase relation":
+    # measured here from about 0.72 to about 0.15 of a cycle in trot).
+    lag_before = _hip_knee_lag(loop.network_rows.last(2.0))
+    page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
+    gamma = page.locator('[role="slider"][aria-valuenow="-0.6"]')
+    assert gamma.count() == 1
+    gamma.first.focus(timeout=60_000)
+    t_key = time.perf_counter()
+    page.keyboard.press("End")
+    _wait(lambda: loop.sim.network.couplings.gamma == 1.0, 30, "gamma = +1 in the network")
+    slider_latency_s = time.perf_counter() - t_key
+    t_changed = loop.sim.t_s
+    _wait(lambda: loop.network_rows.last(0.0)[-1, 0] > t_changed + 2.0, 60, "2 s of new network")
+    lag_after = _hip_knee_lag(loop.network_rows.last(1.0))
+    assert _cycle_distance(lag_after, lag_before) > 0.2, (lag_before, lag_after)
+
+    print(f"\npage with robot {page.t_page_s:.1f} s; slider -> network {slider_latency_s * 1000:.0f} ms "
+          f"(key press to network; server put->applied max {max(loop.latencies_s) * 1000:.1f} ms); "
+          f"RTF {loop.rtf():.3f}, lag {loop.lag_s() * 1000:.0f} ms; pose pushes {loop.pose_pushes}, "
+          f"plot pushes {loop.plot_pushes} in {loop.sim.t_s:.1f} s sim; hip-knee lag {lag_before:.3f} -> {lag_after:.3f}")
+    # gamma = +1 drives the Go1 backwards and it may fall (then it is reset): no error.
+    assert loop.alive and "error" not in loop.readout.message
+
+
+@pytest.mark.browser
+def test_two_pages_share_one_simulation(live, page):
+    """A second browser page on the same server: a change made in one is seen in the other."""
+    dashboard, browser, _ = live
+    loop = dashboard.loop
+    other = browser.new_page(viewport={"width": 1000, "height": 700})
+    try:
+        other.goto(dashboard.url)
+        other.get_by_text("Gait seen:").first.wait_for(timeout=60_000)
+        _wait(lambda: len(dashboard.server.get_clients()) == 2, 30, "two clients")
+        target = "pace" if loop.sim.network.gait != "pace" else "bound"
+        # Click a gait in the second page (its Gait tab is open on load); the first page's
+        # readout shows the command.
+        other.get_by_role("button", name=target, exact=True).click(force=True, no_wait_after=True, timeout=60_000)
+        _wait(lambda: loop.readout.gait_command == target, 30, f"the loop to take the {target} command")
+        page.get_by_text(f"Command: {target}").first.wait_for(timeout=60_000)
+        # A slider moved in the first page (Network tab, alpha at the paper's -0.15, the first
+        # slider at that value) moves in the second.
+        page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
+        alpha = page.locator('[role="slider"][aria-valuenow="-0.15"]').first
+        alpha.focus(timeout=60_000)
+        page.keyboard.press("Home")
+        _wait(lambda: loop.sim.network.couplings.alpha == -1.0, 30, "alpha = -1 in the network")
+        other.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
+        other.locator('[role="slider"][aria-valuenow="-1"]').first.wait_for(timeout=60_000)
+        assert loop.alive
+    finally:
+        other.close()
