@@ -48,6 +48,8 @@ LAYER_STEPS = {"rate_per_s": 0.1, "drive": 0.5, "sine_gain": 0.005, "sine_rad_pe
 PULSE_LABELS = {"gain_ratio": "R_P", "duration_s": "T_P (s)", "rise_fraction": "eta_R", "fall_fraction": "eta_F"}
 STRATEGY_TEXT = {cmd.PAPER_STRATEGY: "paper's strategy for this pair", **STRATEGY_LABELS}
 TRAIL_S = 1.0
+MAX_SETTINGS_BYTES = 65_536
+"""Largest settings JSON the page may upload (an exported one is about 1 kB)."""
 CAMERA_TARGET_M = np.array([0.0, 0.0, 0.4])
 """Camera look-at relative to the robot's base (x, y) and the ground (z): between the
 robot and the network cube above it (app.scene.NETWORK_OFFSET_M)."""
@@ -200,7 +202,12 @@ class DashboardView:
         with tabs.add_tab("Export", viser.Icon.DOWNLOAD):
             self.export_span = gui.add_number("Last N seconds", float(s.export_s), min=1.0, max=120.0, step=1.0)
             gui.add_button("Download CSV", icon=viser.Icon.FILE_SPREADSHEET).on_click(self._on_export_csv)
+            gui.add_button("Download CSV before the last reset", icon=viser.Icon.HISTORY).on_click(
+                self._on_export_previous)
             gui.add_button("Download settings JSON", icon=viser.Icon.SETTINGS).on_click(self._on_export_json)
+            self.upload = gui.add_upload_button("Load settings JSON", icon=viser.Icon.UPLOAD,
+                                                mime_type="application/json")
+            self.upload.on_upload(self._on_upload)
             with gui.add_folder("Help", expand_by_default=False):
                 gui.add_markdown(help_text("export"))
 
@@ -417,6 +424,66 @@ class DashboardView:
             return
         event.client.send_file_download(f"cpg8-trace-{time.strftime('%Y%m%d-%H%M%S')}.csv", text.encode())
 
+    def _on_export_previous(self, event) -> None:
+        if event.client is None or self.loop is None:
+            return
+        try:
+            text = self.loop.export_csv(self.export_span.value, previous=True)
+        except ValueError as exc:
+            self.message_md.content = f"**Cannot export:** {exc}"
+            return
+        event.client.send_file_download(f"cpg8-before-reset-{time.strftime('%Y%m%d-%H%M%S')}.csv", text.encode())
+
+    def _on_upload(self, event) -> None:
+        uploaded = self.upload.value
+        if uploaded is None:
+            return
+        try:
+            self.apply_settings_json(uploaded.content)
+        except ValueError as exc:
+            self.message_md.content = f"**Settings rejected:** {exc}"
+
+    def apply_settings_json(self, content: bytes) -> cmd.Settings:
+        """Settings uploaded from the page (the JSON "Download settings JSON" gives): parsed
+        and validated, then applied as commands and widget values. Only parsed as JSON:
+        nothing in it becomes a path or code. Raises ValueError with one line."""
+        if len(content) > MAX_SETTINGS_BYTES:
+            raise ValueError(f"settings file of {len(content)} bytes: allowed are at most {MAX_SETTINGS_BYTES}")
+        try:
+            text = bytes(content).decode("utf-8")
+        except UnicodeDecodeError:
+            raise ValueError("settings file: not UTF-8 text") from None
+        s = cmd.Settings.from_json(text)
+        commands = [cmd.Reset(s.gait), cmd.SetLayers(s.hip, s.knee), cmd.SetCouplings(s.couplings),
+                    cmd.SetSpeed(s.speed), cmd.SetMapping(s.mapping), cmd.SetAutoReset(s.auto_reset)]
+        for command in commands:
+            self.commands.put(command)
+        with self._gui_lock:
+            self.strategy.value = STRATEGY_TEXT[s.strategy]
+            self.speed.value = float(s.speed)
+            self.mapping.value = cmd.MAPPING_LABELS[s.mapping]
+            self.auto_reset.value = s.auto_reset
+            self.follow.value = s.follow_camera
+            self.follow_camera = s.follow_camera
+            self.shadows.value = s.shadows
+            if s.shadows != self.shadows_on:
+                self.shadows_on = s.shadows
+                self.server.scene.configure_default_lights(cast_shadow=s.shadows)
+            self.window_slider.value = float(s.plot_window_s)
+            self.plot_window_s = float(s.plot_window_s)
+            self.export_span.value = float(s.export_s)
+            self.use_edited.value = s.pulse is not None or s.window is not None
+            if s.pulse is not None:
+                for k, handle in self.pulse_inputs.items():
+                    handle.value = float(s.pulse[k])
+                for n, box in zip((1, 2, 3, 4), self.pulse_neurons):
+                    box.value = n in s.pulse["neurons"]
+            if s.window is not None:
+                self.window_lo.value, self.window_hi.value = (float(v) for v in s.window)
+        self.settings = s
+        self.message_md.content = f"**Settings loaded:** {s.gait}, mapping {cmd.MAPPING_LABELS[s.mapping]}"
+        return s
+
     def view_settings(self) -> cmd.Settings:
         """The settings shown on the page (view options and strategy choices)."""
         s = cmd.Settings(**asdict(self.settings))
@@ -516,7 +583,7 @@ class DashboardView:
         t = rows[:, 0].astype(np.float32)
         self.plot_hip.data = (t,) + tuple(_finite(rows[:, 1 + i]) for i in range(4))
         self.plot_knee.data = (t,) + tuple(_finite(rows[:, 5 + i]) for i in range(4))
-        lo, hi = marks.window if marks.window is not None else (0.0, 0.0)
+        lo, hi = marks.window if marks.window is not None else self._chosen_window()
         spikes = np.zeros_like(t)
         for when in (marks.command_s, marks.execute_s):
             if when is not None and t[0] <= when <= t[-1]:
@@ -530,6 +597,16 @@ class DashboardView:
         if len(feet) >= 2:
             self.plot_feet.data = (feet[:, 0].astype(np.float32),) + tuple(
                 k + 0.6 * _finite(feet[:, 20 + k]) for k in range(4))
+
+    def _chosen_window(self) -> tuple[float, float]:
+        """Successful interval of the pair (current gait -> "Parameters for target") when no
+        transition was commanded yet; (0, 0) draws no band (pairs without one)."""
+        try:
+            source, target = self.last_gait(), self.pair_target.value
+            window = plan_for(source, target).window if source != target else None
+        except ValueError:
+            window = None
+        return tuple(window) if window is not None else (0.0, 0.0)
 
     def show_readout(self, r) -> None:
         """Readout text, message and (when they changed) the sliders, from a snapshot."""

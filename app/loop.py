@@ -129,6 +129,7 @@ class SimulationLoop:
         self._readout_dirty = threading.Event()
         self._state = None
         self._publisher: threading.Thread | None = None
+        self.previous_run: tuple[np.ndarray, np.ndarray] | None = None  # rows before the last reset
         self.latencies_s: list[float] = []  # put -> applied, last 1000 commands
         self.applied = 0
         self._lock = threading.Lock()  # guards settings snapshot for export
@@ -323,6 +324,9 @@ class SimulationLoop:
             raise ValueError(f"command {c!r}: unknown")
 
     def _after_reset(self) -> None:
+        # The run before the reset stays exportable (export_csv(previous=True)) until the next reset.
+        if len(self.network_rows) > 1:
+            self.previous_run = (self.network_rows.snapshot(), self.robot_rows.snapshot())
         self.network_rows.clear()
         self.robot_rows.clear()
         self._last_net_t = -math.inf
@@ -535,11 +539,24 @@ class SimulationLoop:
         self._readout_dirty.set()
 
     # ---------------------------------------------------------------- export
-    def export_csv(self, span_s: float) -> str:
-        """Traces (neurons, F(x1)) and robot state of the last span_s seconds as CSV."""
+    def export_csv(self, span_s: float, previous: bool = False) -> str:
+        """Traces (neurons, F(x1)) and robot state of the last span_s seconds as CSV.
+
+        ``previous``: of the run before the last reset (an error, a fall or the reset
+        button), so what led to a failure can still be exported.
+        """
         span_s = cmd._number("export span", span_s, *cmd.EXPORT_LIMITS_S)
-        net = self.network_rows.last(span_s)
-        robot = self.robot_rows.last(span_s)
+        if previous:
+            if self.previous_run is None:
+                raise ValueError("no run before a reset to export yet")
+            net, robot = self.previous_run
+            if len(net):
+                net = net[net[:, 0] >= net[-1, 0] - span_s]
+            if len(robot):
+                robot = robot[robot[:, 0] >= robot[-1, 0] - span_s]
+        else:
+            net = self.network_rows.last(span_s)
+            robot = self.robot_rows.last(span_s)
         return to_csv(NETWORK_COLUMNS + ROBOT_COLUMNS[1:], merge_on_time(net, robot))
 
     def current_settings(self, base: cmd.Settings) -> cmd.Settings:

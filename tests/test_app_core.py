@@ -224,9 +224,31 @@ def test_loop_survives_nonfinite_state_and_keeps_data():
         assert loop.sim.t_s < 5.0
         header = loop.export_csv(5.0).splitlines()[0]
         assert header.startswith("t_s,x1")
+        # The run that ended in the error is still there to export.
+        columns, rows = from_csv(loop.export_csv(5.0, previous=True))
+        assert columns[0] == "t_s" and len(rows) > 100 and rows[-1, 0] >= 0.45
+        assert np.all(np.isfinite(rows[:-1, 1:9]))
     finally:
         loop.stop()
     assert not loop.alive
+
+
+def test_fall_is_reported_and_reset_automatically(loop):
+    import pybullet as p
+
+    for _ in range(4):
+        loop.advance_for_wall(0.25)
+    # Tip the trunk onto its side (roll 90 degrees): the metrics call that a fall.
+    p.resetBasePositionAndOrientation(loop.sim._robot, [0, 0, 0.15], [0.7071068, 0, 0, 0.7071068],
+                                      physicsClientId=loop.sim.client_id)
+    loop.advance_for_wall(0.1)
+    loop._check_fall()
+    assert loop.readout.fallen and "the robot fell at t = " in loop.readout.message
+    assert loop.sim.t_s > 1.0
+    loop._fall_seen_wall -= 2.0  # a second later the option (on by default) resets the robot
+    loop._check_fall()
+    assert loop.sim.t_s == 0.0 and not loop.sim.fallen() and "robot was reset" in loop.readout.message
+    assert loop.previous_run is not None and loop.previous_run[0][-1, 0] > 1.0  # still exportable
 
 
 # ------------------------------------------------------------------ export
@@ -254,6 +276,29 @@ def test_export_round_trip(loop, tmp_path):
     loaded = load_settings(parse_args(["--config", str(path)]))
     assert loaded == settings.validate()
     assert cmd.Settings.from_json(current.to_json()) == current
+
+
+def test_settings_upload_from_the_page():
+    """What "Load settings JSON" does with an uploaded file: validated, then applied."""
+    from app.server import Dashboard, free_port
+
+    settings = cmd.Settings(gait="bound", speed=0.5, couplings={**asdict(Couplings()), "delta": -0.2},
+                            plot_window_s=6.0, follow_camera=False, mapping="linear").with_gait_defaults("bound")
+    with Dashboard(port=free_port(), log=lambda line: None) as dashboard:
+        view, loop = dashboard.view, dashboard.loop
+        view.apply_settings_json(settings.to_json().encode())
+        deadline = time.time() + 10
+        while loop.sim.network.couplings.delta != -0.2 and time.time() < deadline:
+            time.sleep(0.02)
+        assert loop.sim.network.gait == "bound" and loop.sim.network.hip == GAITS["bound"].hip
+        assert loop.sim.network.couplings.delta == -0.2 and loop.speed == 0.5 and loop.sim.mapping == "linear"
+        assert view.plot_window_s == 6.0 and not view.follow_camera and view.speed.value == 0.5
+        assert cmd.Settings.from_json(view.settings_json()).couplings["delta"] == -0.2
+        for content, needle in ((b"{not json", "not valid JSON"), (b'{"speed": 40}', "speed = 40"),
+                                (b"\xff\xfe", "not UTF-8"), (b" " * 70_000, "at most 65536")):
+            with pytest.raises(ValueError, match=needle):
+                view.apply_settings_json(content)
+        assert loop.speed == 0.5  # a rejected file changes nothing
 
 
 def test_ring_buffer_is_bounded():
