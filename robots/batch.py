@@ -2,8 +2,10 @@
 
 PyBullet holds Python's interpreter lock during a step, so trials run in
 processes (concurrent.futures.ProcessPoolExecutor), one PyBullet client each.
-A trial that fails (blow-up, exception) is recorded with its message; the
-others go on.
+Table 6: each pool task simulates its source gait once to 10 s and starts each of its
+trials from there as a forked copy of itself (:func:`trials_from_snapshot`), which is
+bit-identical to a run from t = 0. A trial that fails (blow-up, exception) is recorded
+with its message; the others go on.
 """
 
 from __future__ import annotations
@@ -31,27 +33,6 @@ def command_times(trials: int) -> np.ndarray:
     """``trials`` command times evenly spread over [10, 11) s (Table 6)."""
     low, high = TABLE6_COMMAND_WINDOW_S
     return low + (high - low) * np.arange(trials) / trials
-
-
-def transition_trial(source: str, target: str, command_time_s: float, mapping: str, after_s: float) -> dict:
-    """One transition trial (runs in a worker process)."""
-    from .runs import run
-
-    try:
-        result, _ = run(
-            mapping=mapping, duration_s=command_time_s + after_s, source=source, target=target,
-            command_time_s=command_time_s, stop_on_fall=True,
-        )
-        return {
-            "source": source, "target": target, "command_time_s": command_time_s,
-            "success": bool(result.success), "fallen": bool(result.summary.get("fallen")),
-            "final_gait": result.final_gait, "error": result.error,
-        }
-    except Exception as exc:  # a trial's failure does not stop the batch
-        return {
-            "source": source, "target": target, "command_time_s": command_time_s,
-            "success": False, "fallen": None, "final_gait": None, "error": f"{type(exc).__name__}: {exc}",
-        }
 
 
 CHUNK_TRIALS = 50

@@ -72,19 +72,26 @@ checked at the end of each span, so a run started from a snapshot sees the same 
 def drive(sim: Go1Simulation, t_end_s: float, target: str | None = None, command_time_s: float | None = None,
           stop_on_fall: bool = True) -> None:
     """Advance ``sim`` to ``t_end_s``, commanding ``target`` at ``command_time_s`` (if given and
-    not yet past). Spans end on the SPAN_S grid and at the command time. Raises what
-    :meth:`Go1Simulation.advance` raises."""
-    commanded = target is None or command_time_s is None or sim.t_s > command_time_s + 1e-9
-    while sim.t_s < t_end_s - 1e-9:
-        if not commanded and sim.t_s >= command_time_s - 1e-9:
+    not yet past). Times are taken on the physics step grid: the command at the first step at or
+    after ``command_time_s``, the end at the nearest step. Spans end on the SPAN_S grid and at
+    the command. Raises what :meth:`Go1Simulation.advance` raises."""
+    hz = sim.physics_hz
+    end = int(round(t_end_s * hz))
+    grid = max(1, int(round(SPAN_S * hz)))
+    cmd = None if target is None or command_time_s is None else int(math.ceil(command_time_s * hz - 1e-6))
+    commanded = cmd is None or sim.step_count > cmd
+    while sim.step_count < end:
+        k = sim.step_count
+        if not commanded and k >= cmd:
             sim.network.command(target)
             commanded = True
-        edge = (math.floor(sim.t_s / SPAN_S + 1e-9) + 1) * SPAN_S
-        stop = min(edge, t_end_s) if commanded else min(edge, t_end_s, command_time_s)
-        sim.advance(stop - sim.t_s)
+        stop = min((k // grid + 1) * grid, end)
+        if not commanded:
+            stop = min(stop, cmd)
+        sim.advance((stop - k) / hz)
         if stop_on_fall and sim.fallen():
             return
-    if not commanded and sim.t_s >= command_time_s - 1e-9:
+    if not commanded and sim.step_count >= cmd:
         sim.network.command(target)
 
 

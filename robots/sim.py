@@ -1,11 +1,13 @@
 """The Go1 in PyBullet driven by the eight-neuron network (paper section "Physical simulation").
 
 One :class:`Go1Simulation` owns one PyBullet client (``p.DIRECT``; its id goes to
-every call, so several simulations can live in one process) and one network. Each
-physics step (1 ms by default) the network integrates at its own dt (1e-4 s) over
-the same span, the mapping turns the neuron signals into joint targets, and a
-torque PD loop (:class:`robots.constants.ControllerGains`) tracks them. Hip
-abduction is held at 0 by the same loop.
+every call, so several simulations can live in one process) and one network. The
+network integrates at its own dt (1e-4 s) in chunks of up to 50 ms and is read at every
+physics step (1 ms by default); the mapping turns each chunk's neuron signals into joint
+targets at once, and a torque PD loop (:class:`robots.constants.ControllerGains`) tracks
+them, one getJointStates and one setJointMotorControlArray call per physics step. Hip
+abduction is locked at 0 by PyBullet's POSITION_CONTROL motor. :meth:`Go1Simulation.snapshot`
+and :meth:`Go1Simulation.restore` save and restore the whole simulation.
 """
 
 from __future__ import annotations
@@ -238,6 +240,11 @@ class Go1Simulation:
     @property
     def t_s(self) -> float:
         return self._step_count * self.physics_dt_s
+
+    @property
+    def step_count(self) -> int:
+        """Physics steps taken since t = 0."""
+        return self._step_count
 
     def set_mapping(self, name) -> None:
         """Switch the mapping: a name of MAPPING_NAMES, or an object with ``name`` and

@@ -1,5 +1,7 @@
 """Table 6 runner: trials started from a snapshot of the settled source gait (real PyBullet)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -15,7 +17,8 @@ from robots.sim import Go1Simulation  # noqa: E402
 def test_trial_from_snapshot_is_bit_identical_to_a_run_from_zero():
     # Snapshot at 2 s (Table 6 uses 10 s); trials out of time order and of two targets,
     # so each restore must undo the trial before it.
-    jobs = [("pace", 2.45), ("walk", 2.2), ("pace", 2.2)]
+    # 2 + 2/30 s lies between physics steps: the command goes to the next step (2.067 s).
+    jobs = [("pace", 2.45), ("walk", 2.2), ("pace", 2.0 + 2 / 30)]
     got = trials_from_snapshot("trot", jobs, "fitted", after_s=1.0, settle_at_s=2.0, keep_samples=True)
     for (target, command_time_s), (result, samples) in zip(jobs, got):
         ref, ref_samples = run(mapping="fitted", source="trot", target=target, command_time_s=command_time_s,
@@ -23,10 +26,12 @@ def test_trial_from_snapshot_is_bit_identical_to_a_run_from_zero():
         assert result.summary == ref.summary, (target, command_time_s)
         assert result.final_gait == ref.final_gait and result.success == ref.success
         assert result.events == ref.events and any(e["kind"] == "execute" for e in ref.events)
+        assert ref.events[0]["kind"] == "command"
+        assert ref.events[0]["t_s"] == pytest.approx(math.ceil(command_time_s * 1000 - 1e-6) / 1000)
         assert samples.keys() == ref_samples.keys()
         for name in samples:
             assert np.array_equal(samples[name], ref_samples[name]), name
-        assert samples["t_s"][-1] == pytest.approx(command_time_s + 1.0)
+        assert samples["t_s"][-1] == pytest.approx(command_time_s + 1.0, abs=0.01)
 
 
 def test_snapshot_restore_repeats_the_same_future():
