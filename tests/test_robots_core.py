@@ -131,20 +131,21 @@ def test_five_second_trot_moves_forward_without_falling():
         assert len(sim.metrics.t) == 501
 
 
-def test_two_identical_runs_are_bit_identical_and_independent():
-    a = Go1Simulation("trot")
-    b = Go1Simulation("trot")
+@pytest.mark.parametrize("mapping", ["linear", "fitted", "top_layer"])
+def test_two_identical_runs_are_bit_identical_and_independent(mapping):
+    a = Go1Simulation("trot", mapping)
+    b = Go1Simulation("trot", mapping)
     assert a.client_id != b.client_id
-    a.advance(0.7)
+    a.advance(1.2)
     b.advance(0.3)
-    b.advance(0.4)  # different span split, same result
+    b.advance(0.9)  # different span split, same result
     sa, sb = a.state(), b.state()
     assert np.array_equal(sa.base_position_m, sb.base_position_m)
     assert np.array_equal(sa.neuron_x, sb.neuron_x)
     assert sa.joint_angles_rad == sb.joint_angles_rad
     assert np.array_equal(a.metrics.forward_speed, b.metrics.forward_speed)
     a.reset()
-    a.advance(0.7)
+    a.advance(1.2)
     assert np.array_equal(a.state().base_position_m, sb.base_position_m)
     a.close()
     b.close()
