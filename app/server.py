@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ipaddress
 import socket
+import sys
 import threading
 import time
 
@@ -49,6 +50,13 @@ def free_port(host: str = "127.0.0.1") -> int:
         return int(sock.getsockname()[1])
 
 
+SWITCH_INTERVAL_S = 0.001
+"""Python's GIL switch interval while the dashboard runs (default 5 ms). With a browser
+hogging the CPU, a shorter hand-over lets the physics thread take a command from a
+viser thread sooner (measured here, noisy: slider to network max 30 and 162 ms at 5 ms,
+50 and 118 ms at 1 ms; docs/app-performance.md)."""
+
+
 def prewarm_libraries(settings: cmd.Settings) -> threading.Thread | None:
     """Build the mapping-function library of the starting gait now (about 0.1-0.3 s) and
     of the other four in a background thread, so a gait change with the fitted or
@@ -88,6 +96,7 @@ class Dashboard:
         self.view: DashboardView | None = None
         self.commands = cmd.Commands()
         self.timings: dict[str, float] = {}
+        self._switch_interval_s: float | None = None
 
     @property
     def url(self) -> str:
@@ -105,6 +114,8 @@ class Dashboard:
         self.timings["urdf_load_s"] = time.perf_counter() - t0
         prewarm_libraries(self.settings)
         self.timings["library_s"] = time.perf_counter() - t0
+        self._switch_interval_s = sys.getswitchinterval()
+        sys.setswitchinterval(SWITCH_INTERVAL_S)
         self.server = viser.ViserServer(host=self.host, port=self.port, label="cpg8 dashboard", verbose=False)
         try:
             if self.server.get_port() != self.port:
@@ -125,6 +136,9 @@ class Dashboard:
         if self.server is not None:
             self.server.stop()
             self.server = None
+        if self._switch_interval_s is not None:
+            sys.setswitchinterval(self._switch_interval_s)
+            self._switch_interval_s = None
 
     def __enter__(self):
         return self.start()
