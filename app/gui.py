@@ -618,7 +618,7 @@ class DashboardView:
             return format(v, fmt) if math.isfinite(v) else "-"
 
         rtf = num(r.rtf, ".2f")
-        lag = num(r.lag_s * 1000.0, ".0f")
+        lag = f" (lag {r.lag_s * 1000.0:.0f} ms)" if math.isfinite(r.lag_s) else ""
         state = "playing" if r.playing else "paused"
         text = (
             f"**Gait seen:** {r.reading} &nbsp; (lags {lags}; period {period})  \n"
@@ -627,7 +627,7 @@ class DashboardView:
             f"**Speed** {num(r.forward_speed_m_per_s, '.2f')} m/s &nbsp; **height** {num(r.height_m, '.3f')} m"
             f" &nbsp; **roll** {num(math.degrees(r.roll_rad) if math.isfinite(r.roll_rad) else math.nan, '.1f')}°"
             f" &nbsp; **pitch** {num(math.degrees(r.pitch_rad) if math.isfinite(r.pitch_rad) else math.nan, '.1f')}°  \n"
-            f"**t** = {r.t_s:.2f} s &nbsp; {state} at {r.speed:g}x &nbsp; **RTF** {rtf} (lag {lag} ms)"
+            f"**t** = {r.t_s:.2f} s &nbsp; {state} at {r.speed:g}x &nbsp; **RTF** {rtf}{lag}"
             f" &nbsp; mapping {cmd.MAPPING_LABELS.get(r.mapping, r.mapping)}"
         )
         if text != self.readout_md.content:  # only what changed goes on the wire
