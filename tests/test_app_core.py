@@ -299,7 +299,10 @@ def test_settings_upload_from_the_page():
             with pytest.raises(ValueError, match=needle):
                 view.apply_settings_json(content)
         assert loop.speed == 0.5  # a rejected file changes nothing
-        # The publisher thread pushed poses, plots and readouts without a display error.
+        # The publisher thread pushes poses, plots and readouts without a display error.
+        deadline = time.time() + 10
+        while min(loop.pose_pushes, loop.plot_pushes, loop.readout_pushes) == 0 and time.time() < deadline:
+            time.sleep(0.05)
         assert loop.pose_pushes > 0 and loop.plot_pushes > 0 and loop.readout_pushes > 0
         assert "display error" not in loop.readout.message and loop.alive
 
