@@ -580,7 +580,8 @@ def symmetry_text(reading) -> str:
     if not getattr(reading, "stable", False):
         return "-"
     try:
-        report = symmetries_from_lags(reading.lags, tolerance=0.12)
+        # the library's tolerance (0.05 cycle), so the page and `python -m cpg symmetry` agree
+        report = symmetries_from_lags(reading.lags)
     except ValueError:
         return "-"
     return f"H = {report.H_name}, K = {report.K_name}, H/K = {report.H_over_K_short}"
