@@ -330,16 +330,42 @@ class _PhaseTracker:
         return rising
 
 
+CLASSIFY_EVERY_S = 0.2
+"""During a transition the fitted mapping reads the hip neurons' rhythm this often (simulated time)."""
+CLASSIFY_WINDOW_S = 1.5
+CLASSIFY_CYCLES = 4
+"""It classifies the last CLASSIFY_CYCLES cycles within the last CLASSIFY_WINDOW_S of hip neurons."""
+
+
 class FittedMapping:
-    """Step 2: joint angle = spline of the running gait (phase of the neuron). Clipped to the URDF limits."""
+    """Step 2: joint angle = spline of the gait running (phase of the neuron). Clipped to the URDF limits.
+
+    The maps follow the rhythm the neurons actually carry, not the parameters in effect:
+    when the network's gait changes, the current gait's maps stay in use until
+    :func:`cpg.classify.classify` (on the last few cycles of hip neurons 1-4, every
+    ``CLASSIFY_EVERY_S`` of simulated time) reads a named gait other than the one mapped;
+    the targets then cross-fade (raised cosine) from the old maps to that gait's maps over
+    one period of the new gait. (Switching at the parameter change made joint targets
+    jump by up to 0.38 rad in one step in pronk -> pace, 13x the velocity limit.)
+    """
 
     name = "fitted"
 
     def __init__(self):
         self.tracker = _PhaseTracker()
+        self.reset()
 
     def reset(self) -> None:
         self.tracker.reset()
+        self.active: str | None = None  # the gait whose maps are in use
+        self.fade_from: str | None = None  # previous maps during a cross-fade
+        self.fade_start_s = 0.0
+        self.fade_span_s = 0.0
+        self.next_classify_s = -math.inf
+        n = int(round(CLASSIFY_WINDOW_S / 1e-3)) + 1
+        self._buf_t = np.zeros(n)
+        self._buf_x = np.zeros((n, 4))
+        self._buf_n = 0
 
     def phases(self, x: np.ndarray, gait: str) -> np.ndarray:
         """Phases of x (8,) or of consecutive samples (m, 8)."""
@@ -351,10 +377,60 @@ class FittedMapping:
     def targets(self, x: np.ndarray, gait: str, t_s: float) -> np.ndarray:
         return self.targets_batch(np.asarray(x, float)[None], gait, np.array([t_s]))[0]
 
+    def _record(self, xs: np.ndarray, t_s: np.ndarray) -> None:
+        cap = self._buf_t.size
+        m = xs.shape[0]
+        if m >= cap:
+            self._buf_t[:] = t_s[-cap:]
+            self._buf_x[:] = xs[-cap:, :4]
+            self._buf_n = cap
+            return
+        keep = min(self._buf_n, cap - m)
+        self._buf_t[:keep] = self._buf_t[self._buf_n - keep:self._buf_n]
+        self._buf_x[:keep] = self._buf_x[self._buf_n - keep:self._buf_n]
+        self._buf_t[keep:keep + m] = t_s
+        self._buf_x[keep:keep + m] = xs[:, :4]
+        self._buf_n = keep + m
+
+    def _maybe_switch(self, gait: str, t_now: float) -> None:
+        """While the mapped gait differs from the network's, classify now and then; on a
+        named gait other than the mapped one, start a cross-fade to its maps."""
+        if self.active is None:
+            self.active = gait
+            return
+        if gait == self.active or self.fade_from is not None or t_now < self.next_classify_s:
+            return
+        self.next_classify_s = t_now + CLASSIFY_EVERY_S
+        from cpg.classify import classify
+
+        n = self._buf_n
+        try:
+            reading = classify(self._buf_t[:n], self._buf_x[:n], n_cycles=CLASSIFY_CYCLES)
+        except ValueError:
+            return
+        if reading.label in GAIT_NAMES and reading.label != self.active:
+            self.fade_from, self.active = self.active, reading.label
+            self.fade_start_s = t_now
+            self.fade_span_s = gait_library(reading.label).period_s
+
     def targets_batch(self, xs: np.ndarray, gait: str, t_s: np.ndarray) -> np.ndarray:
-        """Targets (m, 8) for consecutive samples xs (m, 8) of one gait."""
-        lib = gait_library(gait)
-        return np.clip(lib.joint_angles(self.phases(xs, gait)), LOWER, UPPER)
+        """Targets (m, 8) for consecutive samples xs (m, 8) of one gait (the network's)."""
+        xs = np.asarray(xs, float)
+        t_s = np.asarray(t_s, float)
+        self._record(xs, t_s)
+        self._maybe_switch(gait, float(t_s[0]))
+        rising = self.tracker.update_batch(xs)
+        lib = gait_library(self.active)
+        out = lib.joint_angles(monotonized_phase(xs, rising, lib.x_min, lib.x_max))
+        if self.fade_from is not None:
+            old = gait_library(self.fade_from)
+            before = old.joint_angles(monotonized_phase(xs, rising, old.x_min, old.x_max))
+            a = np.clip((t_s - self.fade_start_s) / self.fade_span_s, 0.0, 1.0)
+            w = (0.5 - 0.5 * np.cos(np.pi * a))[:, None]
+            out = before + w * (out - before)
+            if a[-1] >= 1.0:
+                self.fade_from = None
+        return np.clip(out, LOWER, UPPER)
 
 
 class TopLayerMapping:

@@ -114,3 +114,43 @@ def test_transition_follows_running_gait_without_target_jumps():
         vmax = max(JOINT_LIMITS[j].velocity_rad_per_s for j in DRIVEN_JOINTS)
         assert worst <= vmax + 1e-6
         assert not sim.fallen()
+
+
+class _MapsOfParametersInEffect:
+    """The fitted mapping as it was before issue 3's fix: the network's gait's maps at once."""
+
+    name = "fitted_at_parameter_change"
+
+    def __init__(self):
+        from robots.library import _PhaseTracker
+
+        self.tracker = _PhaseTracker()
+
+    def reset(self):
+        self.tracker.reset()
+
+    def targets(self, x, gait, t_s):
+        return self.targets_batch(np.asarray(x, float)[None], gait, np.array([t_s]))[0]
+
+    def targets_batch(self, xs, gait, t_s):
+        lib = gait_library(gait)
+        phase = monotonized_phase(xs, self.tracker.update_batch(xs), lib.x_min, lib.x_max)
+        return np.clip(lib.joint_angles(phase), LOWER, UPPER)
+
+
+def _pronk_to_pace(mapper=None):
+    from robots.runs import drive
+
+    with Go1Simulation("pronk", "fitted") as sim:
+        if mapper is not None:
+            sim.set_mapping(mapper)
+        drive(sim, 7.0, target="pace", command_time_s=4.0, stop_on_fall=True)
+        return sim.fallen(), sim.network.gait, getattr(sim._mapper, "active", None)
+
+
+def test_pronk_to_pace_with_fitted_mapping_does_not_fall():
+    # Table 6: switching the maps when the pace parameters take effect (neurons still
+    # pronking) threw the robot over in 98 of 100 trials; the maps now follow the rhythm read.
+    fallen, network_gait, mapped = _pronk_to_pace()
+    assert network_gait == "pace" and mapped == "pace"
+    assert not fallen
