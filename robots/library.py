@@ -335,6 +335,8 @@ CLASSIFY_EVERY_S = 0.2
 CLASSIFY_WINDOW_S = 1.5
 CLASSIFY_CYCLES = 4
 """It classifies the last CLASSIFY_CYCLES cycles within the last CLASSIFY_WINDOW_S of hip neurons."""
+CLASSIFY_SAMPLE_S = 1e-3
+"""Hip neurons are kept for the classifier one sample per CLASSIFY_SAMPLE_S, whatever the physics rate."""
 
 
 class FittedMapping:
@@ -362,10 +364,11 @@ class FittedMapping:
         self.fade_start_s = 0.0
         self.fade_span_s = 0.0
         self.next_classify_s = -math.inf
-        n = int(round(CLASSIFY_WINDOW_S / 1e-3)) + 1
+        n = int(round(CLASSIFY_WINDOW_S / CLASSIFY_SAMPLE_S)) + 1
         self._buf_t = np.zeros(n)
         self._buf_x = np.zeros((n, 4))
         self._buf_n = 0
+        self._last_slot = -1
 
     def phases(self, x: np.ndarray, gait: str) -> np.ndarray:
         """Phases of x (8,) or of consecutive samples (m, 8)."""
@@ -378,6 +381,16 @@ class FittedMapping:
         return self.targets_batch(np.asarray(x, float)[None], gait, np.array([t_s]))[0]
 
     def _record(self, xs: np.ndarray, t_s: np.ndarray) -> None:
+        # One sample per CLASSIFY_SAMPLE_S slot (the first in it), so that the buffer spans
+        # CLASSIFY_WINDOW_S at any physics rate (at 1 kHz every physics step is kept).
+        slot = np.floor(t_s / CLASSIFY_SAMPLE_S + 1e-6).astype(np.int64)
+        first = np.empty(slot.size, dtype=bool)
+        first[0] = slot[0] != self._last_slot
+        first[1:] = slot[1:] != slot[:-1]
+        self._last_slot = int(slot[-1])
+        xs, t_s = xs[first], t_s[first]
+        if t_s.size == 0:
+            return
         cap = self._buf_t.size
         m = xs.shape[0]
         if m >= cap:
