@@ -26,6 +26,7 @@ from cpg.network import (
     logistic,
     pulse_curve,
     vector_field,
+    with_pulse,
 )
 
 
@@ -125,16 +126,9 @@ def test_power_pair_curve_of_fig_driving_signals():
 
 
 def test_effective_drive_applies_pulse_only_to_masked_neurons_in_window():
-    p = gait_params("bound", 2)
-    p = p.with_(
-        pulse_start_s=np.array([1.0, 5.0]),
-        pulse_duration_s=np.array([0.2, 0.2]),
-        pulse_rise_fraction=np.array([0.1, 0.1]),
-        pulse_fall_fraction=np.array([0.1, 0.1]),
-        pulse_peak_drive=p.drive * 2.2,
-        pulse_end_drive=np.full_like(p.drive, 40.0),
-        pulse_mask=np.array([[1, 0, 1, 0, 0, 0, 0, 0]] * 2, float),
-    )
+    pulse = PowerPairPulse(2.2, 0.2, 0.1, 0.1, neurons=(1, 3))
+    p = with_pulse(gait_params("bound", 2), pulse, start_s=[1.0, 5.0], duration_s=0.2, end_drive=40.0)
+    assert np.array_equal(p.pulse_mask[0], [1, 0, 1, 0, 0, 0, 0, 0])
     f = effective_drive(p, 1.1)
     assert f[0, 0] == pytest.approx(110.0) and f[0, 2] == pytest.approx(110.0)
     assert f[0, 1] == 50.0 and f[0, 4] == 45.0  # unstimulated keep the source value
