@@ -67,6 +67,14 @@ def _derivative(s, out, n, t, a, f, k1, k2, w, links, origin, p_start, p_dur, p_
         out[2, i] = x - q * s[2, i]
 
 
+@numba.njit(cache=True, fastmath=_FAST, error_model="numpy", inline="always")
+def _euler_stage(out, s, h, k):
+    """out = s + h k: the state at which RK4 evaluates its next stage."""
+    for r in range(3):
+        for i in range(8):
+            out[r, i] = s[r, i] + h * k[r, i]
+
+
 @numba.njit(cache=True, fastmath=_FAST, error_model="numpy")
 def _advance_one(state, n, t0, dt, n_steps, record_every, records, bad, *args):
     s = state[n].copy()
@@ -79,17 +87,11 @@ def _advance_one(state, n, t0, dt, n_steps, record_every, records, bad, *args):
     for step in range(n_steps):
         t = t0 + step * dt
         _derivative(s, k1, n, t, *args)
-        for r in range(3):
-            for i in range(8):
-                tmp[r, i] = s[r, i] + half * k1[r, i]
+        _euler_stage(tmp, s, half, k1)
         _derivative(tmp, k2, n, t + half, *args)
-        for r in range(3):
-            for i in range(8):
-                tmp[r, i] = s[r, i] + half * k2[r, i]
+        _euler_stage(tmp, s, half, k2)
         _derivative(tmp, k3, n, t + half, *args)
-        for r in range(3):
-            for i in range(8):
-                tmp[r, i] = s[r, i] + dt * k3[r, i]
+        _euler_stage(tmp, s, dt, k3)
         _derivative(tmp, k4, n, t + dt, *args)
         for r in range(3):
             for i in range(8):
