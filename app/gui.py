@@ -7,6 +7,8 @@ put a command. Programmatic widget updates (client None) are ignored by callback
 
 from __future__ import annotations
 
+import base64
+import html
 import json
 import math
 import threading
@@ -17,10 +19,12 @@ from pathlib import Path
 import numpy as np
 import viser
 import viser.uplot as uplot
+from viser.theme import TitlebarConfig, TitlebarImage
 
 from cpg.constants import (
     COUPLING_LIMIT,
     GAIT_NAMES,
+    GAIT_SYMMETRIES,
     GAITS,
     LAYER_LIMITS,
     LEG_OF_PAIR,
@@ -64,6 +68,45 @@ def help_text(name: str) -> str:
     return (STATIC_DIR / "help" / f"{name}.md").read_text(encoding="utf-8")
 
 
+def icon_data_url(name: str) -> str:
+    """A PNG of static/icons (drawn by static/make_icons.py) as a data: URL (fixed names only)."""
+    if name != "logo" and name not in GAIT_NAMES:
+        raise ValueError(f"icon {name!r}: allowed are logo, {', '.join(GAIT_NAMES)}")
+    file = "logo.png" if name == "logo" else f"gait_{name}.png"
+    data = (STATIC_DIR / "icons" / file).read_bytes()
+    return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+
+
+def titlebar() -> TitlebarConfig:
+    """The titlebar: the logo (the network cube of Fig. "8neuron"), no buttons."""
+    image = TitlebarImage(image_url_light=icon_data_url("logo"), image_url_dark=None,
+                          image_alt="cpg8: the eight-neuron network", href=None)
+    return TitlebarConfig(buttons=None, image=image)
+
+
+def gait_icons_html() -> str:
+    """The five gaits' footfall icons (static/icons/gait_*.png) in one row, laid out like a
+    labelled viser input so each icon stands above its button of "Target gait"."""
+    figures = []
+    for name in GAIT_NAMES:
+        lags = ", ".join(f"{v:g}" for v in GAIT_SYMMETRIES[name].lags)
+        tip = html.escape(f"{name}: stance of LF, RF, LH, RH over one cycle; "
+                          f"phase lags of hip neurons 2, 3, 4 behind 1: {lags}")
+        figures.append(f'<div style="flex:1 1 0;min-width:0;text-align:center" title="{tip}">'
+                       f'<img src="{icon_data_url(name)}" alt="{name} footfalls" '
+                       'style="width:100%;max-width:72px;vertical-align:middle"></div>')
+    # Label column as viser's LabeledInput (7.25em, padding xs), inputs beside it (gap 0.375em).
+    return (
+        '<div style="display:flex;align-items:center;padding:0 var(--mantine-spacing-xs) 0.375em">'
+        '<div style="width:7.25em;flex-shrink:0;padding-right:var(--mantine-spacing-xs);box-sizing:border-box;'
+        'color:var(--mantine-color-dimmed);line-height:1.2">'
+        '<div style="font-size:0.875em">Footfalls</div>'
+        '<div style="font-size:0.7em">rows LF RF LH RH, one cycle</div></div>'
+        '<div style="display:flex;gap:0.375em;flex:1;min-width:0">' + "".join(figures)
+        + "</div></div>"
+    )
+
+
 def _decimate(rows: np.ndarray, n: int = PLOT_POINTS) -> np.ndarray:
     if len(rows) <= n:
         return rows
@@ -94,7 +137,7 @@ class DashboardView:
         self.plot_window_s = self.settings.plot_window_s
         self.last_readout = None
         self.errors: list[str] = []
-        server.gui.configure_theme(control_width="large", show_share_button=False)
+        server.gui.configure_theme(control_width="large", show_share_button=False, titlebar_content=titlebar())
         server.scene.set_up_direction("+z")
         self.shadows_on = self.settings.shadows
         server.scene.configure_default_lights(cast_shadow=self.shadows_on)
@@ -121,6 +164,7 @@ class DashboardView:
 
         # -- Gait tab
         with tabs.add_tab("Gait", viser.Icon.WALK):
+            self.gait_icons = gui.add_html(gait_icons_html())
             self.gait_buttons = gui.add_button_group("Target gait", GAIT_NAMES)
             self.gait_buttons.on_click(self._on_gait)
             self.strategy = gui.add_dropdown(
