@@ -177,3 +177,16 @@ def test_dashboard_shows_logo_and_gait_icons():
         assert image["image_alt"] and image["href"] is None
     finally:
         server.stop()
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--gait", "gallop"], "--gait 'gallop': allowed are walk, trot, pace, bound, pronk"),
+    (["--out", "/nonexistent-dir/shot.png"], "directory /nonexistent-dir does not exist"),
+    (["--out", "shot.jpg"], "must end in .png"),
+])
+def test_screenshot_command_bad_input_is_one_line_exit_2(args, needle):
+    """``python -m app.screenshot`` refuses bad input before it starts anything."""
+    run = subprocess.run([sys.executable, "-m", "app.screenshot", *args], cwd=ROOT,
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2
+    assert run.stderr.strip().count("\n") == 0 and needle in run.stderr, run.stderr
