@@ -6,7 +6,10 @@ plot update rates, command latency, fast joint update against ViserUrdf.update_c
 With --browser a headless Chromium (Debian's /usr/bin/chromium) is attached while the
 rates are measured, as in the issue's "one browser attached". --memory N runs the
 dashboard N seconds (with the browser if --browser) and prints the server's resident
-memory every N/10 s. Figures are printed; nothing is asserted.
+memory every N/10 s. --load K starts K processes that spin on the CPU for the whole
+run (another job on this shared 2-core machine). With --browser the slider latency is
+a keyboard step on the page's gamma slider until the network has the new value;
+without, a command put straight into the queue. Figures are printed; nothing is asserted.
 
 RTF: simulated seconds over wall seconds in the last 2 s (loop.rtf(), what the page
 shows), sampled every 0.5 s; "overall" is simulated over wall time of the whole run.
@@ -126,7 +129,7 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
     t0 = time.perf_counter()
     dashboard = Dashboard(cmd.Settings(mapping=mapping), port=free_port(), log=lambda line: None).start()
     ready = time.perf_counter() - t0
-    pw = chromium = None
+    pw = chromium = gamma_slider = None
     page_s = float("nan")
     try:
         if browser:
@@ -139,6 +142,10 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
             page.get_by_text("Gait seen:").first.wait_for(timeout=120_000)
             page.locator("canvas").first.wait_for(timeout=120_000)
             page_s = time.perf_counter() - t0
+            # The gamma slider (paper value -0.6) of the Network tab, focused for keyboard steps.
+            page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
+            gamma_slider = page.locator('[role="slider"][aria-valuenow="-0.6"]').first
+            gamma_slider.focus(timeout=60_000)
         loop = dashboard.loop
         time.sleep(2.0)
         f0, p0, s0, w0 = loop.pose_pushes, loop.plot_pushes, loop.sim.t_s, time.perf_counter()
@@ -160,10 +167,14 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
                 next_rss += seconds / 10
             rtfs.append(loop.rtf())
             lags.append(loop.lag_s())
-            gamma = -0.6 + 0.05 * (k % 2)
+            before = loop.sim.network.couplings.gamma
             t_put = time.perf_counter()
-            dashboard.commands.put(cmd.SetCouplings({"alpha": -0.15, "beta": -0.15, "gamma": gamma, "delta": -0.1}))
-            while loop.sim.network.couplings.gamma != gamma and time.perf_counter() - t_put < 2.0:
+            if gamma_slider is not None:  # the page's slider, one keyboard step (0.01)
+                page.keyboard.press("ArrowRight" if k % 2 == 0 else "ArrowLeft")
+            else:
+                gamma = -0.55 if before == -0.6 else -0.6
+                dashboard.commands.put(cmd.SetCouplings({"alpha": -0.15, "beta": -0.15, "gamma": gamma, "delta": -0.1}))
+            while loop.sim.network.couplings.gamma == before and time.perf_counter() - t_put < 2.0:
                 time.sleep(0.0005)
             latencies.append(time.perf_counter() - t_put)
             k += 1
@@ -178,8 +189,9 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
               f"median {np.median(rtfs):.3f}; lag behind the clock (2 s max, shown) median "
               f"{np.nanmedian(lags) * 1000:.0f} ms, max {np.nanmax(lags) * 1000:.0f} ms")
         print(f"  scene updates {(loop.pose_pushes - f0) / wall:.1f} Hz, plot updates {(loop.plot_pushes - p0) / wall:.1f} Hz")
-        print(f"  slider command -> network (put to seen in the network): median {np.median(latencies) * 1000:.1f} ms, "
-              f"max {np.max(latencies) * 1000:.1f} ms ({len(latencies)} changes); put -> applied in the loop: "
+        how = "page slider key press -> seen in the network" if gamma_slider is not None else "put -> seen in the network"
+        print(f"  slider change -> network ({how}): median {np.median(latencies) * 1000:.1f} ms, "
+              f"max {np.max(latencies) * 1000:.1f} ms ({len(latencies)} changes); command put -> applied in the loop: "
               f"median {np.median(server_latency) * 1000:.1f} ms, max {np.max(server_latency) * 1000:.1f} ms")
         busy = {k: (loop.timings_s[k] - timings0[k]) / wall for k in timings0}
         print("  thread time per wall second: " + ", ".join(f"{k} {v * 100:.1f} %" for k, v in busy.items())
@@ -195,6 +207,23 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
         dashboard.stop()
 
 
+def _spin(stop) -> None:
+    while not stop.is_set():
+        sum(range(10_000))
+
+
+def start_load(processes: int):
+    """K processes spinning on the CPU until the returned event is set."""
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("spawn")
+    stop = ctx.Event()
+    workers = [ctx.Process(target=_spin, args=(stop,), daemon=True) for _ in range(processes)]
+    for w in workers:
+        w.start()
+    return stop, workers
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=20.0)
@@ -202,12 +231,27 @@ def main() -> None:
     parser.add_argument("--mapping", choices=("linear", "fitted", "top_layer"), default="fitted")
     parser.add_argument("--memory", type=float, default=None, help="only the memory run, this many seconds")
     parser.add_argument("--live-only", action="store_true", help="skip the cache and joint benchmarks")
+    parser.add_argument("--load", type=int, default=0, help="processes spinning on the CPU during the run")
     args = parser.parse_args()
+    if not 0 <= args.load <= 8:
+        parser.error(f"--load {args.load}: allowed range is [0, 8]")
     if not 2.0 <= args.seconds <= 3600.0:
         parser.error(f"--seconds {args.seconds}: allowed range is [2, 3600]")
     if args.memory is not None and not 10.0 <= args.memory <= 3600.0:
         parser.error(f"--memory {args.memory}: allowed range is [10, 3600]")
     os.environ.setdefault("PYTHONWARNINGS", "ignore")
+    stop, workers = start_load(args.load)
+    if args.load:
+        print(f"{args.load} process(es) spinning on the CPU during the run")
+    try:
+        run(args)
+    finally:
+        stop.set()
+        for w in workers:
+            w.join(5)
+
+
+def run(args) -> None:
     if args.memory is not None:
         bench_live(args.memory, browser=args.browser, mapping=args.mapping, memory=True)
         return
