@@ -290,6 +290,10 @@ class Settings:
     auto_reset: bool = True
     shadows: bool = False
     """Shadow maps triple the cost of a frame under software WebGL (no GPU): off by default."""
+    environment_light: bool = False
+    """Image-based lighting from viser's environment map ("warehouse"): about halves the
+    frame rate under software WebGL (docs/app-performance.md), so off by default; the
+    default directional lights light the scene either way."""
 
     def validate(self) -> "Settings":
         """A checked copy; raises ValueError with one line naming the bad value."""
@@ -308,6 +312,7 @@ class Settings:
             follow_camera=_flag("follow_camera", self.follow_camera),
             auto_reset=_flag("auto_reset", self.auto_reset),
             shadows=_flag("shadows", self.shadows),
+            environment_light=_flag("environment_light", self.environment_light),
         )
         return out
 

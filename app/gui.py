@@ -36,7 +36,7 @@ from cpg.constants import (
 from cpg.transitions import plan_for
 
 from . import commands as cmd
-from .scene import FootTrails, NetworkView, RobotView, add_ground
+from .scene import FootTrails, NetworkView, RobotView, add_ground, configure_lighting
 
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
 PLOT_POINTS = 240
@@ -140,7 +140,8 @@ class DashboardView:
         server.gui.configure_theme(control_width="large", show_share_button=False, titlebar_content=titlebar())
         server.scene.set_up_direction("+z")
         self.shadows_on = self.settings.shadows
-        server.scene.configure_default_lights(cast_shadow=self.shadows_on)
+        self.environment_on = self.settings.environment_light
+        configure_lighting(server, self.shadows_on, self.environment_on)
         add_ground(server)
         self.robot = RobotView(server, urdf)
         self.network = NetworkView(server)
@@ -236,6 +237,8 @@ class DashboardView:
             self.follow.on_update(self._on_follow)
             self.shadows = gui.add_checkbox("Shadows (slow without a GPU)", s.shadows)
             self.shadows.on_update(self._on_shadows)
+            self.environment = gui.add_checkbox("Environment lighting (slow without a GPU)", s.environment_light)
+            self.environment.on_update(self._on_environment)
             self.window_slider = gui.add_slider("Plot window (s)", min=1.0, max=20.0, step=0.5,
                                                 initial_value=float(s.plot_window_s))
             self.window_slider.on_update(self._on_plot_window)
@@ -450,7 +453,13 @@ class DashboardView:
         if event.client is None:
             return
         self.shadows_on = bool(self.shadows.value)
-        self.server.scene.configure_default_lights(cast_shadow=self.shadows_on)
+        configure_lighting(self.server, self.shadows_on, self.environment_on)
+
+    def _on_environment(self, event) -> None:
+        if event.client is None:
+            return
+        self.environment_on = bool(self.environment.value)
+        configure_lighting(self.server, self.shadows_on, self.environment_on)
 
     def _on_plot_window(self, event) -> None:
         try:
@@ -510,9 +519,10 @@ class DashboardView:
             self.follow.value = s.follow_camera
             self.follow_camera = s.follow_camera
             self.shadows.value = s.shadows
-            if s.shadows != self.shadows_on:
-                self.shadows_on = s.shadows
-                self.server.scene.configure_default_lights(cast_shadow=s.shadows)
+            self.environment.value = s.environment_light
+            if (s.shadows, s.environment_light) != (self.shadows_on, self.environment_on):
+                self.shadows_on, self.environment_on = s.shadows, s.environment_light
+                configure_lighting(self.server, s.shadows, s.environment_light)
             self.window_slider.value = float(s.plot_window_s)
             self.plot_window_s = float(s.plot_window_s)
             self.export_span.value = float(s.export_s)
@@ -537,6 +547,7 @@ class DashboardView:
         s.export_s = float(self.export_span.value)
         s.follow_camera = bool(self.follow_camera)
         s.shadows = bool(self.shadows_on)
+        s.environment_light = bool(self.environment_on)
         if self.use_edited.value:
             s.pulse = {k: float(h.value) for k, h in self.pulse_inputs.items()}
             s.pulse["neurons"] = [n for n, box in zip((1, 2, 3, 4), self.pulse_neurons) if box.value]

@@ -130,7 +130,8 @@ class SimulationLoop:
         self._state = None
         self._publisher: threading.Thread | None = None
         self.previous_run: tuple[np.ndarray, np.ndarray] | None = None  # rows before the last reset
-        self.latencies_s: list[float] = []  # put -> applied, last 1000 commands
+        self.applied_log: collections.deque = collections.deque(maxlen=1000)
+        """(put_time_s, applied_time_s, command type) of the last 1000 commands, perf_counter clock."""
         self.applied = 0
         self._lock = threading.Lock()  # guards settings snapshot for export
         self._stop = threading.Event()
@@ -268,10 +269,8 @@ class SimulationLoop:
                 self.readout.message = "" if not isinstance(command, cmd.Transition) else self.readout.message
             except ValueError as exc:
                 self.readout.message = str(exc)
-            self.latencies_s.append(time.perf_counter() - put_time)
+            self.applied_log.append((put_time, time.perf_counter(), type(command).__name__))
             self.applied += 1
-        if len(self.latencies_s) > 1000:
-            del self.latencies_s[:-1000]
         if items:
             self._publish_readout()
         return len(items)
@@ -484,6 +483,11 @@ class SimulationLoop:
             self.sim.reset(self.sim.network.gait)
             self._after_reset()
             self.readout.message = message
+
+    @property
+    def latencies_s(self) -> list[float]:
+        """Put -> applied of the last 1000 commands, seconds."""
+        return [applied - put for put, applied, _ in list(self.applied_log)]
 
     def rtf(self) -> float:
         """Simulated seconds over wall seconds in the last RTF_WINDOW_S while playing, over the speed.

@@ -236,6 +236,27 @@ class FootTrails:
             self.handle.points = segs
 
 
+ENVIRONMENT_HDRI = "warehouse"
+"""viser's preset for the optional image-based lighting (its default)."""
+
+
+FILL_LIGHT_INTENSITY = 2.5
+"""Hemisphere light (sky above, ground below) standing in for the environment map's
+ambient part when the map is off; without it the Go1's dark parts render black."""
+
+
+def configure_lighting(server: viser.ViserServer, shadows: bool, environment_light: bool) -> None:
+    """Default directional lights (with or without shadow maps) and either the
+    environment map or a cheap hemisphere fill light: the one place the scene's
+    lighting is set."""
+    server.scene.configure_default_lights(enabled=True, cast_shadow=bool(shadows))
+    server.scene.configure_environment_map(ENVIRONMENT_HDRI if environment_light else None)
+    server.scene.add_light_hemisphere(
+        "/lights/fill", sky_color=(255, 255, 255), ground_color=(120, 110, 100),
+        intensity=FILL_LIGHT_INTENSITY, position=(0.0, 0.0, 1.0), visible=not environment_light,
+    )
+
+
 def add_ground(server: viser.ViserServer) -> None:
     server.scene.add_grid(
         "/ground", width=40.0, height=40.0, cell_size=0.25, section_size=1.0,

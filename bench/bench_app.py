@@ -33,6 +33,29 @@ CHROMIUM_ARGS = [
 ]
 
 
+RECORD_SENDS_JS = """
+(() => {
+  const post = Worker.prototype.postMessage;
+  window.__cpg8Sends = [];
+  Worker.prototype.postMessage = function (...args) {
+    const m = args[0];
+    const kind = m && typeof m === "object" ? String((m.message && m.message.type) || m.type || "") : "";
+    window.__cpg8Sends.push([performance.timeOrigin + performance.now(), kind]);
+    if (window.__cpg8Sends.length > 200) window.__cpg8Sends.shift();
+    return post.apply(this, args);
+  };
+})();
+"""
+"""Page script: the wall time (ms since the epoch) and type of each message the page
+hands to viser's websocket worker (viser's client keeps its websocket in a Web Worker)."""
+
+FRAME_RATE_JS = """() => new Promise(r => { let n = 0; const t0 = performance.now();
+  function f() { n++; if (performance.now() - t0 < 3000) requestAnimationFrame(f);
+                 else r(n / ((performance.now() - t0) / 1000)); }
+  requestAnimationFrame(f); })"""
+"""Page script: animation frames drawn per second over 3 s."""
+
+
 def bench_cache() -> None:
     from app.meshes import cached_urdf, load_urdf
 
@@ -138,6 +161,7 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
             pw = sync_playwright().start()
             chromium = pw.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS, headless=True)
             page = chromium.new_page(viewport={"width": 1400, "height": 900})
+            page.add_init_script(RECORD_SENDS_JS)
             page.goto(dashboard.url)
             page.get_by_text("Gait seen:").first.wait_for(timeout=120_000)
             page.locator("canvas").first.wait_for(timeout=120_000)
@@ -151,12 +175,15 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
         f0, p0, s0, w0 = loop.pose_pushes, loop.plot_pushes, loop.sim.t_s, time.perf_counter()
         timings0 = dict(loop.timings_s)
         dropped0 = loop.dropped_s
-        loop.latencies_s.clear()
+        loop.applied_log.clear()
         rss0 = rss_mb()
         rss_series = [(0.0, rss0)]
         rtfs = []
         lags = []
         latencies = []
+        send_latencies = []
+        page_latencies = []
+        frame_rate = page.evaluate(FRAME_RATE_JS) if gamma_slider is not None else float("nan")
         deadline = w0 + seconds
         next_rss = w0 + seconds / 10
         k = 0
@@ -168,7 +195,7 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
             rtfs.append(loop.rtf())
             lags.append(loop.lag_s())
             before = loop.sim.network.couplings.gamma
-            t_put = time.perf_counter()
+            t_put, press_epoch_s = time.perf_counter(), time.time()
             if gamma_slider is not None:  # the page's slider, one keyboard step (0.01)
                 page.keyboard.press("ArrowRight" if k % 2 == 0 else "ArrowLeft")
             else:
@@ -176,7 +203,18 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
                 dashboard.commands.put(cmd.SetCouplings({"alpha": -0.15, "beta": -0.15, "gamma": gamma, "delta": -0.1}))
             while loop.sim.network.couplings.gamma == before and time.perf_counter() - t_put < 2.0:
                 time.sleep(0.0005)
-            latencies.append(time.perf_counter() - t_put)
+            # Applied time from the loop's log (Playwright's press returns only once the
+            # page has handled the key, which can be after the network already has it).
+            applied = [a for _, a, name in list(loop.applied_log) if name == "SetCouplings" and a >= t_put]
+            latencies.append((applied[0] if applied else time.perf_counter()) - t_put)
+            if gamma_slider is not None and applied:
+                # Split at the page handing the slider's update to its websocket worker.
+                applied_epoch_s = press_epoch_s + (applied[0] - t_put)
+                sends = page.evaluate("() => window.__cpg8Sends")
+                posted = [v / 1000.0 for v, kind in sends if "Gui" in kind and v / 1000.0 >= press_epoch_s - 0.005]
+                if posted:
+                    page_latencies.append(posted[0] - press_epoch_s)
+                    send_latencies.append(applied_epoch_s - posted[0])
             k += 1
         wall = time.perf_counter() - w0
         sim = loop.sim.t_s - s0
@@ -189,10 +227,17 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
               f"median {np.median(rtfs):.3f}; lag behind the clock (2 s max, shown) median "
               f"{np.nanmedian(lags) * 1000:.0f} ms, max {np.nanmax(lags) * 1000:.0f} ms")
         print(f"  scene updates {(loop.pose_pushes - f0) / wall:.1f} Hz, plot updates {(loop.plot_pushes - p0) / wall:.1f} Hz")
-        how = "page slider key press -> seen in the network" if gamma_slider is not None else "put -> seen in the network"
+        how = "page slider key press -> applied in the network" if gamma_slider is not None else "put -> applied in the network"
         print(f"  slider change -> network ({how}): median {np.median(latencies) * 1000:.1f} ms, "
               f"max {np.max(latencies) * 1000:.1f} ms ({len(latencies)} changes); command put -> applied in the loop: "
               f"median {np.median(server_latency) * 1000:.1f} ms, max {np.max(server_latency) * 1000:.1f} ms")
+        if send_latencies:
+            print(f"    of which key press -> the page hands the update to its websocket worker: median "
+                  f"{np.median(page_latencies) * 1000:.1f} ms, max {np.max(page_latencies) * 1000:.1f} ms "
+                  f"(the page drew {frame_rate:.1f} frames/s)")
+            print(f"    and handed over -> applied in the network (websocket, viser, loop): median "
+                  f"{np.median(send_latencies) * 1000:.1f} ms, max {np.max(send_latencies) * 1000:.1f} ms "
+                  f"({len(send_latencies)} of {len(latencies)} changes matched)")
         busy = {k: (loop.timings_s[k] - timings0[k]) / wall for k in timings0}
         print("  thread time per wall second: " + ", ".join(f"{k} {v * 100:.1f} %" for k, v in busy.items())
               + f"; stalls dropped {loop.dropped_s - dropped0:.2f} s")

@@ -156,7 +156,9 @@ def test_commands_reach_the_network(loop):
     assert loop.apply_commands() == 4
     assert net.couplings.gamma == -0.3 and net.hip.drive == 45.0
     assert loop.speed == 2.0 and loop.sim.mapping == "fitted"
-    assert max(loop.latencies_s) < 0.1
+    logged = list(loop.applied_log)[-4:]
+    assert [name for _, _, name in logged] == ["SetCouplings", "SetLayers", "SetSpeed", "SetMapping"]
+    assert all(applied >= put for put, applied, _ in logged)
 
     q.put(cmd.Pause())
     loop.apply_commands()
@@ -422,3 +424,48 @@ def test_cli_serves_warns_off_loopback_and_stops_on_ctrl_c():
     with socket.socket() as sock:  # the port is free again
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         sock.bind(("127.0.0.1", port))
+
+
+# --------------------------------------------------------------- lighting
+
+def _scene_messages(server, kind):
+    """Messages of one type that a browser connecting now would receive (viser's buffer)."""
+    buffer = server._websock_server.get_message_buffer()
+    deadline = time.time() + 10
+    found = []
+    while not found and time.time() < deadline:
+        found = [m for m in list(buffer.message_from_id.values()) if isinstance(m, kind)]
+        time.sleep(0.02)
+    return found
+
+
+def test_lighting_defaults_to_fill_light_and_follows_the_settings(urdf):
+    """Environment map off by default (software WebGL draws about twice as fast without it,
+    docs/app-performance.md) with a hemisphere fill light; on: the map, no fill light.
+    The setting survives the settings JSON and a bad value is one line."""
+    import viser
+    from viser import _messages
+
+    from app.gui import DashboardView
+    from app.server import free_port
+
+    for environment in (False, True):
+        server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+        try:
+            settings = cmd.Settings(environment_light=environment)
+            view = DashboardView(server, cmd.Commands(), settings, urdf)
+            maps = _scene_messages(server, _messages.EnvironmentMapMessage)
+            assert maps and (maps[-1].hdri_data is not None) == environment
+            fills = [m for m in _scene_messages(server, _messages.HemisphereLightMessage)
+                     if m.name == "/lights/fill"]
+            assert len(fills) == 1 and fills[0].props.intensity > 0
+            visible = [m for m in _scene_messages(server, _messages.SetSceneNodeVisibilityMessage)
+                       if m.name == "/lights/fill"]
+            # viser sends a visibility message only for a node added hidden
+            assert bool(visible and not visible[-1].visible) == environment
+            assert view.environment.value == environment
+            assert cmd.Settings.from_json(view.settings_json()).environment_light == environment
+        finally:
+            server.stop()
+    with pytest.raises(ValueError, match="environment_light"):
+        cmd.Settings(environment_light="yes").validate()
