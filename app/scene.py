@@ -93,23 +93,32 @@ class RobotView:
         self.base.wxyz = xyzw_to_wxyz(quat_xyzw)
 
 
-def leg_corner(pair: int) -> np.ndarray:
-    """Unit position (x forward, y left) of the leg of hip-knee pair ``pair`` (0-based)."""
-    leg = LEG_OF_PAIR[pair]
-    return np.array([1.0 if leg[1] == "F" else -1.0, 1.0 if leg[0] == "L" else -1.0])
+CUBE_CORNERS = ((-0.5, 0.5), (-0.5, -0.5), (0.5, -0.5), (0.5, 0.5))
+"""Unit (x forward, y left) corners of the top face for the hip neurons of TOP_RING in
+ring order (1, 3, 2, 4): the ring runs along the face's edges as in Fig. "8neuron"(b).
+Neurons 1 (LH) and 4 (LF) sit at their legs; 3 (RF) and 2 (RH) trade places, since no
+placement at the legs lets the ring 1 -> 3 -> 2 -> 4 follow the cube's edges."""
 
 
 def neuron_positions(size_m: float = 0.25) -> np.ndarray:
-    """Positions (8, 3) of neurons 1..8 (0-based rows) on the cube of Fig. "8neuron".
+    """Positions (8, 3) of neurons 1..8 (0-based rows) on the cube of Fig. "8neuron"(b).
 
-    Top layer: hip neurons 1-4; bottom layer: knee neurons 5-8, each under its hip neuron.
+    Top layer: hip neurons 1-4 on CUBE_CORNERS in ring order; bottom layer: knee neurons
+    5-8, each under its hip neuron (the knee ring 5 -> 8 -> 6 -> 7 then runs along the
+    bottom face's edges the other way round).
     """
+    knee_of = dict(VERTICAL_PAIRS)
     out = np.zeros((8, 3))
-    for pair, (hip, knee) in enumerate(VERTICAL_PAIRS):
-        xy = 0.5 * size_m * leg_corner(pair)
-        out[hip - 1] = (xy[0], xy[1], size_m)
-        out[knee - 1] = (xy[0], xy[1], 0.0)
+    for (x, y), hip in zip(CUBE_CORNERS, TOP_RING):
+        out[hip - 1] = (size_m * x, size_m * y, size_m)
+        out[knee_of[hip] - 1] = (size_m * x, size_m * y, 0.0)
     return out
+
+
+def neuron_label(neuron: int) -> str:
+    """Label of neuron 1..8 in the 3D view: its number and the leg it drives, e.g. "5 LH"."""
+    pair = next(k for k, (hip, knee) in enumerate(VERTICAL_PAIRS) if neuron in (hip, knee))
+    return f"{neuron} {LEG_OF_PAIR[pair]}"
 
 
 def coupling_arrows(size_m: float = 0.25) -> dict[str, np.ndarray]:
@@ -166,7 +175,7 @@ class NetworkView:
         )
         for i, p in enumerate(self.positions):
             server.scene.add_label(
-                f"{root}/x{i + 1}_label", f"{i + 1}", position=p + np.array([0.0, 0.0, 0.045]),
+                f"{root}/x{i + 1}_label", neuron_label(i + 1), position=p + np.array([0.0, 0.0, 0.045]),
                 font_screen_scale=0.7, anchor="bottom-center",
             )
         for name, segs in coupling_arrows(size_m).items():

@@ -25,7 +25,7 @@ CHROMIUM_ARGS = (
     "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-dev-shm-usage",
     "--enable-unsafe-swiftshader",
 )
-"""Debian's Chromium without a GPU (the flags of tests/test_app_browser.py)."""
+"""Debian's Chromium without a GPU: the flags the browser test, the benchmark and this command share."""
 VIEWPORT = {"width": 1400, "height": 900}
 PAGE_TIMEOUT_MS = 120_000
 """Longest wait for one element of the page (a cold page under software WebGL: seconds)."""

@@ -26,11 +26,6 @@ from pathlib import Path
 
 import numpy as np
 
-CHROMIUM_ARGS = [
-    "--headless=new", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-    "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-dev-shm-usage",
-    "--enable-unsafe-swiftshader",
-]
 
 
 RECORD_SENDS_JS = """
@@ -159,7 +154,9 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
             from playwright.sync_api import sync_playwright
 
             pw = sync_playwright().start()
-            chromium = pw.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS, headless=True)
+            from app.screenshot import CHROMIUM, CHROMIUM_ARGS
+
+            chromium = pw.chromium.launch(executable_path=CHROMIUM, args=list(CHROMIUM_ARGS), headless=True)
             page = chromium.new_page(viewport={"width": 1400, "height": 900})
             page.add_init_script(RECORD_SENDS_JS)
             page.goto(dashboard.url)

@@ -98,17 +98,12 @@ class Canvas:
 # ------------------------------------------------------------------- logo
 
 def cube_positions() -> np.ndarray:
-    """Positions (8, 3) of neurons 1..8 (0-based rows) on the unit cube as Fig. "8neuron"(b)
-    draws it: the top ring 1 -> 3 -> 2 -> 4 on the corners of the top face in order,
-    each knee neuron under its hip neuron (the bottom ring then runs along the bottom
-    face the other way round). Not the legs' places: app.scene puts neurons at legs."""
-    corners = ((-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5))
-    knee_of = dict(VERTICAL_PAIRS)
-    out = np.zeros((8, 3))
-    for corner, hip in zip(corners, TOP_RING):
-        out[hip - 1] = (*corner, 1.0)
-        out[knee_of[hip] - 1] = (*corner, 0.0)
-    return out
+    """Neurons 1..8 on the unit cube of Fig. "8neuron"(b), as the 3D view places them
+    (app.scene.neuron_positions: the top ring 1 -> 3 -> 2 -> 4 along the top face's edges,
+    each knee neuron under its hip neuron)."""
+    from app.scene import neuron_positions
+
+    return neuron_positions(1.0)
 
 
 def _project(points: np.ndarray) -> np.ndarray:

@@ -7,20 +7,13 @@ server-side state, never a fixed sleep for the page.
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from conftest import require
 
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--headless=new", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-    "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-dev-shm-usage",
-    "--enable-unsafe-swiftshader",
-]
-SCREENSHOT = Path(__file__).resolve().parent.parent / "static" / "screenshot.png"
+from app.screenshot import CHROMIUM, CHROMIUM_ARGS  # the one home of the browser flags
 
 
 def _wait(predicate, timeout_s: float, what: str):
@@ -69,7 +62,7 @@ def live():
     dashboard = Dashboard(port=free_port(), log=lambda line: None).start()
     try:
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
+            browser = pw.chromium.launch(executable_path=CHROMIUM, args=list(CHROMIUM_ARGS), headless=True)
             try:
                 yield dashboard, browser, t_start
             finally:
@@ -93,7 +86,7 @@ def page(live):
 
 
 @pytest.mark.browser
-def test_dashboard_in_chromium(live, page):
+def test_dashboard_in_chromium(live, page, tmp_path):
     dashboard, _, _ = live
     loop = dashboard.loop
     assert len(dashboard.server.get_clients()) == 1
@@ -114,17 +107,17 @@ def test_dashboard_in_chromium(live, page):
     _wait(lambda: np.linalg.norm(loop.robot_rows.last(0.0)[-1, 1:3] - x_trot) > 0.1, 30,
           "the robot's base to move 10 cm")
 
-    # The README's screenshot: paused (so labels and meshes of a slow software-rendered
-    # page agree), toasts closed, two fresh frames drawn.
+    # A screenshot (as `python -m app.screenshot` takes the README's): paused (so labels
+    # and meshes of a slow software-rendered page agree), toasts closed, two fresh frames.
     from app import commands as cmd
 
     dashboard.commands.put(cmd.Pause())
     page.get_by_text("paused at 1x").first.wait_for(timeout=60_000)
     _dismiss_toasts(page)
     page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
-    SCREENSHOT.parent.mkdir(exist_ok=True)
-    page.screenshot(path=str(SCREENSHOT), timeout=120_000)
-    assert SCREENSHOT.stat().st_size > 20_000
+    shot = tmp_path / "dashboard.png"
+    page.screenshot(path=str(shot), timeout=120_000)
+    assert shot.stat().st_size > 20_000
     dashboard.commands.put(cmd.Play())
 
     # gamma: the slider at the paper's -0.6, moved to its maximum +1 from the keyboard; an
@@ -138,14 +131,16 @@ def test_dashboard_in_chromium(live, page):
     t_key = time.perf_counter()
     page.keyboard.press("End")
     _wait(lambda: loop.sim.network.couplings.gamma == 1.0, 30, "gamma = +1 in the network")
-    slider_latency_s = time.perf_counter() - t_key
+    applied = [a for _, a, name in list(loop.applied_log) if name == "SetCouplings" and a >= t_key]
+    assert applied, "the slider's change reached the network without a SetCouplings command"
+    slider_latency_s = applied[0] - t_key
     t_changed = loop.sim.t_s
     _wait(lambda: loop.network_rows.last(0.0)[-1, 0] > t_changed + 2.0, 60, "2 s of new network")
     lag_after = _hip_knee_lag(loop.network_rows.last(1.0))
     assert _cycle_distance(lag_after, lag_before) > 0.2, (lag_before, lag_after)
 
     print(f"\npage with robot {page.t_page_s:.1f} s; slider -> network {slider_latency_s * 1000:.0f} ms "
-          f"(key press to network; server put->applied max {max(loop.latencies_s) * 1000:.1f} ms); "
+          f"(key press to applied in the network; server put->applied max {max(loop.latencies_s) * 1000:.1f} ms); "
           f"RTF {loop.rtf():.3f}, lag {loop.lag_s() * 1000:.0f} ms; pose pushes {loop.pose_pushes}, "
           f"plot pushes {loop.plot_pushes} in {loop.sim.t_s:.1f} s sim; hip-knee lag {lag_before:.3f} -> {lag_after:.3f}")
     # gamma = +1 drives the Go1 backwards and it may fall (then it is reset): no error.

@@ -469,3 +469,24 @@ def test_lighting_defaults_to_fill_light_and_follows_the_settings(urdf):
             server.stop()
     with pytest.raises(ValueError, match="environment_light"):
         cmd.Settings(environment_light="yes").validate()
+
+
+# ------------------------------------------------------------ network cube
+
+def test_network_cube_follows_the_paper_figure():
+    """Fig. "8neuron"(b): hip neurons on the top face, each knee neuron under its hip
+    neuron, and both rings (alpha: 1 -> 3 -> 2 -> 4, beta: 5 -> 8 -> 6 -> 7) along the
+    cube's edges, never across a face."""
+    from cpg.constants import BOTTOM_RING, TOP_RING, VERTICAL_PAIRS
+    from app.scene import neuron_label, neuron_positions
+
+    size = 0.25
+    pos = neuron_positions(size)
+    assert np.allclose(pos[:4, 2], size) and np.allclose(pos[4:, 2], 0.0)
+    for hip, knee in VERTICAL_PAIRS:
+        assert np.allclose(pos[hip - 1, :2], pos[knee - 1, :2])
+    assert len({tuple(p) for p in np.round(pos, 9)}) == 8  # eight distinct corners
+    for ring in (TOP_RING, BOTTOM_RING):
+        for a, b in zip(ring, ring[1:] + ring[:1]):
+            assert np.linalg.norm(pos[a - 1] - pos[b - 1]) == pytest.approx(size), (a, b)
+    assert neuron_label(1) == "1 LH" and neuron_label(7) == "7 RF"
