@@ -36,6 +36,7 @@ from cpg.constants import (
 from cpg.transitions import plan_for
 
 from . import commands as cmd
+from .loop import MESSAGE_HOLD_S
 from .scene import FootTrails, NetworkView, RobotView, add_ground, configure_lighting
 
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
@@ -59,6 +60,15 @@ CAMERA_TARGET_M = np.array([0.0, 0.0, 0.4])
 robot and the network cube above it (app.scene.NETWORK_OFFSET_M)."""
 CAMERA_OFFSET_M = np.array([0.45, -1.75, 0.45])
 """Initial camera position relative to its look-at: from the robot's right side."""
+CAMERA_SHIFT = 0.2
+"""Look-at to the right of the robot by this fraction of the camera distance: the robot
+shows left of the canvas centre, clear of the floating control panel on the right."""
+CAMERA_DISTANCE_LIMITS_M = (0.2, 10.0)
+"""A camera report from the page is taken as the user's orbit only within this distance."""
+CAMERA_JUMP_M = 0.5
+"""A robot that moved more than this between two camera updates (0.1 s) was reset."""
+CAMERA_SETTLE_S = 1.0
+"""After such a jump, camera reports are ignored for this long (they predate the move)."""
 
 
 def help_text(name: str) -> str:
@@ -161,6 +171,7 @@ class DashboardView:
         s = self.settings
         self.readout_md = gui.add_markdown("**Gait seen:** -")
         self.message_md = gui.add_markdown(" ")
+        self._page_message = self._loop_message = ("", -math.inf)
         tabs = gui.add_tab_group()
 
         # -- Gait tab
@@ -174,7 +185,7 @@ class DashboardView:
             )
             self.use_edited = gui.add_checkbox("Use edited parameters", False)
             self.pair_target = gui.add_dropdown("Parameters for target", GAIT_NAMES, initial_value="trot")
-            self.pair_target.on_update(lambda e: self._fill_pair_defaults())
+            self.pair_target.on_update(lambda e: self._fill_pair_defaults(force=True))
             with gui.add_folder("Power Pair (Appendix C)", expand_by_default=False):
                 self.pulse_inputs = {
                     k: gui.add_number(PULSE_LABELS[k], 1.0 if k == "gain_ratio" else 0.1,
@@ -201,7 +212,7 @@ class DashboardView:
                         slider = gui.add_slider(
                             f"{LAYER_LABELS[k]}^{layer[0]}", min=lo if k == "rate_per_s" else 0.0,
                             max=hi_shown, step=LAYER_STEPS[k], initial_value=float(values[k]),
-                            marks=self._paper_marks(layer, k, s.gait),
+                            marks=self._paper_marks(layer, k, s.gait), hint=self._paper_hint(layer, k),
                         )
                         slider.on_update(self._on_layers)
                         self.layer_sliders[layer][k] = slider
@@ -211,7 +222,9 @@ class DashboardView:
                 for k in cmd.COUPLING_FIELDS:
                     slider = gui.add_slider(
                         k, min=-1.0, max=1.0, step=0.01, initial_value=float(s.couplings[k]),
-                        marks=((getattr(paper, k), "paper"), (0.0, "0")),
+                        marks=(-1.0, getattr(paper, k), 0.0, 1.0),
+                        hint=f"paper: {k} = {getattr(paper, k):g} (Table \"network parameter\"); "
+                             "ticks at -1, the paper's value, 0 and 1",
                     )
                     slider.on_update(self._on_couplings)
                     self.coupling_sliders[k] = slider
@@ -313,12 +326,32 @@ class DashboardView:
 
     @staticmethod
     def _paper_marks(layer: str, key: str, gait: str | None = None):
-        """Marks at the paper's value of each gait (Table "gait parameter"), labelled by initials."""
-        by_value: dict[float, list[str]] = {}
-        for name in GAIT_NAMES:
-            value = float(getattr(getattr(GAITS[name], layer), key))
-            by_value.setdefault(value, []).append(name[:2] if name == "pronk" else name[0].upper())
-        return tuple((v, "/".join(labels)) for v, labels in sorted(by_value.items()))
+        """Unlabelled ticks at the paper's value of each gait (Table "gait parameter"): five
+        labels on a 380 px slider overlap; the hint names the gait of each value."""
+        return tuple(sorted({float(getattr(getattr(GAITS[name], layer), key)) for name in GAIT_NAMES}))
+
+    @staticmethod
+    def _paper_hint(layer: str, key: str) -> str:
+        """The slider's hover text: the paper's symbol and its value for each gait."""
+        values = ", ".join(f"{name} {float(getattr(getattr(GAITS[name], layer), key)):g}" for name in GAIT_NAMES)
+        return f"paper: {LAYER_LABELS[key]}^{layer[0]} (Table \"gait parameter\"): {values}; ticks mark these values"
+
+    # ------------------------------------------------------------- messages
+    def say(self, text: str) -> None:
+        """A message of the page (a rejected input, an export): shown now, for MESSAGE_HOLD_S."""
+        self._page_message = (text, time.perf_counter())
+        self._show_message()
+
+    def _show_message(self, loop_text: str = "", loop_s: float = -math.inf) -> None:
+        """The newer of the page's and the loop's messages, until it is MESSAGE_HOLD_S old."""
+        if loop_text:
+            self._loop_message = (loop_text, loop_s)
+        text, since = max(self._page_message, self._loop_message, key=lambda m: m[1])
+        if time.perf_counter() - since > MESSAGE_HOLD_S:
+            text = ""
+        content = f"**{text}**" if text else " "
+        if content != self.message_md.content:
+            self.message_md.content = content
 
     # ------------------------------------------------------------ callbacks
     def _put(self, command_factory) -> None:
@@ -326,14 +359,21 @@ class DashboardView:
         try:
             self.commands.put(command_factory())
         except (ValueError, TypeError) as exc:
-            self.message_md.content = f"**Input rejected:** {exc}"
+            self.say(f"Input rejected: {exc}")
 
     def _on_gait(self, event) -> None:
         target = event.target.value
         self._put(lambda: self._transition_command(target))
 
+    def _strategy_choice(self) -> str:
+        """The strategy dropdown's key, checked again on the server (a client can send any string)."""
+        for key, text in STRATEGY_TEXT.items():
+            if text == self.strategy.value:
+                return key
+        raise ValueError(f"strategy = {self.strategy.value!r}: allowed are {', '.join(map(repr, STRATEGY_TEXT.values()))}")
+
     def _transition_command(self, target: str) -> cmd.Transition:
-        choice = next(k for k, v in STRATEGY_TEXT.items() if v == self.strategy.value)
+        choice = self._strategy_choice()
         strategy = None if choice == cmd.PAPER_STRATEGY else choice
         if not self.use_edited.value:
             return cmd.Transition(target, strategy)
@@ -357,10 +397,14 @@ class DashboardView:
         net = getattr(self.loop, "sim", None)
         return net.network.gait if net is not None else self.settings.gait
 
-    def _fill_pair_defaults(self) -> None:
-        """Fill pulse and window fields with Appendix C's values for (current gait, chosen target)."""
+    def _fill_pair_defaults(self, force: bool = False) -> None:
+        """Fill pulse and window fields with Appendix C's values for (current gait, chosen target).
+
+        Not while "Use edited parameters" is ticked (the user's values stay), unless
+        ``force`` (the user chose another pair for the fields).
+        """
         source, target = self.last_gait(), self.pair_target.value
-        if source == target:
+        if source == target or (self.use_edited.value and not force):
             return
         try:
             pp = plan_for(source, target, "wait_power_pair", window=plan_for(source, target).window or (0.0, 2.0))
@@ -418,7 +462,7 @@ class DashboardView:
         action = event.target.value
         factory = {"play": cmd.Play, "pause": cmd.Pause, "step": cmd.Step, "reset": cmd.Reset}.get(action)
         if factory is None:
-            self.message_md.content = f"**Input rejected:** run action {action!r}"
+            self.say(f"Input rejected: run action {action!r}")
             return
         self._put(factory)
 
@@ -465,7 +509,7 @@ class DashboardView:
         try:
             self.plot_window_s = cmd._number("plot window", self.window_slider.value, *cmd.PLOT_WINDOW_LIMITS_S)
         except ValueError as exc:
-            self.message_md.content = f"**Input rejected:** {exc}"
+            self.say(f"Input rejected: {exc}")
 
     def _on_export_csv(self, event) -> None:
         if event.client is None or self.loop is None:
@@ -473,9 +517,9 @@ class DashboardView:
         try:
             text = self.loop.export_csv(self.export_span.value)
         except ValueError as exc:
-            self.message_md.content = f"**Input rejected:** {exc}"
+            self.say(f"Input rejected: {exc}")
             return
-        event.client.send_file_download(f"cpg8-trace-{time.strftime('%Y%m%d-%H%M%S')}.csv", text.encode())
+        event.client.send_file_download(f"cpg8-trace-{time.strftime('%Y%m%d-%H%M%S')}.csv", text.encode(), save_immediately=True)
 
     def _on_export_previous(self, event) -> None:
         if event.client is None or self.loop is None:
@@ -483,9 +527,9 @@ class DashboardView:
         try:
             text = self.loop.export_csv(self.export_span.value, previous=True)
         except ValueError as exc:
-            self.message_md.content = f"**Cannot export:** {exc}"
+            self.say(f"Cannot export: {exc}")
             return
-        event.client.send_file_download(f"cpg8-before-reset-{time.strftime('%Y%m%d-%H%M%S')}.csv", text.encode())
+        event.client.send_file_download(f"cpg8-before-reset-{time.strftime('%Y%m%d-%H%M%S')}.csv", text.encode(), save_immediately=True)
 
     def _on_upload(self, event) -> None:
         uploaded = self.upload.value
@@ -494,7 +538,7 @@ class DashboardView:
         try:
             self.apply_settings_json(uploaded.content)
         except ValueError as exc:
-            self.message_md.content = f"**Settings rejected:** {exc}"
+            self.say(f"Settings rejected: {exc}")
 
     def apply_settings_json(self, content: bytes) -> cmd.Settings:
         """Settings uploaded from the page (the JSON "Download settings JSON" gives): parsed
@@ -535,13 +579,13 @@ class DashboardView:
             if s.window is not None:
                 self.window_lo.value, self.window_hi.value = (float(v) for v in s.window)
         self.settings = s
-        self.message_md.content = f"**Settings loaded:** {s.gait}, mapping {cmd.MAPPING_LABELS[s.mapping]}"
+        self.say(f"Settings loaded: {s.gait}, mapping {cmd.MAPPING_LABELS[s.mapping]}")
         return s
 
     def view_settings(self) -> cmd.Settings:
         """The settings shown on the page (view options and strategy choices)."""
         s = cmd.Settings(**asdict(self.settings))
-        choice = next(k for k, v in STRATEGY_TEXT.items() if v == self.strategy.value)
+        choice = self._strategy_choice()
         s.strategy = choice
         s.plot_window_s = float(self.plot_window_s)
         s.export_s = float(self.export_span.value)
@@ -566,9 +610,9 @@ class DashboardView:
         try:
             text = self.settings_json()
         except ValueError as exc:
-            self.message_md.content = f"**Cannot export settings:** {exc}"
+            self.say(f"Cannot export settings: {exc}")
             return
-        event.client.send_file_download("cpg8-settings.json", text.encode())
+        event.client.send_file_download("cpg8-settings.json", text.encode(), save_immediately=True)
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
         client.camera.look_at = tuple(CAMERA_TARGET_M)
@@ -612,24 +656,37 @@ class DashboardView:
         """Move one client's camera with the robot, keeping the orbit the user chose.
 
         The offset (camera minus look-at) is kept server side per client. A camera
-        report from the page replaces it only when it looks at the last target we sent
-        (the user orbited or zoomed); a report from before our last move (a slow page)
-        is ignored, so the camera does not drift away.
+        report from the page replaces it only when it looks at the last look-at we sent
+        (the user orbited or zoomed) and puts the camera within CAMERA_DISTANCE_LIMITS_M;
+        a report from before our last move (a slow page) is ignored, and so is every
+        report for CAMERA_SETTLE_S after the robot jumped (a reset), so the camera does
+        not drift away. The look-at sits CAMERA_SHIFT of the camera distance to the
+        right of the robot, so the robot shows left of the floating control panel.
         """
         camera = client.camera
         if camera.update_timestamp == 0.0:
             return
-        follow = self._follow_state.setdefault(client.client_id, {"target": None, "offset": CAMERA_OFFSET_M.copy()})
+        now = time.perf_counter()
+        follow = self._follow_state.setdefault(
+            client.client_id, {"target": None, "look_at": None, "offset": CAMERA_OFFSET_M.copy(), "settle_until": 0.0})
+        if follow["target"] is not None and np.linalg.norm(target[:2] - follow["target"][:2]) > CAMERA_JUMP_M:
+            follow["settle_until"] = now + CAMERA_SETTLE_S
         look_at, position = np.asarray(camera.look_at, float), np.asarray(camera.position, float)
-        if follow["target"] is not None and np.linalg.norm(look_at - follow["target"]) < 1e-3:
+        if (now >= follow["settle_until"] and follow["look_at"] is not None
+                and np.linalg.norm(look_at - follow["look_at"]) < 1e-3):
             offset = position - look_at
-            if 0.2 < np.linalg.norm(offset) < 50.0:
+            if CAMERA_DISTANCE_LIMITS_M[0] < np.linalg.norm(offset) < CAMERA_DISTANCE_LIMITS_M[1]:
                 follow["offset"] = offset
         if follow["target"] is None or np.linalg.norm(target - follow["target"]) > 1e-3:
+            offset = follow["offset"]
+            right = np.cross(-offset, (0.0, 0.0, 1.0))
+            norm = np.linalg.norm(right)
+            shift = right / norm * CAMERA_SHIFT * np.linalg.norm(offset) if norm > 1e-9 else np.zeros(3)
+            look = target + shift
             with client.atomic():
-                camera.position = target + follow["offset"]
-                camera.look_at = target
-            follow["target"] = target.copy()
+                camera.position = look + offset
+                camera.look_at = look
+            follow["target"], follow["look_at"] = target.copy(), look
 
     def show_plots(self, network_rows, robot_rows, marks) -> None:
         rows = _decimate(network_rows.last(self.plot_window_s))
@@ -687,9 +744,7 @@ class DashboardView:
         )
         if text != self.readout_md.content:  # only what changed goes on the wire
             self.readout_md.content = text
-        message = f"**{r.message}**" if r.message else " "
-        if message != self.message_md.content:
-            self.message_md.content = message
+        self._show_message(r.message, r.message_s)
         # Sliders follow the network (a transition changes the MLR parameters).
         hip, knee, couplings = r.hip, r.knee, r.couplings
         if hip and knee and couplings and len(self.commands) == 0 and ((hip, knee) != self._layers_shown or couplings != self._couplings_shown):

@@ -32,7 +32,6 @@ import numpy as np
 from cpg.constants import GAITS, PERTURBATIONS, Couplings, LayerDrive
 from cpg.transitions import f_of_x1, plan_for
 from robots.frames import roll_pitch_yaw_xyzw
-from robots.constants import FOOT_RADIUS_M
 
 from . import commands as cmd
 from .record import RingBuffer, merge_on_time, to_csv
@@ -51,6 +50,9 @@ time); a longer stall is dropped (counted in ``dropped_s``) so the loop never sp
 BATCH_WALL_S = 0.03
 """Longest the physics thread advances before it records and reads the clock again."""
 RTF_WINDOW_S = 2.0
+MESSAGE_HOLD_S = 10.0
+"""How long the page shows a message (an error, a rejected input, a perturbation, a fall)
+unless a newer one replaces it."""
 NETWORK_COLUMNS = ("t_s",) + tuple(f"x{i}" for i in range(1, 9)) + ("F_x1",)
 ROBOT_COLUMNS = (
     ("t_s", "base_x_m", "base_y_m", "base_z_m", "roll_rad", "pitch_rad", "yaw_rad", "forward_speed_m_per_s")
@@ -60,8 +62,6 @@ ROBOT_COLUMNS = (
 NETWORK_RATE_HZ = 500.0
 NETWORK_CAPACITY = int(120 * NETWORK_RATE_HZ)
 ROBOT_CAPACITY = int(120 / CHUNK_S)
-CONTACT_HEIGHT_M = FOOT_RADIUS_M + 0.012
-"""A foot whose centre is below this height counts as on the ground (footfall diagram)."""
 
 
 @dataclass
@@ -84,6 +84,8 @@ class Readout:
     roll_rad: float = float("nan")
     pitch_rad: float = float("nan")
     message: str = ""
+    message_s: float = -math.inf
+    """perf_counter time the message was set (the page shows it for MESSAGE_HOLD_S)."""
     mapping: str = "linear"
     fallen: bool = False
     hip: dict = field(default_factory=dict)
@@ -238,11 +240,16 @@ class SimulationLoop:
                         self.readout_pushes += 1
                         self.timings_s["readout"] += time.perf_counter() - now
             except Exception as exc:  # a failed push never ends the server
-                self.readout.message = f"display error: {type(exc).__name__}: {exc}"
+                self.say(f"display error: {type(exc).__name__}: {exc}")
                 time.sleep(0.1)
             delay = min(next_pose, next_plot) - time.perf_counter()
             if delay > 0:
                 self._readout_dirty.wait(delay)
+
+    def say(self, text: str) -> None:
+        """Set the message line (shown for MESSAGE_HOLD_S unless replaced)."""
+        self.readout.message = text
+        self.readout.message_s = time.perf_counter()
 
     def _recover(self, exc: Exception) -> None:
         kind = type(exc).__name__
@@ -250,12 +257,13 @@ class SimulationLoop:
         text = f"{kind}: {exc}"
         if where is not None:
             text += f" ({where.filename.rsplit('/', 1)[-1]}:{where.lineno})"
-        self.readout.message = f"error at t = {self.sim.t_s:.2f} s, robot reset: {text}"
+        message = f"error at t = {self.sim.t_s:.2f} s, robot reset: {text}"
         try:
             self.sim.reset(self.sim.network.gait)
         except Exception as inner:  # pragma: no cover - a broken reset: stop advancing
             self.playing = False
-            self.readout.message += f"; reset failed ({inner}); paused"
+            message += f"; reset failed ({inner}); paused"
+        self.say(message)
         self._after_reset()
         self._publish_readout()
 
@@ -266,9 +274,8 @@ class SimulationLoop:
         for put_time, command in items:
             try:
                 self._apply(command)
-                self.readout.message = "" if not isinstance(command, cmd.Transition) else self.readout.message
             except ValueError as exc:
-                self.readout.message = str(exc)
+                self.say(str(exc))
             self.applied_log.append((put_time, time.perf_counter(), type(command).__name__))
             self.applied += 1
         if items:
@@ -280,7 +287,7 @@ class SimulationLoop:
         if isinstance(c, cmd.Transition):
             source = net.gait
             if c.target == source and getattr(net, "status", "idle") == "idle":
-                self.readout.message = f"already in {source}"
+                self.say(f"already in {source}")
                 return
             plan = None
             if c.strategy is not None or c.pulse is not None or c.window is not None:
@@ -289,7 +296,6 @@ class SimulationLoop:
             used = getattr(net, "plan", None) or plan or plan_for(source, c.target)
             self.marks = Marks(command_s=net.t_s, execute_s=None, window=getattr(used, "window", None))
             self.readout.gait_command = c.target
-            self.readout.message = ""
         elif isinstance(c, cmd.SetLayers):
             net.set_layers(hip=c.hip, knee=c.knee)
         elif isinstance(c, cmd.SetCouplings):
@@ -345,7 +351,7 @@ class SimulationLoop:
         else:
             start, end, amplitude = PERTURBATIONS.noise[0 if kind == "noise_large" else 1]
             self._noise.append((self.sim.t_s + (end - start), amplitude))
-        self.readout.message = f"perturbation: {kind.replace('_', ' ')} at t = {self.sim.t_s:.2f} s"
+        self.say(f"perturbation: {kind.replace('_', ' ')} at t = {self.sim.t_s:.2f} s")
 
     # -------------------------------------------------------------- advance
     def advance_for_wall(self, wall_elapsed_s: float, budget_s: float | None = None) -> float:
@@ -446,7 +452,7 @@ class SimulationLoop:
             d = state.base_position_m[:2] - recent[0, 1:3]
             speed = float((d[0] * math.cos(yaw) + d[1] * math.sin(yaw)) / (state.t_s - recent[0, 0]))
         feet = np.asarray(state.foot_positions_m, float)
-        contact = (feet[:, 2] < CONTACT_HEIGHT_M).astype(float)
+        contact = np.asarray(state.foot_contacts, float)
         self.robot_rows.append(
             np.concatenate([[state.t_s], state.base_position_m, [roll, pitch, yaw, speed], feet.ravel(), contact])
         )
@@ -474,15 +480,14 @@ class SimulationLoop:
         now = time.perf_counter()
         if self._fall_seen_wall is None:
             self._fall_seen_wall = now
-            self.readout.message = f"the robot fell at t = {self.sim.metrics.fall_time_s:.2f} s" + (
-                "; resetting" if self.auto_reset else "; press reset"
-            )
+            self.say(f"the robot fell at t = {self.sim.metrics.fall_time_s:.2f} s"
+                     + ("; resetting" if self.auto_reset else "; press reset"))
             self._publish_readout()
         elif self.auto_reset and now - self._fall_seen_wall > 1.0:
             message = self.readout.message.replace("; resetting", "; robot was reset")
             self.sim.reset(self.sim.network.gait)
             self._after_reset()
-            self.readout.message = message
+            self.say(message)
 
     @property
     def latencies_s(self) -> list[float]:
@@ -524,7 +529,7 @@ class SimulationLoop:
         if events and events[-1].kind == "cancel":
             status = f"cancelled: {events[-1].detail}"
         elif status.startswith("executed") and self.marks.execute_s is not None:
-            status += f"; outcome: {r.reading}"
+            status += f"; gait seen since: {r.reading}"
         r.transition = status
         r.hip = {k: float(getattr(net.hip, k)) for k in cmd.LAYER_FIELDS}
         r.knee = {k: float(getattr(net.knee, k)) for k in cmd.LAYER_FIELDS}

@@ -88,7 +88,9 @@ class RingBuffer:
 def to_csv(columns: tuple[str, ...], rows: np.ndarray) -> str:
     out = io.StringIO()
     out.write(",".join(columns) + "\n")
-    np.savetxt(out, rows, delimiter=",", fmt="%.6g")
+    # Times (columns named *_s) to the microsecond at any run length; the rest to 6 digits.
+    fmt = ["%.6f" if name.endswith("_s") else "%.6g" for name in columns]
+    np.savetxt(out, rows, delimiter=",", fmt=fmt)
     return out.getvalue()
 
 

@@ -70,6 +70,7 @@ class RobotState:
     base_quat_xyzw: np.ndarray  # (4,), PyBullet order
     joint_angles_rad: dict[str, float]  # all 12 revolute joints by URDF name
     foot_positions_m: np.ndarray  # (4, 3), world, legs in LEGS order (RL, RR, FR, FL)
+    foot_contacts: np.ndarray  # (4,) bool, LEGS order: PyBullet reports a contact of the lower leg with the ground
     neuron_x: np.ndarray  # (8,), x_1..x_8
 
 
@@ -408,6 +409,15 @@ class Go1Simulation:
             feet[k] = np.array(frame_pos) + rot @ np.array([0.0, 0.0, -CALF_LENGTH_M])
         return feet
 
+    def _foot_contacts(self) -> np.ndarray:
+        """Whether each lower leg (calf with its foot) touches the ground, from the contact
+        points of the last physics step."""
+        c = self._client
+        return np.array([
+            len(p.getContactPoints(bodyA=self._robot, bodyB=self._ground, linkIndexA=link, physicsClientId=c)) > 0
+            for link in self._calf_links
+        ])
+
     def state(self) -> RobotState:
         c = self._client
         pos, quat = p.getBasePositionAndOrientation(self._robot, physicsClientId=c)
@@ -418,6 +428,7 @@ class Go1Simulation:
             base_quat_xyzw=np.array(quat),
             joint_angles_rad={name: float(s[0]) for name, s in zip(JOINTS, states)},
             foot_positions_m=self._foot_positions(),
+            foot_contacts=self._foot_contacts(),
             neuron_x=np.asarray(self.network.x, float).copy(),
         )
 

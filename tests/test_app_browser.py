@@ -146,6 +146,31 @@ def test_dashboard_in_chromium(live, page, tmp_path):
     # gamma = +1 drives the Go1 backwards and it may fall (then it is reset): no error.
     assert loop.alive and "error" not in loop.readout.message
 
+    # Reset from the page's Run tab: the robot jumps back to the start and the following
+    # camera comes with it (a stale camera report from the page must not become its offset).
+    from app import commands as cmd
+    from cpg.constants import Couplings
+
+    dashboard.commands.put(cmd.SetCouplings(Couplings()))  # forward again, at 4x, 8 m out
+    dashboard.commands.put(cmd.SetSpeed(4.0))
+    _wait(lambda: np.linalg.norm(loop.robot_rows.last(0.0)[-1, 1:3]) > 8.0, 60, "the robot 8 m out")
+    dashboard.commands.put(cmd.SetSpeed(1.0))
+    far_m = float(np.linalg.norm(loop.robot_rows.last(0.0)[-1, 1:3]))
+    page.get_by_role("tab", name="Run").click(force=True, no_wait_after=True, timeout=60_000)
+    page.get_by_role("button", name="reset", exact=True).click(force=True, no_wait_after=True, timeout=60_000)
+    _wait(lambda: loop.sim.t_s < 1.0, 30, "the reset")
+    client = next(iter(dashboard.server.get_clients().values()))
+
+    def camera_near_robot():
+        rows = loop.robot_rows.last(0.0)
+        if not len(rows):
+            return False
+        return np.linalg.norm(np.asarray(client.camera.position)[:2] - rows[-1, 1:3]) < 3.0
+
+    _wait(camera_near_robot, 30, f"the camera within 3 m of the reset robot (it was {far_m:.1f} m out)")
+    time.sleep(1.5)  # past the settling time: late camera reports must not pull it away again
+    assert camera_near_robot(), (client.camera.position, loop.robot_rows.last(0.0)[-1, 1:3])
+
 
 @pytest.mark.browser
 def test_two_pages_share_one_simulation(live, page):
@@ -175,3 +200,22 @@ def test_two_pages_share_one_simulation(live, page):
         assert loop.alive
     finally:
         other.close()
+
+
+@pytest.mark.browser
+def test_export_buttons_download_files(live, page):
+    """The Export tab's buttons save files in the browser at once (no second click on a
+    notification): the settings JSON loads back, the CSV has the trace columns."""
+    from app import commands as cmd
+    from app.loop import NETWORK_COLUMNS
+
+    page.get_by_role("tab", name="Export").click(force=True, no_wait_after=True, timeout=60_000)
+    with page.expect_download(timeout=60_000) as settings_download:
+        page.get_by_role("button", name="Download settings JSON").click(force=True, no_wait_after=True, timeout=60_000)
+    settings = cmd.Settings.from_json(open(settings_download.value.path(), encoding="utf-8").read())
+    assert settings.gait in ("walk", "trot", "pace", "bound", "pronk")
+    with page.expect_download(timeout=60_000) as csv_download:
+        page.get_by_role("button", name="Download CSV", exact=True).click(force=True, no_wait_after=True, timeout=60_000)
+    assert csv_download.value.suggested_filename.endswith(".csv")
+    header = open(csv_download.value.path(), encoding="utf-8").readline().strip().split(",")
+    assert tuple(header[:len(NETWORK_COLUMNS)]) == NETWORK_COLUMNS

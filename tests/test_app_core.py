@@ -490,3 +490,55 @@ def test_network_cube_follows_the_paper_figure():
         for a, b in zip(ring, ring[1:] + ring[:1]):
             assert np.linalg.norm(pos[a - 1] - pos[b - 1]) == pytest.approx(size), (a, b)
     assert neuron_label(1) == "1 LH" and neuron_label(7) == "7 RF"
+
+
+def test_csv_keeps_every_sample_time_of_a_long_run():
+    """500 Hz samples after 20 minutes of simulated time stay distinct in the CSV."""
+    from app.record import to_csv
+
+    t = 1200.0 + 0.002 * np.arange(10)
+    rows = np.column_stack([t, np.full(10, 0.123456789)])
+    columns, back = from_csv(to_csv(("t_s", "x1"), rows))
+    assert columns == ("t_s", "x1") or list(columns) == ["t_s", "x1"]
+    assert len(np.unique(back[:, 0])) == 10 and np.allclose(back[:, 0], t, atol=1e-6)
+    assert np.allclose(back[:, 1], 0.123457, atol=1e-6)
+
+
+# ------------------------------------------------------------ page messages
+
+def test_page_messages_stay_until_replaced_or_old_and_bad_choices_are_rejected(urdf):
+    """A rejected input stays on the page (the loop's 4 Hz readout used to wipe it within
+    0.25 s); a newer loop message replaces it; after MESSAGE_HOLD_S it clears. A strategy
+    string the widget does not offer (a client can send any) is one line, not a crash.
+    Edited Power Pair values survive the network's parameter changes."""
+    import viser
+
+    from app.gui import DashboardView
+    from app.loop import MESSAGE_HOLD_S, Readout
+    from app.server import free_port
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        commands = cmd.Commands()
+        view = DashboardView(server, commands, cmd.Settings(), urdf)
+        view.strategy.value = "jump"
+        view._put(lambda: view._transition_command("trot"))  # what a click on "trot" does
+        assert "Input rejected: strategy = 'jump'" in view.message_md.content and len(commands) == 0
+        view.show_readout(Readout())  # the loop's readout, no message of its own
+        assert "strategy = 'jump'" in view.message_md.content
+        view.show_readout(Readout(message="perturbation: random at t = 1.00 s", message_s=time.perf_counter()))
+        assert "perturbation: random" in view.message_md.content
+        view._loop_message = (view._loop_message[0], time.perf_counter() - MESSAGE_HOLD_S - 1.0)
+        view._page_message = (view._page_message[0], time.perf_counter() - MESSAGE_HOLD_S - 1.0)
+        view.show_readout(Readout())
+        assert view.message_md.content.strip() == ""
+
+        # Edited pulse values stay while "Use edited parameters" is ticked.
+        view.use_edited.value = True
+        view.pulse_inputs["gain_ratio"].value = 3.3
+        view._fill_pair_defaults()
+        assert view.pulse_inputs["gain_ratio"].value == 3.3
+        view._fill_pair_defaults(force=True)  # another pair chosen for the fields
+        assert view.pulse_inputs["gain_ratio"].value != 3.3
+    finally:
+        server.stop()

@@ -246,3 +246,21 @@ def test_table_command_times_and_layout():
     assert ours == {("bound", "trot"): 50.0}
     text = format_table6(ours)
     assert "50.0 / 100.0" in text and text.count("\n") == 6
+
+
+def test_foot_contacts_come_from_pybullet():
+    """Standing, all four lower legs touch the ground; in trot each leg also swings, and
+    diagonal legs (RL with FR, RR with FL) are on the ground together most of the time."""
+    with Go1Simulation("stand") as sim:
+        sim.advance(1.0)
+        assert sim.state().foot_contacts.tolist() == [True] * 4
+    with Go1Simulation("trot", mapping="fitted") as sim:
+        sim.advance(3.0)
+        contacts = []
+        for _ in range(200):
+            sim.advance(0.01)
+            contacts.append(sim.state().foot_contacts)
+    c = np.array(contacts, float)  # legs RL, RR, FR, FL
+    assert np.all((c.mean(axis=0) > 0.3) & (c.mean(axis=0) < 0.95)), c.mean(axis=0)
+    same = lambda a, b: float(np.mean(c[:, a] == c[:, b]))  # noqa: E731
+    assert same(0, 2) > same(0, 3) and same(1, 3) > same(1, 2)
