@@ -37,7 +37,7 @@ from cpg.transitions import plan_for
 
 from . import commands as cmd
 from .loop import MESSAGE_HOLD_S
-from .scene import FootTrails, NetworkView, RobotView, add_ground, configure_lighting
+from .scene import FOOTFALL_ROWS, FootTrails, NetworkView, RobotView, add_ground, configure_lighting
 
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
 PLOT_POINTS = 240
@@ -48,6 +48,8 @@ JOINT_EPS_RAD = 2e-4
 """A joint rotation is resent only when its angle moved by more than this."""
 BASE_EPS_M = 2e-4
 COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#ff7f0e")
+_FOOTFALL_HEIGHT = tuple(len(FOOTFALL_ROWS) - 1 - FOOTFALL_ROWS.index(leg) for leg in LEG_OF_PAIR)
+"""Baseline of each leg's trace (pair order) in the footfall plot: LF at 3, RH at 0."""
 LAYER_LABELS = {"rate_per_s": "a", "drive": "f", "sine_gain": "k1", "sine_rad_per_s": "k2"}
 LAYER_STEPS = {"rate_per_s": 0.1, "drive": 0.5, "sine_gain": 0.005, "sine_rad_per_s": 0.5}
 PULSE_LABELS = {"gain_ratio": "R_P", "duration_s": "T_P (s)", "rise_fraction": "eta_R", "fall_fraction": "eta_F"}
@@ -146,7 +148,6 @@ class DashboardView:
         self.follow_camera = self.settings.follow_camera
         self.plot_window_s = self.settings.plot_window_s
         self.last_readout = None
-        self.errors: list[str] = []
         server.gui.configure_theme(control_width="large", show_share_button=False, titlebar_content=titlebar())
         server.scene.set_up_direction("+z")
         self.shadows_on = self.settings.shadows
@@ -707,8 +708,9 @@ class DashboardView:
         self.plot_phase.data = (_finite(phase[:, 1]), _finite(phase[:, 5]))
         feet = _decimate(robot_rows.last(self.plot_window_s))
         if len(feet) >= 2:
+            # Leg k (pair order LEG_OF_PAIR) on its row of FOOTFALL_ROWS, LF on top as in the icons.
             self.plot_feet.data = (feet[:, 0].astype(np.float32),) + tuple(
-                k + 0.6 * _finite(feet[:, 20 + k]) for k in range(4))
+                _FOOTFALL_HEIGHT[k] + 0.6 * _finite(feet[:, 20 + k]) for k in range(4))
 
     def _chosen_window(self) -> tuple[float, float]:
         """Successful interval of the pair (current gait -> "Parameters for target") when no

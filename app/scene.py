@@ -93,6 +93,10 @@ class RobotView:
         self.base.wxyz = xyzw_to_wxyz(quat_xyzw)
 
 
+FOOTFALL_ROWS = ("LF", "RF", "LH", "RH")
+"""Legs of a footfall diagram, top to bottom (front legs above hind legs): the dashboard's
+plot and the gait icons (static/make_icons.py) draw them in this order."""
+
 CUBE_CORNERS = ((-0.5, 0.5), (-0.5, -0.5), (0.5, -0.5), (0.5, 0.5))
 """Unit (x forward, y left) corners of the top face for the hip neurons of TOP_RING in
 ring order (1, 3, 2, 4): the ring runs along the face's edges as in Fig. "8neuron"(b).

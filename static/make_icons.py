@@ -34,8 +34,7 @@ LOGO_SIZE_PX = (64, 64)
 """(height, width) of logo.png; viser shows it 1.8em high in the titlebar."""
 GAIT_SIZE_PX = (64, 96)
 """(height, width) of each gait icon."""
-GAIT_ROWS = ("LF", "RF", "LH", "RH")
-"""Legs of the footfall rows, top to bottom (front legs above hind legs)."""
+from app.scene import FOOTFALL_ROWS as GAIT_ROWS  # noqa: E402  legs top to bottom, as the dashboard's plot
 GAIT_MARGIN_PX = 4
 """Free columns left and right of the cycle in a gait icon."""
 DRAWN_DUTY = 0.5
