@@ -60,11 +60,14 @@ def _raise_if_nonfinite(state: np.ndarray, t_s: float) -> None:
 def rk4_step(state: np.ndarray, params: NetworkParams, t_s: float, dt_s: float) -> np.ndarray:
     """One classical RK4 step of eq. (stein model) for a batch (n, 3, 8). Pure numpy."""
     h = dt_s
-    k1 = vector_field(state, params, t_s)
-    k2 = vector_field(state + 0.5 * h * k1, params, t_s + 0.5 * h)
-    k3 = vector_field(state + 0.5 * h * k2, params, t_s + 0.5 * h)
-    k4 = vector_field(state + h * k3, params, t_s + h)
-    new = state + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    # An overflow is reported once, as NonFiniteStateError naming time, neuron and trial,
+    # not also as numpy RuntimeWarnings.
+    with np.errstate(over="ignore", invalid="ignore"):
+        k1 = vector_field(state, params, t_s)
+        k2 = vector_field(state + 0.5 * h * k1, params, t_s + 0.5 * h)
+        k3 = vector_field(state + 0.5 * h * k2, params, t_s + 0.5 * h)
+        k4 = vector_field(state + h * k3, params, t_s + h)
+        new = state + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
     _raise_if_nonfinite(new, t_s + h)
     return new
 
