@@ -44,13 +44,17 @@ PLOT_POINTS = 240
 """Points per plotted series: the rolling window is decimated to about one point per
 1.5 px of the 380 px plot panel (float32 on the wire)."""
 PHASE_POINTS = 240
+PLOT_PADDING = (12, 24, 0, 0)
+"""uPlot padding (top, right, bottom, left) in px: room above the top y tick label."""
 JOINT_EPS_RAD = 2e-4
 """A joint rotation is resent only when its angle moved by more than this."""
 BASE_EPS_M = 2e-4
 COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#ff7f0e")
 _FOOTFALL_HEIGHT = tuple(len(FOOTFALL_ROWS) - 1 - FOOTFALL_ROWS.index(leg) for leg in LEG_OF_PAIR)
 """Baseline of each leg's trace (pair order) in the footfall plot: LF at 3, RH at 0."""
-LAYER_LABELS = {"rate_per_s": "a", "drive": "f", "sine_gain": "k1", "sine_rad_per_s": "k2"}
+LAYER_LABELS = {"rate_per_s": "a", "drive": "f", "sine_gain": "k₁", "sine_rad_per_s": "k₂"}
+LAYER_MARKS = {"hip": "ʰ", "knee": "ᵏ"}
+"""The paper's superscripts h (hip layer) and k (knee layer): a^h is shown as aʰ."""
 LAYER_STEPS = {"rate_per_s": 0.1, "drive": 0.5, "sine_gain": 0.005, "sine_rad_per_s": 0.5}
 PULSE_LABELS = {"gain_ratio": "R_P", "duration_s": "T_P (s)", "rise_fraction": "eta_R", "fall_fraction": "eta_F"}
 STRATEGY_TEXT = {cmd.PAPER_STRATEGY: "paper's strategy for this pair", **STRATEGY_LABELS}
@@ -211,7 +215,7 @@ class DashboardView:
                         hi_shown = min(hi, {"rate_per_s": 40.0, "drive": 120.0, "sine_gain": 1.0,
                                             "sine_rad_per_s": 120.0}[k])
                         slider = gui.add_slider(
-                            f"{LAYER_LABELS[k]}^{layer[0]}", min=lo if k == "rate_per_s" else 0.0,
+                            f"{LAYER_LABELS[k]}{LAYER_MARKS[layer]}", min=lo if k == "rate_per_s" else 0.0,
                             max=hi_shown, step=LAYER_STEPS[k], initial_value=float(values[k]),
                             marks=self._paper_marks(layer, k, s.gait), hint=self._paper_hint(layer, k),
                         )
@@ -291,12 +295,12 @@ class DashboardView:
         self.plot_hip = gui.add_uplot(
             (t,) + (z,) * 4,
             ({"label": "t (s)"},) + tuple(_series(f"x{i + 1}", COLOURS[i]) for i in range(4)),
-            scales={"x": {"time": False}}, title="hip neurons x1-x4", aspect=3.0,
+            scales={"x": {"time": False}}, title="hip neurons x1-x4", aspect=3.0, padding=PLOT_PADDING,
         )
         self.plot_knee = gui.add_uplot(
             (t,) + (z,) * 4,
             ({"label": "t (s)"},) + tuple(_series(f"x{i + 5}", COLOURS[i]) for i in range(4)),
-            scales={"x": {"time": False}}, title="knee neurons x5-x8", aspect=3.0,
+            scales={"x": {"time": False}}, title="knee neurons x5-x8", aspect=3.0, padding=PLOT_PADDING,
         )
         self.plot_f = gui.add_uplot(
             (t, z, z, z, z),
@@ -309,20 +313,20 @@ class DashboardView:
             ),
             bands=({"series": (2, 3), "fill": "rgba(44,160,44,0.25)"},),
             scales={"x": {"time": False}, "y": {"auto": False, "range": (0.0, 2.0)}},
-            title="F(x1) and the successful interval", aspect=3.0,
+            title="F(x1) and the successful interval", aspect=3.0, padding=PLOT_PADDING,
         )
         self.plot_phase = gui.add_uplot(
             (np.array([0.0, 1.0]), z),
             ({"label": "x1"}, _series("x5 vs x1", "#8c564b", points={"show": False})),
             scales={"x": {"time": False, "auto": False, "range": (0.0, 1.0)},
                     "y": {"auto": False, "range": (0.0, 1.0)}},
-            title="hip-knee phase portrait x5 vs x1", aspect=2.0,
+            title="hip-knee phase portrait x5 vs x1", aspect=2.0, padding=PLOT_PADDING,
         )
         self.plot_feet = gui.add_uplot(
             (t,) + (z,) * 4,
             ({"label": "t (s)"},) + tuple(_series(LEG_OF_PAIR[k], COLOURS[k], 2.0) for k in range(4)),
             scales={"x": {"time": False}, "y": {"auto": False, "range": (-0.2, 4.0)}},
-            title="footfalls (raised: stance)", aspect=3.0,
+            title="footfalls (raised: stance)", aspect=3.0, padding=PLOT_PADDING,
         )
 
     @staticmethod
@@ -335,7 +339,7 @@ class DashboardView:
     def _paper_hint(layer: str, key: str) -> str:
         """The slider's hover text: the paper's symbol and its value for each gait."""
         values = ", ".join(f"{name} {float(getattr(getattr(GAITS[name], layer), key)):g}" for name in GAIT_NAMES)
-        return f"paper: {LAYER_LABELS[key]}^{layer[0]} (Table \"gait parameter\"): {values}; ticks mark these values"
+        return f"paper: {LAYER_LABELS[key]}{LAYER_MARKS[layer]} (Table \"gait parameter\"): {values}; ticks mark these values"
 
     # ------------------------------------------------------------- messages
     def say(self, text: str) -> None:

@@ -593,7 +593,18 @@ def symmetry_text(reading) -> str:
         report = symmetries_from_lags(reading.lags)
     except ValueError:
         return "-"
-    return f"H = {report.H_name}, K = {report.K_name}, H/K = {report.H_over_K_short}"
+    return greek(f"H = {report.H_name}, K = {report.K_name}, H/K = {report.H_over_K_short}")
+
+
+GREEK = (("omega", "ω"), ("kappa", "κ"), ("lambda", "λ"), ("^2", "²"), ("^3", "³"), ("Z2", "Z₂"), ("Z4", "Z₄"),
+         ("D2", "D₂"), ("D4", "D₄"))
+"""cpg.symmetry's ASCII names as the paper writes them (the page only; the CLI keeps ASCII)."""
+
+
+def greek(text: str) -> str:
+    for ascii_name, symbol in GREEK:
+        text = text.replace(ascii_name, symbol)
+    return text
 
 
 def paper_layers(gait: str) -> tuple[LayerDrive, LayerDrive]:

@@ -542,3 +542,15 @@ def test_page_messages_stay_until_replaced_or_old_and_bad_choices_are_rejected(u
         assert view.pulse_inputs["gain_ratio"].value != 3.3
     finally:
         server.stop()
+
+
+def test_symmetry_readout_uses_the_papers_symbols():
+    """The page's H/K line (cpg.symmetry from the measured lags) in the paper's notation."""
+    from types import SimpleNamespace
+
+    from cpg.constants import GAIT_SYMMETRIES
+    from app.loop import symmetry_text
+
+    trot = SimpleNamespace(stable=True, lags=GAIT_SYMMETRIES["trot"].lags)
+    assert symmetry_text(trot) == "H = D₂(k, ω²), K = Z₂(k), H/K = Z₂(ω²)"
+    assert symmetry_text(SimpleNamespace(stable=False, lags=GAIT_SYMMETRIES["trot"].lags)) == "-"
