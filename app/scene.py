@@ -178,9 +178,14 @@ class NetworkView:
             cast_shadow=False, receive_shadow=False,
         )
         for i, p in enumerate(self.positions):
+            # Outward from the cube's vertical axis, above a hip sphere and below a knee
+            # sphere, so labels clear the rings' arrows and each other.
+            outward = np.array([p[0], p[1], 0.0]) / max(np.linalg.norm(p[:2]), 1e-9)
+            top = i < 4
             server.scene.add_label(
-                f"{root}/x{i + 1}_label", neuron_label(i + 1), position=p + np.array([0.0, 0.0, 0.045]),
-                font_screen_scale=0.7, anchor="bottom-center",
+                f"{root}/x{i + 1}_label", neuron_label(i + 1),
+                position=p + 0.04 * outward + np.array([0.0, 0.0, 0.045 if top else -0.045]),
+                font_screen_scale=0.7, anchor="bottom-center" if top else "top-center",
             )
         for name, segs in coupling_arrows(size_m).items():
             server.scene.add_arrows(
@@ -191,7 +196,8 @@ class NetworkView:
             server.scene.add_label(
                 f"{root}/{name}_label", {"alpha": "α", "beta": "β", "gamma": "γ", "delta": "δ"}[name],
                 position=mid + np.array([0.0, 0.0, 0.02]), font_screen_scale=0.8,
-                anchor="center-center",
+                # gamma and delta run side by side: their labels face away from each other
+                anchor={"gamma": "center-left", "delta": "center-right"}.get(name, "center-center"),
             )
         server.scene.add_label(f"{root}/title", "hip (top) / knee (bottom)",
                                position=(0.0, 0.0, size_m + 0.09), font_screen_scale=0.7,
