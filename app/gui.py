@@ -44,7 +44,7 @@ PLOT_POINTS = 240
 """Points per plotted series: the rolling window is decimated to about one point per
 1.5 px of the 380 px plot panel (float32 on the wire)."""
 PHASE_POINTS = 240
-PLOT_PADDING = (12, 24, 0, 0)
+PLOT_PADDING_PX = (12, 24, 0, 0)
 """uPlot padding (top, right, bottom, left) in px: room above the top y tick label."""
 JOINT_EPS_RAD = 2e-4
 """A joint rotation is resent only when its angle moved by more than this."""
@@ -66,15 +66,13 @@ CAMERA_TARGET_M = np.array([0.0, 0.0, 0.4])
 robot and the network cube above it (app.scene.NETWORK_OFFSET_M)."""
 CAMERA_OFFSET_M = np.array([0.45, -1.75, 0.45])
 """Initial camera position relative to its look-at: from the robot's right side."""
-CAMERA_SHIFT = 0.2
+CAMERA_SHIFT_FRACTION = 0.2
 """Look-at to the right of the robot by this fraction of the camera distance: the robot
 shows left of the canvas centre, clear of the floating control panel on the right."""
 CAMERA_DISTANCE_LIMITS_M = (0.2, 10.0)
 """A camera report from the page is taken as the user's orbit only within this distance."""
-CAMERA_JUMP_M = 0.5
-"""A robot that moved more than this between two camera updates (0.1 s) was reset."""
 CAMERA_SETTLE_S = 1.0
-"""After such a jump, camera reports are ignored for this long (they predate the move)."""
+"""After a reset, camera reports are ignored for this long (they predate the move)."""
 
 
 def help_text(name: str) -> str:
@@ -165,6 +163,8 @@ class DashboardView:
         self._last_joints = None
         self._last_trail = 0.0
         self._last_camera = 0.0
+        self._last_pose_t_s = -math.inf
+        self._reset_seen = False  # a reset not yet passed to the follow camera
         self._follow_state: dict[int, dict] = {}  # client id -> last target and camera offset
         self._build_gui()
         server.on_client_connect(self._on_connect)
@@ -177,6 +177,7 @@ class DashboardView:
         self.readout_md = gui.add_markdown("**Gait seen:** -")
         self.message_md = gui.add_markdown(" ")
         self._page_message = self._loop_message = ("", -math.inf)
+        self._message_lock = threading.Lock()
         tabs = gui.add_tab_group()
 
         # -- Gait tab
@@ -217,7 +218,7 @@ class DashboardView:
                         slider = gui.add_slider(
                             f"{LAYER_LABELS[k]}{LAYER_MARKS[layer]}", min=lo if k == "rate_per_s" else 0.0,
                             max=hi_shown, step=LAYER_STEPS[k], initial_value=float(values[k]),
-                            marks=self._paper_marks(layer, k, s.gait), hint=self._paper_hint(layer, k),
+                            marks=self._paper_marks(layer, k), hint=self._paper_hint(layer, k),
                         )
                         slider.on_update(self._on_layers)
                         self.layer_sliders[layer][k] = slider
@@ -295,12 +296,12 @@ class DashboardView:
         self.plot_hip = gui.add_uplot(
             (t,) + (z,) * 4,
             ({"label": "t (s)"},) + tuple(_series(f"x{i + 1}", COLOURS[i]) for i in range(4)),
-            scales={"x": {"time": False}}, title="hip neurons x1-x4", aspect=3.0, padding=PLOT_PADDING,
+            scales={"x": {"time": False}}, title="hip neurons x1-x4", aspect=3.0, padding=PLOT_PADDING_PX,
         )
         self.plot_knee = gui.add_uplot(
             (t,) + (z,) * 4,
             ({"label": "t (s)"},) + tuple(_series(f"x{i + 5}", COLOURS[i]) for i in range(4)),
-            scales={"x": {"time": False}}, title="knee neurons x5-x8", aspect=3.0, padding=PLOT_PADDING,
+            scales={"x": {"time": False}}, title="knee neurons x5-x8", aspect=3.0, padding=PLOT_PADDING_PX,
         )
         self.plot_f = gui.add_uplot(
             (t, z, z, z, z),
@@ -313,24 +314,24 @@ class DashboardView:
             ),
             bands=({"series": (2, 3), "fill": "rgba(44,160,44,0.25)"},),
             scales={"x": {"time": False}, "y": {"auto": False, "range": (0.0, 2.0)}},
-            title="F(x1) and the successful interval", aspect=3.0, padding=PLOT_PADDING,
+            title="F(x1) and the successful interval", aspect=3.0, padding=PLOT_PADDING_PX,
         )
         self.plot_phase = gui.add_uplot(
             (np.array([0.0, 1.0]), z),
             ({"label": "x1"}, _series("x5 vs x1", "#8c564b", points={"show": False})),
             scales={"x": {"time": False, "auto": False, "range": (0.0, 1.0)},
                     "y": {"auto": False, "range": (0.0, 1.0)}},
-            title="hip-knee phase portrait x5 vs x1", aspect=2.0, padding=PLOT_PADDING,
+            title="hip-knee phase portrait x5 vs x1", aspect=2.0, padding=PLOT_PADDING_PX,
         )
         self.plot_feet = gui.add_uplot(
             (t,) + (z,) * 4,
             ({"label": "t (s)"},) + tuple(_series(LEG_OF_PAIR[k], COLOURS[k], 2.0) for k in range(4)),
             scales={"x": {"time": False}, "y": {"auto": False, "range": (-0.2, 4.0)}},
-            title="footfalls (raised: stance)", aspect=3.0, padding=PLOT_PADDING,
+            title="footfalls (raised: stance)", aspect=3.0, padding=PLOT_PADDING_PX,
         )
 
     @staticmethod
-    def _paper_marks(layer: str, key: str, gait: str | None = None):
+    def _paper_marks(layer: str, key: str):
         """Unlabelled ticks at the paper's value of each gait (Table "gait parameter"): five
         labels on a 380 px slider overlap; the hint names the gait of each value."""
         return tuple(sorted({float(getattr(getattr(GAITS[name], layer), key)) for name in GAIT_NAMES}))
@@ -344,19 +345,21 @@ class DashboardView:
     # ------------------------------------------------------------- messages
     def say(self, text: str) -> None:
         """A message of the page (a rejected input, an export): shown now, for MESSAGE_HOLD_S."""
-        self._page_message = (text, time.perf_counter())
+        with self._message_lock:
+            self._page_message = (text, time.perf_counter())
         self._show_message()
 
     def _show_message(self, loop_text: str = "", loop_s: float = -math.inf) -> None:
         """The newer of the page's and the loop's messages, until it is MESSAGE_HOLD_S old."""
-        if loop_text:
-            self._loop_message = (loop_text, loop_s)
-        text, since = max(self._page_message, self._loop_message, key=lambda m: m[1])
-        if time.perf_counter() - since > MESSAGE_HOLD_S:
-            text = ""
-        content = f"**{text}**" if text else " "
-        if content != self.message_md.content:
-            self.message_md.content = content
+        with self._message_lock:  # viser's callback threads and the publisher thread
+            if loop_text:
+                self._loop_message = (loop_text, loop_s)
+            text, since = max(self._page_message, self._loop_message, key=lambda m: m[1])
+            if time.perf_counter() - since > MESSAGE_HOLD_S:
+                text = ""
+            content = f"**{text}**" if text else " "
+            if content != self.message_md.content:
+                self.message_md.content = content
 
     # ------------------------------------------------------------ callbacks
     def _put(self, command_factory) -> None:
@@ -408,18 +411,19 @@ class DashboardView:
         Not while "Use edited parameters" is ticked (the user's values stay), unless
         ``force`` (the user chose another pair for the fields).
         """
-        source, target = self.last_gait(), self.pair_target.value
-        if source == target or (self.use_edited.value and not force):
-            return
-        try:
-            pp = plan_for(source, target, "wait_power_pair", window=plan_for(source, target).window or (0.0, 2.0))
-        except ValueError:
-            return
-        for k, handle in self.pulse_inputs.items():
-            handle.value = float(getattr(pp.pulse, k))
-        for n, box in zip((1, 2, 3, 4), self.pulse_neurons):
-            box.value = n in pp.pulse.neurons
-        self.window_lo.value, self.window_hi.value = (float(v) for v in pp.window)
+        with self._gui_lock:  # an uploaded settings file may be ticking "Use edited" now
+            source, target = self.last_gait(), self.pair_target.value
+            if source == target or (self.use_edited.value and not force):
+                return
+            try:
+                pp = plan_for(source, target, "wait_power_pair", window=plan_for(source, target).window or (0.0, 2.0))
+            except ValueError:
+                return
+            for k, handle in self.pulse_inputs.items():
+                handle.value = float(getattr(pp.pulse, k))
+            for n, box in zip((1, 2, 3, 4), self.pulse_neurons):
+                box.value = n in pp.pulse.neurons
+            self.window_lo.value, self.window_hi.value = (float(v) for v in pp.window)
 
     def _slider_layers(self) -> tuple[dict, dict]:
         return tuple({k: float(h.value) for k, h in self.layer_sliders[layer].items()} for layer in ("hip", "knee"))
@@ -628,6 +632,9 @@ class DashboardView:
         """Push what changed since the last push: base, moved joints, neuron spheres."""
         base = np.concatenate([np.asarray(state.base_position_m, float), np.asarray(state.base_quat_xyzw, float)])
         joints = np.array([state.joint_angles_rad[n] for n in self.robot.joint_names], float)
+        if state.t_s < self._last_pose_t_s:  # simulated time went back: the robot was reset
+            self._reset_seen = True
+        self._last_pose_t_s = float(state.t_s)
         with self.server.atomic():
             if self._last_base is None or np.abs(base - self._last_base).max() > BASE_EPS_M:
                 self.robot.set_base(state.base_position_m, state.base_quat_xyzw)
@@ -654,18 +661,22 @@ class DashboardView:
             base = np.asarray(state.base_position_m, float)
             target = np.array([base[0] + CAMERA_TARGET_M[0], base[1] + CAMERA_TARGET_M[1], CAMERA_TARGET_M[2]])
             if np.all(np.isfinite(target)):
-                for client in self.server.get_clients().values():
-                    self._follow_client(client, target)
+                reset, self._reset_seen = self._reset_seen, False
+                clients = self.server.get_clients()
+                for client in clients.values():
+                    self._follow_client(client, target, reset)
+                for gone in set(self._follow_state) - set(clients):  # disconnected meanwhile
+                    self._follow_state.pop(gone, None)
 
-    def _follow_client(self, client, target: np.ndarray) -> None:
+    def _follow_client(self, client, target: np.ndarray, reset: bool = False) -> None:
         """Move one client's camera with the robot, keeping the orbit the user chose.
 
         The offset (camera minus look-at) is kept server side per client. A camera
         report from the page replaces it only when it looks at the last look-at we sent
         (the user orbited or zoomed) and puts the camera within CAMERA_DISTANCE_LIMITS_M;
         a report from before our last move (a slow page) is ignored, and so is every
-        report for CAMERA_SETTLE_S after the robot jumped (a reset), so the camera does
-        not drift away. The look-at sits CAMERA_SHIFT of the camera distance to the
+        report for CAMERA_SETTLE_S after a reset (simulated time went back), so the camera does
+        not drift away. The look-at sits CAMERA_SHIFT_FRACTION of the camera distance to the
         right of the robot, so the robot shows left of the floating control panel.
         """
         camera = client.camera
@@ -674,7 +685,7 @@ class DashboardView:
         now = time.perf_counter()
         follow = self._follow_state.setdefault(
             client.client_id, {"target": None, "look_at": None, "offset": CAMERA_OFFSET_M.copy(), "settle_until": 0.0})
-        if follow["target"] is not None and np.linalg.norm(target[:2] - follow["target"][:2]) > CAMERA_JUMP_M:
+        if reset:
             follow["settle_until"] = now + CAMERA_SETTLE_S
         look_at, position = np.asarray(camera.look_at, float), np.asarray(camera.position, float)
         if (now >= follow["settle_until"] and follow["look_at"] is not None
@@ -686,7 +697,7 @@ class DashboardView:
             offset = follow["offset"]
             right = np.cross(-offset, (0.0, 0.0, 1.0))
             norm = np.linalg.norm(right)
-            shift = right / norm * CAMERA_SHIFT * np.linalg.norm(offset) if norm > 1e-9 else np.zeros(3)
+            shift = right / norm * CAMERA_SHIFT_FRACTION * np.linalg.norm(offset) if norm > 1e-9 else np.zeros(3)
             look = target + shift
             with client.atomic():
                 camera.position = look + offset

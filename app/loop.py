@@ -484,7 +484,7 @@ class SimulationLoop:
                      + ("; resetting" if self.auto_reset else "; press reset"))
             self._publish_readout()
         elif self.auto_reset and now - self._fall_seen_wall > 1.0:
-            message = self.readout.message.replace("; resetting", "; robot was reset")
+            message = f"the robot fell at t = {self.sim.metrics.fall_time_s:.2f} s; robot was reset"
             self.sim.reset(self.sim.network.gait)
             self._after_reset()
             self.say(message)

@@ -85,11 +85,15 @@ class RingBuffer:
             self._count = 0
 
 
+TIME_COLUMNS = ("t_s",)
+"""Columns written as times (fixed point, microseconds) by :func:`to_csv`."""
+
+
 def to_csv(columns: tuple[str, ...], rows: np.ndarray) -> str:
     out = io.StringIO()
     out.write(",".join(columns) + "\n")
-    # Times (columns named *_s) to the microsecond at any run length; the rest to 6 digits.
-    fmt = ["%.6f" if name.endswith("_s") else "%.6g" for name in columns]
+    # Times to the microsecond at any run length; the rest to 6 significant digits.
+    fmt = ["%.6f" if name in TIME_COLUMNS else "%.6g" for name in columns]
     np.savetxt(out, rows, delimiter=",", fmt=fmt)
     return out.getvalue()
 

@@ -121,8 +121,10 @@ def neuron_positions(size_m: float = 0.25) -> np.ndarray:
 
 def neuron_label(neuron: int) -> str:
     """Label of neuron 1..8 in the 3D view: its number and the leg it drives, e.g. "5 LH"."""
-    pair = next(k for k, (hip, knee) in enumerate(VERTICAL_PAIRS) if neuron in (hip, knee))
-    return f"{neuron} {LEG_OF_PAIR[pair]}"
+    for pair, (hip, knee) in enumerate(VERTICAL_PAIRS):
+        if neuron in (hip, knee):
+            return f"{neuron} {LEG_OF_PAIR[pair]}"
+    raise ValueError(f"neuron = {neuron!r}: allowed are 1-8")
 
 
 def coupling_arrows(size_m: float = 0.25) -> dict[str, np.ndarray]:
