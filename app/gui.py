@@ -255,9 +255,9 @@ class DashboardView:
             self.follow = gui.add_checkbox("Camera follows the robot", s.follow_camera)
             self.follow.on_update(self._on_follow)
             self.shadows = gui.add_checkbox("Shadows (slow without a GPU)", s.shadows)
-            self.shadows.on_update(self._on_shadows)
+            self.shadows.on_update(self._on_lighting)
             self.environment = gui.add_checkbox("Environment lighting (slow without a GPU)", s.environment_light)
-            self.environment.on_update(self._on_environment)
+            self.environment.on_update(self._on_lighting)
             self.window_slider = gui.add_slider("Plot window (s)", min=1.0, max=20.0, step=0.5,
                                                 initial_value=float(s.plot_window_s))
             self.window_slider.on_update(self._on_plot_window)
@@ -502,16 +502,11 @@ class DashboardView:
     def _on_follow(self, event) -> None:
         self.follow_camera = bool(self.follow.value)
 
-    def _on_shadows(self, event) -> None:
+    def _on_lighting(self, event) -> None:
+        """Either lighting checkbox: the scene takes both as they stand now."""
         if event.client is None:
             return
-        self.shadows_on = bool(self.shadows.value)
-        configure_lighting(self.server, self.shadows_on, self.environment_on)
-
-    def _on_environment(self, event) -> None:
-        if event.client is None:
-            return
-        self.environment_on = bool(self.environment.value)
+        self.shadows_on, self.environment_on = bool(self.shadows.value), bool(self.environment.value)
         configure_lighting(self.server, self.shadows_on, self.environment_on)
 
     def _on_plot_window(self, event) -> None:
