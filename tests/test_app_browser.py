@@ -124,6 +124,9 @@ def test_dashboard_in_chromium(live, page, tmp_path):
     # excitatory hip-to-knee coupling moves the hip-knee phase (Fig. "phase relation":
     # measured here from about 0.72 to about 0.15 of a cycle in trot).
     lag_before = _hip_knee_lag(loop.network_rows.last(2.0))
+    # gamma = +1 drives the Go1 backwards and it may fall; no automatic reset meanwhile
+    # (a reset would clear the traces and restart the network this compares).
+    dashboard.commands.put(cmd.SetAutoReset(False))
     page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
     gamma = page.locator('[role="slider"][aria-valuenow="-0.6"]')
     assert gamma.count() == 1
@@ -143,12 +146,12 @@ def test_dashboard_in_chromium(live, page, tmp_path):
           f"(key press to applied in the network; server put->applied max {max(loop.latencies_s) * 1000:.1f} ms); "
           f"RTF {loop.rtf():.3f}, lag {loop.lag_s() * 1000:.0f} ms; pose pushes {loop.pose_pushes}, "
           f"plot pushes {loop.plot_pushes} in {loop.sim.t_s:.1f} s sim; hip-knee lag {lag_before:.3f} -> {lag_after:.3f}")
-    # gamma = +1 drives the Go1 backwards and it may fall (then it is reset): no error.
+    # A fall is allowed here, an error is not.
     assert loop.alive and "error" not in loop.readout.message
+    dashboard.commands.put(cmd.SetAutoReset(True))
 
     # Reset from the page's Run tab: the robot jumps back to the start and the following
     # camera comes with it (a stale camera report from the page must not become its offset).
-    from app import commands as cmd
     from cpg.constants import Couplings
 
     dashboard.commands.put(cmd.SetCouplings(Couplings()))  # forward again, at 4x, 8 m out
