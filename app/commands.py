@@ -18,10 +18,12 @@ from typing import Any
 
 from cpg.constants import (
     COUPLING_LIMIT,
+    DEFAULT_PULSE_CURVE,
     GAIT_NAMES,
     GAITS,
     HIP_NEURONS,
     LAYER_LIMITS,
+    PULSE_CURVES,
     PULSE_LIMITS,
     STRATEGY_NAMES,
     Couplings,
@@ -91,11 +93,13 @@ def check_couplings(value: Any) -> Couplings:
 
 
 def check_pulse(value: Any) -> PowerPairPulse:
+    """A PowerPairPulse from a pulse or a mapping of its fields ("curve" optional: the default)."""
     if isinstance(value, PowerPairPulse):
         value = asdict(value)
     keys = tuple(PULSE_LIMITS) + ("neurons",)
-    if not isinstance(value, dict) or set(value) != set(keys):
-        raise ValueError(f"pulse = {value!r}: give {', '.join(keys)}")
+    if not isinstance(value, dict) or not set(keys) <= set(value) <= set(keys) | {"curve"}:
+        raise ValueError(f"pulse = {value!r}: give {', '.join(keys)} (and optionally curve)")
+    curve = _choice("pulse.curve", value.get("curve", DEFAULT_PULSE_CURVE), tuple(PULSE_CURVES))
     neurons = value["neurons"]
     if (
         not isinstance(neurons, (list, tuple))
@@ -105,7 +109,7 @@ def check_pulse(value: Any) -> PowerPairPulse:
     ):
         raise ValueError(f"pulse.neurons = {neurons!r}: allowed are distinct hip neurons 1-4")
     shape = {k: _number(f"pulse.{k}", value[k], *PULSE_LIMITS[k]) for k in PULSE_LIMITS}
-    return PowerPairPulse(**shape, neurons=tuple(sorted(neurons)))
+    return PowerPairPulse(**shape, neurons=tuple(sorted(neurons)), curve=curve)
 
 
 def check_window(value: Any) -> tuple[float, float]:
@@ -217,6 +221,16 @@ class SetMapping:
 
 
 @dataclass(frozen=True)
+class SetPulseCurve:
+    """Edges of the Power Pair pulses the paper's plans use from now on (cpg.constants.PULSE_CURVES)."""
+
+    curve: str
+
+    def __post_init__(self):
+        _choice("pulse curve", self.curve, tuple(PULSE_CURVES))
+
+
+@dataclass(frozen=True)
 class SetAutoReset:
     enabled: bool
 
@@ -226,7 +240,7 @@ class SetAutoReset:
 
 COMMAND_TYPES = (
     Transition, SetLayers, SetCouplings, Play, Pause, Step, Reset, SetSpeed, Perturb,
-    SetMapping, SetAutoReset,
+    SetMapping, SetAutoReset, SetPulseCurve,
 )
 
 
@@ -282,6 +296,8 @@ class Settings:
     knee: dict = field(default_factory=lambda: _layer_dict(GAITS["walk"].knee))
     couplings: dict = field(default_factory=lambda: asdict(Couplings()))
     strategy: str = PAPER_STRATEGY
+    pulse_curve: str = DEFAULT_PULSE_CURVE
+    """Edges of every Power Pair pulse, the paper's and an edited one (cpg.constants.PULSE_CURVES)."""
     pulse: dict | None = None
     window: list | None = None
     plot_window_s: float = 4.0
@@ -305,6 +321,7 @@ class Settings:
             knee=_layer_dict(check_layer("knee", self.knee)),
             couplings=asdict(check_couplings(self.couplings)),
             strategy=_choice("strategy", self.strategy, STRATEGY_CHOICES),
+            pulse_curve=_choice("pulse_curve", self.pulse_curve, tuple(PULSE_CURVES)),
             pulse=None if self.pulse is None else _pulse_dict(check_pulse(self.pulse)),
             window=None if self.window is None else list(check_window(self.window)),
             plot_window_s=_number("plot_window_s", self.plot_window_s, *PLOT_WINDOW_LIMITS_S),

@@ -28,6 +28,7 @@ from cpg.constants import (
     GAITS,
     LAYER_LIMITS,
     LEG_OF_PAIR,
+    PULSE_CURVES,
     PULSE_LIMITS,
     STRATEGY_LABELS,
     Couplings,
@@ -199,6 +200,12 @@ class DashboardView:
                     for k, (lo, hi) in PULSE_LIMITS.items()
                 }
                 self.pulse_neurons = [gui.add_checkbox(f"stimulate neuron {n}", n in (1, 3)) for n in (1, 2, 3, 4)]
+                self.pulse_curve = gui.add_dropdown(
+                    "pulse edges", tuple(PULSE_CURVES), initial_value=s.pulse_curve,
+                    hint="authors: the authors' released code (default); paper_text: Appendix C's "
+                         "log10 over one decade. Applies to every Power Pair from now on.",
+                )
+                self.pulse_curve.on_update(lambda _: self._put(lambda: cmd.SetPulseCurve(self.pulse_curve.value)))
             with gui.add_folder("Wait interval of F(x1)", expand_by_default=False):
                 self.window_lo = gui.add_number("from", 0.0, min=0.0, max=2.0, step=0.001)
                 self.window_hi = gui.add_number("to", 2.0, min=0.0, max=2.0, step=0.001)
@@ -389,6 +396,7 @@ class DashboardView:
         if strategy in ("power_pair", "wait_power_pair") or (strategy is None and self._paper_strategy(target) in ("power_pair", "wait_power_pair")):
             pulse = {k: float(h.value) for k, h in self.pulse_inputs.items()}
             pulse["neurons"] = [n for n, box in zip((1, 2, 3, 4), self.pulse_neurons) if box.value]
+            pulse["curve"] = self.pulse_curve.value
         if strategy in ("wait_switch", "wait_power_pair") or (strategy is None and self._paper_strategy(target) in ("wait_switch", "wait_power_pair")):
             window = (float(self.window_lo.value), float(self.window_hi.value))
         if strategy is None:
@@ -556,11 +564,13 @@ class DashboardView:
             raise ValueError("settings file: not UTF-8 text") from None
         s = cmd.Settings.from_json(text)
         commands = [cmd.Reset(s.gait), cmd.SetLayers(s.hip, s.knee), cmd.SetCouplings(s.couplings),
-                    cmd.SetSpeed(s.speed), cmd.SetMapping(s.mapping), cmd.SetAutoReset(s.auto_reset)]
+                    cmd.SetSpeed(s.speed), cmd.SetMapping(s.mapping), cmd.SetAutoReset(s.auto_reset),
+                    cmd.SetPulseCurve(s.pulse_curve)]
         for command in commands:
             self.commands.put(command)
         with self._gui_lock:
             self.strategy.value = STRATEGY_TEXT[s.strategy]
+            self.pulse_curve.value = s.pulse_curve
             self.speed.value = float(s.speed)
             self.mapping.value = cmd.MAPPING_LABELS[s.mapping]
             self.auto_reset.value = s.auto_reset
@@ -596,9 +606,11 @@ class DashboardView:
         s.follow_camera = bool(self.follow_camera)
         s.shadows = bool(self.shadows_on)
         s.environment_light = bool(self.environment_on)
+        s.pulse_curve = self.pulse_curve.value
         if self.use_edited.value:
             s.pulse = {k: float(h.value) for k, h in self.pulse_inputs.items()}
             s.pulse["neurons"] = [n for n, box in zip((1, 2, 3, 4), self.pulse_neurons) if box.value]
+            s.pulse["curve"] = self.pulse_curve.value
             s.window = [float(self.window_lo.value), float(self.window_hi.value)]
         return s
 

@@ -29,8 +29,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from cpg.constants import GAITS, PERTURBATIONS, Couplings, LayerDrive
-from cpg.transitions import f_of_x1, plan_for
+from cpg.constants import EARLY_CHECK_S, GAITS, LATE_CHECK_S, PERTURBATIONS, Couplings, LayerDrive
+from cpg.transitions import f_of_x1, label_at, plan_for, verdict
 from robots.frames import roll_pitch_yaw_xyzw
 
 from . import commands as cmd
@@ -100,6 +100,24 @@ class Marks:
     command_s: float | None = None
     execute_s: float | None = None
     window: tuple[float, float] | None = None
+    target: str | None = None
+    switch_s: float | None = None
+    """When the target's parameters took effect."""
+    early: str | None = None
+    """The classifier's label EARLY_CHECK_S after the switch (None until then)."""
+    late: str | None = None
+    """The same at LATE_CHECK_S."""
+
+    def checks_text(self) -> str:
+        """The early and late outcome of the last transition, as the readout shows it."""
+        if self.switch_s is None or self.target is None:
+            return ""
+        early = self.early or "pending"
+        late = self.late or "pending"
+        text = f"at {EARLY_CHECK_S:g} s: {early}, at {LATE_CHECK_S:g} s: {late}"
+        if self.late is not None:
+            text += f" ({verdict(self.early, self.late, self.target)})"
+        return text
 
 
 class SimulationLoop:
@@ -155,6 +173,7 @@ class SimulationLoop:
             net.set_layers(hip=LayerDrive(**s.hip), knee=LayerDrive(**s.knee))
         if s.couplings != asdict(Couplings()):
             net.set_couplings(Couplings(**s.couplings))
+        net.pulse_curve = s.pulse_curve
 
     # --------------------------------------------------------------- thread
     def start(self) -> None:
@@ -294,7 +313,8 @@ class SimulationLoop:
                 plan = plan_for(source, c.target, c.strategy, c.pulse, c.window)
             net.command(c.target, plan)
             used = getattr(net, "plan", None) or plan or plan_for(source, c.target)
-            self.marks = Marks(command_s=net.t_s, execute_s=None, window=getattr(used, "window", None))
+            self.marks = Marks(command_s=net.t_s, execute_s=None, window=getattr(used, "window", None),
+                               target=c.target)
             self.readout.gait_command = c.target
         elif isinstance(c, cmd.SetLayers):
             net.set_layers(hip=c.hip, knee=c.knee)
@@ -325,6 +345,8 @@ class SimulationLoop:
             self.readout.mapping = c.mapping
         elif isinstance(c, cmd.SetAutoReset):
             self.auto_reset = c.enabled
+        elif isinstance(c, cmd.SetPulseCurve):
+            net.pulse_curve = c.curve
         else:  # pragma: no cover - Commands.put admits only the types above
             raise ValueError(f"command {c!r}: unknown")
 
@@ -383,6 +405,7 @@ class SimulationLoop:
                     self.apply_commands()
         if done > 0:
             self._record_network()
+            self._check_outcome()
             self._state = self._latest_state
         self.timings_s["physics"] += time.perf_counter() - t_start
         if self.playing:
@@ -412,6 +435,25 @@ class SimulationLoop:
             raise FloatingPointError(f"network state is not finite at t = {self.sim.t_s:.3f} s: x = {x}")
         self._record()
         self._note_execution()
+
+    def _check_outcome(self) -> None:
+        """Read the early and late outcome of the last transition once their times pass."""
+        m = self.marks
+        if m.command_s is None or m.late is not None:
+            return
+        if m.switch_s is None:
+            switch_s = self.sim.network.switch_time_s
+            if switch_s is None or switch_s < m.command_s - 1e-9:
+                return
+            m.switch_s = float(switch_s)
+        rows = self.network_rows.last(LATE_CHECK_S + 1.0)
+        if not len(rows):
+            return
+        recorded_s = float(rows[-1, 0])  # the neuron rows lag the simulation by up to one batch
+        for name, after in (("early", EARLY_CHECK_S), ("late", LATE_CHECK_S)):
+            if getattr(m, name) is None and recorded_s >= m.switch_s + after - 0.5 / NETWORK_RATE_HZ:
+                label = label_at(rows[:, 0], rows[:, 1:9], m.switch_s, after - 0.5 / NETWORK_RATE_HZ)
+                setattr(m, name, label or "no data")
 
     def _note_execution(self) -> None:
         if self.marks.command_s is None or self.marks.execute_s is not None:
@@ -529,7 +571,8 @@ class SimulationLoop:
         if events and events[-1].kind == "cancel":
             status = f"cancelled: {events[-1].detail}"
         elif status.startswith("executed") and self.marks.execute_s is not None:
-            status += f"; gait seen since: {r.reading}"
+            checks = self.marks.checks_text()
+            status += f"; {checks}" if checks else f"; gait seen since: {r.reading}"
         r.transition = status
         r.hip = {k: float(getattr(net.hip, k)) for k in cmd.LAYER_FIELDS}
         r.knee = {k: float(getattr(net.knee, k)) for k in cmd.LAYER_FIELDS}
@@ -579,6 +622,7 @@ class SimulationLoop:
         out.knee = {k: float(getattr(net.knee, k)) for k in cmd.LAYER_FIELDS}
         out.couplings = asdict(net.couplings)
         out.auto_reset = self.auto_reset
+        out.pulse_curve = net.pulse_curve
         return out.validate()
 
 

@@ -12,7 +12,8 @@ import math
 import numba
 import numpy as np
 
-_LOG10 = math.log(10.0)
+from .pulse import pulse_drive
+
 # Fast-math without the no-NaN and no-Inf assumptions, so that the finiteness check stays.
 _FAST = {"reassoc", "contract", "afn", "arcp", "nsz"}
 
@@ -25,22 +26,8 @@ def _logistic(u):
     return e / (1.0 + e)
 
 
-@numba.njit(cache=True, fastmath=_FAST, error_model="numpy", inline="always")
-def _pulse_drive(tau, duration, rise_fraction, fall_fraction, start, peak, end):
-    rise_s = rise_fraction * duration
-    fall_s = fall_fraction * duration
-    if tau < rise_s:
-        return start + (peak - start) * math.log(1.0 + 9.0 * tau / rise_s) / _LOG10
-    if tau < duration - fall_s:
-        return peak
-    u = (tau - (duration - fall_s)) / fall_s
-    if u > 1.0:
-        u = 1.0
-    return end - (peak - end) * math.log(0.1 + 0.9 * u) / _LOG10
-
-
 @numba.njit(cache=True, fastmath=_FAST, error_model="numpy")
-def _derivative(s, out, n, t, a, f, k1, k2, w, links, origin, p_start, p_dur, p_rise, p_fall, p_peak, p_end, p_mask, b, p, q):
+def _derivative(s, out, n, t, a, f, k1, k2, w, links, origin, p_start, p_dur, p_rise, p_fall, p_peak, p_end, p_mask, p_curve, b, p, q):
     tau = t - p_start[n]
     pulsing = tau >= 0.0 and tau < p_dur[n]
     last_k2 = math.nan
@@ -53,7 +40,7 @@ def _derivative(s, out, n, t, a, f, k1, k2, w, links, origin, p_start, p_dur, p_
                 coupling += w[n, j, i] * s[0, j]
         drive = f[n, i]
         if pulsing and p_mask[n, i] > 0.0:
-            drive = _pulse_drive(tau, p_dur[n], p_rise[n], p_fall[n], f[n, i], p_peak[n, i], p_end[n, i])
+            drive = pulse_drive(tau, p_dur[n], p_rise[n], p_fall[n], f[n, i], p_peak[n, i], p_end[n, i], p_curve[n])
         sine = 0.0
         if k1[n, i] != 0.0:
             if k2[n, i] != last_k2:  # neurons of a layer usually share k2: one sin per layer
@@ -168,5 +155,5 @@ def kernel_args(params) -> tuple:
         c(params.pulse_start_s, float), c(params.pulse_duration_s, float),
         c(params.pulse_rise_fraction, float), c(params.pulse_fall_fraction, float),
         c(params.pulse_peak_drive, float), c(params.pulse_end_drive, float),
-        c(params.pulse_mask, float), float(st.adaptation), float(st.y_rate_per_s), float(st.z_rate_per_s),
+        c(params.pulse_mask, float), c(params.pulse_curve, float), float(st.adaptation), float(st.y_rate_per_s), float(st.z_rate_per_s),
     )

@@ -17,6 +17,10 @@ import numpy as np
 from .constants import (
     COUPLING_LIMIT,
     DEFAULT_DT_S,
+    DEFAULT_PULSE_CURVE,
+    EARLY_CHECK_S,
+    LATE_CHECK_S,
+    PULSE_CURVES,
     GAIT_NAMES,
     MAX_DT_S,
     NO_WAIT_STRATEGIES,
@@ -202,7 +206,8 @@ def _plan_from_args(args):
         pulse = list(args.pulse)
         if args.neurons is not None:
             pulse.append(tuple(args.neurons))
-    return plan_for(args.source, args.target, args.strategy, pulse=pulse, window=args.window)
+    return plan_for(args.source, args.target, args.strategy, pulse=pulse, window=args.window,
+                    pulse_curve=args.pulse_curve)
 
 
 def cmd_transition(args) -> int:
@@ -210,14 +215,17 @@ def cmd_transition(args) -> int:
 
     if args.source == args.target:
         raise InputError(f"--from {args.source} --to {args.target}: the gaits must differ")
-    if not args.command_time < args.duration:
+    if args.duration is not None and not args.command_time < args.duration:
         raise InputError(
             f"command time = {args.command_time} s: must be < duration = {args.duration} s"
         )
+    if not args.late > args.after:
+        raise InputError(f"--late {args.late} s: must be > --after {args.after} s")
     plan = _plan_from_args(args)
     result = run_transition(
         args.source, args.target, args.command_time, plan=plan, dt_s=args.dt,
         duration_s=args.duration, clock_restart=not args.literal_clock,
+        after_s=args.after, late_after_s=args.late,
     )
     if args.out:
         write_csv(args.out, result.t_s, result.x)
@@ -225,7 +233,7 @@ def cmd_transition(args) -> int:
     if plan.pulse is not None:
         p = plan.pulse
         pulse = {"gain_ratio": p.gain_ratio, "duration_s": p.duration_s, "rise_fraction": p.rise_fraction,
-                 "fall_fraction": p.fall_fraction, "neurons": list(p.neurons)}
+                 "fall_fraction": p.fall_fraction, "neurons": list(p.neurons), "curve": p.curve}
     r = result.reading
     data = {
         "source": plan.source, "target": plan.target, "strategy": plan.strategy,
@@ -236,15 +244,23 @@ def cmd_transition(args) -> int:
         "F_at_command": _finite_or_none(result.f_at_command),
         "F_at_execution": _finite_or_none(result.f_at_execution),
         "outcome": result.outcome, "success": result.success,
+        "early_outcome": result.early_outcome, "late_outcome": result.late_outcome,
+        "after_s": args.after, "late_after_s": args.late, "verdict": result.verdict,
         "lags": None if r is None else [_finite_or_none(v) for v in r.lags],
         "period_s": None if r is None else _finite_or_none(r.period_s),
-        "duration": args.duration, "dt": args.dt, "clock_restart": not args.literal_clock,
+        "duration": float(result.t_s[-1]), "dt": args.dt, "clock_restart": not args.literal_clock,
     }
     _write_json(args.json, data)
     ex = "never (window not reached)" if data["execution_time"] is None else f"{data['execution_time']:.4f} s"
-    print(f"{plan.source} -> {plan.target} by {plan.strategy}: command {args.command_time:.4f} s "
-          f"(F = {result.f_at_command:.3f}), executed {ex}; outcome {result.outcome}"
-          + (" (success)" if result.success else " (failure)"))
+
+    def check(label, after):
+        return f"{label or 'beyond the trace'} at {after:g} s"
+
+    curve = f", {plan.pulse.curve} pulse curve" if plan.pulse is not None else ""
+    print(f"{plan.source} -> {plan.target} by {plan.strategy}{curve}: command {args.command_time:.4f} s "
+          f"(F = {result.f_at_command:.3f}), executed {ex}; "
+          f"{check(result.early_outcome, args.after)}, {check(result.late_outcome, args.late)} "
+          f"after the target took effect: {result.verdict}")
     return 0
 
 
@@ -263,22 +279,31 @@ def cmd_table(args) -> int:
             pairs.append(pair)
     if not args.entry_margin < 1.0:
         raise InputError(f"entry margin = {args.entry_margin}: allowed range is [0, 1)")
+    if not args.late > args.after:
+        raise InputError(f"--late {args.late} s: must be > --after {args.after} s")
     bar, update = _progress_bar(1, "table")
     try:
         table = success_table(n_trials=args.trials, pairs=pairs, variants=variants, settle_s=args.settle,
-                              after_s=args.after, dt_s=args.dt, entry_margin=args.entry_margin,
-                              progress=update)
+                              after_s=args.after, late_after_s=args.late, dt_s=args.dt,
+                              entry_margin=args.entry_margin, progress=update, pulse_curve=args.pulse_curve)
     finally:
         bar.close()
     data = table.to_dict()
     data["paper_claim"] = "every transition succeeds with its strategy (section 'Gait transition strategy')"
+    data["command"] = "python -m cpg " + " ".join(sys.argv[1:])
     _write_json(args.json, data)
     claim = np.where(np.eye(len(GAIT_NAMES), dtype=bool), np.nan, 1.0)
-    print(f"Success rates: {args.trials} command times per transition, outcome {args.after:g} s after execution")
+    print(f"Success rates: {args.trials} command times per transition, outcome {args.after:g} s (early) and "
+          f"{args.late:g} s (late) after the target takes effect; Power Pair edges: {table.settings['pulse_curve']}")
     print(format_matrix(claim, "paper's claim (S.1-S.4): every transition succeeds"))
     for v in variants:
         print()
-        print(format_matrix(table.matrix(v), VARIANT_TITLES[v]))
+        print(format_matrix(table.matrix(v), VARIANT_TITLES[v] + f", early ({args.after:g} s)"))
+        print(format_matrix(table.matrix(v, late=True), VARIANT_TITLES[v] + f", late ({args.late:g} s)"))
+        settling = [e for e in table.entries if e.variant == v and e.n_settling]
+        if settling:
+            print("settling (unstable early, the target late): "
+                  + ", ".join(f"{e.source}->{e.target} {e.n_settling}" for e in settling))
     if "found" in variants:
         print()
         print("windows of F(x1): paper vs found (from the no-wait outcome map)")
@@ -292,6 +317,7 @@ def cmd_table(args) -> int:
 
 def cmd_windows(args) -> int:
     from .sweeps import find_window
+    from .transitions import verdict_counts
 
     if args.source == args.target:
         raise InputError(f"--from {args.source} --to {args.target}: the gaits must differ")
@@ -300,12 +326,14 @@ def cmd_windows(args) -> int:
     try:
         best, ivs, m = find_window(args.source, args.target, n_commands=args.trials, progress=update,
                                    strategy=args.strategy, settle_s=args.settle, after_s=args.after,
-                                   dt_s=args.dt)
+                                   late_after_s=args.late, dt_s=args.dt, pulse_curve=args.pulse_curve)
     finally:
         bar.close()
     strategy = m.strategy
+    late = m.late_success
     print(f"{args.source} -> {args.target} by {strategy} without waiting: {m.n_trials} commands, "
-          f"success {100 * m.success_rate:.1f}%; outcomes {m.counts()}")
+          f"success {100 * m.success_rate:.1f}% at {args.after:g} s, {100 * late.mean():.1f}% at {args.late:g} s; "
+          f"outcomes {m.counts()}; verdicts {verdict_counts(m.verdicts)}")
     print(f"paper's strategy {paper.strategy}, window {list(paper.window) if paper.window else 'none'}")
     if not ivs:
         print("no successful interval of F(x1)")
@@ -397,6 +425,17 @@ def build_parser() -> argparse.ArgumentParser:
     def add_dt(p):
         p.add_argument("--dt", type=_dt, default=DEFAULT_DT_S, help=f"RK4 step in s, (0, {MAX_DT_S:g}] (default {DEFAULT_DT_S:g})")
 
+    def add_pulse_curve(p):
+        p.add_argument("--pulse-curve", choices=tuple(PULSE_CURVES), default=None,
+                       help=f"shape of the Power Pair edges (default {DEFAULT_PULSE_CURVE}: the authors' code; "
+                            "paper_text: Appendix C's text)")
+
+    def add_checks(p):
+        p.add_argument("--after", type=_positive, default=EARLY_CHECK_S,
+                       help=f"early outcome this long after the target takes effect, s (default {EARLY_CHECK_S:g})")
+        p.add_argument("--late", type=_positive, default=LATE_CHECK_S,
+                       help=f"late outcome, s (> --after; default {LATE_CHECK_S:g})")
+
     p = sub.add_parser("simulate", help="run one gait from Table 'initial state' and write x1..x8 as CSV")
     p.add_argument("--gait", choices=GAIT_NAMES, default="walk")
     p.add_argument("--duration", type=_positive, default=2.0, help="simulated time in s (default 2)")
@@ -408,13 +447,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--from", dest="source", choices=GAIT_NAMES, required=True)
     p.add_argument("--to", dest="target", choices=GAIT_NAMES, required=True)
     p.add_argument("--command-time", type=_non_negative, default=1.0, help="when the command is given, s")
-    p.add_argument("--duration", type=_positive, default=3.0, help="end of the trace, s (> command time)")
+    p.add_argument("--duration", type=_positive, default=None,
+                   help="end of the trace, s (> command time; default: the late check)")
     add_dt(p)
     p.add_argument("--strategy", choices=STRATEGY_NAMES, default=None, help="default: the paper's for this pair")
     p.add_argument("--window", type=_non_negative, nargs=2, metavar=("LO", "HI"), help="F(x1) window of a Wait strategy")
     p.add_argument("--pulse", type=_positive, nargs=4, metavar=("R_P", "T_P", "ETA_R", "ETA_F"), help="Power Pair pulse")
     p.add_argument("--neurons", type=int, nargs="+", help="stimulated hip neurons (1-4) with --pulse")
     p.add_argument("--literal-clock", action="store_true", help="keep t absolute in the sinusoid (no clock restart)")
+    add_pulse_curve(p)
+    add_checks(p)
     p.add_argument("--out", help="CSV trace file")
     p.add_argument("--json", help="JSON result file (strategy, command_time, execution_time, outcome, ...)")
     p.set_defaults(func=cmd_transition)
@@ -423,7 +465,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--trials", type=_count, default=500, help="command times per transition (default 500)")
     p.add_argument("--variants", nargs="+", choices=("paper", "switch", "found"))
     p.add_argument("--settle", type=_non_negative, default=10.0, help="source gait settling time, s (default 10)")
-    p.add_argument("--after", type=_positive, default=4.0, help="outcome read this long after execution, s (default 4)")
+    add_checks(p)
+    add_pulse_curve(p)
     p.add_argument("--pairs", nargs="+", metavar="FROM->TO", help="only these transitions, e.g. walk->trot")
     p.add_argument("--entry-margin", type=_non_negative, default=0.0,
                    help="(c): move a found window's entry end inwards by this fraction of its width")
@@ -438,7 +481,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="strategy without waiting (default: the paper's, without its wait)")
     p.add_argument("--trials", type=_count, default=500)
     p.add_argument("--settle", type=_non_negative, default=10.0)
-    p.add_argument("--after", type=_positive, default=4.0)
+    add_checks(p)
+    add_pulse_curve(p)
     add_dt(p)
     p.add_argument("--json", help="JSON file with the map and intervals")
     p.set_defaults(func=cmd_windows)

@@ -199,6 +199,15 @@ PULSE_LIMITS: Mapping[str, tuple[float, float]] = MappingProxyType(
     }
 )
 
+# Outcome checks of a transition (ours: the paper shows each transition for two seconds and
+# judges Table 6 over 10-11 s commands without saying when; these are the times we read).
+EARLY_CHECK_S = 4.0
+"""The early outcome: the classifier's label this long after the target parameters take effect."""
+LATE_CHECK_S = 10.0
+"""The late outcome, read the same way; "unstable" early and the target late is "settling"."""
+CHECK_SPAN_S = 2.0
+"""Each check classifies the last CHECK_SPAN_S of x before it."""
+
 DEFAULT_DT_S = 1e-4
 """RK4 step the paper's authors use; outcomes measured here are unchanged up to 1e-3 s."""
 MAX_DT_S = 1e-3
@@ -226,6 +235,34 @@ STRATEGY_LABELS: Mapping[str, str] = MappingProxyType(
 )
 
 
+PULSE_CURVES: Mapping[str, str] = MappingProxyType(
+    {
+        "authors": (
+            "the authors' released implementation (stein/implementations.py, cal_f): each edge "
+            "follows log10(1 + t / r) / log10(1 + T_edge / r), r = AUTHORS_PULSE_RESOLUTION_S, "
+            "about 3.2 decades of log10 at the paper's parameters"
+        ),
+        "paper_text": (
+            "Appendix C's text, eq. (rising edge falling edge): rising y = log10(x), x in [1, 10]; "
+            "falling y = log_0.1(x), x in [0.1, 1]: one decade of log10 over each edge"
+        ),
+    }
+)
+"""Shapes of the Power Pair's edges (Appendix C). The paper's text and its authors' code
+disagree; "authors" produced the paper's results and is the default. See docs/reproduction.md."""
+DEFAULT_PULSE_CURVE = "authors"
+AUTHORS_PULSE_RESOLUTION_S = 1e-4
+"""Time step of the authors' tabulated edges (one log10 value per RK step of 1e-4 s). Kept
+fixed here so that the "authors" curve is one function of time at any integration step."""
+
+
+def check_pulse_curve(name: str) -> str:
+    """``name`` if it is one of :data:`PULSE_CURVES`, else a one-line ValueError."""
+    if name not in PULSE_CURVES:
+        raise ValueError(f"pulse curve {name!r}: allowed are {', '.join(PULSE_CURVES)}")
+    return name
+
+
 @dataclass(frozen=True)
 class PowerPairPulse:
     """Shape of a Power Pair stimulation (Appendix C, Fig. "driving signals")."""
@@ -240,9 +277,12 @@ class PowerPairPulse:
     """Duty cycle of the falling edge, T_F / T_P (paper: eta_F)."""
     neurons: tuple[int, ...]
     """Stimulated hip neurons, 1-based."""
+    curve: str = DEFAULT_PULSE_CURVE
+    """Shape of both edges, one of :data:`PULSE_CURVES` (the paper gives no symbol)."""
 
     def __post_init__(self) -> None:
         _check_finite(self)
+        check_pulse_curve(self.curve)
         _check_ranges(self, PULSE_LIMITS)
         if self.rise_fraction + self.fall_fraction > 1.0 + 1e-12:
             raise ValueError(

@@ -21,10 +21,12 @@ from .constants import (
     GAITS,
     PULSE_STRATEGIES,
     WAITING_STRATEGIES,
+    DEFAULT_PULSE_CURVE,
     Couplings,
     LayerDrive,
     TransitionPlan,
     check_gait,
+    check_pulse_curve,
 )
 from .network import coupling_weights, gait_params, layer_params, with_pulse
 from .integrate import check_record_every, steps_in
@@ -70,8 +72,10 @@ class LiveNetwork:
         dt_s: float = DEFAULT_DT_S,
         couplings: Couplings = Couplings(),
         clock_restart: bool = True,
+        pulse_curve: str = DEFAULT_PULSE_CURVE,
     ):
         check_gait(gait)
+        self.pulse_curve = pulse_curve
         if not isinstance(couplings, Couplings):
             raise ValueError(f"couplings {couplings!r}: give a cpg.constants.Couplings")
         self.clock_restart = bool(clock_restart)
@@ -97,6 +101,7 @@ class LiveNetwork:
         self._not_ready_step = -1  # step at which a wait last found F(x1) outside its window
         self._pulse_end_step = -1
         self._executed_t_s: float | None = None
+        self._switched_t_s: float | None = None
 
     def _params(self, hip: LayerDrive, knee: LayerDrive):
         return layer_params(hip, knee, 1, self.couplings, clock_origin_s=self.stepper.params.clock_origin_s)
@@ -122,6 +127,22 @@ class LiveNetwork:
     def window(self) -> tuple[float, float] | None:
         """The F(x1) window being waited for, or None when not waiting."""
         return self.plan.window if self.status == "waiting" and self.plan is not None else None
+
+    @property
+    def pulse_curve(self) -> str:
+        """Edges of the Power Pair pulses of the plans this network makes itself (commands
+        without a plan), one of :data:`cpg.constants.PULSE_CURVES`; a plan given to
+        :meth:`command` keeps its own."""
+        return self._pulse_curve
+
+    @pulse_curve.setter
+    def pulse_curve(self, name: str) -> None:
+        self._pulse_curve = check_pulse_curve(name)
+
+    @property
+    def switch_time_s(self) -> float | None:
+        """When the last commanded transition's target parameters took effect (None before)."""
+        return self._switched_t_s
 
     @property
     def _step(self) -> int:
@@ -165,11 +186,12 @@ class LiveNetwork:
         if target == self.gait:
             return
         if plan is None:
-            plan = plan_for(self.gait, target)
+            plan = plan_for(self.gait, target, pulse_curve=self.pulse_curve)
         elif plan.source != self.gait:
             raise ValueError(f"plan is from {plan.source!r}, but the gait in effect is {self.gait!r}")
         self.plan = plan
         self._executed_t_s = None
+        self._switched_t_s = None
         self._event("command", f"{plan.source} -> {plan.target} by {plan.strategy}")
         if plan.strategy in WAITING_STRATEGIES:
             self.status = "waiting"
@@ -213,6 +235,7 @@ class LiveNetwork:
             self.status = "idle"
 
     def _take_target(self) -> None:
+        self._switched_t_s = self.t_s
         self._set_gait_fields(self.plan.target)
         self.stepper.set_params(self._params(self.hip, self.knee), restart_clock=self.clock_restart)
 

@@ -13,6 +13,7 @@ import numpy as np
 
 from .constants import (
     BOTTOM_RING,
+    DEFAULT_PULSE_CURVE,
     GAITS,
     HIP_NEURONS,
     N_NEURONS,
@@ -25,6 +26,7 @@ from .constants import (
     SteinConstants,
     check_gait,
 )
+from .pulse import curve_code, pulse_drive
 
 STEIN = SteinConstants()
 N_HIP = len(HIP_NEURONS)
@@ -87,6 +89,7 @@ class NetworkParams:
     pulse_peak_drive: np.ndarray  # (n, 8), R_P times the source f^h
     pulse_end_drive: np.ndarray  # (n, 8), the target f^h the falling edge ends at
     pulse_mask: np.ndarray  # (n, 8), 1.0 on stimulated neurons
+    pulse_curve: np.ndarray  # (n,), code of the edge shape (cpg.pulse.curve_code)
     stein: SteinConstants = STEIN
 
     @property
@@ -157,6 +160,7 @@ def layer_params(
         pulse_peak_drive=drive.copy(),
         pulse_end_drive=drive.copy(),
         pulse_mask=np.zeros((n_trials, N_NEURONS)),
+        pulse_curve=np.full(n_trials, curve_code(DEFAULT_PULSE_CURVE)),
     )
 
 
@@ -184,6 +188,7 @@ def with_pulse(
         pulse_peak_drive=pulse.gain_ratio * params.drive,
         pulse_end_drive=np.broadcast_to(np.asarray(end_drive, float), (n, N_NEURONS)).copy(),
         pulse_mask=mask,
+        pulse_curve=np.full(n, curve_code(pulse.curve)),
     )
 
 
@@ -193,39 +198,13 @@ def logistic(u: np.ndarray) -> np.ndarray:
     return np.where(u >= 0, 1.0 / (1.0 + e), e / (1.0 + e))
 
 
-def pulse_curve(
-    tau_s: np.ndarray,
-    duration_s: np.ndarray,
-    rise_fraction: np.ndarray,
-    fall_fraction: np.ndarray,
-    start_drive: np.ndarray,
-    peak_drive: np.ndarray,
-    end_drive: np.ndarray,
-) -> np.ndarray:
-    """f^h during a Power Pair pulse at time tau_s after its start (Appendix C, eq. rising/falling edge).
-
-    Rises along log10(x), x in [1, 10], from start_drive to peak_drive over
-    eta_R T_P; holds; falls along log_0.1(x), x in [0.1, 1], to end_drive over
-    the last eta_F T_P. Arguments broadcast against each other.
-    """
-    tau = np.asarray(tau_s, float)
-    rise_s = rise_fraction * duration_s
-    fall_s = fall_fraction * duration_s
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u_rise = np.clip(np.where(rise_s > 0, tau / rise_s, 1.0), 0.0, 1.0)
-        u_fall = np.clip(np.where(fall_s > 0, (tau - (duration_s - fall_s)) / fall_s, 0.0), 0.0, 1.0)
-    rising = start_drive + (peak_drive - start_drive) * np.log10(1.0 + 9.0 * u_rise)
-    falling = end_drive + (peak_drive - end_drive) * (-np.log10(0.1 + 0.9 * u_fall))
-    return np.where(tau < rise_s, rising, np.where(tau < duration_s - fall_s, peak_drive, falling))
-
-
 def effective_drive(params: NetworkParams, t_s: float) -> np.ndarray:
     """The amplitude f of every neuron at time t_s, with any Power Pair pulse applied. Shape (n, 8)."""
     tau = t_s - params.pulse_start_s
     active = (tau >= 0.0) & (tau < params.pulse_duration_s)
     if not np.any(active & (params.pulse_mask.sum(axis=1) > 0)):
         return params.drive
-    curve = pulse_curve(
+    curve = pulse_drive(
         tau[:, None],
         params.pulse_duration_s[:, None],
         params.pulse_rise_fraction[:, None],
@@ -233,6 +212,7 @@ def effective_drive(params: NetworkParams, t_s: float) -> np.ndarray:
         params.drive,
         params.pulse_peak_drive,
         params.pulse_end_drive,
+        params.pulse_curve[:, None],
     )
     use = active[:, None] & (params.pulse_mask > 0)
     return np.where(use, curve, params.drive)

@@ -25,7 +25,10 @@ from . import _kernel
 from .classify import GaitReading, circular_difference, classify_batch
 from .constants import (
     DEFAULT_DT_S,
+    DEFAULT_PULSE_CURVE,
+    EARLY_CHECK_S,
     GAIT_NAMES,
+    LATE_CHECK_S,
     GAITS,
     NO_WAIT_STRATEGIES,
     PAPER_TRANSITIONS,
@@ -39,7 +42,7 @@ from .constants import (
 )
 from .integrate import check_dt, integrate
 from .network import NetworkParams, coupling_weights, gait_params, layer_params
-from .transitions import plan_for, run_transitions
+from .transitions import plan_for, run_transitions, verdict, verdict_counts
 
 Progress = Callable[[int, int], None]
 """progress(done, total): called after each finished piece of work."""
@@ -235,11 +238,26 @@ class OutcomeMap:
     f_at_command: np.ndarray
     f_at_execution: np.ndarray
     outcome: list[str]
-    """Early outcome: the classifier's label after_s after execution."""
+    """Early outcome: the classifier's label after_s after the target takes effect."""
     late_outcome: list[str] | None
+    """Late outcome, late_after_s after it (None if not run)."""
     success: np.ndarray
+    """Early outcome equals the target (what the successful intervals are drawn from)."""
     settle_s: float
     after_s: float
+    late_after_s: float | None = None
+
+    @property
+    def verdicts(self) -> list[str]:
+        """Success / settling / failure of each trial (:func:`cpg.transitions.verdict`)."""
+        late = self.late_outcome or [None] * len(self.outcome)
+        return [verdict(e, l, self.target) for e, l in zip(self.outcome, late)]
+
+    @property
+    def late_success(self) -> np.ndarray | None:
+        if self.late_outcome is None:
+            return None
+        return np.array([o == self.target for o in self.late_outcome], dtype=bool)
 
     @property
     def n_trials(self) -> int:
@@ -249,8 +267,9 @@ class OutcomeMap:
     def success_rate(self) -> float:
         return float(self.success.mean()) if self.success.size else math.nan
 
-    def counts(self) -> dict[str, int]:
-        return dict(Counter(self.outcome).most_common())
+    def counts(self, late: bool = False) -> dict[str, int]:
+        labels = self.late_outcome if late else self.outcome
+        return dict(Counter(labels or []).most_common())
 
     def intervals(self, **kwargs) -> list[FInterval]:
         return successful_intervals(self.f_at_command, self.success, **kwargs)
@@ -261,15 +280,19 @@ class OutcomeMap:
             "window": list(self.window) if self.window else None,
             "n_trials": self.n_trials, "n_success": int(self.success.sum()),
             "success_rate": self.success_rate, "outcomes": self.counts(),
-            "settle_s": self.settle_s, "after_s": self.after_s,
+            "settle_s": self.settle_s, "after_s": self.after_s, "late_after_s": self.late_after_s,
+            "late_outcomes": None if self.late_outcome is None else self.counts(late=True),
+            "n_success_late": None if self.late_outcome is None else int(self.late_success.sum()),
+            "verdicts": verdict_counts(self.verdicts),
         }
         if trials:
+            late = self.late_outcome or [None] * self.n_trials
             d["trials"] = [
                 {"command_time": float(c), "execution_time": float(e), "F_command": float(fc),
-                 "F_execution": float(fe), "outcome": o, "success": bool(s)}
-                for c, e, fc, fe, o, s in zip(self.command_times_s, self.execution_times_s,
-                                              self.f_at_command, self.f_at_execution,
-                                              self.outcome, self.success)
+                 "F_execution": float(fe), "outcome": o, "late_outcome": lo, "verdict": v, "success": bool(s)}
+                for c, e, fc, fe, o, lo, v, s in zip(self.command_times_s, self.execution_times_s,
+                                                     self.f_at_command, self.f_at_execution,
+                                                     self.outcome, late, self.verdicts, self.success)
             ]
         return d
 
@@ -281,7 +304,7 @@ def outcome_map(
     n_commands: int = 500,
     span_s: float | None = None,
     settle_s: float = 10.0,
-    after_s: float = 4.0,
+    after_s: float = EARLY_CHECK_S,
     late_after_s: float | None = None,
     dt_s: float = DEFAULT_DT_S,
     pulse=None,
@@ -289,12 +312,13 @@ def outcome_map(
     clock_restart: bool = True,
     chunk: int = 100,
     progress: Progress | None = None,
+    pulse_curve: str | None = None,
 ) -> OutcomeMap:
     """Run one transition for ``n_commands`` evenly spaced command times and collect the outcomes.
 
     The source gait settles from Table "initial state" for ``settle_s``; the commands
     then fall over ``span_s`` (default :func:`command_span_s`, at least four cycles).
-    ``strategy`` None is the paper's; ``pulse``/``window`` override the plan's.
+    ``strategy`` None is the paper's; ``pulse``/``window``/``pulse_curve`` override the plan's.
     """
     check_gait(source), check_gait(target)
     check_dt(dt_s)
@@ -303,7 +327,7 @@ def outcome_map(
     span = command_span_s(source) if span_s is None else float(span_s)
     if not (math.isfinite(span) and span > 0):
         raise ValueError(f"span = {span_s!r} s: must be a finite number > 0")
-    plan = plan_for(source, target, strategy, pulse=pulse, window=window)
+    plan = plan_for(source, target, strategy, pulse=pulse, window=window, pulse_curve=pulse_curve)
     times = settle_s + span * np.arange(n_commands) / n_commands
     parts = []
     for k in range(0, n_commands, chunk):
@@ -315,10 +339,10 @@ def outcome_map(
         )
         if progress is not None:
             progress(min(k + chunk, n_commands), n_commands)
-    return _map_from_batches(plan, parts, settle_s, after_s)
+    return _map_from_batches(plan, parts, settle_s, after_s, late_after_s)
 
 
-def _map_from_batches(plan, parts, settle_s, after_s) -> OutcomeMap:
+def _map_from_batches(plan, parts, settle_s, after_s, late_after_s=None) -> OutcomeMap:
     def cat(name, dtype=float):
         return np.concatenate([np.asarray(getattr(b, name), dtype) for b in parts])
 
@@ -334,7 +358,7 @@ def _map_from_batches(plan, parts, settle_s, after_s) -> OutcomeMap:
         outcome=[str(v) for b in parts for v in b.outcome],
         late_outcome=late,
         success=cat("success", bool),
-        settle_s=settle_s, after_s=after_s,
+        settle_s=settle_s, after_s=after_s, late_after_s=late_after_s,
     )
 
 
@@ -389,19 +413,38 @@ class TableEntry:
     window: tuple[float, float] | None
     n_trials: int
     n_success: int
+    """Trials whose early outcome is the target."""
     outcomes: dict[str, int]
+    """Early outcomes."""
     note: str = ""
+    n_success_late: int | None = None
+    """Trials whose late outcome is the target (None without a late check)."""
+    late_outcomes: dict[str, int] | None = None
+    verdicts: dict[str, int] = field(default_factory=dict)
+    """Success / settling / failure counts (:data:`cpg.transitions.VERDICTS`)."""
 
     @property
     def rate(self) -> float:
         return self.n_success / self.n_trials if self.n_trials else math.nan
+
+    @property
+    def late_rate(self) -> float:
+        if self.n_success_late is None or not self.n_trials:
+            return math.nan
+        return self.n_success_late / self.n_trials
+
+    @property
+    def n_settling(self) -> int:
+        return self.verdicts.get("settling", 0)
 
     def to_dict(self) -> dict:
         return {
             "source": self.source, "target": self.target, "variant": self.variant,
             "strategy": self.strategy, "window": list(self.window) if self.window else None,
             "n_trials": self.n_trials, "n_success": self.n_success, "rate": self.rate,
-            "outcomes": self.outcomes, "note": self.note,
+            "n_success_late": self.n_success_late, "late_rate": self.late_rate,
+            "n_settling": self.n_settling, "verdicts": self.verdicts,
+            "outcomes": self.outcomes, "late_outcomes": self.late_outcomes, "note": self.note,
         }
 
 
@@ -416,28 +459,38 @@ class SuccessTable:
                 return e
         raise KeyError((source, target, variant))
 
-    def matrix(self, variant: str) -> np.ndarray:
-        """5x5 success rates, rows = source gait, columns = target gait (nan on the diagonal)."""
+    def matrix(self, variant: str, late: bool = False) -> np.ndarray:
+        """5x5 success rates at the early (or late) check, rows = source gait, columns = target
+        gait (nan on the diagonal)."""
         out = np.full((len(GAIT_NAMES), len(GAIT_NAMES)), np.nan)
         for e in self.entries:
             if e.variant == variant:
-                out[GAIT_NAMES.index(e.source), GAIT_NAMES.index(e.target)] = e.rate
+                out[GAIT_NAMES.index(e.source), GAIT_NAMES.index(e.target)] = e.late_rate if late else e.rate
         return out
 
     def to_dict(self) -> dict:
+        variants = list(dict.fromkeys(e.variant for e in self.entries))
         return {
             "settings": self.settings,
             "entries": [e.to_dict() for e in self.entries],
             "matrices": {
                 v: [[None if math.isnan(r) else r for r in row] for row in self.matrix(v)]
-                for v in VARIANTS
+                for v in variants
+            },
+            "late_matrices": {
+                v: [[None if math.isnan(r) else r for r in row] for row in self.matrix(v, late=True)]
+                for v in variants
             },
         }
 
 
 def _entry(m: OutcomeMap, variant: str, note: str = "") -> TableEntry:
+    late = m.late_success
     return TableEntry(m.source, m.target, variant, m.strategy, m.window, m.n_trials,
-                      int(m.success.sum()), m.counts(), note)
+                      int(m.success.sum()), m.counts(), note,
+                      n_success_late=None if late is None else int(late.sum()),
+                      late_outcomes=None if late is None else m.counts(late=True),
+                      verdicts=verdict_counts(m.verdicts))
 
 
 def success_table(
@@ -445,10 +498,12 @@ def success_table(
     pairs: Sequence[tuple[str, str]] = TRANSITION_PAIRS,
     variants: Sequence[str] = VARIANTS,
     settle_s: float = 10.0,
-    after_s: float = 4.0,
+    after_s: float = EARLY_CHECK_S,
     dt_s: float = DEFAULT_DT_S,
     entry_margin: float = 0.0,
     progress: Progress | None = None,
+    late_after_s: float | None = LATE_CHECK_S,
+    pulse_curve: str | None = None,
 ) -> SuccessTable:
     """The 20-transition success table (section "Gait transition strategy"'s claim).
 
@@ -458,7 +513,10 @@ def success_table(
     execution. Variants: "paper" (S.1-S.4 with Appendix C's windows), "switch" (plain
     Switch), "found" (the paper's strategy, windows found as :func:`find_window` does; the
     Switch map doubles as Wait & Switch's no-wait map; ``entry_margin`` see
-    :meth:`FInterval.as_window`). Runs that coincide are run once.
+    :meth:`FInterval.as_window`). Runs that coincide are run once. Every entry also
+    counts the outcome ``late_after_s`` after execution and the trials that settle
+    (unstable early, the target late); ``pulse_curve`` sets the Power Pair edges of every
+    pulse (default: the plans', :data:`cpg.constants.DEFAULT_PULSE_CURVE`).
     """
     for v in variants:
         if v not in VARIANTS:
@@ -482,13 +540,17 @@ def success_table(
         if progress is not None:
             progress(done[0] + k, total)
 
-    common = dict(n_commands=n_trials, settle_s=settle_s, after_s=after_s, dt_s=dt_s, progress=sub_progress)
+    common = dict(n_commands=n_trials, settle_s=settle_s, after_s=after_s, late_after_s=late_after_s,
+                  dt_s=dt_s, progress=sub_progress, pulse_curve=pulse_curve)
+
     maps: dict[tuple, OutcomeMap] = {}
     table = SuccessTable(settings={
-        "n_trials": n_trials, "settle_s": settle_s, "after_s": after_s, "dt_s": dt_s,
-        "entry_margin": entry_margin,
+        "n_trials": n_trials, "settle_s": settle_s, "after_s": after_s, "late_after_s": late_after_s,
+        "dt_s": dt_s, "entry_margin": entry_margin,
+        "pulse_curve": pulse_curve or DEFAULT_PULSE_CURVE,
         "command_span_s": {s: command_span_s(s) for s in GAIT_NAMES},
-        "success": "classifier label after_s after execution equals the target gait",
+        "success": "classifier label after_s (late: late_after_s) after the target takes effect equals the target gait",
+        "settling": "unstable at after_s and the target at late_after_s",
     })
     windows: dict[tuple, tuple] = {}
     for pair, kind in jobs:

@@ -28,15 +28,17 @@ times are on that clock. Neuron numbers are 1-based at interfaces.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Sequence
 
 import numpy as np
 
 from . import _kernel
-from .classify import GaitReading, classify_batch
+from .classify import UNSTABLE, GaitReading, classify_batch
 from .constants import (
+    CHECK_SPAN_S,
     DEFAULT_DT_S,
+    EARLY_CHECK_S,
     GAIT_SYMMETRIES,
     GAITS,
     HIP_NEURONS,
@@ -48,6 +50,7 @@ from .constants import (
     PowerPairPulse,
     TransitionPlan,
     check_gait,
+    check_pulse_curve,
     initial_state,
 )
 from .integrate import check_dt, check_record_every, integrate
@@ -66,6 +69,11 @@ Appendix C, [2.0, 0.1, 0.1, 0.1]. (Our default, not the paper's rule.)"""
 DEFAULT_MAX_WAIT_CYCLES = 2.0
 """A Wait strategy gives up after this many source cycles (paper period); the paper's delay
 never exceeds one cycle."""
+
+SETTLING = "settling"
+"""Verdict of a trial that reads "unstable" at the early check and the target at the late one."""
+VERDICTS = ("success", SETTLING, "failure")
+"""How a trial is counted: the target at both checks (or at the only one), settling, or anything else."""
 
 NEVER_REACHED = "window never reached"
 """Outcome of a Wait trial whose window F(x1) did not enter in time."""
@@ -89,6 +97,46 @@ def f_of_state(state: np.ndarray, params: NetworkParams, t_s: float = 0.0) -> np
     s = batch_state(state, params.n_trials)
     dx1 = vector_field(s, params, t_s)[:, 0, 0]
     return np.asarray(f_of_x1(s[:, 0, 0], dx1), float).reshape(-1)
+
+
+def verdict(early: str | None, late: str | None, target: str) -> str:
+    """"success", "settling" or "failure" of one trial from its early and late labels.
+
+    Success: the target at the early check and, if there is a late check, at the late
+    one too. Settling: "unstable" early (the classifier's 5 % stability rule, unchanged)
+    and the target late. Everything else fails.
+    """
+    if late is None:
+        return "success" if early == target else "failure"
+    if late != target:
+        return "failure"
+    if early == target:
+        return "success"
+    return SETTLING if early == UNSTABLE else "failure"
+
+
+def verdict_counts(verdicts: Sequence[str]) -> dict[str, int]:
+    """How many trials have each of :data:`VERDICTS` (all three keys, zeros kept)."""
+    return {v: sum(1 for x in verdicts if x == v) for v in VERDICTS}
+
+
+def label_at(
+    t_s: np.ndarray, x: np.ndarray, switch_s: float, check_s: float, span_s: float = CHECK_SPAN_S
+) -> str | None:
+    """The classifier's label of a trace at ``check_s`` after the target took effect.
+
+    ``t_s`` (m,) and ``x`` (m, 8) are a trace on any clock; the label reads the samples in
+    the ``span_s`` before switch_s + check_s (none before switch_s). None when the trace
+    does not reach that time or holds fewer than 4 samples there.
+    """
+    t = np.asarray(t_s, float)
+    stop = switch_s + check_s
+    if t.size == 0 or stop > t[-1] + 1e-9:
+        return None
+    sel = (t >= max(switch_s, stop - span_s) - 1e-9) & (t <= stop + 1e-9)
+    if sel.sum() < 4:
+        return None
+    return classify_batch(t[sel] - switch_s, np.asarray(x, float)[sel][:, None, :])[0].label
 
 
 # ---------------------------------------------------------------------------
@@ -127,14 +175,19 @@ def plan_for(
     strategy: str | None = None,
     pulse: PowerPairPulse | Sequence | None = None,
     window: tuple[float, float] | None = None,
+    pulse_curve: str | None = None,
 ) -> TransitionPlan:
     """The plan of a transition: the paper's (S.1-S.4, Appendix C) unless told otherwise.
 
     ``strategy`` names another strategy. Power Pair strategies without ``pulse`` use the
     pair's paper pulse if it has one, else :data:`DEFAULT_PULSE_SHAPE` on
     :func:`in_phase_neurons` of the target. Wait strategies without ``window`` use the
-    pair's paper window if it has one; otherwise a window must be given.
+    pair's paper window if it has one; otherwise a window must be given. ``pulse_curve``
+    (one of :data:`cpg.constants.PULSE_CURVES`) sets the shape of the pulse's edges when
+    the plan has a pulse, and is ignored when it has none.
     """
+    if pulse_curve is not None:
+        check_pulse_curve(pulse_curve)
     check_gait(source, "source gait")
     check_gait(target, "target gait")
     if source == target:
@@ -148,6 +201,8 @@ def plan_for(
         if pulse is None:
             pulse = paper.pulse if paper.pulse is not None else DEFAULT_PULSE_SHAPE
         pulse = _as_pulse(pulse, target)
+        if pulse_curve is not None:
+            pulse = replace(pulse, curve=pulse_curve)
     elif pulse is not None:
         raise ValueError(f"pulse given but strategy {strategy!r} has none: allowed with {', '.join(PULSE_STRATEGIES)}")
     if strategy in WAITING_STRATEGIES:
@@ -266,6 +321,12 @@ class TransitionBatch:
         return np.array([o == self.plan.target for o in self.late_outcome], dtype=bool)
 
     @property
+    def verdicts(self) -> list[str]:
+        """:func:`verdict` of each trial from its early and late outcome."""
+        late = self.late_outcome or [None] * len(self.outcome)
+        return [verdict(e, l, self.plan.target) for e, l in zip(self.outcome, late)]
+
+    @property
     def n_trials(self) -> int:
         return self.command_time_s.size
 
@@ -290,9 +351,19 @@ class TransitionResult:
     f_at_command: float
     f_at_execution: float
     outcome: str
+    """The classifier's label over the last record_span_s of the trace."""
     reading: GaitReading | None
     t_s: np.ndarray  # (m,)
     x: np.ndarray  # (m, 8)
+    early_outcome: str | None = None
+    """Label after_s after the target took effect (None if the trace ends before)."""
+    late_outcome: str | None = None
+    """Label late_after_s after it (None if not asked or the trace ends before)."""
+
+    @property
+    def verdict(self) -> str:
+        """:func:`verdict` of the early and late outcomes ("failure" if there is no early one)."""
+        return verdict(self.early_outcome, self.late_outcome, self.plan.target)
 
     @property
     def pulse(self) -> PowerPairPulse | None:
@@ -418,12 +489,12 @@ def run_transitions(
     plan: TransitionPlan | None = None,
     dt_s: float = DEFAULT_DT_S,
     settle_s: float = 8.0,
-    after_s: float = 4.0,
+    after_s: float = EARLY_CHECK_S,
     late_after_s: float | None = None,
     clock_restart: bool = True,
     record_every: int = 10,
     couplings: Couplings = Couplings(),
-    record_span_s: float = 2.0,
+    record_span_s: float = CHECK_SPAN_S,
     max_wait_cycles: float = DEFAULT_MAX_WAIT_CYCLES,
 ) -> TransitionBatch:
     """One transition commanded at many times, all trials integrated together.
@@ -501,18 +572,21 @@ def run_transition(
     plan: TransitionPlan | None = None,
     dt_s: float = DEFAULT_DT_S,
     duration_s: float | None = None,
-    after_s: float = 4.0,
+    after_s: float = EARLY_CHECK_S,
     clock_restart: bool = True,
     record_every: int = 1,
     couplings: Couplings = Couplings(),
-    record_span_s: float = 2.0,
+    record_span_s: float = CHECK_SPAN_S,
     max_wait_cycles: float = DEFAULT_MAX_WAIT_CYCLES,
+    late_after_s: float | None = None,
 ) -> TransitionResult:
     """One transition with its full trace, sampled every record_every steps from t = 0.
 
-    The trace runs to ``duration_s`` (absolute; default: the switch time + after_s). The
-    outcome is the classifier's label over the last ``record_span_s`` of the trace (or all
-    of it after the switch, if shorter).
+    The trace runs to ``duration_s`` (absolute; default: the switch time + late_after_s,
+    or + after_s without a late check). ``outcome`` is the classifier's label over the
+    last ``record_span_s`` of the trace (or all of it after the switch, if shorter);
+    ``early_outcome`` / ``late_outcome`` are the labels over the ``record_span_s`` before
+    after_s / late_after_s past the switch, where the trace reaches them.
     """
     dt = check_dt(dt_s)
     plan = _resolve_plan(source, target, plan)
@@ -525,8 +599,11 @@ def run_transition(
     reached = exec_step >= 0
     n_pulse = pulse_steps(plan.pulse, dt)
     switch_step = exec_step + n_pulse if reached else -1
+    if late_after_s is not None and not (math.isfinite(late_after_s) and late_after_s > after_s):
+        raise ValueError(f"late_after_s = {late_after_s!r} s: must be finite and > after_s = {after_s}")
     if duration_s is None:
-        end_step = (switch_step if reached else cmd_step + max_wait_steps) + int(round(after_s / dt))
+        last_check_s = after_s if late_after_s is None else late_after_s
+        end_step = (switch_step if reached else cmd_step + max_wait_steps) + int(round(last_check_s / dt))
     else:
         if not (math.isfinite(duration_s) and duration_s > t_cmd):
             raise ValueError(f"duration = {duration_s!r} s: must be finite and > the command time {t_cmd} s")
@@ -577,10 +654,17 @@ def run_transition(
         if sel.sum() >= 4:
             reading = classify_batch(t[sel] - switch_step * dt, x[sel][:, None, :])[0]
             outcome = reading.label
+
+    def check(after: float | None) -> str | None:
+        if after is None:
+            return None
+        return label_at(t, x, switch_step * dt, after, record_span_s) if reached else NEVER_REACHED
+
     return TransitionResult(
         plan=plan, dt_s=dt, clock_restart=clock_restart, command_time_s=t_cmd,
         execution_time_s=exec_step * dt if reached else math.nan,
         switch_time_s=switch_step * dt if reached else math.nan,
         f_at_command=float(f_cmd[0]), f_at_execution=float(f_exec[0]),
         outcome=outcome, reading=reading, t_s=t, x=x,
+        early_outcome=check(after_s), late_outcome=check(late_after_s),
     )

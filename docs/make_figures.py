@@ -28,7 +28,8 @@ import numpy as np  # noqa: E402
 
 from cpg.constants import GAIT_NAMES, GAITS, GAMMA_SWEEP_CLAIM, PAPER_TRANSITIONS, PERTURBATIONS  # noqa: E402
 from cpg.integrate import simulate  # noqa: E402
-from cpg.network import gait_params, pulse_curve  # noqa: E402
+from cpg.network import gait_params  # noqa: E402
+from cpg.pulse import curve_code, pulse_drive  # noqa: E402
 from cpg.sweeps import gamma_sweep, outcome_map, perturbation_test, stack_params  # noqa: E402
 
 HIP_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
@@ -172,20 +173,25 @@ def fig_gamma(out: str, n: int) -> dict:
 
 
 def fig_pulse(out: str) -> None:
-    plan = PAPER_TRANSITIONS[("bound", "walk")]
-    p = plan.pulse
-    start, end = GAITS["bound"].hip.drive, GAITS["walk"].hip.drive
-    tau = np.linspace(-0.05, p.duration_s + 0.05, 1001)
-    inside = (tau >= 0) & (tau < p.duration_s)
-    f = np.where(inside, pulse_curve(np.clip(tau, 0, None), p.duration_s, p.rise_fraction, p.fall_fraction,
-                                     start, p.gain_ratio * start, end), np.where(tau < 0, start, end))
-    fig, ax = plt.subplots(figsize=(7, 3.5))
-    ax.plot(tau, f, color="tab:blue")
-    ax.axhline(p.gain_ratio * start, color="0.6", ls=":", lw=1)
-    ax.set_xlabel("time from execution (s)")
-    ax.set_ylabel("f^h of stimulated neurons " + ", ".join(map(str, p.neurons)))
-    ax.set_title(f"bound->walk Power Pair [R_P, T_P, eta_R, eta_F] = "
-                 f"[{p.gain_ratio}, {p.duration_s}, {p.rise_fraction}, {p.fall_fraction}]", fontsize=9)
+    """Fig. "driving signals": f^h of the stimulated neurons with both edge curves, for the
+    paper's example (bound->walk) and for bound->trot, whose outcome depends on the edges."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
+    for ax, pair in zip(axes, (("bound", "walk"), ("bound", "trot"))):
+        p = PAPER_TRANSITIONS[pair].pulse
+        start, end = GAITS[pair[0]].hip.drive, GAITS[pair[1]].hip.drive
+        tau = np.linspace(-0.05, p.duration_s + 0.05, 2001)
+        inside = (tau >= 0) & (tau < p.duration_s)
+        for curve, colour in (("authors", "tab:blue"), ("paper_text", "tab:orange")):
+            f = pulse_drive(np.clip(tau, 0, None), p.duration_s, p.rise_fraction, p.fall_fraction,
+                            start, p.gain_ratio * start, end, curve_code(curve))
+            f = np.where(inside, f, np.where(tau < 0, start, end))
+            ax.plot(tau, f, color=colour, label=curve)
+        ax.axhline(p.gain_ratio * start, color="0.6", ls=":", lw=1)
+        ax.set_xlabel("time from execution (s)")
+        ax.set_ylabel("f^h of stimulated neurons " + ", ".join(map(str, p.neurons)))
+        ax.set_title(f"{pair[0]}->{pair[1]} [R_P, T_P, eta_R, eta_F] = "
+                     f"[{p.gain_ratio}, {p.duration_s}, {p.rise_fraction}, {p.fall_fraction}]", fontsize=9)
+        ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "power_pair_curve.png"), dpi=110)
     plt.close(fig)

@@ -16,17 +16,42 @@ import os
 import pickle
 import sys
 import time
+from dataclasses import dataclass
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 from tqdm import tqdm
 
-from cpg.constants import GAIT_NAMES, TRANSITION_PAIRS
+from cpg.constants import (
+    DEFAULT_PULSE_CURVE,
+    EARLY_CHECK_S,
+    GAIT_NAMES,
+    LATE_CHECK_S,
+    TRANSITION_PAIRS,
+    check_pulse_curve,
+)
+from cpg.transitions import SETTLING
 
 from .constants import MAPPING_NAMES, PAPER_SPEED_M_PER_S, PAPER_SUCCESS_PERCENT, TABLE6_COMMAND_WINDOW_S
 
-AFTER_COMMAND_S = 8.0
-"""A table trial runs this long after its command time (its last 3 s are classified)."""
+@dataclass(frozen=True)
+class TrialChecks:
+    """How a Table 6 trial runs and is judged: the mapping, the Power Pair edges, and the
+    early and late checks (the network's label ``after_s`` and ``late_after_s`` after the
+    target's parameters take effect; the trial runs until the late check or a fall)."""
+
+    mapping: str = "fitted"
+    pulse_curve: str = DEFAULT_PULSE_CURVE
+    after_s: float = EARLY_CHECK_S
+    late_after_s: float = LATE_CHECK_S
+
+    def __post_init__(self) -> None:
+        from .runs import check_checks
+
+        if self.mapping not in MAPPING_NAMES:
+            raise ValueError(f"mapping {self.mapping!r}: allowed are {', '.join(MAPPING_NAMES)}")
+        check_pulse_curve(self.pulse_curve)
+        check_checks(self.after_s, self.late_after_s)
 
 
 def command_times(trials: int) -> np.ndarray:
@@ -80,16 +105,17 @@ client; measured not bit-identical: restoreState does not bring back all of Bull
 state, a fitted-mapping trot drifts by 3.5e-6 m within 0.3 s)."""
 
 
-def trials_from_snapshot(source: str, jobs: list[tuple[str, float]], mapping: str, after_s: float,
+def trials_from_snapshot(source: str, jobs: list[tuple[str, float]], checks: TrialChecks,
                          settle_at_s: float = TABLE6_COMMAND_WINDOW_S[0], keep_samples: bool = False,
                          method: str = "fork"):
     """Transitions from ``source``, commanded at (target, command_time_s) in ``jobs``, each
-    running ``after_s`` past its command; the source gait runs from t = 0 to ``settle_at_s``
-    once and every trial starts from that snapshot (command times >= settle_at_s). With
-    method "fork" each trial's figures are those of :func:`robots.runs.run` with the same
-    arguments, bit for bit. Returns [(RunResult, samples or None)] in the order of ``jobs``."""
+    running until ``checks.late_after_s`` after its target takes effect; the source gait runs
+    from t = 0 to ``settle_at_s`` once and every trial starts from that snapshot (command
+    times >= settle_at_s). With method "fork" each trial's figures are those of
+    :func:`robots.runs.run` with the same arguments (duration None), bit for bit. Returns
+    [(RunResult, samples or None)] in the order of ``jobs``."""
     from .mappings import NonFiniteTargetError
-    from .runs import DEFAULT_SETTLE_S, RunResult, drive, summarize
+    from .runs import DEFAULT_SETTLE_S, RunResult, drive, drive_transition, summarize, trace_seconds
     from .sim import Go1Simulation, SimulationBlowUpError
 
     if method not in SNAPSHOT_METHODS or (method == "fork" and not hasattr(os, "fork")):
@@ -97,17 +123,19 @@ def trials_from_snapshot(source: str, jobs: list[tuple[str, float]], mapping: st
     for target, command_time_s in jobs:
         if not command_time_s >= settle_at_s - 1e-9:
             raise ValueError(f"command time {command_time_s} s: must be >= the snapshot time {settle_at_s} s")
-    sim = Go1Simulation(source, mapping)
+    mapping = checks.mapping
+    sim = Go1Simulation(source, mapping, trace_s=trace_seconds(checks.late_after_s))
+    sim.network.pulse_curve = checks.pulse_curve
     out = []
 
     def trial(target: str, command_time_s: float):
-        result = RunResult(f"{source}->{target}", mapping, command_time_s + after_s, source, target,
-                           float(command_time_s))
+        result = RunResult(f"{source}->{target}", mapping, None, source, target, float(command_time_s))
         try:
-            drive(sim, command_time_s + after_s, target, command_time_s, stop_on_fall=True)
+            drive_transition(sim, target, command_time_s, checks.late_after_s, stop_on_fall=True)
         except (NonFiniteTargetError, SimulationBlowUpError) as exc:
             result.error = str(exc)
-        summarize(sim, result, DEFAULT_SETTLE_S)
+        result.duration_s = sim.t_s
+        summarize(sim, result, DEFAULT_SETTLE_S, checks.after_s, checks.late_after_s)
         return result, (sim.metrics.as_dict() if keep_samples else None)
 
     try:
@@ -120,10 +148,9 @@ def trials_from_snapshot(source: str, jobs: list[tuple[str, float]], mapping: st
         snap = sim.snapshot() if settled and method == "restore" else None
         for target, command_time_s in jobs:
             if not settled:
-                result = RunResult(f"{source}->{target}", mapping, command_time_s + after_s, source, target,
-                                   float(command_time_s))
+                result = RunResult(f"{source}->{target}", mapping, sim.t_s, source, target, float(command_time_s))
                 result.error = settle_error or f"{source} fell at {sim.metrics.fall_time_s:.2f} s, before the command"
-                summarize(sim, result, DEFAULT_SETTLE_S)
+                summarize(sim, result, DEFAULT_SETTLE_S, checks.after_s, checks.late_after_s)
                 out.append((result, sim.metrics.as_dict() if keep_samples else None))
             elif method == "fork":
                 out.append(_in_fork(lambda: trial(target, command_time_s)))
@@ -137,28 +164,35 @@ def trials_from_snapshot(source: str, jobs: list[tuple[str, float]], mapping: st
     return out
 
 
-def transition_chunk(source: str, jobs: list[tuple[str, float]], mapping: str, after_s: float) -> list[dict]:
+def _failed_trial(source: str, target: str, command_time_s: float, error: str) -> dict:
+    return {"source": source, "target": target, "command_time_s": command_time_s, "success": False,
+            "verdict": "failure", "fallen": None, "final_gait": None, "early_gait": None, "late_gait": None,
+            "error": error}
+
+
+def transition_chunk(source: str, jobs: list[tuple[str, float]], checks: TrialChecks) -> list[dict]:
     """A pool task: trials_from_snapshot as JSON-ready dicts (a failure marks its trials)."""
     try:
-        results = trials_from_snapshot(source, jobs, mapping, after_s)
+        results = trials_from_snapshot(source, jobs, checks)
     except Exception as exc:  # a task's failure does not stop the batch
-        return [{"source": source, "target": t, "command_time_s": c, "success": False, "fallen": None,
-                 "final_gait": None, "error": f"{type(exc).__name__}: {exc}"} for t, c in jobs]
+        return [_failed_trial(source, t, c, f"{type(exc).__name__}: {exc}") for t, c in jobs]
     return [{"source": source, "target": r.target, "command_time_s": r.command_time_s, "success": bool(r.success),
+             "verdict": r.verdict, "switch_time_s": r.switch_time_s,
+             "early_gait": r.early_gait, "late_gait": r.late_gait,
              "fallen": bool(r.summary.get("fallen")), "fall_time_s": r.summary.get("fall_time_s"),
-             "final_gait": r.final_gait, "error": r.error} for r, _ in results]
+             "final_gait": r.final_gait, "pulse_curve": r.pulse_curve, "error": r.error} for r, _ in results]
 
 
-def table_tasks(pairs: list[tuple[str, str]], times: np.ndarray, mapping: str, after_s: float,
+def table_tasks(pairs: list[tuple[str, str]], times: np.ndarray, checks: TrialChecks,
                 chunk_trials: int = CHUNK_TRIALS) -> list[tuple]:
-    """Pool tasks (source, jobs, mapping, after_s): each source's trials in strided chunks of
-    at most chunk_trials, so chunks mix targets and command times and take similar time."""
+    """Pool tasks (source, jobs, checks): each source's trials in strided chunks of at most
+    chunk_trials, so chunks mix targets and command times and take similar time."""
     tasks = []
     for source in dict.fromkeys(s for s, _ in pairs):
         jobs = [(t, float(c)) for (s, t) in pairs if s == source for c in times]
         n_chunks = max(1, math.ceil(len(jobs) / chunk_trials))
         for k in range(n_chunks):
-            tasks.append((source, jobs[k::n_chunks], mapping, after_s))
+            tasks.append((source, jobs[k::n_chunks], checks))
     return tasks
 
 
@@ -180,9 +214,7 @@ def _pool_chunks(tasks: list[tuple], workers: int) -> list[dict]:
                 try:
                     out[i] = fut.result()
                 except Exception as exc:
-                    out[i] = [{"source": source, "target": t, "command_time_s": c, "success": False,
-                               "fallen": None, "final_gait": None, "error": f"{type(exc).__name__}: {exc}"}
-                              for t, c in jobs]
+                    out[i] = [_failed_trial(source, t, c, f"{type(exc).__name__}: {exc}") for t, c in jobs]
                 bar.update(len(jobs))
     bar.close()
     trials = [t for chunk in out for t in chunk]  # type: ignore[union-attr]
@@ -235,17 +267,38 @@ def parse_pairs(text: str | None) -> list[tuple[str, str]]:
     return pairs
 
 
-def success_table(trials: list[dict]) -> dict[tuple[str, str], float]:
+def success_table(trials: list[dict], judge=lambda t: bool(t["success"])) -> dict[tuple[str, str], float]:
+    """Percent of each pair's trials for which ``judge(trial)`` holds (default: its "success")."""
     by_pair: dict[tuple[str, str], list[bool]] = {}
     for t in trials:
-        by_pair.setdefault((t["source"], t["target"]), []).append(bool(t["success"]))
+        by_pair.setdefault((t["source"], t["target"]), []).append(bool(judge(t)))
     return {pair: 100.0 * float(np.mean(v)) for pair, v in by_pair.items()}
 
 
-def format_table6(ours: dict[tuple[str, str], float]) -> str:
+def early_success(trial: dict) -> bool:
+    """The network's label at the early check is the target (the robot had not fallen by then)."""
+    return trial.get("early_gait") == trial["target"]
+
+
+def late_success(trial: dict) -> bool:
+    """The label at the late check is the target and the robot never fell."""
+    return trial.get("late_gait") == trial["target"] and not trial.get("fallen") and not trial.get("error")
+
+
+def settling_counts(trials: list[dict]) -> dict[tuple[str, str], int]:
+    """Trials per pair whose verdict is "settling" (unstable early, the target late, no fall)."""
+    out: dict[tuple[str, str], int] = {}
+    for t in trials:
+        if t.get("verdict") == SETTLING:
+            key = (t["source"], t["target"])
+            out[key] = out.get(key, 0) + 1
+    return out
+
+
+def format_table6(ours: dict[tuple[str, str], float], title: str = "Success rate, ours / paper (%)") -> str:
     """Rows: gait after; columns: gait before (as Table 6). Each cell 'ours / paper' in %."""
     head = "after \\ before".ljust(15) + "".join(g.rjust(15) for g in GAIT_NAMES)
-    lines = ["Success rate, ours / paper (%)", head]
+    lines = [title, head]
     for after in GAIT_NAMES:
         cells = []
         for before in GAIT_NAMES:
@@ -265,32 +318,39 @@ def cmd_table(args, bad) -> int:
             raise ValueError(f"trials {args.trials}: must be >= 1")
         if args.workers < 1:
             raise ValueError(f"workers {args.workers}: must be >= 1")
-        if args.mapping not in MAPPING_NAMES:
-            raise ValueError(f"mapping {args.mapping!r}: allowed are {', '.join(MAPPING_NAMES)}")
-        if not args.duration > TABLE6_COMMAND_WINDOW_S[1]:
-            raise ValueError(f"duration {args.duration} s: must be > {TABLE6_COMMAND_WINDOW_S[1]} (after the last command)")
+        checks = TrialChecks(args.mapping, args.pulse_curve, args.after, args.late)
         pairs = parse_pairs(args.pairs)
     except ValueError as exc:
         raise bad(str(exc))
     times = command_times(args.trials)
-    after_s = max(3.5, args.duration - TABLE6_COMMAND_WINDOW_S[1])
     t0 = time.perf_counter()
-    trials = _pool_chunks(table_tasks(pairs, times, args.mapping, after_s), args.workers)
+    trials = _pool_chunks(table_tasks(pairs, times, checks), args.workers)
     wall_s = time.perf_counter() - t0
-    ours = success_table([t for t in trials if "source" in t])
-    print(format_table6(ours))
+    judged = [t for t in trials if "source" in t]
+    early = success_table(judged, early_success)
+    late = success_table(judged, late_success)
+    settling = settling_counts(judged)
+    print(format_table6(early, f"Network at {checks.after_s:g} s after the switch is the target, ours / paper (%)"))
+    print(format_table6(late, f"At {checks.late_after_s:g} s, and no fall, ours / paper (%)"))
+    if settling:
+        print("settling (unstable early, the target late): "
+              + ", ".join(f"{s}->{t} {n}" for (s, t), n in sorted(settling.items())))
     print(f"{len(trials)} trials ({args.trials} command times per pair over {TABLE6_COMMAND_WINDOW_S[0]:g}-"
-          f"{TABLE6_COMMAND_WINDOW_S[1]:g} s, {after_s:g} s after each command, mapping {args.mapping}) "
-          f"in {wall_s:.0f} s with {args.workers} worker(s)")
+          f"{TABLE6_COMMAND_WINDOW_S[1]:g} s, each until {checks.late_after_s:g} s after its switch, mapping "
+          f"{checks.mapping}, {checks.pulse_curve} pulse edges) in {wall_s:.0f} s with {args.workers} worker(s)")
     errors = [t for t in trials if t.get("error")]
     if errors:
         print(f"{len(errors)} trial(s) stopped with an error; first: {errors[0]['error']}")
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"mapping": args.mapping, "trials_per_pair": args.trials, "after_command_s": after_s,
+            json.dump({"mapping": checks.mapping, "pulse_curve": checks.pulse_curve, "trials_per_pair": args.trials,
+                       "after_s": checks.after_s, "late_after_s": checks.late_after_s,
                        "snapshot_at_s": TABLE6_COMMAND_WINDOW_S[0], "wall_s": wall_s, "workers": args.workers,
                        "command": "python -m robots " + " ".join(sys.argv[1:]),
-                       "success_percent": {f"{s}->{t}": v for (s, t), v in ours.items()},
+                       "early_percent": {f"{s}->{t}": v for (s, t), v in early.items()},
+                       "late_percent": {f"{s}->{t}": v for (s, t), v in late.items()},
+                       "success_percent": {f"{s}->{t}": v for (s, t), v in success_table(judged).items()},
+                       "settling": {f"{s}->{t}": v for (s, t), v in settling.items()},
                        "paper_percent": {f"{s}->{t}": v for (s, t), v in PAPER_SUCCESS_PERCENT.items()},
                        "trials": trials}, fh, indent=1)
         print(f"wrote {args.json}")

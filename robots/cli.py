@@ -7,7 +7,7 @@ import json
 import math
 import sys
 
-from cpg.constants import GAIT_NAMES
+from cpg.constants import DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PULSE_CURVES
 
 from .constants import GAITS_AND_STAND, MAPPING_NAMES
 
@@ -33,6 +33,19 @@ def _finite(text: str) -> float:
     return value
 
 
+def add_pulse_curve(p) -> None:
+    p.add_argument("--pulse-curve", choices=tuple(PULSE_CURVES), default=DEFAULT_PULSE_CURVE,
+                   help=f"edges of the Power Pair pulse (default {DEFAULT_PULSE_CURVE}: the authors' code; "
+                        "paper_text: Appendix C's text)")
+
+
+def add_checks(p) -> None:
+    p.add_argument("--after", type=_finite, default=EARLY_CHECK_S,
+                   help=f"early check: the network's gait this long after the switch, s (default {EARLY_CHECK_S:g})")
+    p.add_argument("--late", type=_finite, default=LATE_CHECK_S,
+                   help=f"late check, s (> --after; default {LATE_CHECK_S:g})")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python -m robots", description="The Go1 in PyBullet driven by the eight neurons.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -40,19 +53,23 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="one run: a gait, or a transition with --from/--to/--command-time")
     r.add_argument("--gait", default="trot", help=f"one of {', '.join(GAITS_AND_STAND)} (default trot)")
     r.add_argument("--mapping", default="linear", help=f"one of {', '.join(MAPPING_NAMES)} (default linear)")
-    r.add_argument("--duration", type=_finite, default=20.0, help="simulated seconds (default 20)")
+    r.add_argument("--duration", type=_finite, default=None,
+                   help="simulated seconds (default 20 for a gait; a transition runs to its late check)")
     r.add_argument("--from", dest="source", help="transition: gait before")
     r.add_argument("--to", dest="target", help="transition: gait after")
     r.add_argument("--command-time", type=_finite, default=None, help="transition: command time in s")
     r.add_argument("--settle", type=_finite, default=3.0, help="speed statistics after this time (s)")
     r.add_argument("--json", help="write the figures and the sampled arrays to this file")
     r.add_argument("--physics-hz", type=_finite, default=1000.0)
+    add_checks(r)
+    add_pulse_curve(r)
 
     t = sub.add_parser("table", help="Table 6: success rate of the 20 transitions")
     t.add_argument("--trials", type=int, default=100, help="command times per transition, spread over 10-11 s")
     t.add_argument("--workers", type=int, default=2, help="processes (>= 1)")
     t.add_argument("--mapping", default="linear", help=f"one of {', '.join(MAPPING_NAMES)}")
-    t.add_argument("--duration", type=_finite, default=20.0, help="simulated seconds per trial (default 20)")
+    add_checks(t)
+    add_pulse_curve(t)
     t.add_argument("--pairs", default=None, help="comma list like bound:trot,walk:pace (default all 20)")
     t.add_argument("--json", help="write every trial to this file")
 
@@ -76,16 +93,23 @@ def _print_summary(result) -> None:
     fall = f"yes at {s['fall_time_s']:.2f} s" if s["fallen"] else "no"
     print(f"  fall            {fall}")
     print(f"  network gait    {result.final_gait}")
-    if result.success is not None:
-        print(f"  transition      {'success' if result.success else 'failure'}")
+    if result.verdict is not None:
+        switch = "never" if result.switch_time_s is None else f"{result.switch_time_s:.4f} s"
+        edges = f" ({result.pulse_curve} pulse edges)" if result.pulse_curve else ""
+        print(f"  switch          {switch}{edges}")
+        print(f"  early / late    {result.early_gait or '-'} / {result.late_gait or '-'}")
+        print(f"  transition      {result.verdict}")
     if result.error:
         print(f"  stopped         {result.error}")
 
 
 def cmd_run(args) -> int:
-    from .runs import check_run_args, run
+    from .runs import check_checks, check_run_args, run
 
+    if args.duration is None and args.source is None:
+        args.duration = 20.0
     try:
+        check_checks(args.after, args.late)
         check_run_args(args.gait, args.mapping, args.duration, args.source, args.target,
                        args.command_time if args.source is not None else None)
         if args.source is None and args.command_time is not None:
@@ -99,6 +123,7 @@ def cmd_run(args) -> int:
     result, samples = run(
         args.gait, args.mapping, args.duration, args.source, args.target, args.command_time,
         settle_s=args.settle, physics_hz=args.physics_hz, keep_samples=bool(args.json), stop_on_fall=False,
+        pulse_curve=args.pulse_curve, after_s=args.after, late_after_s=args.late,
     )
     _print_summary(result)
     if args.json:

@@ -8,7 +8,15 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from cpg.classify import classify
-from cpg.constants import GAIT_NAMES, PAPER_TRANSITIONS
+from cpg.constants import (
+    DEFAULT_PULSE_CURVE,
+    EARLY_CHECK_S,
+    GAIT_NAMES,
+    LATE_CHECK_S,
+    PAPER_TRANSITIONS,
+    check_pulse_curve,
+)
+from cpg.transitions import label_at, verdict
 
 from .constants import GAITS_AND_STAND, MAPPING_NAMES
 from .mappings import NonFiniteTargetError
@@ -33,19 +41,39 @@ class RunResult:
     """Label of the classifier (cpg.classify) on the last CLASSIFY_WINDOW_S of the hip neurons."""
     reached_target: bool | None = None
     success: bool | None = None
-    """Transitions: no fall and the network reaches the target gait (Table 6)."""
+    """Transitions: no fall and verdict "success" (the target at the early and the late check)."""
     error: str | None = None
     events: list = field(default_factory=list)
+    pulse_curve: str | None = None
+    """Transitions with a Power Pair pulse: its edges (cpg.constants.PULSE_CURVES); else None."""
+    switch_time_s: float | None = None
+    """Transitions: when the target gait's parameters took effect (None if they never did)."""
+    early_gait: str | None = None
+    """Transitions: the network's label after_s after the switch (None if the run ends before)."""
+    late_gait: str | None = None
+    """Transitions: the same at late_after_s."""
+    verdict: str | None = None
+    """Transitions: cpg.transitions.verdict of early and late, "failure" after a fall or an error."""
 
     def as_dict(self) -> dict:
         return asdict(self)
+
+
+def check_checks(after_s: float, late_after_s: float) -> None:
+    """The early and late check times: finite, 0 < after_s < late_after_s (one line otherwise)."""
+    if not (math.isfinite(after_s) and after_s > 0):
+        raise ValueError(f"early check {after_s!r} s: must be a finite number > 0")
+    if not (math.isfinite(late_after_s) and late_after_s > after_s):
+        raise ValueError(f"late check {late_after_s!r} s: must be finite and > the early check {after_s} s")
 
 
 def check_run_args(gait, mapping, duration_s, source=None, target=None, command_time_s=None) -> None:
     """Raise ValueError with one line naming the bad value and what is allowed."""
     if mapping not in MAPPING_NAMES:
         raise ValueError(f"mapping {mapping!r}: allowed are {', '.join(MAPPING_NAMES)}")
-    if not (isinstance(duration_s, (int, float)) and math.isfinite(duration_s) and duration_s > 0):
+    if duration_s is not None and not (
+        isinstance(duration_s, (int, float)) and math.isfinite(duration_s) and duration_s > 0
+    ):
         raise ValueError(f"duration {duration_s!r} s: must be a finite number > 0")
     if (source is None) != (target is None):
         raise ValueError("transition: give both --from and --to")
@@ -58,10 +86,10 @@ def check_run_args(gait, mapping, duration_s, source=None, target=None, command_
             raise ValueError(f"gait {g!r}: allowed are {', '.join(GAIT_NAMES)}")
     if (source, target) not in PAPER_TRANSITIONS:
         raise ValueError(f"transition {source} -> {target}: allowed are pairs of two different gaits")
-    if command_time_s is None or not math.isfinite(command_time_s) or not 0 <= command_time_s < duration_s:
-        raise ValueError(
-            f"command time {command_time_s!r} s: allowed range is [0, {duration_s}) (before the end of the run)"
-        )
+    end = math.inf if duration_s is None else duration_s
+    if command_time_s is None or not math.isfinite(command_time_s) or not 0 <= command_time_s < end:
+        allowed = "[0, inf)" if duration_s is None else f"[0, {duration_s}) (before the end of the run)"
+        raise ValueError(f"command time {command_time_s!r} s: allowed range is {allowed}")
 
 
 SPAN_S = 0.5
@@ -95,7 +123,31 @@ def drive(sim: Go1Simulation, t_end_s: float, target: str | None = None, command
         sim.network.command(target)
 
 
-def summarize(sim: Go1Simulation, result: RunResult, settle_s: float) -> RunResult:
+def drive_transition(sim: Go1Simulation, target: str, command_time_s: float, late_after_s: float = LATE_CHECK_S,
+                     stop_on_fall: bool = True) -> None:
+    """Advance ``sim`` to ``command_time_s``, command ``target``, and go on until ``late_after_s``
+    after the target's parameters take effect (or the wait gives up, or a fall). Spans end on
+    the SPAN_S grid, as in :func:`drive`, so a run from a snapshot sees the same spans."""
+    drive(sim, command_time_s, target, command_time_s, stop_on_fall)
+    grid_s = SPAN_S
+    while not (stop_on_fall and sim.fallen()):
+        switch_s = sim.network.switch_time_s
+        if switch_s is not None:  # to the first physics step at or after the late check
+            end_s = math.ceil((switch_s + late_after_s) * sim.physics_hz - 1e-6) / sim.physics_hz
+            drive(sim, end_s, stop_on_fall=stop_on_fall)
+            return
+        if sim.network.status == "idle":  # a Wait strategy gave up: the target never took effect
+            return
+        drive(sim, (math.floor(sim.t_s / grid_s + 1e-9) + 1) * grid_s, stop_on_fall=stop_on_fall)
+
+
+def trace_seconds(late_after_s: float) -> float:
+    """Length of the neuron trace a transition run keeps so that both checks can be read."""
+    return late_after_s + 1.0
+
+
+def summarize(sim: Go1Simulation, result: RunResult, settle_s: float, after_s: float = EARLY_CHECK_S,
+              late_after_s: float = LATE_CHECK_S) -> RunResult:
     """Fill result's figures from the simulation's metrics, neuron trace and network events."""
     source, target, command_time_s = result.source, result.target, result.command_time_s
     summary = sim.metrics.summary(settle_s if source is None else max(settle_s, command_time_s or 0.0))
@@ -111,14 +163,22 @@ def summarize(sim: Go1Simulation, result: RunResult, settle_s: float) -> RunResu
     ]
     if target is not None:
         result.reached_target = result.final_gait == target
-        result.success = bool(result.reached_target and not summary.fallen and result.error is None)
+        plan = sim.network.plan
+        result.pulse_curve = plan.pulse.curve if plan is not None and plan.pulse is not None else None
+        result.switch_time_s = sim.network.switch_time_s
+        if result.switch_time_s is not None:
+            result.early_gait = label_at(t, x, result.switch_time_s, after_s)
+            result.late_gait = label_at(t, x, result.switch_time_s, late_after_s)
+        judged = verdict(result.early_gait, result.late_gait, target)
+        result.verdict = "failure" if (summary.fallen or result.error is not None) else judged
+        result.success = result.verdict == "success"
     return result
 
 
 def run(
     gait: str = "trot",
     mapping: str = "linear",
-    duration_s: float = 20.0,
+    duration_s: float | None = 20.0,
     source: str | None = None,
     target: str | None = None,
     command_time_s: float | None = None,
@@ -126,22 +186,41 @@ def run(
     stop_on_fall: bool = True,
     physics_hz: float = 1000.0,
     keep_samples: bool = False,
+    pulse_curve: str = DEFAULT_PULSE_CURVE,
+    after_s: float = EARLY_CHECK_S,
+    late_after_s: float = LATE_CHECK_S,
 ) -> tuple[RunResult, dict | None]:
     """One run. Returns the result and (if keep_samples) the metric arrays.
 
-    A fall stops the run early when stop_on_fall; a non-finite target or a blow-up
-    stops it with ``error`` set and every sample so far kept.
+    A transition with ``duration_s`` None runs until ``late_after_s`` after its target takes
+    effect (:func:`drive_transition`); its early and late labels are read ``after_s`` and
+    ``late_after_s`` after that, where the run reaches them. A fall stops the run early
+    when stop_on_fall; a non-finite target or a blow-up stops it with ``error`` set and
+    every sample so far kept.
     """
+    check_pulse_curve(pulse_curve)
+    check_checks(after_s, late_after_s)
+    if duration_s is None and target is None:
+        raise ValueError("duration None: allowed only for a transition (--from/--to)")
     check_run_args(gait, mapping, duration_s, source, target, command_time_s)
     start_gait = source if source is not None else gait
     result = RunResult(start_gait if source is None else f"{source}->{target}", mapping, duration_s,
                        source, target, command_time_s)
-    sim = Go1Simulation(start_gait, mapping, physics_hz=physics_hz)
+    if target is None:
+        trace_s = 4.0
+    else:  # long enough to read both checks
+        trace_s = trace_seconds(late_after_s) if duration_s is None else max(4.0, float(duration_s))
+    sim = Go1Simulation(start_gait, mapping, physics_hz=physics_hz, trace_s=trace_s)
+    sim.network.pulse_curve = pulse_curve
     try:
-        drive(sim, float(duration_s), target, command_time_s, stop_on_fall)
+        if duration_s is None:
+            drive_transition(sim, target, command_time_s, late_after_s, stop_on_fall)
+        else:
+            drive(sim, float(duration_s), target, command_time_s, stop_on_fall)
     except (NonFiniteTargetError, SimulationBlowUpError) as exc:
         result.error = str(exc)
-    summarize(sim, result, settle_s)
+    result.duration_s = sim.t_s
+    summarize(sim, result, settle_s, after_s, late_after_s)
     samples = sim.metrics.as_dict() if keep_samples else None
     sim.close()
     return result, samples

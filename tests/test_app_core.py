@@ -206,6 +206,37 @@ def test_wait_transition_marks_command_and_execution(loop):
     assert 1.50 <= rows[at, 9] <= 1.72  # F(x1) recorded at the execution lies in the window
 
 
+def test_transition_reports_its_early_and_late_outcome_and_the_pulse_curve_reaches_the_network():
+    from app.loop import SimulationLoop
+
+    loop = SimulationLoop(cmd.Settings(gait="bound", pulse_curve="paper_text").with_gait_defaults("bound"),
+                          cmd.Commands())
+    try:
+        net = loop.sim.network
+        assert net.pulse_curve == "paper_text"  # from the settings
+        loop.commands.put(cmd.SetPulseCurve("authors"))
+        loop.speed = 4.0
+        for _ in range(4):
+            loop.advance_for_wall(0.25)  # 4 s of bound
+        loop.commands.put(cmd.Transition("trot"))  # bound -> trot: Wait & Power Pair
+        loop.apply_commands()
+        assert net.pulse_curve == "authors" and net.plan.pulse.curve == "authors"
+        for _ in range(16):
+            loop.advance_for_wall(0.25)
+            if loop.marks.late is not None:
+                break
+        m = loop.marks
+        assert m.switch_s == pytest.approx(net.switch_time_s) and m.switch_s > m.command_s
+        assert (m.early, m.late) == ("trot", "trot")
+        assert loop.sim.t_s >= m.switch_s + 10.0
+        assert "at 4 s: trot, at 10 s: trot (success)" in loop._update_readout().transition
+        assert cmd.Settings.from_json(loop.current_settings(cmd.Settings()).to_json()).pulse_curve == "authors"
+        with pytest.raises(ValueError, match="pulse curve = 'log10': allowed are authors, paper_text"):
+            cmd.SetPulseCurve("log10")
+    finally:
+        loop.stop()
+
+
 def test_loop_survives_nonfinite_state_and_keeps_data():
     from app.loop import SimulationLoop
 
@@ -331,6 +362,10 @@ def test_ring_buffer_is_bounded():
                                 "rise_fraction": 0.1, "fall_fraction": 0.1, "neurons": [1, 3]}), "pulse.gain_ratio = 20.0"),
         (lambda: cmd.Transition("walk", "power_pair", pulse={"gain_ratio": 2.0, "duration_s": 0.1,
                                 "rise_fraction": 0.1, "fall_fraction": 0.1, "neurons": [5]}), "pulse.neurons"),
+        (lambda: cmd.Transition("walk", "power_pair", pulse={"gain_ratio": 2.0, "duration_s": 0.1,
+                                "rise_fraction": 0.1, "fall_fraction": 0.1, "neurons": [1],
+                                "curve": "cubic"}), "pulse.curve = 'cubic': allowed are authors, paper_text"),
+        (lambda: cmd.Settings(pulse_curve="text").validate(), "pulse_curve = 'text'"),
         (lambda: cmd.SetCouplings({"alpha": -0.15, "beta": -0.15, "gamma": float("nan"), "delta": -0.1}), "gamma = nan"),
         (lambda: cmd.SetCouplings({"alpha": 3.0, "beta": -0.15, "gamma": -0.6, "delta": -0.1}), "alpha = 3.0"),
         (lambda: cmd.SetLayers(asdict(GAITS["walk"].hip) | {"drive": -1.0}, asdict(GAITS["walk"].knee)), "hip.drive = -1.0"),

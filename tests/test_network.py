@@ -24,7 +24,6 @@ from cpg.network import (
     effective_drive,
     gait_params,
     logistic,
-    pulse_curve,
     vector_field,
     with_pulse,
 )
@@ -109,20 +108,6 @@ def test_bad_parameters_name_the_value(make):
         make()
     message = str(info.value)
     assert "\n" not in message and ("allowed" in message or "must" in message)
-
-
-def test_power_pair_curve_of_fig_driving_signals():
-    """[R_P, T_P, eta_R, eta_F] = [2.2, 0.2, 0.1, 0.1], bound (f^h 50) to walk (f^h 40)."""
-    f0, peak, f1, T = 50.0, 2.2 * 50.0, 40.0, 0.2
-    tau = np.array([0.0, 0.01, 0.02, 0.1, 0.18, 0.19, 0.2 - 1e-12])
-    f = pulse_curve(tau, T, 0.1, 0.1, f0, peak, f1)
-    assert f[0] == pytest.approx(f0)
-    assert f[1] == pytest.approx(f0 + (peak - f0) * math.log10(1 + 9 * 0.5))  # log10 rise
-    assert f[2] == pytest.approx(peak) and f[3] == pytest.approx(peak) and f[4] == pytest.approx(peak)
-    assert f[5] == pytest.approx(f1 + (peak - f1) * -math.log10(0.1 + 0.9 * 0.5))  # log_0.1 fall
-    assert f[6] == pytest.approx(f1, abs=1e-6)
-    # the rise is concave, the fall convex, as log10 and log_0.1 are
-    assert f[1] > (f0 + peak) / 2 and f[5] < (peak + f1) / 2
 
 
 def test_effective_drive_applies_pulse_only_to_masked_neurons_in_window():

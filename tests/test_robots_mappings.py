@@ -138,19 +138,23 @@ class _MapsOfParametersInEffect:
         return np.clip(lib.joint_angles(phase), LOWER, UPPER)
 
 
-def _pronk_to_pace(mapper=None):
+def _pronk_to_pace(mapper=None, pulse_curve="paper_text", end_s=7.0):
     from robots.runs import drive
 
     with Go1Simulation("pronk", "fitted") as sim:
+        sim.network.pulse_curve = pulse_curve
         if mapper is not None:
             sim.set_mapping(mapper)
-        drive(sim, 7.0, target="pace", command_time_s=4.0, stop_on_fall=True)
+        drive(sim, end_s, target="pace", command_time_s=4.0, stop_on_fall=True)
         return sim.fallen(), sim.network.gait, getattr(sim._mapper, "active", None)
 
 
-def test_pronk_to_pace_with_fitted_mapping_does_not_fall():
+@pytest.mark.parametrize("pulse_curve, end_s", [("paper_text", 7.0), ("authors", 9.0)])
+def test_pronk_to_pace_with_fitted_mapping_does_not_fall(pulse_curve, end_s):
     # Table 6: switching the maps when the pace parameters take effect (neurons still
     # pronking) threw the robot over in 98 of 100 trials; the maps now follow the rhythm read.
-    fallen, network_gait, mapped = _pronk_to_pace()
+    # With the authors' pulse edges the hip neurons read pace between 7 and 8 s (measured),
+    # with the text's before 7 s.
+    fallen, network_gait, mapped = _pronk_to_pace(pulse_curve=pulse_curve, end_s=end_s)
     assert network_gait == "pace" and mapped == "pace"
     assert not fallen

@@ -9,7 +9,7 @@ from conftest import require
 
 require("pybullet")
 
-from robots.batch import table_tasks, trials_from_snapshot  # noqa: E402
+from robots.batch import TrialChecks, table_tasks, trials_from_snapshot  # noqa: E402
 from robots.runs import run  # noqa: E402
 from robots.sim import Go1Simulation  # noqa: E402
 
@@ -19,19 +19,22 @@ def test_trial_from_snapshot_is_bit_identical_to_a_run_from_zero():
     # so each restore must undo the trial before it.
     # 2 + 2/30 s lies between physics steps: the command goes to the next step (2.067 s).
     jobs = [("pace", 2.45), ("walk", 2.2), ("pace", 2.0 + 2 / 30)]
-    got = trials_from_snapshot("trot", jobs, "fitted", after_s=1.0, settle_at_s=2.0, keep_samples=True)
+    checks = TrialChecks("fitted", after_s=0.5, late_after_s=1.0)
+    got = trials_from_snapshot("trot", jobs, checks, settle_at_s=2.0, keep_samples=True)
     for (target, command_time_s), (result, samples) in zip(jobs, got):
         ref, ref_samples = run(mapping="fitted", source="trot", target=target, command_time_s=command_time_s,
-                               duration_s=command_time_s + 1.0, keep_samples=True)
+                               duration_s=None, keep_samples=True, after_s=0.5, late_after_s=1.0)
         assert result.summary == ref.summary, (target, command_time_s)
         assert result.final_gait == ref.final_gait and result.success == ref.success
+        assert (result.early_gait, result.late_gait, result.verdict) == (ref.early_gait, ref.late_gait, ref.verdict)
+        assert result.switch_time_s == ref.switch_time_s and result.switch_time_s >= command_time_s
         assert result.events == ref.events and any(e["kind"] == "execute" for e in ref.events)
         assert ref.events[0]["kind"] == "command"
         assert ref.events[0]["t_s"] == pytest.approx(math.ceil(command_time_s * 1000 - 1e-6) / 1000)
         assert samples.keys() == ref_samples.keys()
         for name in samples:
             assert np.array_equal(samples[name], ref_samples[name]), name
-        assert samples["t_s"][-1] == pytest.approx(command_time_s + 1.0, abs=0.01)
+        assert samples["t_s"][-1] == pytest.approx(ref.switch_time_s + 1.0, abs=0.01)  # runs to the late check
 
 
 def test_snapshot_restore_repeats_the_same_future():
@@ -61,17 +64,23 @@ def test_snapshot_restore_repeats_the_same_future():
 def test_table_tasks_cover_every_trial_once_in_balanced_chunks():
     pairs = [("bound", "trot"), ("bound", "walk"), ("walk", "pace")]
     times = 10.0 + np.arange(30) / 30
-    tasks = table_tasks(pairs, times, "fitted", 9.0, chunk_trials=25)
-    jobs = [(s, t, c) for s, chunk, _, _ in tasks for t, c in chunk]
+    checks = TrialChecks("fitted", pulse_curve="paper_text")
+    tasks = table_tasks(pairs, times, checks, chunk_trials=25)
+    jobs = [(s, t, c) for s, chunk, _ in tasks for t, c in chunk]
     assert sorted(jobs) == sorted((s, t, float(c)) for s, t in pairs for c in times)
-    sizes = [len(chunk) for _, chunk, _, _ in tasks]
+    sizes = [len(chunk) for _, chunk, _ in tasks]
     assert max(sizes) <= 25 and max(sizes) - min(sizes) <= 5
     assert {s for s, *_ in tasks} == {"bound", "walk"}
-    assert all({t for t, _ in chunk} == {"trot", "walk"} for s, chunk, _, _ in tasks if s == "bound")
+    assert all({t for t, _ in chunk} == {"trot", "walk"} for s, chunk, _ in tasks if s == "bound")
+    assert all(c is checks for *_, c in tasks)
 
 
 def test_snapshot_needs_command_times_after_it_and_a_known_method():
     with pytest.raises(ValueError, match="command time 1.5 s: must be >= the snapshot time 2.0 s"):
-        trials_from_snapshot("trot", [("pace", 1.5)], "linear", after_s=1.0, settle_at_s=2.0)
+        trials_from_snapshot("trot", [("pace", 1.5)], TrialChecks("linear"), settle_at_s=2.0)
     with pytest.raises(ValueError, match="snapshot method 'copy'"):
-        trials_from_snapshot("trot", [("pace", 2.5)], "linear", after_s=1.0, settle_at_s=2.0, method="copy")
+        trials_from_snapshot("trot", [("pace", 2.5)], TrialChecks("linear"), settle_at_s=2.0, method="copy")
+    with pytest.raises(ValueError, match="late check 3.0 s: must be finite and > the early check 4.0 s"):
+        TrialChecks("linear", late_after_s=3.0)
+    with pytest.raises(ValueError, match="pulse curve 'text'"):
+        TrialChecks("linear", pulse_curve="text")

@@ -158,9 +158,11 @@ def test_switch_schedule_all_target_values_and_clock():
 
 
 def test_power_pair_curve_of_fig_driving_signals():
-    """bound->walk with [R_P, T_P, eta_R, eta_F] = [2.2, 0.2, 0.1, 0.1] on neurons 1 and 3."""
-    plan = plan_for("bound", "walk", "power_pair")
-    assert plan.pulse == PowerPairPulse(2.2, 0.2, 0.1, 0.1, (1, 3))
+    """bound->walk with [R_P, T_P, eta_R, eta_F] = [2.2, 0.2, 0.1, 0.1] on neurons 1 and 3,
+    with the edges of Appendix C's text (the authors' edges: tests/test_pulse.py)."""
+    plan = plan_for("bound", "walk", "power_pair", pulse_curve="paper_text")
+    assert plan.pulse == PowerPairPulse(2.2, 0.2, 0.1, 0.1, (1, 3), curve="paper_text")
+    assert plan_for("bound", "walk", "power_pair").pulse == PowerPairPulse(2.2, 0.2, 0.1, 0.1, (1, 3))
     t_exec = 8.5
     pulse, target = transition_phases(plan, t_exec)
     assert (pulse.start_s, pulse.end_s, target.start_s) == (0.0, pytest.approx(0.2), pytest.approx(0.2))
