@@ -30,10 +30,12 @@ from cpg.constants import (
     LayerDrive,
     PowerPairPulse,
 )
+from robots.constants import MAPPING_NAMES
 
-MAPPINGS = ("linear", "fitted", "top_layer")
-"""Joint mappings of robots.sim (linear, fitted library, top layer with IK)."""
+MAPPINGS = MAPPING_NAMES
+"""Joint mappings of robots.sim (linear, fitted library, top layer with IK): robots.constants'."""
 MAPPING_LABELS = {"linear": "linear", "fitted": "fitted library", "top_layer": "top layer + IK"}
+assert set(MAPPING_LABELS) == set(MAPPINGS)
 PAPER_STRATEGY = "paper"
 """Strategy choice meaning "the paper's strategy for this pair" (S.1-S.4, Appendix C)."""
 STRATEGY_CHOICES = (PAPER_STRATEGY,) + STRATEGY_NAMES

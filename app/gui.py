@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import base64
 import html
-import json
 import math
 import threading
 import time
@@ -18,11 +17,9 @@ from pathlib import Path
 
 import numpy as np
 import viser
-import viser.uplot as uplot
 from viser.theme import TitlebarConfig, TitlebarImage
 
 from cpg.constants import (
-    COUPLING_LIMIT,
     GAIT_NAMES,
     GAIT_SYMMETRIES,
     GAITS,
@@ -32,7 +29,6 @@ from cpg.constants import (
     PULSE_LIMITS,
     STRATEGY_LABELS,
     Couplings,
-    LayerDrive,
 )
 from cpg.transitions import plan_for
 

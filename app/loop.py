@@ -29,7 +29,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from cpg.constants import EARLY_CHECK_S, GAITS, LATE_CHECK_S, PERTURBATIONS, Couplings, LayerDrive
+from cpg.constants import EARLY_CHECK_S, LATE_CHECK_S, PERTURBATIONS, Couplings, LayerDrive
 from cpg.transitions import f_of_x1, label_at, plan_for, verdict
 from robots.frames import roll_pitch_yaw_xyzw
 
@@ -650,6 +650,3 @@ def greek(text: str) -> str:
         text = text.replace(ascii_name, symbol)
     return text
 
-
-def paper_layers(gait: str) -> tuple[LayerDrive, LayerDrive]:
-    return GAITS[gait].hip, GAITS[gait].knee

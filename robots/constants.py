@@ -14,6 +14,8 @@ from dataclasses import dataclass, fields
 from types import MappingProxyType
 from typing import Mapping
 
+import numpy as np
+
 from cpg.constants import GAIT_NAMES, LEG_OF_PAIR
 
 from .assets import go1_urdf_path
@@ -23,17 +25,14 @@ PAPER_LEG_TO_GO1: Mapping[str, str] = MappingProxyType({"LH": "RL", "RH": "RR", 
 """The paper's left/right hind/fore names and the Go1's: LH is Go1's rear-left (RL), and so on."""
 LEGS: tuple[str, ...] = tuple(PAPER_LEG_TO_GO1[leg] for leg in LEG_OF_PAIR)
 """Go1 legs in the order of neuron pairs (1,5), (2,6), (3,7), (4,8): RL, RR, FR, FL."""
-LEG = LEGS  # short alias
 
 JOINT_KINDS = ("hip", "thigh", "calf")
 """Go1 names: hip = abduction/adduction (locked at 0), thigh = hip flexion, calf = knee."""
 JOINTS: tuple[str, ...] = tuple(f"{leg}_{kind}_joint" for leg in ("FR", "FL", "RR", "RL") for kind in JOINT_KINDS)
 """All 12 revolute joints of the Go1, by URDF name."""
-JOINT = JOINTS
 ABDUCTION_JOINTS: tuple[str, ...] = tuple(f"{leg}_hip_joint" for leg in LEGS)
 THIGH_JOINTS: tuple[str, ...] = tuple(f"{leg}_thigh_joint" for leg in LEGS)
 CALF_JOINTS: tuple[str, ...] = tuple(f"{leg}_calf_joint" for leg in LEGS)
-FOOT_LINKS: tuple[str, ...] = tuple(f"{leg}_foot" for leg in LEGS)
 
 NEURON_TO_JOINT: Mapping[int, str] = MappingProxyType(
     {**{i + 1: THIGH_JOINTS[i] for i in range(4)}, **{i + 5: CALF_JOINTS[i] for i in range(4)}}
@@ -73,8 +72,12 @@ def _read_joint_limits() -> Mapping[str, JointLimit]:
 
 JOINT_LIMITS: Mapping[str, JointLimit] = _read_joint_limits()
 """Limits of the 12 revolute joints, read from the Go1 URDF."""
-HIP_EFFORT_NM = JOINT_LIMITS["FR_thigh_joint"].effort_nm  # 23.7 in the URDF
-KNEE_EFFORT_NM = JOINT_LIMITS["FR_calf_joint"].effort_nm  # 35.55 in the URDF
+DRIVEN_LOWER_RAD = np.array([JOINT_LIMITS[j].lower_rad for j in DRIVEN_JOINTS])
+"""Lower limits of the eight driven joints, neuron order (0-based index i is neuron i+1)."""
+DRIVEN_UPPER_RAD = np.array([JOINT_LIMITS[j].upper_rad for j in DRIVEN_JOINTS])
+"""Upper limits of the eight driven joints, neuron order."""
+DRIVEN_LOWER_RAD.flags.writeable = False
+DRIVEN_UPPER_RAD.flags.writeable = False
 
 
 @dataclass(frozen=True)

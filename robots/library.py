@@ -38,7 +38,7 @@ from cpg.network import gait_params
 from cpg.stream import Stepper
 
 from . import kinematics
-from .constants import DRIVEN_JOINTS, JOINT_LIMITS
+from .constants import DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD
 
 TRAJECTORY_SHAPES = ("half_ellipse", "ellipse", "rectangle", "triangle")
 
@@ -299,8 +299,7 @@ def gait_library(gait: str) -> GaitLibrary:
     return build_gait_library(gait)
 
 
-LOWER = np.array([JOINT_LIMITS[j].lower_rad for j in DRIVEN_JOINTS])
-UPPER = np.array([JOINT_LIMITS[j].upper_rad for j in DRIVEN_JOINTS])
+LOWER, UPPER = DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD
 
 
 class _PhaseTracker:

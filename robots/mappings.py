@@ -20,8 +20,6 @@ import numpy as np
 
 from .constants import DRIVEN_JOINTS, JOINT_LIMITS, MAPPING_NAMES
 
-LOWER_RAD = np.array([JOINT_LIMITS[j].lower_rad for j in DRIVEN_JOINTS])
-UPPER_RAD = np.array([JOINT_LIMITS[j].upper_rad for j in DRIVEN_JOINTS])
 VELOCITY_RAD_PER_S = np.array([JOINT_LIMITS[j].velocity_rad_per_s for j in DRIVEN_JOINTS])
 
 # eq. (eq.mapping): theta_hip = 2.2 (x - 0.38) + 0.76 (neurons 1-4); theta_knee = 0.9 (x - 0.35) - 2.08 (5-8).

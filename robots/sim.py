@@ -23,7 +23,7 @@ from ._quiet import quiet_fd
 with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
     import pybullet as p
 
-from cpg.constants import DEFAULT_DT_S, GAIT_NAMES
+from cpg.constants import DEFAULT_DT_S
 
 from .assets import go1_urdf_path
 from .constants import (
@@ -260,10 +260,6 @@ class Go1Simulation:
                 raise ValueError(f"mapping {name!r}: needs a targets(x, gait, t_s) method")
             self._mapper = name
             self.mapping = str(getattr(name, "name", "custom"))
-
-    def set_standing(self, standing: bool) -> None:
-        """Hold the standing pose (True) or follow the neurons (False)."""
-        self.standing = bool(standing)
 
     def _chunk_targets(self, xs: np.ndarray, gait: str, first_step: int) -> tuple[np.ndarray, str | None]:
         """Joint targets (k, 8) for the physics steps first_step, first_step + 1, ... whose

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cpg.constants import GAITS, PERTURBATIONS, Couplings, LayerDrive
+from cpg.constants import GAITS, PERTURBATIONS, Couplings
 from app import commands as cmd
 from app.record import RingBuffer, from_csv
 

@@ -9,7 +9,7 @@ require("pybullet")
 
 from cpg.constants import GAIT_NAMES  # noqa: E402
 from robots import kinematics  # noqa: E402
-from robots.constants import DRIVEN_JOINTS, JOINT_LIMITS  # noqa: E402
+from robots.constants import DRIVEN_JOINTS, DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD, JOINT_LIMITS  # noqa: E402
 from robots.library import (  # noqa: E402
     TRAJECTORY_SHAPES,
     FootTrajectory,
@@ -20,8 +20,7 @@ from robots.library import (  # noqa: E402
 from robots.mappings import LinearMapping  # noqa: E402
 from robots.sim import Go1Simulation  # noqa: E402
 
-LOWER = np.array([JOINT_LIMITS[j].lower_rad for j in DRIVEN_JOINTS])
-UPPER = np.array([JOINT_LIMITS[j].upper_rad for j in DRIVEN_JOINTS])
+LOWER, UPPER = DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD
 
 
 def test_linear_mapping_is_eq_mapping():
