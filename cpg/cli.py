@@ -15,6 +15,7 @@ from typing import Sequence
 import numpy as np
 
 from .constants import (
+    COMMAND_START_S,
     COUPLING_LIMIT,
     DEFAULT_DT_S,
     DEFAULT_PULSE_CURVE,
@@ -464,7 +465,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("table", help="the 20-transition success table (three variants)")
     p.add_argument("--trials", type=_count, default=500, help="command times per transition (default 500)")
     p.add_argument("--variants", nargs="+", choices=("paper", "switch", "found"))
-    p.add_argument("--settle", type=_non_negative, default=10.0, help="source gait settling time, s (default 10)")
+    p.add_argument("--settle", type=_non_negative, default=COMMAND_START_S,
+                   help=f"source gait settling time before the first command, s (default {COMMAND_START_S:g})")
     add_checks(p)
     add_pulse_curve(p)
     p.add_argument("--pairs", nargs="+", metavar="FROM->TO", help="only these transitions, e.g. walk->trot")
@@ -480,7 +482,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--strategy", choices=NO_WAIT_STRATEGIES, default=None,
                    help="strategy without waiting (default: the paper's, without its wait)")
     p.add_argument("--trials", type=_count, default=500)
-    p.add_argument("--settle", type=_non_negative, default=10.0)
+    p.add_argument("--settle", type=_non_negative, default=COMMAND_START_S)
     add_checks(p)
     add_pulse_curve(p)
     add_dt(p)

@@ -199,6 +199,11 @@ PULSE_LIMITS: Mapping[str, tuple[float, float]] = MappingProxyType(
     }
 )
 
+COMMAND_START_S = 10.0
+"""Sweeps command their transitions from this time on, the source gait having run from Table
+"initial state" (section "Physical simulation of gait transition": "500 transitions during the
+10-11 second period")."""
+
 # Outcome checks of a transition (ours: the paper shows each transition for two seconds and
 # judges Table 6 over 10-11 s commands without saying when; these are the times we read).
 EARLY_CHECK_S = 4.0

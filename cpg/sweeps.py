@@ -24,6 +24,7 @@ import numpy as np
 from . import _kernel
 from .classify import GaitReading, circular_difference, classify_batch
 from .constants import (
+    COMMAND_START_S,
     DEFAULT_DT_S,
     DEFAULT_PULSE_CURVE,
     EARLY_CHECK_S,
@@ -42,7 +43,7 @@ from .constants import (
 )
 from .integrate import check_dt, integrate
 from .network import NetworkParams, coupling_weights, gait_params, layer_params
-from .transitions import plan_for, run_transitions, verdict, verdict_counts
+from .transitions import command_grid, command_span_s, plan_for, run_transitions, verdict, verdict_counts
 
 Progress = Callable[[int, int], None]
 """progress(done, total): called after each finished piece of work."""
@@ -220,11 +221,6 @@ def best_window(intervals: Sequence[FInterval], min_fraction: float = 0.9) -> FI
 # Outcome maps (Fig. "difficulties-in-transitions" (e)-(h))
 
 
-def command_span_s(source: str, cycles: float = 4.0) -> float:
-    """Span of command times covering at least ``cycles`` cycles of the source gait (>= 1 s)."""
-    return max(1.0, cycles * GAITS[check_gait(source)].paper_period_s)
-
-
 @dataclass
 class OutcomeMap:
     """Outcome of one transition for many command times (one trial per command time)."""
@@ -303,7 +299,7 @@ def outcome_map(
     strategy: str | None = None,
     n_commands: int = 500,
     span_s: float | None = None,
-    settle_s: float = 10.0,
+    settle_s: float = COMMAND_START_S,
     after_s: float = EARLY_CHECK_S,
     late_after_s: float | None = None,
     dt_s: float = DEFAULT_DT_S,
@@ -328,7 +324,7 @@ def outcome_map(
     if not (math.isfinite(span) and span > 0):
         raise ValueError(f"span = {span_s!r} s: must be a finite number > 0")
     plan = plan_for(source, target, strategy, pulse=pulse, window=window, pulse_curve=pulse_curve)
-    times = settle_s + span * np.arange(n_commands) / n_commands
+    times = command_grid(n_commands, settle_s, span)
     parts = []
     for k in range(0, n_commands, chunk):
         parts.append(
@@ -497,7 +493,7 @@ def success_table(
     n_trials: int = 500,
     pairs: Sequence[tuple[str, str]] = TRANSITION_PAIRS,
     variants: Sequence[str] = VARIANTS,
-    settle_s: float = 10.0,
+    settle_s: float = COMMAND_START_S,
     after_s: float = EARLY_CHECK_S,
     dt_s: float = DEFAULT_DT_S,
     entry_margin: float = 0.0,

@@ -37,6 +37,7 @@ from . import _kernel
 from .classify import UNSTABLE, GaitReading, classify_batch
 from .constants import (
     CHECK_SPAN_S,
+    COMMAND_START_S,
     DEFAULT_DT_S,
     EARLY_CHECK_S,
     GAIT_SYMMETRIES,
@@ -392,15 +393,21 @@ def _check_times(values, what: str) -> np.ndarray:
     return arr
 
 
-def command_grid(source: str, n_times: int, settle_s: float = 8.0, cycles: float = 4.0) -> np.ndarray:
-    """n_times command times spread evenly over `cycles` paper periods of the source gait after settle_s."""
-    check_gait(source, "source gait")
-    if int(n_times) < 1:
-        raise ValueError(f"number of command times = {n_times}: must be >= 1")
+def command_span_s(source: str, cycles: float = 4.0) -> float:
+    """Span of command times covering at least ``cycles`` cycles of the source gait (>= 1 s)."""
+    return max(1.0, cycles * GAITS[check_gait(source, "source gait")].paper_period_s)
+
+
+def command_grid(n_times: int, settle_s: float = COMMAND_START_S, span_s: float = 1.0) -> np.ndarray:
+    """``n_times`` command times evenly over [settle_s, settle_s + span_s): the one grid of every
+    sweep (the success table, outcome maps, Table 6: 500 commands over 10-11 s)."""
+    if int(n_times) != n_times or int(n_times) < 1:
+        raise ValueError(f"number of command times = {n_times}: must be an integer >= 1")
     if not (math.isfinite(settle_s) and settle_s >= 0):
         raise ValueError(f"settle time = {settle_s!r} s: must be a finite number >= 0")
-    span = cycles * GAITS[source].paper_period_s
-    return settle_s + span * np.arange(int(n_times)) / int(n_times)
+    if not (math.isfinite(span_s) and span_s > 0):
+        raise ValueError(f"span = {span_s!r} s: must be a finite number > 0")
+    return settle_s + span_s * np.arange(int(n_times)) / int(n_times)
 
 
 def _resolve_plan(source: str, target: str, plan: TransitionPlan | None) -> TransitionPlan:
@@ -488,7 +495,7 @@ def run_transitions(
     command_times_s: Sequence[float] | np.ndarray | int,
     plan: TransitionPlan | None = None,
     dt_s: float = DEFAULT_DT_S,
-    settle_s: float = 8.0,
+    settle_s: float = COMMAND_START_S,
     after_s: float = EARLY_CHECK_S,
     late_after_s: float | None = None,
     clock_restart: bool = True,
@@ -500,8 +507,8 @@ def run_transitions(
     """One transition commanded at many times, all trials integrated together.
 
     ``command_times_s`` are absolute times on the source run's clock (t = 0 at Table
-    "initial state"); an int n instead asks for :func:`command_grid` (n times over four
-    paper periods after ``settle_s``). The source gait is simulated once; each trial starts
+    "initial state"); an int n instead asks for :func:`command_grid` (n times over
+    :func:`command_span_s` after ``settle_s``). The source gait is simulated once; each trial starts
     from its state at the execution step (for Wait strategies the first step at or after
     the command with F(x1) in the window, at most ``max_wait_cycles`` paper periods later,
     else outcome :data:`NEVER_REACHED`). Outcomes are the classifier's labels over the last
@@ -511,7 +518,7 @@ def run_transitions(
     dt = check_dt(dt_s)
     plan = _resolve_plan(source, target, plan)
     if isinstance(command_times_s, (int, np.integer)) and not isinstance(command_times_s, bool):
-        command_times_s = command_grid(source, int(command_times_s), settle_s)
+        command_times_s = command_grid(int(command_times_s), settle_s, command_span_s(source))
     cmd_t = _check_times(command_times_s, "command time")
     for name, value in (("after_s", after_s), ("record_span_s", record_span_s)):
         if not (math.isfinite(value) and value > 0):

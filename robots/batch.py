@@ -30,7 +30,7 @@ from cpg.constants import (
     TRANSITION_PAIRS,
     check_pulse_curve,
 )
-from cpg.transitions import SETTLING
+from cpg.transitions import SETTLING, command_grid
 
 from .constants import MAPPING_NAMES, PAPER_SPEED_M_PER_S, PAPER_SUCCESS_PERCENT, TABLE6_COMMAND_WINDOW_S
 
@@ -57,7 +57,7 @@ class TrialChecks:
 def command_times(trials: int) -> np.ndarray:
     """``trials`` command times evenly spread over [10, 11) s (Table 6)."""
     low, high = TABLE6_COMMAND_WINDOW_S
-    return low + (high - low) * np.arange(trials) / trials
+    return command_grid(trials, low, high - low)
 
 
 CHUNK_TRIALS = 50

@@ -16,7 +16,7 @@ from typing import Mapping
 
 import numpy as np
 
-from cpg.constants import GAIT_NAMES, LEG_OF_PAIR
+from cpg.constants import COMMAND_START_S, GAIT_NAMES, LEG_OF_PAIR
 
 from .assets import go1_urdf_path
 
@@ -137,5 +137,5 @@ PAPER_SUCCESS_PERCENT: Mapping[tuple[str, str], float] = MappingProxyType(
         ("walk", "pronk"): 100.0, ("trot", "pronk"): 98.6, ("pace", "pronk"): 96.0, ("bound", "pronk"): 92.2,
     }
 )
-TABLE6_COMMAND_WINDOW_S = (10.0, 11.0)
+TABLE6_COMMAND_WINDOW_S = (COMMAND_START_S, COMMAND_START_S + 1.0)
 """Table 6: transitions commanded over 10-11 s (the paper: 500 command times, 0.02 s apart)."""

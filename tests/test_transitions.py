@@ -290,7 +290,7 @@ def test_single_run_matches_the_batch_and_starts_at_the_initial_state():
     np.testing.assert_array_equal(single.x[0], initial_state()[0])
     assert single.t_s[-1] == pytest.approx(single.switch_time_s + 4.0, abs=1e-3)
     np.testing.assert_allclose(np.diff(single.t_s), 1e-3)
-    assert command_grid("walk", 4).tolist() == pytest.approx([8.0 + k * 0.259 for k in range(4)])
+    assert command_grid(4, 8.0, 4 * 0.259).tolist() == pytest.approx([8.0 + k * 0.259 for k in range(4)])
 
 
 def test_bound_to_walk_settles_late():
