@@ -30,7 +30,7 @@ from cpg.constants import (
     STRATEGY_LABELS,
     Couplings,
 )
-from cpg.transitions import plan_for
+from cpg.plans import plan_for
 
 from . import commands as cmd
 from .loop import MESSAGE_HOLD_S

@@ -30,7 +30,8 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from cpg.constants import EARLY_CHECK_S, LATE_CHECK_S, PERTURBATIONS, Couplings, LayerDrive
-from cpg.transitions import f_of_x1, label_at, plan_for, verdict
+from cpg.outcomes import label_at, verdict
+from cpg.plans import f_of_x1, plan_for
 from robots.frames import roll_pitch_yaw_xyzw
 
 from . import commands as cmd

@@ -29,8 +29,8 @@ from cpg.integrate import integrate, integrate_reference
 from cpg.live import LiveNetwork
 from cpg.network import gait_params, vector_field
 from cpg.stream import Stepper
-from cpg.sweeps import success_table
-from cpg.transitions import plan_for
+from cpg.success_table import success_table
+from cpg.plans import plan_for
 
 DT = 1e-4
 

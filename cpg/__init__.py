@@ -26,7 +26,8 @@ from .integrate import NonFiniteStateError, integrate, integrate_reference, rk4_
 from .live import LiveNetwork
 from .network import NetworkParams, coupling_weights, gait_params, layer_params, vector_field
 from .stream import Stepper
-from .transitions import f_of_x1, plan_for, run_transition, run_transitions
+from .plans import f_of_x1, plan_for
+from .transitions import run_transition, run_transitions
 
 __all__ = [
     "GAIT_NAMES", "GAIT_SYMMETRIES", "GAITS", "PAPER_TRANSITIONS", "STRATEGY_NAMES",

@@ -198,7 +198,7 @@ def cmd_simulate(args) -> int:
 
 
 def _plan_from_args(args):
-    from .transitions import plan_for
+    from .plans import plan_for
 
     if args.neurons is not None and args.pulse is None:
         raise InputError(f"--neurons {' '.join(map(str, args.neurons))}: allowed only with --pulse")
@@ -266,7 +266,7 @@ def cmd_transition(args) -> int:
 
 
 def cmd_table(args) -> int:
-    from .sweeps import VARIANT_TITLES, success_table
+    from .success_table import VARIANT_TITLES, success_table
 
     variants = args.variants or ["paper", "switch", "found"]
     pairs = TRANSITION_PAIRS
@@ -317,8 +317,8 @@ def cmd_table(args) -> int:
 
 
 def cmd_windows(args) -> int:
-    from .sweeps import find_window
-    from .transitions import verdict_counts
+    from .outcome_maps import find_window
+    from .outcomes import verdict_counts
 
     if args.source == args.target:
         raise InputError(f"--from {args.source} --to {args.target}: the gaits must differ")
@@ -380,7 +380,7 @@ def cmd_symmetry(args) -> int:
 
 def cmd_gamma_sweep(args) -> int:
     from .constants import GAMMA_SWEEP_CLAIM
-    from .sweeps import gamma_sweep
+    from .experiments import gamma_sweep
 
     if args.gammas:
         gammas = np.array(args.gammas, float)

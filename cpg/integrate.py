@@ -13,12 +13,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
 from . import _kernel
 from .constants import DEFAULT_DT_S, MAX_DT_S, initial_state
 from .network import NetworkParams, batch_state, vector_field
+
+
+Progress = Callable[[int, int], None]
+"""progress(done, total): called after each finished piece of work of a long run (no printing here)."""
 
 
 class NonFiniteStateError(FloatingPointError):

@@ -31,7 +31,7 @@ from .constants import (
 from .network import coupling_weights, gait_params, layer_params, with_pulse
 from .integrate import check_record_every, steps_in
 from .stream import Stepper
-from .transitions import (
+from .plans import (
     DEFAULT_MAX_WAIT_CYCLES,
     f_of_state,
     in_window,

@@ -8,6 +8,7 @@ neuron (:class:`NetworkParams`), so one call advances many trials at once.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Sequence
 
 import numpy as np
 
@@ -251,3 +252,16 @@ def batch_state(state: np.ndarray, n_trials: int | None = None) -> np.ndarray:
             raise ValueError(f"state has {s.shape[0]} trials, parameters {n_trials}")
         s = np.repeat(s, n_trials, axis=0)
     return s
+
+
+def stack_params(params: Sequence[NetworkParams]) -> NetworkParams:
+    """Concatenate several parameter sets along the trial axis (one batched integrate call)."""
+    if not params:
+        raise ValueError("stack_params: need at least one parameter set")
+    fields_ = {}
+    for name, value in params[0].__dict__.items():
+        if name == "stein":
+            fields_[name] = value
+        else:
+            fields_[name] = np.concatenate([getattr(p, name) for p in params], axis=0)
+    return NetworkParams(**fields_)

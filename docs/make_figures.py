@@ -30,7 +30,9 @@ from cpg.constants import GAIT_NAMES, GAITS, GAMMA_SWEEP_CLAIM, PAPER_TRANSITION
 from cpg.integrate import simulate  # noqa: E402
 from cpg.network import gait_params  # noqa: E402
 from cpg.pulse import curve_code, pulse_drive  # noqa: E402
-from cpg.sweeps import gamma_sweep, outcome_map, perturbation_test, stack_params  # noqa: E402
+from cpg.experiments import gamma_sweep, perturbation_test  # noqa: E402
+from cpg.network import stack_params  # noqa: E402
+from cpg.outcome_maps import outcome_map  # noqa: E402
 
 HIP_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
 

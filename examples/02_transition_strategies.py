@@ -9,7 +9,8 @@ leave the network in bound: only the Power Pair's pulse moves it out of that att
 import argparse
 
 from cpg.constants import PAPER_TRANSITIONS, STRATEGY_LABELS, STRATEGY_NAMES
-from cpg.transitions import plan_for, run_transition
+from cpg.plans import plan_for
+from cpg.transitions import run_transition
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--command-time", type=float, default=10.0)

@@ -30,7 +30,8 @@ from cpg.constants import (
     TRANSITION_PAIRS,
     check_pulse_curve,
 )
-from cpg.transitions import SETTLING, command_grid
+from cpg.outcomes import SETTLING
+from cpg.plans import command_grid
 
 from .constants import MAPPING_NAMES, PAPER_SPEED_M_PER_S, PAPER_SUCCESS_PERCENT, TABLE6_COMMAND_WINDOW_S
 

@@ -15,7 +15,7 @@ from cpg.constants import (
     PAPER_TRANSITIONS,
     check_pulse_curve,
 )
-from cpg.transitions import label_at, verdict
+from cpg.outcomes import label_at, verdict
 
 from .constants import GAITS_AND_STAND, MAPPING_NAMES
 from .mappings import NonFiniteTargetError

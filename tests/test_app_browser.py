@@ -89,6 +89,8 @@ def page(live):
 def test_dashboard_in_chromium(live, page, tmp_path):
     dashboard, _, _ = live
     loop = dashboard.loop
+    # the websocket may register a moment after the page has drawn (seen under load)
+    _wait(lambda: len(dashboard.server.get_clients()) >= 1, 30, "the page's client on the server")
     assert len(dashboard.server.get_clients()) == 1
     assert loop.sim.mapping == "fitted"  # the paper's mapping-function library by default
 

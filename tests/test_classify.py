@@ -17,7 +17,7 @@ from cpg.classify import (
 from cpg.constants import GAIT_NAMES, GAIT_SYMMETRIES, GAITS
 from cpg.integrate import simulate
 from cpg.network import gait_params
-from cpg.sweeps import stack_params
+from cpg.network import stack_params
 
 DURATION_S = 10.0
 TAIL_S = 2.0

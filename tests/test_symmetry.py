@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from cpg.constants import GAIT_NAMES, GAIT_SYMMETRIES, Couplings
 from cpg.integrate import simulate
 from cpg.network import coupling_weights, gait_params
-from cpg.sweeps import stack_params
+from cpg.network import stack_params
 from cpg.symmetry import (
     D4,
     D4_NAMES,

@@ -1,0 +1,196 @@
+"""Outcome maps: one transition commanded at many times (Fig. "difficulties-in-transitions" (e)-(h)).
+
+:func:`outcome_map` runs a transition for evenly spaced command times and keeps each
+trial's early and late outcome against the command time and F(x1); :func:`find_window`
+draws a Wait window from the map of the strategy without its wait.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass
+
+import numpy as np
+
+from .constants import (
+    COMMAND_START_S,
+    DEFAULT_DT_S,
+    EARLY_CHECK_S,
+    NO_WAIT_STRATEGIES,
+    PAPER_TRANSITIONS,
+    check_gait,
+)
+from .integrate import Progress, check_dt
+from .windows import FInterval, best_window, successful_intervals
+from .outcomes import verdict, verdict_counts
+from .plans import command_grid, command_span_s, plan_for
+from .transitions import run_transitions
+
+
+@dataclass
+class OutcomeMap:
+    """Outcome of one transition for many command times (one trial per command time)."""
+
+    source: str
+    target: str
+    strategy: str
+    window: tuple[float, float] | None
+    command_times_s: np.ndarray
+    execution_times_s: np.ndarray
+    f_at_command: np.ndarray
+    f_at_execution: np.ndarray
+    outcome: list[str]
+    """Early outcome: the classifier's label after_s after the target takes effect."""
+    late_outcome: list[str] | None
+    """Late outcome, late_after_s after it (None if not run)."""
+    success: np.ndarray
+    """Early outcome equals the target (what the successful intervals are drawn from)."""
+    settle_s: float
+    after_s: float
+    late_after_s: float | None = None
+
+    @property
+    def verdicts(self) -> list[str]:
+        """Success / settling / failure of each trial (:func:`cpg.transitions.verdict`)."""
+        late = self.late_outcome or [None] * len(self.outcome)
+        return [verdict(e, l, self.target) for e, l in zip(self.outcome, late)]
+
+    @property
+    def late_success(self) -> np.ndarray | None:
+        if self.late_outcome is None:
+            return None
+        return np.array([o == self.target for o in self.late_outcome], dtype=bool)
+
+    @property
+    def n_trials(self) -> int:
+        return int(self.command_times_s.size)
+
+    @property
+    def success_rate(self) -> float:
+        return float(self.success.mean()) if self.success.size else math.nan
+
+    def counts(self, late: bool = False) -> dict[str, int]:
+        labels = self.late_outcome if late else self.outcome
+        return dict(Counter(labels or []).most_common())
+
+    def intervals(self, **kwargs) -> list[FInterval]:
+        return successful_intervals(self.f_at_command, self.success, **kwargs)
+
+    def to_dict(self, trials: bool = False) -> dict:
+        d = {
+            "source": self.source, "target": self.target, "strategy": self.strategy,
+            "window": list(self.window) if self.window else None,
+            "n_trials": self.n_trials, "n_success": int(self.success.sum()),
+            "success_rate": self.success_rate, "outcomes": self.counts(),
+            "settle_s": self.settle_s, "after_s": self.after_s, "late_after_s": self.late_after_s,
+            "late_outcomes": None if self.late_outcome is None else self.counts(late=True),
+            "n_success_late": None if self.late_outcome is None else int(self.late_success.sum()),
+            "verdicts": verdict_counts(self.verdicts),
+        }
+        if trials:
+            late = self.late_outcome or [None] * self.n_trials
+            d["trials"] = [
+                {"command_time": float(c), "execution_time": float(e), "F_command": float(fc),
+                 "F_execution": float(fe), "outcome": o, "late_outcome": lo, "verdict": v, "success": bool(s)}
+                for c, e, fc, fe, o, lo, v, s in zip(self.command_times_s, self.execution_times_s,
+                                                     self.f_at_command, self.f_at_execution,
+                                                     self.outcome, late, self.verdicts, self.success)
+            ]
+        return d
+
+
+def outcome_map(
+    source: str,
+    target: str,
+    strategy: str | None = None,
+    n_commands: int = 500,
+    span_s: float | None = None,
+    settle_s: float = COMMAND_START_S,
+    after_s: float = EARLY_CHECK_S,
+    late_after_s: float | None = None,
+    dt_s: float = DEFAULT_DT_S,
+    pulse=None,
+    window=None,
+    clock_restart: bool = True,
+    chunk: int = 100,
+    progress: Progress | None = None,
+    pulse_curve: str | None = None,
+) -> OutcomeMap:
+    """Run one transition for ``n_commands`` evenly spaced command times and collect the outcomes.
+
+    The source gait settles from Table "initial state" for ``settle_s``; the commands
+    then fall over ``span_s`` (default :func:`command_span_s`, at least four cycles).
+    ``strategy`` None is the paper's; ``pulse``/``window``/``pulse_curve`` override the plan's.
+    """
+    check_gait(source), check_gait(target)
+    check_dt(dt_s)
+    if int(n_commands) != n_commands or n_commands < 1:
+        raise ValueError(f"n_commands = {n_commands}: must be an integer >= 1")
+    span = command_span_s(source) if span_s is None else float(span_s)
+    if not (math.isfinite(span) and span > 0):
+        raise ValueError(f"span = {span_s!r} s: must be a finite number > 0")
+    plan = plan_for(source, target, strategy, pulse=pulse, window=window, pulse_curve=pulse_curve)
+    times = command_grid(n_commands, settle_s, span)
+    parts = []
+    for k in range(0, n_commands, chunk):
+        parts.append(
+            run_transitions(
+                source, target, times[k: k + chunk], plan=plan, dt_s=dt_s, settle_s=settle_s,
+                after_s=after_s, late_after_s=late_after_s, clock_restart=clock_restart,
+            )
+        )
+        if progress is not None:
+            progress(min(k + chunk, n_commands), n_commands)
+    return _map_from_batches(plan, parts, settle_s, after_s, late_after_s)
+
+
+def _map_from_batches(plan, parts, settle_s, after_s, late_after_s=None) -> OutcomeMap:
+    def cat(name, dtype=float):
+        return np.concatenate([np.asarray(getattr(b, name), dtype) for b in parts])
+
+    late = None
+    if all(b.late_outcome is not None for b in parts):
+        late = [str(v) for b in parts for v in b.late_outcome]
+    return OutcomeMap(
+        source=plan.source, target=plan.target, strategy=plan.strategy, window=plan.window,
+        command_times_s=cat("command_time_s"),
+        execution_times_s=cat("execution_time_s"),
+        f_at_command=cat("f_at_command"),
+        f_at_execution=cat("f_at_execution"),
+        outcome=[str(v) for b in parts for v in b.outcome],
+        late_outcome=late,
+        success=cat("success", bool),
+        settle_s=settle_s, after_s=after_s, late_after_s=late_after_s,
+    )
+
+
+def underlying_strategy(strategy: str) -> str:
+    """The strategy without waiting: Wait & Switch -> Switch, Wait & Power Pair -> Power Pair."""
+    return {"wait_switch": "switch", "wait_power_pair": "power_pair"}.get(strategy, strategy)
+
+
+def find_window(
+    source: str,
+    target: str,
+    n_commands: int = 500,
+    progress: Progress | None = None,
+    strategy: str | None = None,
+    **kwargs,
+) -> tuple[FInterval | None, list[FInterval], OutcomeMap]:
+    """Successful F(x1) window for a pair, found from an outcome map of a strategy executed
+    without waiting: ``strategy`` ("switch" or "power_pair"; default the paper's strategy
+    without its wait), with the pair's paper pulse for Power Pair. Returns
+    (best window, all intervals, the map)."""
+    check_gait(source, "source gait"), check_gait(target, "target gait")
+    if (source, target) not in PAPER_TRANSITIONS:
+        raise ValueError(f"transition {source} -> {target}: source and target must differ")
+    paper = PAPER_TRANSITIONS[(source, target)]
+    base = underlying_strategy(paper.strategy) if strategy is None else strategy
+    if base not in NO_WAIT_STRATEGIES:
+        raise ValueError(f"strategy {base!r}: windows are found from a strategy that does not wait; "
+                         f"allowed are {', '.join(NO_WAIT_STRATEGIES)}")
+    pulse = paper.pulse if base == "power_pair" else None
+    m = outcome_map(source, target, base, n_commands=n_commands, pulse=pulse, progress=progress, **kwargs)
+    ivs = m.intervals()
+    return best_window(ivs), ivs, m
