@@ -21,7 +21,7 @@ from .constants import (
     check_gait,
     initial_state,
 )
-from .integrate import Progress, check_dt, integrate
+from .integrate import Progress, check_dt, integrate, integrate_steps
 from .network import coupling_weights, gait_params, layer_params, stack_params
 
 
@@ -97,15 +97,11 @@ def perturbation_test(
         k = int(round(t_s / dt)) - step[0]
         if k <= 0:
             return
-        k_rec = (k // record_every) * record_every
-        state, rec = integrate(state, params, step[0] * dt, dt, k_rec, record_every, kernel_args=args)
+        state, steps, rec = integrate_steps(state, params, dt, step[0], k, record_every, kernel_args=args)
         if rec.shape[0]:
-            times.append(dt * (step[0] + record_every * np.arange(1, rec.shape[0] + 1)))
+            times.append(dt * steps)
             xs.append(rec)
-        step[0] += k_rec
-        if k > k_rec:
-            state, _ = integrate(state, params, step[0] * dt, dt, k - k_rec, 0, kernel_args=args)
-            step[0] += k - k_rec
+        step[0] += k
 
     run_to(schedule.constant_time_s)
     state[:, 0, :4] += schedule.constant

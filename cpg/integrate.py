@@ -135,6 +135,53 @@ def integrate(
     return s, records
 
 
+def integrate_steps(
+    state: np.ndarray,
+    params: NetworkParams,
+    dt_s: float,
+    first_step: int,
+    n_steps: int,
+    record_every: int = 0,
+    grid_origin_step: int = 0,
+    t_origin_s: float = 0.0,
+    parallel: bool | None = None,
+    kernel_args: tuple | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Advance from step ``first_step`` by ``n_steps``, recording on a grid that outlives the call.
+
+    Step j is at time ``t_origin_s + j * dt_s``. With record_every > 0, x is recorded after
+    every step j with (j - grid_origin_step) % record_every == 0, so runs cut into pieces
+    (a parameter change, a kick, a span of a live run) sample as one run would. Returns
+    ``(state, steps, records)``: the final state, the recorded step indices (m,) and x
+    there, shape (m, n, 8). This is the one place where a run is cut to keep its grid.
+    """
+    record_every = check_record_every(record_every, 0)
+    if n_steps < 0:
+        raise ValueError(f"n_steps = {n_steps}: must be >= 0")
+    s = batch_state(state, params.n_trials)
+    if kernel_args is None:
+        kernel_args = _kernel.kernel_args(params)
+    if record_every == 0:
+        s, _ = integrate(s, params, t_origin_s + first_step * dt_s, dt_s, n_steps, 0, parallel, kernel_args)
+        return s, np.empty(0, dtype=np.int64), np.empty((0, s.shape[0], 8))
+    a, b = first_step, first_step + n_steps
+    head = min((grid_origin_step - a) % record_every, n_steps)
+    body = ((b - a - head) // record_every) * record_every
+    steps, records = [], []
+    for start, length, every in ((a, head, head), (a + head, body, record_every), (a + head + body, b - a - head - body, 0)):
+        if length == 0:
+            continue
+        on_grid = every > 0 and (start + length - grid_origin_step) % record_every == 0
+        s, rec = integrate(s, params, t_origin_s + start * dt_s, dt_s, length, every if on_grid else 0,
+                           parallel, kernel_args)
+        if rec.shape[0]:
+            steps.append(start + every * np.arange(1, rec.shape[0] + 1))
+            records.append(rec)
+    if not records:
+        return s, np.empty(0, dtype=np.int64), np.empty((0, s.shape[0], 8))
+    return s, np.concatenate(steps), np.concatenate(records, axis=0)
+
+
 def steps_in(span_s: float, dt_s: float) -> int:
     """Number of whole steps of dt_s in span_s (rounded to the nearest step)."""
     try:

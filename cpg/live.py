@@ -326,19 +326,7 @@ class LiveNetwork:
 
     def _run(self, n_steps: int, origin: int, every: int, ts: list, xs: list) -> None:
         """n_steps steps, keeping samples on the grid (step - origin) % every == 0."""
-        a = self._step - origin
-        b = a + n_steps
-        head = min((-a) % every, n_steps)
-        if head:
-            t, x = self.stepper.advance(head * self.dt_s, 1)
-            if (a + head) % every == 0:
-                ts.append(t[-1:])
-                xs.append(x[-1:])
-        body = ((b - a - head) // every) * every
-        if body:
-            t, x = self.stepper.advance(body * self.dt_s, every)
+        t, x = self.stepper.advance(n_steps * self.dt_s, every, grid_origin_step=origin)
+        if t.size:
             ts.append(t)
             xs.append(x)
-        tail = b - a - head - body
-        if tail:
-            self.stepper.advance(tail * self.dt_s, tail + 1)

@@ -11,7 +11,7 @@ import numpy as np
 
 from .constants import DEFAULT_DT_S, initial_state
 from . import _kernel
-from .integrate import check_dt, integrate, steps_in
+from .integrate import check_dt, integrate, integrate_steps, steps_in
 from .network import NetworkParams, batch_state, gait_params
 
 
@@ -54,16 +54,26 @@ class Stepper:
         self.params = params
         self._kernel_args = _kernel.kernel_args(params)
 
-    def advance(self, span_s: float, record_every: int = 1) -> tuple[np.ndarray, np.ndarray]:
-        """Advance by span_s (rounded to whole steps). Returns (t (m,), x (m, 8)) of the recorded steps."""
+    def advance(
+        self, span_s: float, record_every: int = 1, grid_origin_step: int | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Advance by span_s (rounded to whole steps). Returns (t (m,), x (m, 8)) of the recorded
+        steps: every record_every-th step from now, or, with ``grid_origin_step``, the steps j
+        with (j - grid_origin_step) % record_every == 0 (:func:`cpg.integrate.integrate_steps`)."""
         n_steps = steps_in(span_s, self.dt_s)
         start_index = self._step_index
-        self.state, rec = integrate(
-            self.state, self.params, self.t_s, self.dt_s, n_steps, record_every, parallel=False,
-            kernel_args=self._kernel_args,
-        )
+        if grid_origin_step is None:
+            self.state, rec = integrate(
+                self.state, self.params, self.t_s, self.dt_s, n_steps, record_every, parallel=False,
+                kernel_args=self._kernel_args,
+            )
+            steps = start_index + record_every * np.arange(1, rec.shape[0] + 1)
+        else:
+            self.state, steps, rec = integrate_steps(
+                self.state, self.params, self.dt_s, start_index, n_steps, record_every, grid_origin_step,
+                self._t0_s, parallel=False, kernel_args=self._kernel_args,
+            )
         self._step_index += n_steps
-        steps = start_index + record_every * np.arange(1, rec.shape[0] + 1)
         return self._t0_s + steps * self.dt_s, rec[:, 0, :]
 
     def steps_until_window(self, window: tuple[float, float], max_steps: int) -> int:

@@ -26,7 +26,7 @@ from .constants import (
     TransitionPlan,
     initial_state,
 )
-from .integrate import check_dt, check_record_every, integrate
+from .integrate import check_dt, check_record_every, integrate, integrate_steps
 from .network import batch_state, gait_params
 from .outcomes import (  # noqa: F401  (re-exported)
     NEVER_REACHED,
@@ -373,21 +373,9 @@ def run_transition(
         pieces.append((0, end_step, source_params))
     s = batch_state(initial_state(), 1)
     xs = [s[0, 0, :].copy()[None]]
-    for a, b, p in pieces:
-        # keep the sampling grid global: samples at multiples of record_every
-        head = min((-a) % record_every, b - a)
-        if head:
-            s, rec = integrate(s, p, a * dt, dt, head, 1, parallel=False)
-            if (a + head) % record_every == 0:
-                xs.append(rec[-1])
-        a2 = a + head
-        body = ((b - a2) // record_every) * record_every
-        if body:
-            s, rec = integrate(s, p, a2 * dt, dt, body, record_every, parallel=False)
-            xs.append(rec[:, 0, :])
-        tail = b - a2 - body
-        if tail:
-            s, _ = integrate(s, p, (a2 + body) * dt, dt, tail, 0, parallel=False)
+    for a, b, p in pieces:  # one sampling grid for the whole trace: steps at multiples of record_every
+        s, _, rec = integrate_steps(s, p, dt, a, b - a, record_every, parallel=False)
+        xs.append(rec[:, 0, :])
     x = np.concatenate(xs, axis=0)
     t = record_every * dt * np.arange(x.shape[0])
     outcome, reading = NEVER_REACHED, None

@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 from cpg.constants import GAIT_NAMES, initial_state
 from cpg.integrate import (
+    integrate_steps,
     NonFiniteStateError,
     check_dt,
     integrate,
@@ -126,3 +127,22 @@ def test_stepper_clock_restart_moves_the_sinusoid_origin():
     stepper.advance(0.5)
     stepper.set_params(gait_params("trot"), restart_clock=True)
     assert stepper.params.clock_origin_s[0] == pytest.approx(0.5)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 40), st.lists(st.integers(0, 23), min_size=1, max_size=5), st.integers(1, 7), st.integers(0, 6))
+def test_integrate_steps_keeps_one_grid_across_pieces(first, pieces, every, origin):
+    """A run cut into pieces samples and ends exactly as one run does (cpg.integrate.integrate_steps)."""
+    p = gait_params("trot", 1)
+    whole_n = sum(pieces)
+    s_whole, steps_whole, rec_whole = integrate_steps(initial_state(), p, 1e-4, first, whole_n, every, origin)
+    s, step, got_steps, got = initial_state(), first, [], []
+    for n in pieces:
+        s, st_, rec = integrate_steps(s, p, 1e-4, step, n, every, origin)
+        got_steps.append(st_)
+        got.append(rec)
+        step += n
+    assert np.array_equal(np.concatenate(got_steps), steps_whole)
+    assert all((k - origin) % every == 0 and first < k <= first + whole_n for k in steps_whole)
+    assert np.allclose(np.concatenate(got, axis=0), rec_whole, rtol=0, atol=1e-12)
+    assert np.allclose(s, s_whole, rtol=0, atol=1e-12)
