@@ -1,7 +1,7 @@
 """A streaming network with gait transitions, for the robot simulation and the dashboard.
 
-:class:`LiveNetwork` owns a :class:`cpg.stream.Stepper` and applies the schedule of
-:mod:`cpg.transitions` as time passes: a command is held while a Wait strategy waits for
+:class:`LiveNetwork` owns a :class:`cpg.stream.Stepper` and executes the schedule of
+:func:`cpg.plans.transition_phases` as time passes: a command is held while a Wait strategy waits for
 F(x1) to enter its window (checked at every RK4 step), a Power Pair pulse runs, and the
 target gait's parameters take effect (the MLR clock restarting then, unless
 ``clock_restart=False``). Pure numerics: no threads, no I/O; the caller drives it by
@@ -19,7 +19,6 @@ import numpy as np
 from .constants import (
     DEFAULT_DT_S,
     GAITS,
-    PULSE_STRATEGIES,
     WAITING_STRATEGIES,
     DEFAULT_PULSE_CURVE,
     Couplings,
@@ -28,16 +27,18 @@ from .constants import (
     check_gait,
     check_pulse_curve,
 )
-from .network import coupling_weights, gait_params, layer_params, with_pulse
+from .network import coupling_weights, gait_params, layer_params
 from .integrate import check_record_every, steps_in
 from .stream import Stepper
 from .plans import (
     DEFAULT_MAX_WAIT_CYCLES,
+    Phase,
     f_of_state,
     in_window,
     max_wait_s,
     plan_for,
     pulse_steps,
+    transition_phases,
 )
 
 EVENT_KINDS = ("command", "execute", "pulse_end", "cancel")
@@ -100,6 +101,7 @@ class LiveNetwork:
         self._wait_deadline_s = math.inf
         self._not_ready_step = -1  # step at which a wait last found F(x1) outside its window
         self._pulse_end_step = -1
+        self._target_phase: Phase | None = None  # the schedule's last phase, while a pulse runs
         self._executed_t_s: float | None = None
         self._switched_t_s: float | None = None
 
@@ -216,14 +218,18 @@ class LiveNetwork:
         return False
 
     def _execute(self) -> None:
+        """Run the plan's schedule (cpg.plans.transition_phases) from now, on this network's clock:
+        phases are in local time, so the pulse starts now and the clock origins are set here."""
         plan = self.plan
         f_now = self.f_x1
         self._executed_t_s = self.t_s
-        if plan.strategy in PULSE_STRATEGIES:
+        origin = self.stepper.params.clock_origin_s
+        phases = transition_phases(plan, self.t_s, self.dt_s, self.couplings, self.clock_restart,
+                                   source_params=self._params(self.hip, self.knee))
+        self._target_phase = phases[-1]
+        if phases[0].kind == "pulse":
             n_pulse = pulse_steps(plan.pulse, self.dt_s)
-            target_drive = gait_params(plan.target, 1, self.couplings).drive
-            params = with_pulse(self._params(self.hip, self.knee), plan.pulse, self.t_s, n_pulse * self.dt_s, target_drive)
-            self.stepper.set_params(params)
+            self.stepper.set_params(phases[0].params.with_(clock_origin_s=origin, pulse_start_s=np.array([self.t_s])))
             self.status = "pulse"
             self._pulse_end_step = self._step + n_pulse
             self._event("execute", f"{plan.source} -> {plan.target}: pulse at F(x1) = {f_now:.3f}")
@@ -235,9 +241,14 @@ class LiveNetwork:
             self.status = "idle"
 
     def _take_target(self) -> None:
+        """The target phase of the schedule: its parameters now, with the couplings in force now
+        (they may have been edited during a pulse); the clock restarts here if the phase says so."""
+        target = self._target_phase
         self._switched_t_s = self.t_s
         self._set_gait_fields(self.plan.target)
-        self.stepper.set_params(self._params(self.hip, self.knee), restart_clock=self.clock_restart)
+        params = target.params.with_(clock_origin_s=self.stepper.params.clock_origin_s,
+                                     weights=coupling_weights(self.couplings)[None].copy())
+        self.stepper.set_params(params, restart_clock=target.restarts_clock)
 
     def _finish_pulse(self) -> None:
         self._take_target()

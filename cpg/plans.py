@@ -176,6 +176,8 @@ class Phase:
     end_s: float | None  # None: open-ended (the target gait)
     params: NetworkParams
     kind: str  # "pulse" or "target"
+    restarts_clock: bool = False
+    """The MLR sinusoid's clock restarts when this phase begins (the target, with clock_restart)."""
 
 
 def pulse_steps(pulse: PowerPairPulse | None, dt_s: float) -> int:
@@ -190,6 +192,7 @@ def transition_phases(
     couplings: Couplings = Couplings(),
     clock_restart: bool = True,
     source_clock_origin_s: float | np.ndarray = 0.0,
+    source_params: NetworkParams | None = None,
 ) -> list[Phase]:
     """The parameter phases of a transition executed at execution_time_s (one value per trial).
 
@@ -197,7 +200,10 @@ def transition_phases(
     times share one integration. The source sinusoid continues through a pulse (its clock
     origin becomes source_origin - t_exec locally); the target's restarts when it takes
     effect (origin = switch time) unless clock_restart is False (then it keeps the
-    absolute clock of the source run).
+    absolute clock of the source run). ``source_params`` are the parameters in effect
+    before the execution (default: the source gait's of Table "gait parameter"; a live
+    network passes its own, edited ones). This is the one schedule: the batched runners
+    and :class:`cpg.live.LiveNetwork` both execute it.
     """
     t_exec = np.atleast_1d(np.asarray(execution_time_s, float))
     n = t_exec.size
@@ -207,11 +213,17 @@ def transition_phases(
     if plan.strategy in PULSE_STRATEGIES:
         pulse = plan.pulse
         switch_s = pulse_steps(pulse, dt_s) * dt_s
-        src = gait_params(plan.source, n, couplings, clock_origin_s=absolute_origin)
+        if source_params is None:
+            src = gait_params(plan.source, n, couplings, clock_origin_s=absolute_origin)
+        else:
+            if source_params.n_trials != n:
+                raise ValueError(f"source_params have {source_params.n_trials} trials, execution times {n}")
+            src = source_params.with_(clock_origin_s=absolute_origin)
         src = with_pulse(src, pulse, 0.0, switch_s, gait_params(plan.target, n, couplings).drive)
         phases.append(Phase(0.0, switch_s, src, "pulse"))
     origin = np.full(n, switch_s) if clock_restart else absolute_origin
-    phases.append(Phase(switch_s, None, gait_params(plan.target, n, couplings, clock_origin_s=origin), "target"))
+    target = gait_params(plan.target, n, couplings, clock_origin_s=origin)
+    phases.append(Phase(switch_s, None, target, "target", restarts_clock=bool(clock_restart)))
     return phases
 
 
