@@ -406,8 +406,8 @@ class DashboardView:
         return plan_for(current, target).strategy
 
     def last_gait(self) -> str:
-        net = getattr(self.loop, "sim", None)
-        return net.network.gait if net is not None else self.settings.gait
+        """The gait in effect, from the last readout the loop published (never the loop's objects)."""
+        return self.last_readout.gait if self.last_readout is not None else self.settings.gait
 
     def _fill_pair_defaults(self, force: bool = False) -> None:
         """Fill pulse and window fields with Appendix C's values for (current gait, chosen target).

@@ -75,6 +75,8 @@ class Readout:
     rtf: float = float("nan")
     lag_s: float = float("nan")
     gait_command: str = "walk"
+    gait: str = "walk"
+    """The gait whose parameters are in effect in the network."""
     reading: str = "-"
     lags: tuple = ()
     period_s: float = float("nan")
@@ -306,16 +308,15 @@ class SimulationLoop:
         net = self.sim.network
         if isinstance(c, cmd.Transition):
             source = net.gait
-            if c.target == source and getattr(net, "status", "idle") == "idle":
+            if c.target == source and net.status == "idle":
                 self.say(f"already in {source}")
                 return
             plan = None
             if c.strategy is not None or c.pulse is not None or c.window is not None:
                 plan = plan_for(source, c.target, c.strategy, c.pulse, c.window)
             net.command(c.target, plan)
-            used = getattr(net, "plan", None) or plan or plan_for(source, c.target)
-            self.marks = Marks(command_s=net.t_s, execute_s=None, window=getattr(used, "window", None),
-                               target=c.target)
+            used = net.plan if net.plan is not None else plan_for(source, c.target)
+            self.marks = Marks(command_s=net.t_s, execute_s=None, window=used.window, target=c.target)
             self.readout.gait_command = c.target
         elif isinstance(c, cmd.SetLayers):
             net.set_layers(hip=c.hip, knee=c.knee)
@@ -460,7 +461,7 @@ class SimulationLoop:
         if self.marks.command_s is None or self.marks.execute_s is not None:
             return
         net = self.sim.network
-        for event in reversed(list(getattr(net, "events", ()))):
+        for event in reversed(list(net.events)):
             if event.t_s < self.marks.command_s - 1e-9:
                 break
             if event.kind == "execute":  # cpg.live.EVENT_KINDS
@@ -563,12 +564,13 @@ class SimulationLoop:
         r = self.readout
         net = self.sim.network
         r.t_s = self.sim.t_s
+        r.gait = net.gait
         r.playing = self.playing
         r.speed = self.speed
         r.rtf = self.rtf()
         r.lag_s = self.lag_s()
-        status = net.status_text() if hasattr(net, "status_text") else getattr(net, "status", "idle")
-        events = list(getattr(net, "events", ()))
+        status = net.status_text()
+        events = list(net.events)
         if events and events[-1].kind == "cancel":
             status = f"cancelled: {events[-1].detail}"
         elif status.startswith("executed") and self.marks.execute_s is not None:
@@ -631,7 +633,7 @@ def symmetry_text(reading) -> str:
     """H, K and H/K of the measured rhythm (cpg.symmetry from its phase lags); '-' if unstable."""
     from cpg.symmetry import symmetries_from_lags
 
-    if not getattr(reading, "stable", False):
+    if not reading.stable:
         return "-"
     try:
         # the library's tolerance (0.05 cycle), so the page and `python -m cpg symmetry` agree

@@ -33,7 +33,7 @@ from cpg.constants import (
 from cpg.outcomes import SETTLING
 from cpg.plans import command_grid
 
-from .constants import MAPPING_NAMES, PAPER_SPEED_M_PER_S, PAPER_SUCCESS_PERCENT, TABLE6_COMMAND_WINDOW_S
+from .constants import PAPER_SPEED_M_PER_S, PAPER_SUCCESS_PERCENT, TABLE6_COMMAND_WINDOW_S, check_mapping
 
 @dataclass(frozen=True)
 class TrialChecks:
@@ -49,8 +49,7 @@ class TrialChecks:
     def __post_init__(self) -> None:
         from .runs import check_checks
 
-        if self.mapping not in MAPPING_NAMES:
-            raise ValueError(f"mapping {self.mapping!r}: allowed are {', '.join(MAPPING_NAMES)}")
+        check_mapping(self.mapping)
         check_pulse_curve(self.pulse_curve)
         check_checks(self.after_s, self.late_after_s)
 
@@ -373,8 +372,7 @@ def cmd_speeds(args, bad) -> int:
     try:
         mappings = [m.strip() for m in args.mappings.split(",")]
         for m in mappings:
-            if m not in MAPPING_NAMES:
-                raise ValueError(f"mapping {m!r}: allowed are {', '.join(MAPPING_NAMES)}")
+            check_mapping(m)
         if args.workers < 1:
             raise ValueError(f"workers {args.workers}: must be >= 1")
         if not args.duration > 0:

@@ -117,6 +117,15 @@ STAND_POSE_RAD: Mapping[str, float] = MappingProxyType({"hip": 0.0, "thigh": 0.7
 """Standing pose: the centre of the linear mapping of eq. (eq.mapping) (hip 0.76, knee -2.08)."""
 
 MAPPING_NAMES = ("linear", "fitted", "top_layer")
+"""Neuron-to-joint mappings (robots.mappings): eq. (eq.mapping), the fitted library, the top layer with IK."""
+
+
+def check_mapping(name: str) -> str:
+    """``name`` if it is one of MAPPING_NAMES, else a one-line ValueError naming the allowed ones."""
+    if name not in MAPPING_NAMES:
+        raise ValueError(f"mapping {name!r}: allowed are {', '.join(MAPPING_NAMES)}")
+    return name
+
 
 GAITS_AND_STAND: tuple[str, ...] = ("stand",) + tuple(GAIT_NAMES)
 """What a run may be asked to do: stand still or one of the five gaits."""

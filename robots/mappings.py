@@ -3,9 +3,10 @@
 Every mapping takes x (8,) in neuron order (index i is neuron i+1) and returns
 joint targets (8,) in rad in the same order: thighs of RL, RR, FR, FL, then calves.
 
-A mapping has ``targets(x (8,), gait, t_s) -> (8,)`` and may have ``targets_batch(xs (m, 8),
-gait, t_s (m,)) -> (m, 8)`` for consecutive samples (the simulation calls it once per
-network chunk; :func:`mapping_targets` falls back to ``targets`` sample by sample).
+A mapping is a :class:`JointMapping`: ``targets(x (8,), gait, t_s) -> (8,)`` and
+``targets_batch(xs (m, 8), gait, t_s (m,)) -> (m, 8)`` for consecutive samples (the simulation
+calls it once per network chunk). A mapping written sample by sample derives from
+:class:`PerSampleMapping`, which supplies ``targets_batch``.
 
 - :class:`LinearMapping`: eq. (eq.mapping) of the paper.
 - :class:`FittedMapping`: the mapping-function library of Fig. "control_architecture"
@@ -16,9 +17,11 @@ network chunk; :func:`mapping_targets` falls back to ``targets`` sample by sampl
 
 from __future__ import annotations
 
+from typing import Protocol, runtime_checkable
+
 import numpy as np
 
-from .constants import DRIVEN_JOINTS, JOINT_LIMITS, MAPPING_NAMES
+from .constants import DRIVEN_JOINTS, JOINT_LIMITS, check_mapping
 
 VELOCITY_RAD_PER_S = np.array([JOINT_LIMITS[j].velocity_rad_per_s for j in DRIVEN_JOINTS])
 
@@ -30,6 +33,37 @@ LINEAR_OFFSET_RAD = np.array([0.76] * 4 + [-2.08] * 4)
 
 class NonFiniteTargetError(FloatingPointError):
     """A mapping produced a joint target that is not a finite number."""
+
+
+@runtime_checkable
+class JointMapping(Protocol):
+    """What :class:`robots.sim.Go1Simulation` drives its joints with."""
+
+    name: str
+
+    def reset(self) -> None:
+        """Forget any state (a new run starts)."""
+
+    def targets(self, x: np.ndarray, gait: str, t_s: float) -> np.ndarray:
+        """Joint targets (8,) rad for one network sample x (8,)."""
+
+    def targets_batch(self, xs: np.ndarray, gait: str, t_s: np.ndarray) -> np.ndarray:
+        """Targets (m, 8) for consecutive samples xs (m, 8) at times t_s (m,)."""
+
+
+class PerSampleMapping:
+    """Base of a mapping written sample by sample: ``targets_batch`` calls ``targets`` per row."""
+
+    name = "custom"
+
+    def reset(self) -> None:
+        pass
+
+    def targets(self, x: np.ndarray, gait: str, t_s: float) -> np.ndarray:
+        raise NotImplementedError
+
+    def targets_batch(self, xs: np.ndarray, gait: str, t_s: np.ndarray) -> np.ndarray:
+        return np.array([np.asarray(self.targets(x, gait, float(t)), float) for x, t in zip(xs, t_s)]).reshape(xs.shape)
 
 
 class LinearMapping:
@@ -48,17 +82,14 @@ class LinearMapping:
         return self.targets(xs, gait, 0.0)
 
 
-def mapping_targets(mapper, xs: np.ndarray, gait: str, t_s: np.ndarray) -> np.ndarray:
-    """Targets (m, 8) of consecutive samples xs (m, 8) at times t_s (m,): the mapper's
-    ``targets_batch`` if it has one, else its ``targets(x, gait, t_s)`` sample by sample."""
-    batch = getattr(mapper, "targets_batch", None)
-    if batch is not None:
-        return np.asarray(batch(xs, gait, t_s), float).reshape(xs.shape)
-    return np.array([np.asarray(mapper.targets(x, gait, float(t)), float) for x, t in zip(xs, t_s)]).reshape(xs.shape)
+def mapping_targets(mapper: JointMapping, xs: np.ndarray, gait: str, t_s: np.ndarray) -> np.ndarray:
+    """Targets (m, 8) of consecutive samples xs (m, 8) at times t_s (m,), as floats."""
+    return np.asarray(mapper.targets_batch(xs, gait, t_s), float).reshape(xs.shape)
 
 
-def make_mapping(name: str, gait: str = "walk"):
+def make_mapping(name: str, gait: str = "walk") -> JointMapping:
     """The mapping called ``name`` (one of MAPPING_NAMES)."""
+    check_mapping(name)
     if name == "linear":
         return LinearMapping()
     if name == "fitted":
@@ -69,4 +100,4 @@ def make_mapping(name: str, gait: str = "walk"):
         from .library import TopLayerMapping
 
         return TopLayerMapping()
-    raise ValueError(f"mapping {name!r}: allowed are {', '.join(MAPPING_NAMES)}")
+    raise AssertionError(f"mapping {name!r} is in MAPPING_NAMES but has no class")  # pragma: no cover

@@ -17,7 +17,7 @@ from cpg.constants import (
 )
 from cpg.outcomes import label_at, verdict
 
-from .constants import GAITS_AND_STAND, MAPPING_NAMES
+from .constants import GAITS_AND_STAND, check_mapping
 from .mappings import NonFiniteTargetError
 from .sim import Go1Simulation, SimulationBlowUpError
 
@@ -68,8 +68,7 @@ def check_checks(after_s: float, late_after_s: float) -> None:
 
 def check_run_args(gait, mapping, duration_s, source=None, target=None, command_time_s=None) -> None:
     """Raise ValueError with one line naming the bad value and what is allowed."""
-    if mapping not in MAPPING_NAMES:
-        raise ValueError(f"mapping {mapping!r}: allowed are {', '.join(MAPPING_NAMES)}")
+    check_mapping(mapping)
     if duration_s is not None and not (
         isinstance(duration_s, (int, float)) and math.isfinite(duration_s) and duration_s > 0
     ):
@@ -155,11 +154,7 @@ def summarize(sim: Go1Simulation, result: RunResult, settle_s: float, after_s: f
     if t.size > 10:
         keep = t >= t[-1] - CLASSIFY_WINDOW_S
         result.final_gait = classify(t[keep], x[keep]).label
-    events = getattr(sim.network, "events", [])
-    result.events = [
-        {"kind": getattr(e, "kind", str(e)), "t_s": getattr(e, "t_s", None), "detail": str(getattr(e, "detail", ""))}
-        for e in list(events)
-    ]
+    result.events = [{"kind": e.kind, "t_s": e.t_s, "detail": e.detail} for e in list(sim.network.events)]
     if target is not None:
         result.reached_target = result.final_gait == target
         plan = sim.network.plan

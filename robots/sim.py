@@ -39,12 +39,19 @@ from .constants import (
     LEGS,
     MAPPING_NAMES,
     STAND_POSE_RAD,
+    check_mapping,
     GAITS_AND_STAND,
     ControllerGains,
 )
 from .frames import roll_pitch_yaw_xyzw
 from .kinematics import forward
-from .mappings import VELOCITY_RAD_PER_S, NonFiniteTargetError, make_mapping, mapping_targets
+from .mappings import (
+    VELOCITY_RAD_PER_S,
+    JointMapping,
+    NonFiniteTargetError,
+    make_mapping,
+    mapping_targets,
+)
 from .metrics import MetricsRecorder
 
 from cpg.live import LiveNetwork
@@ -111,7 +118,7 @@ class Go1Simulation:
         mapping: str = "linear",
         physics_hz: float = 1000.0,
         cpg_dt_s: float = DEFAULT_DT_S,
-        network=None,
+        network: LiveNetwork | None = None,
         seed: int = 0,
         gains: ControllerGains = DEFAULT_GAINS,
         sample_period_s: float = 0.01,
@@ -121,8 +128,7 @@ class Go1Simulation:
     ):
         if gait not in GAITS_AND_STAND:
             raise ValueError(f"gait {gait!r}: allowed are {', '.join(GAITS_AND_STAND)}")
-        if mapping not in MAPPING_NAMES:
-            raise ValueError(f"mapping {mapping!r}: allowed are {', '.join(MAPPING_NAMES)}")
+        check_mapping(mapping)
         if not (math.isfinite(physics_hz) and 100.0 <= physics_hz <= 20_000.0):
             raise ValueError(f"physics_hz = {physics_hz}: allowed range is [100, 20000]")
         steps = (1.0 / physics_hz) / cpg_dt_s
@@ -248,18 +254,16 @@ class Go1Simulation:
         return self._step_count
 
     def set_mapping(self, name) -> None:
-        """Switch the mapping: a name of MAPPING_NAMES, or an object with ``name`` and
-        ``targets(x (8,), gait, t_s) -> (8,) rad`` (and ``reset()``)."""
+        """Switch the mapping: a name of MAPPING_NAMES, or a :class:`robots.mappings.JointMapping`."""
         if isinstance(name, str):
-            if name not in MAPPING_NAMES:
-                raise ValueError(f"mapping {name!r}: allowed are {', '.join(MAPPING_NAMES)}")
-            self._mapper = make_mapping(name)
+            self._mapper = make_mapping(check_mapping(name))
             self.mapping = name
         else:
-            if not callable(getattr(name, "targets", None)):
-                raise ValueError(f"mapping {name!r}: needs a targets(x, gait, t_s) method")
+            if not isinstance(name, JointMapping):
+                raise ValueError(f"mapping {name!r}: give one of {', '.join(MAPPING_NAMES)} or a "
+                                 "robots.mappings.JointMapping (e.g. a PerSampleMapping)")
             self._mapper = name
-            self.mapping = str(getattr(name, "name", "custom"))
+            self.mapping = str(name.name)
 
     def _chunk_targets(self, xs: np.ndarray, gait: str, first_step: int) -> tuple[np.ndarray, str | None]:
         """Joint targets (k, 8) for the physics steps first_step, first_step + 1, ... whose
@@ -297,7 +301,7 @@ class Go1Simulation:
         return out, error
 
     def _running_gait(self) -> str:
-        return getattr(self.network, "gait", "walk")
+        return self.network.gait
 
     def advance(self, span_s: float) -> None:
         """Advance network and physics together by span_s (rounded to whole physics steps).
@@ -319,7 +323,7 @@ class Go1Simulation:
             # gait over the chunk (only a command changes it); while a transition waits or
             # pulses, chunks are one physics step, so the mapping follows the gait in effect
             # at each step.
-            idle = getattr(self.network, "status", "idle") == "idle"
+            idle = self.network.status == "idle"
             chunk = min(n - done, self._chunk_steps if idle else 1)
             gait = self._running_gait()
             first_step = self._step_count

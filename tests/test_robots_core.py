@@ -15,6 +15,7 @@ from conftest import require
 require("pybullet")
 
 from robots import kinematics  # noqa: E402
+from robots.mappings import PerSampleMapping  # noqa: E402
 from robots.assets import go1_urdf_path, package_share_dir, resolve_package_uri  # noqa: E402
 from robots.constants import (  # noqa: E402
     ABDUCTION_JOINTS,
@@ -163,7 +164,7 @@ def test_foot_positions_agree_with_planar_kinematics():
         assert z < -0.15
 
 
-class _NaNAfter:
+class _NaNAfter(PerSampleMapping):
     name = "nan-after"
 
     def __init__(self, t_s):
