@@ -366,12 +366,12 @@ class SimulationLoop:
 
     # Fig. "5gaits and perturbations"(f): perturbations of the hip neurons' x (neurons 1-4).
     def _perturb(self, kind: str) -> None:
-        state = self.sim.network.stepper.state  # (1, 3, 8); x is row 0
+        net = self.sim.network
         if kind == "constant":
-            state[0, 0, :4] += PERTURBATIONS.constant
+            net.kick_hip(PERTURBATIONS.constant)
         elif kind == "random":
             a = PERTURBATIONS.random_amplitude
-            state[0, 0, :4] += self._rng.uniform(-a, a, 4)
+            net.kick_hip(self._rng.uniform(-a, a, 4))
         else:
             start, end, amplitude = PERTURBATIONS.noise[0 if kind == "noise_large" else 1]
             self._noise.append((self.sim.t_s + (end - start), amplitude))
@@ -424,10 +424,9 @@ class SimulationLoop:
     def _advance_chunk(self) -> None:
         if self._noise:
             # Uniform noise on x1..x4, one draw a millisecond, while a noise perturbation runs.
-            state = self.sim.network.stepper.state
             for k in range(int(round(CHUNK_S / 0.001))):
                 amplitude = max(a for _, a in self._noise)
-                state[0, 0, :4] += self._rng.uniform(-amplitude, amplitude, 4)
+                self.sim.network.kick_hip(self._rng.uniform(-amplitude, amplitude, 4))
                 self.sim.advance(0.001)
             self._noise = [(end, a) for end, a in self._noise if end > self.sim.t_s]
         else:

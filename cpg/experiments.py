@@ -22,7 +22,7 @@ from .constants import (
     initial_state,
 )
 from .integrate import Progress, check_dt, integrate, integrate_steps
-from .network import coupling_weights, gait_params, layer_params, stack_params
+from .network import coupling_weights, gait_params, kick_hip, layer_params, stack_params
 
 
 # ---------------------------------------------------------------------------
@@ -104,14 +104,14 @@ def perturbation_test(
         step[0] += k
 
     run_to(schedule.constant_time_s)
-    state[:, 0, :4] += schedule.constant
+    state = kick_hip(state, schedule.constant)
     run_to(schedule.random_time_s)
-    state[:, 0, :4] += rng.uniform(-schedule.random_amplitude, schedule.random_amplitude, (n, 4))
+    state = kick_hip(state, rng.uniform(-schedule.random_amplitude, schedule.random_amplitude, (n, 4)))
     for start_s, stop_s, amplitude in schedule.noise:
         run_to(start_s)
         n_kicks = int(round((stop_s - start_s) / noise_interval_s))
         for j in range(n_kicks):
-            state[:, 0, :4] += rng.uniform(-amplitude, amplitude, (n, 4))
+            state = kick_hip(state, rng.uniform(-amplitude, amplitude, (n, 4)))
             run_to(start_s + (j + 1) * noise_interval_s)
     run_to(end_s)
     t = np.concatenate(times)

@@ -27,7 +27,7 @@ from .constants import (
     check_gait,
     check_pulse_curve,
 )
-from .network import coupling_weights, gait_params, layer_params
+from .network import coupling_weights, gait_params, kick_hip, layer_params
 from .integrate import check_record_every, steps_in
 from .stream import Stepper
 from .plans import (
@@ -279,6 +279,12 @@ class LiveNetwork:
         self.hip = hip if hip is not None else self.hip
         self.knee = knee if knee is not None else self.knee
         self.stepper.set_params(self._params(self.hip, self.knee))
+
+    def kick_hip(self, dx) -> None:
+        """Add dx (scalar or (4,)) to x of the hip neurons 1-4 now (cpg.network.kick_hip); a
+        waiting transition checks F(x1) again at this step."""
+        self.stepper.state = kick_hip(self.stepper.state, dx)
+        self._not_ready_step = -1
 
     def set_couplings(self, couplings: Couplings) -> None:
         """New coupling strengths alpha..delta, in effect now (a pulse keeps running)."""

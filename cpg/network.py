@@ -240,6 +240,15 @@ def vector_field(state: np.ndarray, params: NetworkParams, t_s: float) -> np.nda
     return np.stack([dx, dy, dz], axis=1)
 
 
+def kick_hip(state: np.ndarray, dx) -> np.ndarray:
+    """A copy of ``state`` (n, 3, 8) with dx added to x of the hip neurons 1-4 (dx: scalar, (4,)
+    or (n, 4)): how the perturbations of Fig. "5gaits and perturbations"(f) enter (the paper
+    perturbs the top layer only and does not say more; our reading, docs/reproduction.md)."""
+    out = np.array(state, dtype=float)
+    out[:, 0, :N_HIP] += dx
+    return out
+
+
 def batch_state(state: np.ndarray, n_trials: int | None = None) -> np.ndarray:
     """A state of shape (3, 8) or (n, 3, 8) as a float (n, 3, 8) array (copied)."""
     s = np.array(state, dtype=float)

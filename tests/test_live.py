@@ -151,3 +151,19 @@ def test_bad_inputs_give_one_line_errors():
         with pytest.raises(ValueError) as e:
             call()
         assert "\n" not in str(e.value) and word in str(e.value), str(e.value)
+
+
+def test_kick_hip_moves_only_the_hip_neurons_x():
+    from cpg.network import kick_hip
+
+    net = LiveNetwork("walk")
+    net.advance(0.5)
+    before = net.stepper.state.copy()
+    net.kick_hip(np.array([0.1, -0.2, 0.0, 0.05]))
+    after = net.stepper.state
+    assert np.allclose(after[0, 0, :4] - before[0, 0, :4], [0.1, -0.2, 0.0, 0.05], rtol=0, atol=1e-15)
+    assert np.array_equal(after[0, 0, 4:], before[0, 0, 4:]) and np.array_equal(after[0, 1:], before[0, 1:])
+    batch = np.repeat(before, 3, axis=0)
+    kicked = kick_hip(batch, 0.1)
+    assert np.array_equal(batch, np.repeat(before, 3, axis=0))  # pure: the input is not changed
+    assert np.allclose(kicked[:, 0, :4], batch[:, 0, :4] + 0.1)
