@@ -7,19 +7,20 @@ import sys
 import threading
 from pathlib import Path
 
+from cpg.argtypes import OneLineParser, port
 from cpg.constants import GAIT_NAMES
 
 from . import commands as cmd
 
 
 def parse_args(argv=None) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="cpg-dashboard",
         description="Live dashboard: the Go1 in PyBullet driven by the eight-neuron network, in the browser.",
     )
     parser.add_argument("--host", default="127.0.0.1",
                         help="address to listen on (default 127.0.0.1; others are reachable from the network)")
-    parser.add_argument("--port", type=int, default=8080, help="port (default 8080; a busy port is an error)")
+    parser.add_argument("--port", type=port, default=8080, help="port (default 8080; a busy port is an error)")
     parser.add_argument("--gait", choices=GAIT_NAMES, default=None, help="gait to start in (default walk)")
     parser.add_argument("--mapping", choices=cmd.MAPPINGS, default=None, help="joint mapping (default fitted: the mapping-function library, as in the paper)")
     parser.add_argument("--config", type=Path, default=None, help="settings JSON exported by the dashboard")
@@ -38,8 +39,6 @@ def load_settings(args: argparse.Namespace) -> cmd.Settings:
         settings = settings.with_gait_defaults(args.gait)
     if args.mapping is not None:
         settings.mapping = args.mapping
-    if not 1 <= args.port <= 65535:
-        raise ValueError(f"--port {args.port}: allowed range is [1, 65535]")
     return settings.validate()
 
 

@@ -14,6 +14,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .argtypes import OneLineParser, count, dt, non_negative, number, pair, positive
 from .constants import (
     COMMAND_START_S,
     COUPLING_LIMIT,
@@ -35,58 +36,6 @@ CSV_HEADER = "t," + ",".join(f"x{i}" for i in range(1, 9))
 
 class InputError(ValueError):
     """Bad input from the command line."""
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse, but a usage error is one line (the usage itself stays in --help)."""
-
-    def error(self, message: str):
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
-
-
-# ---------------------------------------------------------------------------
-# Argument types: each names the value and the allowed range.
-
-
-def _number(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number")
-    return value
-
-
-def _dt(text: str) -> float:
-    value = _number(text)
-    if not 0.0 < value <= MAX_DT_S:
-        raise argparse.ArgumentTypeError(f"dt = {text}: allowed range is (0, {MAX_DT_S:g}] s")
-    return value
-
-
-def _positive(text: str) -> float:
-    value = _number(text)
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"{text}: must be > 0")
-    return value
-
-
-def _non_negative(text: str) -> float:
-    value = _number(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"{text}: must be >= 0")
-    return value
-
-
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text}: must be >= 1")
-    return value
 
 
 # ---------------------------------------------------------------------------
@@ -269,15 +218,7 @@ def cmd_table(args) -> int:
     from .success_table import VARIANT_TITLES, success_table
 
     variants = args.variants or ["paper", "switch", "found"]
-    pairs = TRANSITION_PAIRS
-    if args.pairs:
-        pairs = []
-        for text in args.pairs:
-            pair = tuple(text.replace(" ", "").split("->"))
-            if pair not in TRANSITION_PAIRS:
-                raise InputError(f"pair {text!r}: allowed are FROM->TO with two different gaits of "
-                                 f"{', '.join(GAIT_NAMES)}")
-            pairs.append(pair)
+    pairs = TRANSITION_PAIRS if not args.pairs else args.pairs
     if not args.entry_margin < 1.0:
         raise InputError(f"entry margin = {args.entry_margin}: allowed range is [0, 1)")
     if not args.late > args.after:
@@ -419,12 +360,12 @@ def cmd_gamma_sweep(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="cpg", description="The eight-neuron CPG of Liu et al.: "
+    parser = OneLineParser(prog="cpg", description="The eight-neuron CPG of Liu et al.: "
                                      "simulate gaits and transitions, reproduce the paper's sweeps.")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=OneLineParser)
 
     def add_dt(p):
-        p.add_argument("--dt", type=_dt, default=DEFAULT_DT_S, help=f"RK4 step in s, (0, {MAX_DT_S:g}] (default {DEFAULT_DT_S:g})")
+        p.add_argument("--dt", type=dt, default=DEFAULT_DT_S, help=f"RK4 step in s, (0, {MAX_DT_S:g}] (default {DEFAULT_DT_S:g})")
 
     def add_pulse_curve(p):
         p.add_argument("--pulse-curve", choices=tuple(PULSE_CURVES), default=None,
@@ -432,14 +373,14 @@ def build_parser() -> argparse.ArgumentParser:
                             "paper_text: Appendix C's text)")
 
     def add_checks(p):
-        p.add_argument("--after", type=_positive, default=EARLY_CHECK_S,
+        p.add_argument("--after", type=positive, default=EARLY_CHECK_S,
                        help=f"early outcome this long after the target takes effect, s (default {EARLY_CHECK_S:g})")
-        p.add_argument("--late", type=_positive, default=LATE_CHECK_S,
+        p.add_argument("--late", type=positive, default=LATE_CHECK_S,
                        help=f"late outcome, s (> --after; default {LATE_CHECK_S:g})")
 
     p = sub.add_parser("simulate", help="run one gait from Table 'initial state' and write x1..x8 as CSV")
     p.add_argument("--gait", choices=GAIT_NAMES, default="walk")
-    p.add_argument("--duration", type=_positive, default=2.0, help="simulated time in s (default 2)")
+    p.add_argument("--duration", type=positive, default=2.0, help="simulated time in s (default 2)")
     add_dt(p)
     p.add_argument("--out", required=True, help="CSV file: header t,x1,...,x8, one row per step from t = 0")
     p.set_defaults(func=cmd_simulate)
@@ -447,13 +388,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("transition", help="one gait transition with its trace and outcome")
     p.add_argument("--from", dest="source", choices=GAIT_NAMES, required=True)
     p.add_argument("--to", dest="target", choices=GAIT_NAMES, required=True)
-    p.add_argument("--command-time", type=_non_negative, default=1.0, help="when the command is given, s")
-    p.add_argument("--duration", type=_positive, default=None,
+    p.add_argument("--command-time", type=non_negative, default=1.0, help="when the command is given, s")
+    p.add_argument("--duration", type=positive, default=None,
                    help="end of the trace, s (> command time; default: the late check)")
     add_dt(p)
     p.add_argument("--strategy", choices=STRATEGY_NAMES, default=None, help="default: the paper's for this pair")
-    p.add_argument("--window", type=_non_negative, nargs=2, metavar=("LO", "HI"), help="F(x1) window of a Wait strategy")
-    p.add_argument("--pulse", type=_positive, nargs=4, metavar=("R_P", "T_P", "ETA_R", "ETA_F"), help="Power Pair pulse")
+    p.add_argument("--window", type=non_negative, nargs=2, metavar=("LO", "HI"), help="F(x1) window of a Wait strategy")
+    p.add_argument("--pulse", type=positive, nargs=4, metavar=("R_P", "T_P", "ETA_R", "ETA_F"), help="Power Pair pulse")
     p.add_argument("--neurons", type=int, nargs="+", help="stimulated hip neurons (1-4) with --pulse")
     p.add_argument("--literal-clock", action="store_true", help="keep t absolute in the sinusoid (no clock restart)")
     add_pulse_curve(p)
@@ -463,14 +404,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_transition)
 
     p = sub.add_parser("table", help="the 20-transition success table (three variants)")
-    p.add_argument("--trials", type=_count, default=500, help="command times per transition (default 500)")
+    p.add_argument("--trials", type=count, default=500, help="command times per transition (default 500)")
     p.add_argument("--variants", nargs="+", choices=("paper", "switch", "found"))
-    p.add_argument("--settle", type=_non_negative, default=COMMAND_START_S,
+    p.add_argument("--settle", type=non_negative, default=COMMAND_START_S,
                    help=f"source gait settling time before the first command, s (default {COMMAND_START_S:g})")
     add_checks(p)
     add_pulse_curve(p)
-    p.add_argument("--pairs", nargs="+", metavar="FROM->TO", help="only these transitions, e.g. walk->trot")
-    p.add_argument("--entry-margin", type=_non_negative, default=0.0,
+    p.add_argument("--pairs", type=pair, nargs="+", metavar="FROM:TO", help="only these transitions, e.g. walk:trot")
+    p.add_argument("--entry-margin", type=non_negative, default=0.0,
                    help="(c): move a found window's entry end inwards by this fraction of its width")
     add_dt(p)
     p.add_argument("--json", help="JSON file with every entry")
@@ -481,8 +422,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--to", dest="target", choices=GAIT_NAMES, required=True)
     p.add_argument("--strategy", choices=NO_WAIT_STRATEGIES, default=None,
                    help="strategy without waiting (default: the paper's, without its wait)")
-    p.add_argument("--trials", type=_count, default=500)
-    p.add_argument("--settle", type=_non_negative, default=COMMAND_START_S)
+    p.add_argument("--trials", type=count, default=500)
+    p.add_argument("--settle", type=non_negative, default=COMMAND_START_S)
     add_checks(p)
     add_pulse_curve(p)
     add_dt(p)
@@ -491,7 +432,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("classify", help="classify the rhythm of a CSV trace (hip neurons 1-4)")
     p.add_argument("file", help="CSV with header t,x1,...,x8")
-    p.add_argument("--last", type=_positive, default=None, help="use only the last LAST seconds")
+    p.add_argument("--last", type=positive, default=None, help="use only the last LAST seconds")
     p.add_argument("--json")
     p.set_defaults(func=cmd_classify)
 
@@ -502,10 +443,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_symmetry)
 
     p = sub.add_parser("gamma-sweep", help="hip-knee phase against gamma, walk settings (Fig. 'phase relation')")
-    p.add_argument("--n", type=_count, default=101, help="number of gamma values from 0 to -1 (default 101)")
-    p.add_argument("--gammas", type=_number, nargs="+", help="explicit gamma values instead of --n")
-    p.add_argument("--duration", type=_positive, default=20.0)
-    p.add_argument("--analyse", type=_positive, default=5.0, help="analysed span at the end, s")
+    p.add_argument("--n", type=count, default=101, help="number of gamma values from 0 to -1 (default 101)")
+    p.add_argument("--gammas", type=number, nargs="+", help="explicit gamma values instead of --n")
+    p.add_argument("--duration", type=positive, default=20.0)
+    p.add_argument("--analyse", type=positive, default=5.0, help="analysed span at the end, s")
     add_dt(p)
     p.add_argument("--json")
     p.set_defaults(func=cmd_gamma_sweep)

@@ -22,6 +22,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 import numpy as np
 from tqdm import tqdm
 
+from cpg.argtypes import parse_pair
 from cpg.constants import (
     DEFAULT_PULSE_CURVE,
     EARLY_CHECK_S,
@@ -254,17 +255,10 @@ def _pool_map(fn, jobs: list[tuple], workers: int, desc: str) -> list[dict]:
 
 
 def parse_pairs(text: str | None) -> list[tuple[str, str]]:
+    """Pairs from a comma list of FROM:TO (cpg.argtypes.parse_pair); all 20 for None."""
     if text is None:
         return list(TRANSITION_PAIRS)
-    pairs = []
-    for item in text.split(","):
-        parts = item.strip().split(":")
-        pair = tuple(parts)
-        if len(parts) != 2 or pair not in TRANSITION_PAIRS:
-            raise ValueError(f"transition pair {item!r}: allowed are source:target of two different gaits "
-                             f"among {', '.join(GAIT_NAMES)}")
-        pairs.append(pair)
-    return pairs
+    return [parse_pair(item) for item in text.split(",")]
 
 
 def success_table(trials: list[dict], judge=lambda t: bool(t["success"])) -> dict[tuple[str, str], float]:
@@ -319,7 +313,7 @@ def cmd_table(args, bad) -> int:
         if args.workers < 1:
             raise ValueError(f"workers {args.workers}: must be >= 1")
         checks = TrialChecks(args.mapping, args.pulse_curve, args.after, args.late)
-        pairs = parse_pairs(args.pairs)
+        pairs = args.pairs or list(TRANSITION_PAIRS)
     except ValueError as exc:
         raise bad(str(exc))
     times = command_times(args.trials)

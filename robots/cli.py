@@ -4,33 +4,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 
+from cpg.argtypes import OneLineParser, number, pair_list
 from cpg.constants import DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PULSE_CURVES
 
 from .constants import GAITS_AND_STAND, MAPPING_NAMES
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, exit code 2
-        print(f"{self.prog}: error: {message}", file=sys.stderr)
-        raise SystemExit(2)
-
-
 def _bad(message: str) -> "SystemExit":
     print(f"error: {message}", file=sys.stderr)
     return SystemExit(2)
-
-
-def _finite(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number")
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
-    return value
 
 
 def add_pulse_curve(p) -> None:
@@ -40,27 +24,27 @@ def add_pulse_curve(p) -> None:
 
 
 def add_checks(p) -> None:
-    p.add_argument("--after", type=_finite, default=EARLY_CHECK_S,
+    p.add_argument("--after", type=number, default=EARLY_CHECK_S,
                    help=f"early check: the network's gait this long after the switch, s (default {EARLY_CHECK_S:g})")
-    p.add_argument("--late", type=_finite, default=LATE_CHECK_S,
+    p.add_argument("--late", type=number, default=LATE_CHECK_S,
                    help=f"late check, s (> --after; default {LATE_CHECK_S:g})")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="python -m robots", description="The Go1 in PyBullet driven by the eight neurons.")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser = OneLineParser(prog="python -m robots", description="The Go1 in PyBullet driven by the eight neurons.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
 
     r = sub.add_parser("run", help="one run: a gait, or a transition with --from/--to/--command-time")
     r.add_argument("--gait", default="trot", help=f"one of {', '.join(GAITS_AND_STAND)} (default trot)")
     r.add_argument("--mapping", default="linear", help=f"one of {', '.join(MAPPING_NAMES)} (default linear)")
-    r.add_argument("--duration", type=_finite, default=None,
+    r.add_argument("--duration", type=number, default=None,
                    help="simulated seconds (default 20 for a gait; a transition runs to its late check)")
     r.add_argument("--from", dest="source", help="transition: gait before")
     r.add_argument("--to", dest="target", help="transition: gait after")
-    r.add_argument("--command-time", type=_finite, default=None, help="transition: command time in s")
-    r.add_argument("--settle", type=_finite, default=3.0, help="speed statistics after this time (s)")
+    r.add_argument("--command-time", type=number, default=None, help="transition: command time in s")
+    r.add_argument("--settle", type=number, default=3.0, help="speed statistics after this time (s)")
     r.add_argument("--json", help="write the figures and the sampled arrays to this file")
-    r.add_argument("--physics-hz", type=_finite, default=1000.0)
+    r.add_argument("--physics-hz", type=number, default=1000.0)
     add_checks(r)
     add_pulse_curve(r)
 
@@ -70,12 +54,12 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--mapping", default="linear", help=f"one of {', '.join(MAPPING_NAMES)}")
     add_checks(t)
     add_pulse_curve(t)
-    t.add_argument("--pairs", default=None, help="comma list like bound:trot,walk:pace (default all 20)")
+    t.add_argument("--pairs", type=pair_list, default=None, help="comma list like bound:trot,walk:pace (default all 20)")
     t.add_argument("--json", help="write every trial to this file")
 
     s = sub.add_parser("speeds", help="Table 5: speed of the five gaits for each mapping")
-    s.add_argument("--duration", type=_finite, default=20.0)
-    s.add_argument("--settle", type=_finite, default=3.0)
+    s.add_argument("--duration", type=number, default=20.0)
+    s.add_argument("--settle", type=number, default=3.0)
     s.add_argument("--mappings", default=",".join(MAPPING_NAMES), help="comma list of mappings")
     s.add_argument("--workers", type=int, default=2)
     s.add_argument("--json", help="write the figures to this file")

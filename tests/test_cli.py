@@ -175,3 +175,16 @@ def test_bad_input_in_a_real_process(bad_files):
         procs = list(pool.map(lambda a: cpg(*a[0], cwd=bad_files), cases))
     for (args, needle), proc in zip(cases, procs):
         assert_one_line_exit_2(args, proc.returncode, proc.stdout, proc.stderr, needle)
+
+
+def test_one_spelling_of_a_pair_in_every_command_line():
+    from cpg.argtypes import parse_pair
+
+    assert parse_pair("bound:trot") == ("bound", "trot") == parse_pair("bound->trot")
+    for bad in ("walk:walk", "bound:gallop", "bound", "a:b:c"):
+        with pytest.raises(ValueError, match=f"transition pair {bad!r}: allowed are FROM:TO"):
+            parse_pair(bad)
+    for argv in (["-m", "cpg", "table", "--pairs", "walk:walk"], ["-m", "robots", "table", "--pairs", "walk:walk"]):
+        out = subprocess.run([sys.executable, *argv], capture_output=True, text=True, timeout=120)
+        assert out.returncode == 2 and "transition pair 'walk:walk'" in out.stderr
+        assert "Traceback" not in out.stderr and out.stderr.count("\n") == 1

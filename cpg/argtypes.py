@@ -1,0 +1,97 @@
+"""Argument types for the three command lines (``python -m cpg``, ``python -m robots``,
+``cpg-dashboard``): each names the value and the allowed range in one line.
+
+Not numerics: argparse helpers only. A transition pair is spelled FROM:TO everywhere
+(``bound:trot``; FROM->TO is read as well, but needs quoting in a shell).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from .constants import GAIT_NAMES, MAX_DT_S, TRANSITION_PAIRS
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line and exit code 2 (the usage stays in --help)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def number(text: str) -> float:
+    """A finite number."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number")
+    return value
+
+
+def positive(text: str) -> float:
+    value = number(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text}: must be > 0")
+    return value
+
+
+def non_negative(text: str) -> float:
+    value = number(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text}: must be >= 0")
+    return value
+
+
+def count(text: str) -> int:
+    """A whole number >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text}: must be >= 1")
+    return value
+
+
+def dt(text: str) -> float:
+    """An RK4 step in (0, MAX_DT_S] s."""
+    value = number(text)
+    if not 0.0 < value <= MAX_DT_S:
+        raise argparse.ArgumentTypeError(f"dt = {text}: allowed range is (0, {MAX_DT_S:g}] s")
+    return value
+
+
+def port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"--port {value}: allowed range is [1, 65535]")
+    return value
+
+
+def parse_pair(text: str) -> tuple[str, str]:
+    """(source, target) from FROM:TO (or FROM->TO); ValueError naming the value otherwise."""
+    cleaned = text.strip().replace(" ", "")
+    parts = tuple(cleaned.split("->")) if "->" in cleaned else tuple(cleaned.split(":"))
+    if len(parts) != 2 or parts not in TRANSITION_PAIRS:
+        raise ValueError(f"transition pair {text!r}: allowed are FROM:TO of two different gaits among "
+                         f"{', '.join(GAIT_NAMES)}")
+    return parts  # type: ignore[return-value]
+
+
+def pair(text: str) -> tuple[str, str]:
+    """argparse type of one FROM:TO pair."""
+    try:
+        return parse_pair(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def pair_list(text: str) -> list[tuple[str, str]]:
+    """argparse type of a comma list of pairs, ``bound:trot,walk:pace``."""
+    return [pair(item) for item in text.split(",") if item.strip()]
