@@ -34,7 +34,8 @@ from cpg.plans import plan_for
 
 from . import commands as cmd
 from .loop import MESSAGE_HOLD_S
-from .scene import FOOTFALL_ROWS, FootTrails, NetworkView, RobotView, add_ground, configure_lighting
+from .layout import FOOTFALL_ROWS, LEG_COLOURS
+from .scene import FootTrails, NetworkView, RobotView, add_ground, configure_lighting
 
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
 PLOT_POINTS = 240
@@ -46,7 +47,7 @@ PLOT_PADDING_PX = (12, 24, 0, 0)
 JOINT_EPS_RAD = 2e-4
 """A joint rotation is resent only when its angle moved by more than this."""
 BASE_EPS_M = 2e-4
-COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#ff7f0e")
+COLOURS = LEG_COLOURS
 _FOOTFALL_HEIGHT = tuple(len(FOOTFALL_ROWS) - 1 - FOOTFALL_ROWS.index(leg) for leg in LEG_OF_PAIR)
 """Baseline of each leg's trace (pair order) in the footfall plot: LF at 3, RH at 0."""
 LAYER_LABELS = {"rate_per_s": "a", "drive": "f", "sine_gain": "k₁", "sine_rad_per_s": "k₂"}

@@ -512,7 +512,7 @@ def test_network_cube_follows_the_paper_figure():
     neuron, and both rings (alpha: 1 -> 3 -> 2 -> 4, beta: 5 -> 8 -> 6 -> 7) along the
     cube's edges, never across a face."""
     from cpg.constants import BOTTOM_RING, TOP_RING, VERTICAL_PAIRS
-    from app.scene import neuron_label, neuron_positions
+    from app.layout import neuron_label, neuron_positions
 
     size = 0.25
     pos = neuron_positions(size)

@@ -115,7 +115,7 @@ def test_gait_icons_show_the_symmetry():
 
 
 def test_logo_shows_eight_neurons_and_the_four_couplings():
-    from app.scene import COUPLING_COLOURS
+    from app.layout import COUPLING_COLOURS
 
     logo = _read(ICON_DIR / "logo.png")
     opaque = logo[..., 3] == 255
