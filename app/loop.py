@@ -33,9 +33,10 @@ from cpg.constants import EARLY_CHECK_S, LATE_CHECK_S, PERTURBATIONS, Couplings,
 from cpg.outcomes import label_at, verdict
 from cpg.plans import f_of_x1, plan_for
 from robots.frames import roll_pitch_yaw_xyzw
+from robots.ring import RingBuffer
 
 from . import commands as cmd
-from .record import RingBuffer, merge_on_time, to_csv
+from .record import merge_on_time, to_csv
 
 POSE_EVERY_S = 1.0 / 40.0
 """Scene pose pushes at up to 40 Hz (issue: 30 Hz or more)."""

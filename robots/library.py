@@ -39,6 +39,7 @@ from cpg.stream import Stepper
 
 from . import kinematics
 from .constants import DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD
+from .ring import RingBuffer
 
 TRAJECTORY_SHAPES = ("half_ellipse", "ellipse", "rectangle", "triangle")
 
@@ -364,9 +365,7 @@ class FittedMapping:
         self.fade_span_s = 0.0
         self.next_classify_s = -math.inf
         n = int(round(CLASSIFY_WINDOW_S / CLASSIFY_SAMPLE_S)) + 1
-        self._buf_t = np.zeros(n)
-        self._buf_x = np.zeros((n, 4))
-        self._buf_n = 0
+        self._window = RingBuffer(("t_s", "x1", "x2", "x3", "x4"), n)  # the hip neurons' recent rhythm
         self._last_slot = -1
 
     def phases(self, x: np.ndarray, gait: str) -> np.ndarray:
@@ -388,21 +387,8 @@ class FittedMapping:
         first[1:] = slot[1:] != slot[:-1]
         self._last_slot = int(slot[-1])
         xs, t_s = xs[first], t_s[first]
-        if t_s.size == 0:
-            return
-        cap = self._buf_t.size
-        m = xs.shape[0]
-        if m >= cap:
-            self._buf_t[:] = t_s[-cap:]
-            self._buf_x[:] = xs[-cap:, :4]
-            self._buf_n = cap
-            return
-        keep = min(self._buf_n, cap - m)
-        self._buf_t[:keep] = self._buf_t[self._buf_n - keep:self._buf_n]
-        self._buf_x[:keep] = self._buf_x[self._buf_n - keep:self._buf_n]
-        self._buf_t[keep:keep + m] = t_s
-        self._buf_x[keep:keep + m] = xs[:, :4]
-        self._buf_n = keep + m
+        if t_s.size:
+            self._window.append(np.column_stack([t_s, xs[:, :4]]))
 
     def _maybe_switch(self, gait: str, t_now: float) -> None:
         """While the mapped gait differs from the network's, classify now and then; on a
@@ -415,9 +401,9 @@ class FittedMapping:
         self.next_classify_s = t_now + CLASSIFY_EVERY_S
         from cpg.classify import classify
 
-        n = self._buf_n
+        rows = self._window.snapshot()
         try:
-            reading = classify(self._buf_t[:n], self._buf_x[:n], n_cycles=CLASSIFY_CYCLES)
+            reading = classify(rows[:, 0], rows[:, 1:], n_cycles=CLASSIFY_CYCLES)
         except ValueError:
             return
         if reading.label in GAIT_NAMES and reading.label != self.active:

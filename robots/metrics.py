@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .constants import FALL_HEIGHT_M, FALL_TILT_RAD
+from .ring import RingBuffer
 
 FIELDS = (
     "t_s",
@@ -59,7 +60,8 @@ class RunSummary:
 
 
 class MetricsRecorder:
-    """Ring buffer of samples, at most ``capacity`` of them (oldest dropped first)."""
+    """The run's samples in a :class:`robots.ring.RingBuffer` of at most ``capacity`` rows
+    (oldest dropped first), with the fall latch and the unwrapped yaw."""
 
     def __init__(self, sample_period_s: float = 0.01, capacity: int = 60_000):
         if not (sample_period_s > 0 and math.isfinite(sample_period_s)):
@@ -68,18 +70,17 @@ class MetricsRecorder:
             raise ValueError(f"capacity = {capacity}: must be >= 2")
         self.sample_period_s = float(sample_period_s)
         self.capacity = int(capacity)
-        self._data = np.zeros((self.capacity, len(FIELDS)))
+        self._rows = RingBuffer(FIELDS, self.capacity)
         self.clear()
 
     def clear(self) -> None:
-        self._start = 0
-        self._count = 0
+        self._rows.clear()
         self.fall_time_s: float | None = None
         self._yaw_unwrapped = None
         self._yaw0 = None
 
     def __len__(self) -> int:
-        return self._count
+        return len(self._rows)
 
     def record(self, t_s, forward_speed, com_height, roll, pitch, yaw, base_x, base_y) -> bool:
         """Append one sample; returns the fall flag (latched once set)."""
@@ -92,20 +93,13 @@ class MetricsRecorder:
         fallen = self.fall_time_s is not None or is_fall(com_height, roll, pitch)
         if fallen and self.fall_time_s is None:
             self.fall_time_s = float(t_s)
-        row = (t_s, forward_speed, com_height, roll, pitch, self._yaw_unwrapped, base_x, base_y, float(fallen))
-        index = (self._start + self._count) % self.capacity
-        self._data[index] = row
-        if self._count < self.capacity:
-            self._count += 1
-        else:
-            self._start = (self._start + 1) % self.capacity
+        self._rows.append((t_s, forward_speed, com_height, roll, pitch, self._yaw_unwrapped, base_x, base_y,
+                           float(fallen)))
         return fallen
 
     def array(self, name: str) -> np.ndarray:
         """Samples of one field in time order (a copy)."""
-        column = FIELDS.index(name)
-        idx = (self._start + np.arange(self._count)) % self.capacity
-        return self._data[idx, column].copy()
+        return self._rows.column(name)
 
     # Short names the dashboard plots.
     @property

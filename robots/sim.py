@@ -45,6 +45,7 @@ from .constants import (
 )
 from .frames import roll_pitch_yaw_xyzw
 from .kinematics import forward
+from .ring import RingBuffer
 from .mappings import (
     VELOCITY_RAD_PER_S,
     JointMapping,
@@ -95,8 +96,12 @@ class SimSnapshot:
 
 _SNAPSHOT_FIELDS = (
     "network", "_mapper", "mapping", "metrics", "standing", "_step_count", "_targets", "_x_now",
-    "_trace_t", "_trace_x", "_trace_start", "_trace_count", "error",
+    "_trace", "error",
 )
+
+
+TRACE_COLUMNS = ("t_s",) + tuple(f"x{i}" for i in range(1, 9))
+"""Columns of the neuron trace: time, then x_1..x_8."""
 
 
 def _make_network(gait: str, dt_s: float) -> LiveNetwork:
@@ -155,8 +160,7 @@ class Go1Simulation:
         self._sample_every = max(1, int(round(sample_period_s * self.physics_hz)))
         self._chunk_steps = max(1, int(round(CHUNK_S * self.physics_hz)))
         trace_len = max(2, int(round(trace_s * self.physics_hz)))
-        self._trace_t = np.zeros(trace_len)
-        self._trace_x = np.zeros((trace_len, 8))
+        self._trace = RingBuffer(TRACE_COLUMNS, trace_len)
         self.error: str | None = None
         self.torque_log: list | None = None
         """Set to a list to collect the eight PD torques (N m) of every physics step (bench replay)."""
@@ -236,8 +240,7 @@ class Go1Simulation:
         self._step_count = 0
         self._targets = q0.copy()
         self._x_now = np.asarray(self.network.x, float).copy()
-        self._trace_start = 0
-        self._trace_count = 0
+        self._trace.clear()
         self._mapper.reset()
         self.metrics.clear()
         self.error = None
@@ -365,22 +368,14 @@ class Go1Simulation:
         self._targets = targets[-1].copy()
 
     def _push_trace(self, x_rec: np.ndarray) -> None:
-        cap = self._trace_x.shape[0]
         m = x_rec.shape[0]
-        if m >= cap:
-            x_rec, m = x_rec[-cap:], cap
-        idx = (self._trace_start + self._trace_count + np.arange(m)) % cap
-        self._trace_x[idx] = x_rec
-        self._trace_t[idx] = self.t_s - self.physics_dt_s * np.arange(m - 1, -1, -1)
-        overflow = max(0, self._trace_count + m - cap)
-        self._trace_start = (self._trace_start + overflow) % cap
-        self._trace_count = min(cap, self._trace_count + m)
+        t = self.t_s - self.physics_dt_s * np.arange(m - 1, -1, -1)
+        self._trace.append(np.column_stack([t, x_rec]))
 
     def neuron_trace(self) -> tuple[np.ndarray, np.ndarray]:
         """The last ``trace_s`` seconds of the neurons, one sample per physics step: t (m,), x (m, 8)."""
-        cap = self._trace_x.shape[0]
-        idx = (self._trace_start + np.arange(self._trace_count)) % cap
-        return self._trace_t[idx].copy(), self._trace_x[idx].copy()
+        rows = self._trace.snapshot()
+        return rows[:, 0], rows[:, 1:]
 
     def _sample(self) -> None:
         c = self._client

@@ -19,7 +19,8 @@ import pytest
 
 from cpg.constants import GAITS, PERTURBATIONS, Couplings
 from app import commands as cmd
-from app.record import RingBuffer, from_csv
+from app.record import from_csv
+from robots.ring import RingBuffer
 
 ROOT = Path(__file__).resolve().parent.parent
 
