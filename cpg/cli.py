@@ -29,6 +29,7 @@ from .constants import (
     PAPER_TRANSITIONS,
     STRATEGY_NAMES,
     TRANSITION_PAIRS,
+    Couplings,
 )
 
 CSV_HEADER = "t," + ",".join(f"x{i}" for i in range(1, 9))
@@ -310,9 +311,42 @@ def cmd_classify(args) -> int:
     return 0
 
 
-def cmd_symmetry(args) -> int:
-    from .symmetry import describe_gait
+def describe_gait(gait: str, dt_s: float = DEFAULT_DT_S, duration_s: float = 10.0,
+                  analyse_s: float = 2.0) -> tuple[str, dict]:
+    """Text and JSON of ``cpg symmetry``: Table "subgroup" beside the template's and the
+    simulated trace's symmetries (:func:`cpg.symmetry.analyse_gait`) and the network's."""
+    from .symmetry import analyse_gait, report_as_dict
 
+    a = analyse_gait(gait, dt_s, duration_s, analyse_s)
+    row, auto = a.paper, a.automorphisms
+
+    def line(label, rep) -> str:
+        els = ", ".join(e.label for e in rep.elements)
+        return f"{label}: H = {rep.H_name}, K = {rep.K_name}, H/K = {rep.H_over_K}  [{els}]"
+
+    lags = ", ".join(f"{v:.3f}" for v in a.measured.lags)
+    text = "\n".join(
+        [
+            f"{gait}: Table 'subgroup' H = {row.H}, K = {row.K}, H/K = {row.H_over_K}; "
+            f"lags of x2..x4 {tuple(round(v, 3) for v in row.lags)}",
+            line("  template pattern", a.template),
+            line(f"  measured (lags {lags}, last {analyse_s:g} s of {duration_s:g} s)", a.measured),
+            f"  network automorphisms (alpha, beta, gamma, delta) = {Couplings().as_tuple()}: "
+            f"{auto.name}; omega {auto.generators['omega']}, kappa {auto.generators['kappa']}, "
+            f"lambda {auto.generators['lambda']}",
+        ]
+    )
+    data = {
+        "gait": gait,
+        "paper": {"H": row.H, "K": row.K, "H_over_K": row.H_over_K, "lags": list(row.lags)},
+        "template": report_as_dict(a.template),
+        "measured": report_as_dict(a.measured),
+        "automorphisms": {"name": auto.name, "generators": dict(auto.generators), "order": len(auto.elements)},
+    }
+    return text, data
+
+
+def cmd_symmetry(args) -> int:
     text, data = describe_gait(args.gait, dt_s=args.dt)
     print(text)
     _write_json(args.json, data)
