@@ -53,8 +53,7 @@ def free_port(host: str = "127.0.0.1") -> int:
 SWITCH_INTERVAL_S = 0.001
 """Python's GIL switch interval while the dashboard runs (default 5 ms). With a browser
 hogging the CPU, a shorter hand-over lets the physics thread take a command from a
-viser thread sooner (measured here, noisy: slider to network max 30 and 162 ms at 5 ms,
-50 and 118 ms at 1 ms; docs/app-performance.md)."""
+viser thread sooner (the measured latencies: docs/app-performance.md, bench/bench_app.py)."""
 
 
 def prewarm_libraries(settings: cmd.Settings) -> threading.Thread | None:

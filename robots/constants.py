@@ -8,6 +8,7 @@ LH, RH, RF, LF; neurons 5-8 drive the knees of the same legs; hip abduction is l
 
 from __future__ import annotations
 
+import functools
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, fields
@@ -70,14 +71,26 @@ def _read_joint_limits() -> Mapping[str, JointLimit]:
     return MappingProxyType(limits)
 
 
-JOINT_LIMITS: Mapping[str, JointLimit] = _read_joint_limits()
-"""Limits of the 12 revolute joints, read from the Go1 URDF."""
-DRIVEN_LOWER_RAD = np.array([JOINT_LIMITS[j].lower_rad for j in DRIVEN_JOINTS])
-"""Lower limits of the eight driven joints, neuron order (0-based index i is neuron i+1)."""
-DRIVEN_UPPER_RAD = np.array([JOINT_LIMITS[j].upper_rad for j in DRIVEN_JOINTS])
-"""Upper limits of the eight driven joints, neuron order."""
-DRIVEN_LOWER_RAD.flags.writeable = False
-DRIVEN_UPPER_RAD.flags.writeable = False
+@functools.lru_cache(maxsize=None)
+def _urdf_constants() -> dict:
+    limits = _read_joint_limits()
+    lower = np.array([limits[j].lower_rad for j in DRIVEN_JOINTS])
+    upper = np.array([limits[j].upper_rad for j in DRIVEN_JOINTS])
+    lower.flags.writeable = upper.flags.writeable = False
+    return {"JOINT_LIMITS": limits, "DRIVEN_LOWER_RAD": lower, "DRIVEN_UPPER_RAD": upper}
+
+
+def __getattr__(name: str):
+    """Constants read from the URDF, parsed on first use, not at import (PEP 562):
+
+    * ``JOINT_LIMITS`` -- limits of the 12 revolute joints (Mapping[str, JointLimit]).
+    * ``DRIVEN_LOWER_RAD`` / ``DRIVEN_UPPER_RAD`` -- lower / upper limits of the eight driven
+      joints, neuron order (0-based index i is neuron i+1), read-only arrays.
+    """
+    values = _urdf_constants() if name in ("JOINT_LIMITS", "DRIVEN_LOWER_RAD", "DRIVEN_UPPER_RAD") else None
+    if values is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return values[name]
 
 
 @dataclass(frozen=True)
