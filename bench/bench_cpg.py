@@ -11,7 +11,8 @@ Prints trial-seconds per second (simulated seconds of one trial per wall second)
 
 the real-time factor of one streaming trial (cpg.stream.Stepper, spans of 10 ms at
 dt = 1e-4; target >= 100x) and of cpg.live.LiveNetwork while a Wait strategy waits, and the wall time of the 20-transition table with the
-paper's strategies (500 command times each, outcome 4 s after execution; target < 3 min).
+paper's strategies (500 command times each, outcome 4 s after the switch; target < 3 min), and
+the same with the late check at 10 s.
 """
 
 from __future__ import annotations
@@ -123,17 +124,21 @@ def main(argv=None) -> int:
             print(f"  table: {done}/{total} trials", file=sys.stderr)
             last[0] = now
 
-    wall, table = timed(lambda: success_table(n_trials=n_trials, variants=["paper"], progress=progress))
+    wall, table = timed(lambda: success_table(n_trials=n_trials, variants=["paper"], progress=progress,
+                                              late_after_s=None))
     trials = sum(e.n_trials for e in table.entries)
     sim_s = sum(e.n_trials for e in table.entries) * (4.0 + 1.0)
-    print(f"table 20 x {n_trials} (paper's strategies, 4 s after execution): {wall:7.1f} s wall, "
+    print(f"table 20 x {n_trials} (paper's strategies, early check 4 s after the switch): {wall:7.1f} s wall, "
           f"{trials / wall:6.1f} trials/s, about {sim_s / wall:6.0f} trial-s/s")
     if not quick:
         print(f"  target < 180 s: {'met' if wall < 180 else 'MISSED'}")
     else:
         print(f"  20 x 500 extrapolated: {wall * 500 / n_trials:7.1f} s")
-    rates = table.matrix("paper")
-    print(f"  mean success with the paper's strategies: {100 * np.nanmean(rates):.1f}%")
+    late_wall, late_table = timed(lambda: success_table(n_trials=n_trials, variants=["paper"], progress=progress))
+    print(f"the same with the late check at 10 s (the default of `cpg table`): {late_wall:7.1f} s wall, "
+          f"late / early = {late_wall / wall:4.2f}x")
+    print(f"  mean success with the paper's strategies: {100 * np.nanmean(table.matrix('paper')):.1f}% early, "
+          f"{100 * np.nanmean(late_table.matrix('paper', late=True)):.1f}% late")
     return 0
 
 
