@@ -2,6 +2,7 @@
 import importlib
 import os
 import shutil
+from pathlib import Path
 
 import pytest
 
@@ -24,3 +25,36 @@ def require(module: str | None = None, executable: str | None = None):
     if IN_CI:
         pytest.fail(f"required tool missing under CI=true: {missing}")
     pytest.skip(f"missing {missing}")
+
+
+# ---------------------------------------------------------------- dashboard fixtures
+
+ROOT = Path(__file__).resolve().parent.parent
+"""The repository root."""
+
+
+@pytest.fixture(scope="module")
+def urdf():
+    from app.meshes import cached_urdf, load_urdf
+
+    return load_urdf(cached_urdf())
+
+
+@pytest.fixture(scope="module")
+def server():
+    import viser
+    from app.server import free_port
+
+    srv = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    yield srv
+    srv.stop()
+
+
+@pytest.fixture()
+def loop():
+    from app import commands as cmd
+    from app.loop import SimulationLoop
+
+    sim_loop = SimulationLoop(cmd.Settings(), cmd.Commands())
+    yield sim_loop
+    sim_loop.stop()

@@ -1,0 +1,99 @@
+"""Commands and settings from the page: validation, one line per bad value, the queue, uploads."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict
+
+import numpy as np
+import pytest
+
+from cpg.constants import GAITS, Couplings
+from app import commands as cmd
+from robots.ring import RingBuffer
+
+
+
+def test_settings_upload_from_the_page():
+    """What "Load settings JSON" does with an uploaded file: validated, then applied."""
+    from app.server import Dashboard, free_port
+
+    settings = cmd.Settings(gait="bound", speed=0.5, couplings={**asdict(Couplings()), "delta": -0.2},
+                            plot_window_s=6.0, follow_camera=False, mapping="linear").with_gait_defaults("bound")
+    with Dashboard(port=free_port(), log=lambda line: None) as dashboard:
+        view, loop = dashboard.view, dashboard.loop
+        view.apply_settings_json(settings.to_json().encode())
+        deadline = time.time() + 10
+        while loop.sim.network.couplings.delta != -0.2 and time.time() < deadline:
+            time.sleep(0.02)
+        assert loop.sim.network.gait == "bound" and loop.sim.network.hip == GAITS["bound"].hip
+        assert loop.sim.network.couplings.delta == -0.2 and loop.speed == 0.5 and loop.sim.mapping == "linear"
+        assert view.plot_window_s == 6.0 and not view.follow_camera and view.speed.value == 0.5
+        assert cmd.Settings.from_json(view.settings_json()).couplings["delta"] == -0.2
+        for content, needle in ((b"{not json", "not valid JSON"), (b'{"speed": 40}', "speed = 40"),
+                                (b"\xff\xfe", "not UTF-8"), (b" " * 70_000, "at most 65536")):
+            with pytest.raises(ValueError, match=needle):
+                view.apply_settings_json(content)
+        assert loop.speed == 0.5  # a rejected file changes nothing
+        # The publisher thread pushes poses, plots and readouts without a display error.
+        deadline = time.time() + 10
+        while min(loop.pose_pushes, loop.plot_pushes, loop.readout_pushes) == 0 and time.time() < deadline:
+            time.sleep(0.05)
+        assert loop.pose_pushes > 0 and loop.plot_pushes > 0 and loop.readout_pushes > 0
+        assert "display error" not in loop.readout.message and loop.alive
+
+
+def test_ring_buffer_is_bounded():
+    buf = RingBuffer(("t_s", "v"), 100)
+    for k in range(25):
+        buf.append(np.column_stack([np.arange(10) + 10 * k, np.ones(10) * k]))
+    data = buf.snapshot()
+    assert len(buf) == 100 and data.shape == (100, 2)
+    assert np.array_equal(data[:, 0], np.arange(150, 250))
+    assert np.array_equal(buf.last(9.0)[:, 0], np.arange(240, 250))
+
+
+@pytest.mark.parametrize(
+    "make, needle",
+    [
+        (lambda: cmd.Transition("gallop"), "target gait = 'gallop'"),
+        (lambda: cmd.Transition("trot", "jump"), "strategy = 'jump'"),
+        (lambda: cmd.Transition("trot", "wait_switch", window=(1.8, 1.2)), "low <= high"),
+        (lambda: cmd.Transition("trot", "wait_switch", window=(0.1, 2.5)), "window high = 2.5"),
+        (lambda: cmd.Transition("walk", "power_pair", pulse={"gain_ratio": 20.0, "duration_s": 0.1,
+                                "rise_fraction": 0.1, "fall_fraction": 0.1, "neurons": [1, 3]}), "pulse.gain_ratio = 20.0"),
+        (lambda: cmd.Transition("walk", "power_pair", pulse={"gain_ratio": 2.0, "duration_s": 0.1,
+                                "rise_fraction": 0.1, "fall_fraction": 0.1, "neurons": [5]}), "pulse.neurons"),
+        (lambda: cmd.Transition("walk", "power_pair", pulse={"gain_ratio": 2.0, "duration_s": 0.1,
+                                "rise_fraction": 0.1, "fall_fraction": 0.1, "neurons": [1],
+                                "curve": "cubic"}), "pulse.curve = 'cubic': allowed are authors, paper_text"),
+        (lambda: cmd.Settings(pulse_curve="text").validate(), "pulse_curve = 'text'"),
+        (lambda: cmd.SetCouplings({"alpha": -0.15, "beta": -0.15, "gamma": float("nan"), "delta": -0.1}), "gamma = nan"),
+        (lambda: cmd.SetCouplings({"alpha": 3.0, "beta": -0.15, "gamma": -0.6, "delta": -0.1}), "alpha = 3.0"),
+        (lambda: cmd.SetLayers(asdict(GAITS["walk"].hip) | {"drive": -1.0}, asdict(GAITS["walk"].knee)), "hip.drive = -1.0"),
+        (lambda: cmd.SetLayers({"a": 1}, asdict(GAITS["walk"].knee)), "hip = "),
+        (lambda: cmd.SetSpeed(8.0), "speed = 8.0: allowed range is [0.25, 4.0]"),
+        (lambda: cmd.SetSpeed("fast"), "speed = 'fast'"),
+        (lambda: cmd.Step(5.0), "step = 5.0"),
+        (lambda: cmd.Perturb("kick"), "perturbation = 'kick'"),
+        (lambda: cmd.SetMapping("../../etc/passwd"), "mapping = '../../etc/passwd'"),
+        (lambda: cmd.Reset("gallop"), "gait = 'gallop'"),
+        (lambda: cmd.SetAutoReset("yes"), "auto reset on fall = 'yes'"),
+        (lambda: cmd.Settings.from_json('{"speed": 9}'), "speed = 9"),
+        (lambda: cmd.Settings.from_json('{"sped": 1}'), "unknown key 'sped'"),
+        (lambda: cmd.Settings.from_json("{not json"), "not valid JSON"),
+        (lambda: cmd.Settings.from_json("[1, 2]"), "expected a JSON object"),
+    ],
+)
+def test_bad_input_is_one_clear_line(make, needle):
+    with pytest.raises(ValueError) as info:
+        make()
+    message = str(info.value)
+    assert needle in message and "\n" not in message
+
+
+def test_commands_queue_rejects_foreign_objects():
+    queue = cmd.Commands()
+    with pytest.raises(TypeError):
+        queue.put("import os")
+    assert len(queue) == 0

@@ -1,0 +1,199 @@
+"""The simulation loop without a browser: commands reach the network, transitions, falls, export."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict
+
+import numpy as np
+import pytest
+
+from cpg.constants import GAITS, PERTURBATIONS, Couplings
+from app import commands as cmd
+from app.record import from_csv
+
+
+
+def test_commands_reach_the_network(loop):
+    net = loop.sim.network
+    q = loop.commands
+    loop.advance_for_wall(0.2)
+    t0 = loop.sim.t_s
+    assert t0 == pytest.approx(0.2, abs=0.011)
+
+    q.put(cmd.SetCouplings({**asdict(Couplings()), "gamma": -0.3}))
+    q.put(cmd.SetLayers(asdict(GAITS["walk"].hip) | {"drive": 45.0}, asdict(GAITS["walk"].knee)))
+    q.put(cmd.SetSpeed(2.0))
+    q.put(cmd.SetMapping("fitted"))
+    assert loop.apply_commands() == 4
+    assert net.couplings.gamma == -0.3 and net.hip.drive == 45.0
+    assert loop.speed == 2.0 and loop.sim.mapping == "fitted"
+    logged = list(loop.applied_log)[-4:]
+    assert [name for _, _, name in logged] == ["SetCouplings", "SetLayers", "SetSpeed", "SetMapping"]
+
+    q.put(cmd.Pause())
+    loop.apply_commands()
+    loop.advance_for_wall(0.1)
+    assert loop.sim.t_s == pytest.approx(t0, abs=1e-9)
+    q.put(cmd.Step(0.02))
+    loop.apply_commands()
+    loop.advance_for_wall(0.1)
+    assert loop.sim.t_s == pytest.approx(t0 + 0.02, abs=1e-9)
+
+    x_before = np.array(net.x)
+    q.put(cmd.Perturb("constant"))
+    loop.apply_commands()
+    assert np.allclose(np.array(net.x)[:4] - x_before[:4], PERTURBATIONS.constant)
+    assert np.allclose(np.array(net.x)[4:], x_before[4:])
+
+    q.put(cmd.Play())
+    q.put(cmd.Transition("pronk", "switch"))
+    loop.apply_commands()
+    assert net.gait == "pronk" and loop.readout.gait_command == "pronk"
+    assert net.hip == GAITS["pronk"].hip  # the switch took the target's Table 4 column
+
+    # A Wait strategy for a pair without a paper window: refused with a message, no change.
+    q.put(cmd.Transition("walk", "wait_switch"))
+    loop.apply_commands()
+    assert net.gait == "pronk" and "window" in loop.readout.message
+
+    q.put(cmd.Reset("trot"))
+    loop.apply_commands()
+    assert loop.sim.t_s == 0.0 and net.gait == "trot" and len(loop.network_rows) == 0
+
+
+def test_wait_transition_marks_command_and_execution(loop):
+    loop.advance_for_wall(0.25)
+    for _ in range(8):
+        loop.advance_for_wall(0.25)
+    loop.commands.put(cmd.Transition("trot"))  # walk -> trot: Wait & Switch, F(x1) in [1.52, 1.70]
+    loop.apply_commands()
+    assert loop.marks.window == (1.52, 1.70)
+    for _ in range(4):
+        loop.advance_for_wall(0.25)
+    assert loop.marks.execute_s is not None and loop.marks.execute_s >= loop.marks.command_s
+    assert loop.sim.network.gait == "trot"
+    rows = loop.network_rows.snapshot()
+    at = np.argmin(np.abs(rows[:, 0] - loop.marks.execute_s))
+    assert 1.50 <= rows[at, 9] <= 1.72  # F(x1) recorded at the execution lies in the window
+
+
+def test_transition_reports_its_early_and_late_outcome_and_the_pulse_curve_reaches_the_network():
+    from app.loop import SimulationLoop
+
+    loop = SimulationLoop(cmd.Settings(gait="bound", pulse_curve="paper_text").with_gait_defaults("bound"),
+                          cmd.Commands())
+    try:
+        net = loop.sim.network
+        assert net.pulse_curve == "paper_text"  # from the settings
+        loop.commands.put(cmd.SetPulseCurve("authors"))
+        loop.speed = 4.0
+        for _ in range(4):
+            loop.advance_for_wall(0.25)  # 4 s of bound
+        loop.commands.put(cmd.Transition("trot"))  # bound -> trot: Wait & Power Pair
+        loop.apply_commands()
+        assert net.pulse_curve == "authors" and net.plan.pulse.curve == "authors"
+        for _ in range(16):
+            loop.advance_for_wall(0.25)
+            if loop.marks.late is not None:
+                break
+        m = loop.marks
+        assert m.switch_s == pytest.approx(net.switch_time_s) and m.switch_s > m.command_s
+        assert (m.early, m.late) == ("trot", "trot")
+        assert loop.sim.t_s >= m.switch_s + 10.0
+        assert "at 4 s: trot, at 10 s: trot (success)" in loop._update_readout().transition
+        assert cmd.Settings.from_json(loop.current_settings(cmd.Settings()).to_json()).pulse_curve == "authors"
+        with pytest.raises(ValueError, match="pulse curve = 'log10': allowed are authors, paper_text"):
+            cmd.SetPulseCurve("log10")
+    finally:
+        loop.stop()
+
+
+def test_loop_survives_nonfinite_state_and_keeps_data():
+    from app.loop import SimulationLoop
+
+    loop = SimulationLoop(cmd.Settings(), cmd.Commands())
+    loop.start()
+    try:
+        deadline = time.time() + 10
+        while loop.sim.t_s < 0.5 and time.time() < deadline:
+            time.sleep(0.05)
+        loop.sim.network.stepper.state[0, 0, 2] = np.nan
+        deadline = time.time() + 10
+        while "error" not in loop.readout.message and time.time() < deadline:
+            time.sleep(0.05)
+        assert "error" in loop.readout.message and "robot reset" in loop.readout.message
+        time.sleep(0.5)
+        assert loop.alive and np.all(np.isfinite(loop.sim.network.x))
+        assert loop.sim.t_s < 5.0
+        header = loop.export_csv(5.0).splitlines()[0]
+        assert header.startswith("t_s,x1")
+        # The run that ended in the error is still there to export.
+        columns, rows = from_csv(loop.export_csv(5.0, previous=True))
+        assert columns[0] == "t_s" and len(rows) > 100 and rows[-1, 0] >= 0.45
+        assert np.all(np.isfinite(rows[:-1, 1:9]))
+    finally:
+        loop.stop()
+    assert not loop.alive
+
+
+def test_fall_is_reported_and_reset_automatically(loop):
+    import pybullet as p
+
+    for _ in range(4):
+        loop.advance_for_wall(0.25)
+    # Tip the trunk onto its side (roll 90 degrees): the metrics call that a fall.
+    p.resetBasePositionAndOrientation(loop.sim._robot, [0, 0, 0.15], [0.7071068, 0, 0, 0.7071068],
+                                      physicsClientId=loop.sim.client_id)
+    loop.advance_for_wall(0.1)
+    loop._check_fall()
+    assert loop.readout.fallen and "the robot fell at t = " in loop.readout.message
+    assert loop.sim.t_s > 1.0
+    loop._fall_seen_wall -= 2.0  # a second later the option (on by default) resets the robot
+    loop._check_fall()
+    assert loop.sim.t_s == 0.0 and not loop.sim.fallen() and "robot was reset" in loop.readout.message
+    assert loop.previous_run is not None and loop.previous_run[0][-1, 0] > 1.0  # still exportable
+
+
+def test_export_round_trip(loop, tmp_path):
+    from app.__main__ import load_settings, parse_args
+
+    for _ in range(6):
+        loop.advance_for_wall(0.25)
+    columns, rows = from_csv(loop.export_csv(1.0))
+    assert columns[:10] == ("t_s",) + tuple(f"x{i}" for i in range(1, 9)) + ("F_x1",)
+    assert "base_x_m" in columns and "contact4" in columns
+    assert 450 <= len(rows) <= 502  # 1 s at 500 Hz
+    assert np.all(np.diff(rows[:, 0]) > 0)
+    assert np.allclose(rows[-1, 1:9], loop.sim.network.x, atol=1e-5)
+
+    settings = cmd.Settings(gait="bound", speed=0.5, couplings={**asdict(Couplings()), "delta": -0.2},
+                            strategy="power_pair", window=[0.5, 1.0],
+                            pulse={"gain_ratio": 2.0, "duration_s": 0.1, "rise_fraction": 0.1,
+                                   "fall_fraction": 0.1, "neurons": [1, 2]}).with_gait_defaults("bound")
+    current = loop.current_settings(settings)
+    assert current.gait == "walk" and current.couplings == asdict(loop.sim.network.couplings)
+    path = tmp_path / "settings.json"
+    path.write_text(settings.to_json())
+    loaded = load_settings(parse_args(["--config", str(path)]))
+    assert loaded == settings.validate()
+    assert cmd.Settings.from_json(current.to_json()) == current
+
+
+def test_export_span_is_validated(loop):
+    with pytest.raises(ValueError, match=r"export span = 1000"):
+        loop.export_csv(1000)
+
+
+def test_csv_keeps_every_sample_time_of_a_long_run():
+    """500 Hz samples after 20 minutes of simulated time stay distinct in the CSV."""
+    from app.record import to_csv
+
+    t = 1200.0 + 0.002 * np.arange(10)
+    rows = np.column_stack([t, np.full(10, 0.123456789)])
+    columns, back = from_csv(to_csv(("t_s", "x1"), rows))
+    assert columns == ("t_s", "x1") or list(columns) == ["t_s", "x1"]
+    assert len(np.unique(back[:, 0])) == 10 and np.allclose(back[:, 0], t, atol=1e-6)
+    assert np.allclose(back[:, 1], 0.123457, atol=1e-6)
+    _, speeds = from_csv(to_csv(("t_s", "forward_speed_m_per_s"), np.array([[1.0, 1.2e-8]])))
+    assert speeds[0, 1] == pytest.approx(1.2e-8)  # 6 significant digits, not 6 decimals

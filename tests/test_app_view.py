@@ -1,0 +1,125 @@
+"""The page as the server builds it: lighting, the network cube, messages, the symmetry readout."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+
+from app import commands as cmd
+
+
+
+def _scene_messages(server, kind):
+    """Messages of one type that a browser connecting now would receive (viser's buffer)."""
+    buffer = server._websock_server.get_message_buffer()
+    deadline = time.time() + 10
+    found = []
+    while not found and time.time() < deadline:
+        found = [m for m in list(buffer.message_from_id.values()) if isinstance(m, kind)]
+        time.sleep(0.02)
+    return found
+
+
+def test_lighting_defaults_to_fill_light_and_follows_the_settings(urdf):
+    """Environment map off by default (software WebGL draws about twice as fast without it,
+    docs/app-performance.md) with a hemisphere fill light; on: the map, no fill light.
+    The setting survives the settings JSON and a bad value is one line."""
+    import viser
+    from viser import _messages
+
+    from app.gui import DashboardView
+    from app.server import free_port
+
+    for environment in (False, True):
+        server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+        try:
+            settings = cmd.Settings(environment_light=environment)
+            view = DashboardView(server, cmd.Commands(), settings, urdf)
+            maps = _scene_messages(server, _messages.EnvironmentMapMessage)
+            assert maps and (maps[-1].hdri_data is not None) == environment
+            fills = [m for m in _scene_messages(server, _messages.HemisphereLightMessage)
+                     if m.name == "/lights/fill"]
+            assert len(fills) == 1 and fills[0].props.intensity > 0
+            visible = [m for m in _scene_messages(server, _messages.SetSceneNodeVisibilityMessage)
+                       if m.name == "/lights/fill"]
+            # viser sends a visibility message only for a node added hidden
+            assert bool(visible and not visible[-1].visible) == environment
+            assert view.environment.value == environment
+            assert cmd.Settings.from_json(view.settings_json()).environment_light == environment
+        finally:
+            server.stop()
+    with pytest.raises(ValueError, match="environment_light"):
+        cmd.Settings(environment_light="yes").validate()
+
+
+def test_network_cube_follows_the_paper_figure():
+    """Fig. "8neuron"(b): hip neurons on the top face, each knee neuron under its hip
+    neuron, and both rings (alpha: 1 -> 3 -> 2 -> 4, beta: 5 -> 8 -> 6 -> 7) along the
+    cube's edges, never across a face."""
+    from cpg.constants import BOTTOM_RING, TOP_RING, VERTICAL_PAIRS
+    from app.layout import neuron_label, neuron_positions
+
+    size = 0.25
+    pos = neuron_positions(size)
+    assert np.allclose(pos[:4, 2], size) and np.allclose(pos[4:, 2], 0.0)
+    for hip, knee in VERTICAL_PAIRS:
+        assert np.allclose(pos[hip - 1, :2], pos[knee - 1, :2])
+    assert len({tuple(p) for p in np.round(pos, 9)}) == 8  # eight distinct corners
+    for ring in (TOP_RING, BOTTOM_RING):
+        for a, b in zip(ring, ring[1:] + ring[:1]):
+            assert np.linalg.norm(pos[a - 1] - pos[b - 1]) == pytest.approx(size), (a, b)
+    assert neuron_label(1) == "1 LH" and neuron_label(7) == "7 RF"
+    with pytest.raises(ValueError, match="neuron = 9: allowed are 1-8"):
+        neuron_label(9)
+
+
+def test_page_messages_stay_until_replaced_or_old_and_bad_choices_are_rejected(urdf):
+    """A rejected input stays on the page (the loop's 4 Hz readout used to wipe it within
+    0.25 s); a newer loop message replaces it; after MESSAGE_HOLD_S it clears. A strategy
+    string the widget does not offer (a client can send any) is one line, not a crash.
+    Edited Power Pair values survive the network's parameter changes."""
+    import viser
+
+    from app.gui import DashboardView
+    from app.loop import MESSAGE_HOLD_S, Readout
+    from app.server import free_port
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        commands = cmd.Commands()
+        view = DashboardView(server, commands, cmd.Settings(), urdf)
+        view.strategy.value = "jump"
+        view._put(lambda: view._transition_command("trot"))  # what a click on "trot" does
+        assert "Input rejected: strategy = 'jump'" in view.message_md.content and len(commands) == 0
+        view.show_readout(Readout())  # the loop's readout, no message of its own
+        assert "strategy = 'jump'" in view.message_md.content
+        view.show_readout(Readout(message="perturbation: random at t = 1.00 s", message_s=time.perf_counter()))
+        assert "perturbation: random" in view.message_md.content
+        view._loop_message = (view._loop_message[0], time.perf_counter() - MESSAGE_HOLD_S - 1.0)
+        view._page_message = (view._page_message[0], time.perf_counter() - MESSAGE_HOLD_S - 1.0)
+        view.show_readout(Readout())
+        assert view.message_md.content.strip() == ""
+
+        # Edited pulse values stay while "Use edited parameters" is ticked.
+        view.use_edited.value = True
+        view.pulse_inputs["gain_ratio"].value = 3.3
+        view._fill_pair_defaults()
+        assert view.pulse_inputs["gain_ratio"].value == 3.3
+        view._fill_pair_defaults(force=True)  # another pair chosen for the fields
+        assert view.pulse_inputs["gain_ratio"].value != 3.3
+    finally:
+        server.stop()
+
+
+def test_symmetry_readout_uses_the_papers_symbols():
+    """The page's H/K line (cpg.symmetry from the measured lags) in the paper's notation."""
+    from types import SimpleNamespace
+
+    from cpg.constants import GAIT_SYMMETRIES
+    from app.loop import symmetry_text
+
+    trot = SimpleNamespace(stable=True, lags=GAIT_SYMMETRIES["trot"].lags)
+    assert symmetry_text(trot) == "H = D₂(k, ω²), K = Z₂(k), H/K = Z₂(ω²)"
+    assert symmetry_text(SimpleNamespace(stable=False, lags=GAIT_SYMMETRIES["trot"].lags)) == "-"
