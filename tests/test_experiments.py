@@ -1,0 +1,40 @@
+"""cpg.experiments: the perturbation test and the gamma sweep of the paper."""
+
+import numpy as np
+import pytest
+
+from cpg.constants import GAMMA_SWEEP_CLAIM
+from cpg.experiments import gamma_sweep, perturbation_test
+
+
+def test_perturbation_test_on_bound_keeps_phase_relations_and_is_seeded():
+    run = perturbation_test(["bound"], seed=3, end_s=19.0)
+    r = run.results[0]
+    assert r.before.label == "bound" and r.after.label == "bound" and r.kept
+    # Seeded: the same seed repeats the run; another seed differs after the random kick at 12 s.
+    again = perturbation_test(["bound"], seed=3, end_s=19.0)
+    np.testing.assert_array_equal(run.x, again.x)
+    other = perturbation_test(["bound"], seed=4, end_s=19.0)
+    after = run.t_s > 12.0
+    assert np.abs(run.x[after] - other.x[after]).max() > 1e-3
+    jump = np.abs(np.diff(run.x[:, 0, :4], axis=0)).max()
+    assert jump >= 0.09  # the 0.1 kick at 11 s shows as a step in the samples
+    with pytest.raises(ValueError, match="end"):
+        perturbation_test(["bound"], end_s=14.0)
+
+
+def test_gamma_sweep_reproduces_phase_relation_claims():
+    """Fig. "phase relation": stable walk at gamma = -0.6, none at -0.01 and -0.53."""
+    gammas = [-0.01, -0.1, -0.53, -0.6]
+    sweep = gamma_sweep(gammas, duration_s=20.0, analyse_s=5.0)
+    stable = dict(zip(gammas, sweep.stable))
+    shift = dict(zip(gammas, sweep.shift_5))
+    for g in GAMMA_SWEEP_CLAIM.unstable_gammas:
+        assert not stable[g], (g, sweep.to_dict())
+    assert stable[-0.6] and stable[-0.1]
+    lo, hi = GAMMA_SWEEP_CLAIM.stable_phase_range
+    assert lo - 0.03 <= shift[-0.6] <= hi and lo <= shift[-0.1] <= hi + 0.03
+    np.testing.assert_allclose(sweep.shift_5, (1.0 - sweep.lag_5_behind_1) % 1.0)
+    assert sweep.hip_label[3] == "walk"
+    with pytest.raises(ValueError, match="gamma"):
+        gamma_sweep([-3.0])
