@@ -21,6 +21,7 @@ simulation was behind the clock in the last 2 s) is shown beside it.
 from __future__ import annotations
 
 import collections
+import functools
 import math
 import threading
 import time
@@ -305,53 +306,78 @@ class SimulationLoop:
             self._publish_readout()
         return len(items)
 
-    def _apply(self, c) -> None:
+    # One handler per command type (functools.singledispatchmethod on the command's class).
+    @functools.singledispatchmethod
+    def _apply(self, c) -> None:  # pragma: no cover - Commands.put admits only COMMAND_TYPES
+        raise ValueError(f"command {c!r}: unknown")
+
+    @_apply.register
+    def _(self, c: cmd.Transition) -> None:
         net = self.sim.network
-        if isinstance(c, cmd.Transition):
-            source = net.gait
-            if c.target == source and net.status == "idle":
-                self.say(f"already in {source}")
-                return
-            plan = None
-            if c.strategy is not None or c.pulse is not None or c.window is not None:
-                plan = plan_for(source, c.target, c.strategy, c.pulse, c.window)
-            net.command(c.target, plan)
-            used = net.plan if net.plan is not None else plan_for(source, c.target)
-            self.marks = Marks(command_s=net.t_s, execute_s=None, window=used.window, target=c.target)
-            self.readout.gait_command = c.target
-        elif isinstance(c, cmd.SetLayers):
-            net.set_layers(hip=c.hip, knee=c.knee)
-        elif isinstance(c, cmd.SetCouplings):
-            net.set_couplings(c.couplings)
-        elif isinstance(c, cmd.Play):
-            if not self.playing:
-                self._rtf_window.clear()  # the pause is no time the simulation owed
-            self.playing = True
-        elif isinstance(c, cmd.Pause):
-            self.playing = False
-            self._debt = 0.0
-        elif isinstance(c, cmd.Step):
-            self._pending_step_s += c.span_s
-        elif isinstance(c, cmd.Reset):
-            gait = c.gait or net.gait
-            self.sim.reset(gait)
-            self._after_reset()
-            self.readout.gait_command = gait
-        elif isinstance(c, cmd.SetSpeed):
-            if c.speed != self.speed:
-                self._rtf_window.clear()
-            self.speed = c.speed
-        elif isinstance(c, cmd.Perturb):
-            self._perturb(c.kind)
-        elif isinstance(c, cmd.SetMapping):
-            self.sim.set_mapping(c.mapping)
-            self.readout.mapping = c.mapping
-        elif isinstance(c, cmd.SetAutoReset):
-            self.auto_reset = c.enabled
-        elif isinstance(c, cmd.SetPulseCurve):
-            net.pulse_curve = c.curve
-        else:  # pragma: no cover - Commands.put admits only the types above
-            raise ValueError(f"command {c!r}: unknown")
+        source = net.gait
+        if c.target == source and net.status == "idle":
+            self.say(f"already in {source}")
+            return
+        plan = None
+        if c.strategy is not None or c.pulse is not None or c.window is not None:
+            plan = plan_for(source, c.target, c.strategy, c.pulse, c.window)
+        net.command(c.target, plan)
+        used = net.plan if net.plan is not None else plan_for(source, c.target)
+        self.marks = Marks(command_s=net.t_s, execute_s=None, window=used.window, target=c.target)
+        self.readout.gait_command = c.target
+
+    @_apply.register
+    def _(self, c: cmd.SetLayers) -> None:
+        self.sim.network.set_layers(hip=c.hip, knee=c.knee)
+
+    @_apply.register
+    def _(self, c: cmd.SetCouplings) -> None:
+        self.sim.network.set_couplings(c.couplings)
+
+    @_apply.register
+    def _(self, c: cmd.Play) -> None:
+        if not self.playing:
+            self._rtf_window.clear()  # the pause is no time the simulation owed
+        self.playing = True
+
+    @_apply.register
+    def _(self, c: cmd.Pause) -> None:
+        self.playing = False
+        self._debt = 0.0
+
+    @_apply.register
+    def _(self, c: cmd.Step) -> None:
+        self._pending_step_s += c.span_s
+
+    @_apply.register
+    def _(self, c: cmd.Reset) -> None:
+        gait = c.gait or self.sim.network.gait
+        self.sim.reset(gait)
+        self._after_reset()
+        self.readout.gait_command = gait
+
+    @_apply.register
+    def _(self, c: cmd.SetSpeed) -> None:
+        if c.speed != self.speed:
+            self._rtf_window.clear()
+        self.speed = c.speed
+
+    @_apply.register
+    def _(self, c: cmd.Perturb) -> None:
+        self._perturb(c.kind)
+
+    @_apply.register
+    def _(self, c: cmd.SetMapping) -> None:
+        self.sim.set_mapping(c.mapping)
+        self.readout.mapping = c.mapping
+
+    @_apply.register
+    def _(self, c: cmd.SetAutoReset) -> None:
+        self.auto_reset = c.enabled
+
+    @_apply.register
+    def _(self, c: cmd.SetPulseCurve) -> None:
+        self.sim.network.pulse_curve = c.curve
 
     def _after_reset(self) -> None:
         # The run before the reset stays exportable (export_csv(previous=True)) until the next reset.

@@ -197,3 +197,10 @@ def test_csv_keeps_every_sample_time_of_a_long_run():
     assert np.allclose(back[:, 1], 0.123457, atol=1e-6)
     _, speeds = from_csv(to_csv(("t_s", "forward_speed_m_per_s"), np.array([[1.0, 1.2e-8]])))
     assert speeds[0, 1] == pytest.approx(1.2e-8)  # 6 significant digits, not 6 decimals
+
+
+def test_every_command_type_has_its_handler():
+    from app.loop import SimulationLoop
+
+    handled = set(SimulationLoop._apply.dispatcher.registry)
+    assert set(cmd.COMMAND_TYPES) <= handled, set(cmd.COMMAND_TYPES) - handled
