@@ -202,5 +202,5 @@ def test_csv_keeps_every_sample_time_of_a_long_run():
 def test_every_command_type_has_its_handler():
     from app.loop import SimulationLoop
 
-    handled = set(SimulationLoop._apply.dispatcher.registry)
+    handled = set(SimulationLoop.__dict__["_apply"].dispatcher.registry)
     assert set(cmd.COMMAND_TYPES) <= handled, set(cmd.COMMAND_TYPES) - handled
