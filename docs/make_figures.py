@@ -26,7 +26,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from cpg.constants import GAIT_NAMES, GAITS, GAMMA_SWEEP_CLAIM, PAPER_TRANSITIONS, PERTURBATIONS  # noqa: E402
+from cpg.constants import (  # noqa: E402
+    GAIT_NAMES,
+    GAITS,
+    GAMMA_SWEEP_CLAIM,
+    LATE_CHECK_S,
+    PAPER_TRANSITIONS,
+    PERTURBATIONS,
+)
 from cpg.integrate import simulate  # noqa: E402
 from cpg.network import gait_params  # noqa: E402
 from cpg.pulse import curve_code, pulse_drive  # noqa: E402
@@ -107,10 +114,12 @@ def fig_outcome_maps(out: str, n: int) -> dict:
     found = {}
     for col, (s, t, strategy, title) in enumerate(MAPS):
         paper = PAPER_TRANSITIONS[(s, t)]
-        m = outcome_map(s, t, strategy, n_commands=n, pulse=paper.pulse)
+        m = outcome_map(s, t, strategy, n_commands=n, pulse=paper.pulse, late_after_s=LATE_CHECK_S)
         colors = _label_colors(m.outcome)
         ivs = m.intervals()
-        found[f"{s}->{t}"] = {"strategy": strategy, "success_rate": m.success_rate, "counts": m.counts(),
+        late_rate = float(m.late_success.mean())
+        found[f"{s}->{t}"] = {"strategy": strategy, "success_rate": m.success_rate, "late_success_rate": late_rate,
+                              "counts": m.counts(), "late_counts": m.counts(late=True),
                               "intervals": [iv.to_dict() for iv in ivs], "paper_window": paper.window}
         y = np.array([list(colors).index(o) for o in m.outcome])
         for lab, c in colors.items():
@@ -128,11 +137,13 @@ def fig_outcome_maps(out: str, n: int) -> dict:
                 axes[1, col].axvspan(0.0, iv.high, color="k", alpha=0.08)
             else:
                 axes[1, col].axvspan(iv.low, iv.high, color="k", alpha=0.08)
-        axes[0, col].set_title(f"{title}: {100 * m.success_rate:.0f}% {t}", fontsize=9)
+        axes[0, col].set_title(f"{title}: {100 * m.success_rate:.0f}% {t} at 4 s, {100 * late_rate:.0f}% at 10 s",
+                               fontsize=9)
         axes[0, col].set_xlabel("command time (s)")
         axes[1, col].set_xlabel("F(x1) at command; green paper, grey found", fontsize=8)
         axes[1, col].set_xlim(0, 2)
-    fig.suptitle(f"Outcome 4 s after execution, {n} command times over >= 4 cycles after 10 s of the source gait")
+    fig.suptitle(f"Outcome 4 s after the switch (colours; the late 10 s rate in the titles), {n} command times over "
+                 f">= 4 cycles after 10 s of the source gait; authors' Power Pair edges")
     fig.tight_layout()
     fig.savefig(os.path.join(out, "outcome_maps.png"), dpi=110)
     plt.close(fig)
@@ -200,27 +211,33 @@ def fig_pulse(out: str) -> None:
 
 
 def fig_tables(out: str, table_json: str) -> None:
+    """The three 5x5 tables, early (4 s) in the top row and late (10 s) below."""
     with open(table_json) as fh:
         data = json.load(fh)
-    mats = data["matrices"]
+    rows = [("early", data["matrices"])]
+    if "late_matrices" in data:
+        rows.append(("late", data["late_matrices"]))
     titles = {"paper": "(a) paper's strategy and windows", "switch": "(b) plain Switch",
               "found": "(c) paper's strategy, windows found"}
-    fig, axes = plt.subplots(1, len(mats), figsize=(5 * len(mats), 4.5))
-    axes = np.atleast_1d(axes)
-    for ax, (variant, m) in zip(axes, mats.items()):
-        arr = np.array([[np.nan if v is None else v for v in row] for row in m], float)
-        ax.imshow(arr, vmin=0, vmax=1, cmap="RdYlGn")
-        for i in range(5):
-            for j in range(5):
-                if not np.isnan(arr[i, j]):
-                    ax.text(j, i, f"{100 * arr[i, j]:.0f}", ha="center", va="center", fontsize=9)
-        ax.set_xticks(range(5), GAIT_NAMES)
-        ax.set_yticks(range(5), GAIT_NAMES)
-        ax.set_xlabel("to")
-        ax.set_ylabel("from")
-        ax.set_title(titles.get(variant, variant), fontsize=10)
-    n = data["settings"]["n_trials"]
-    fig.suptitle(f"Success rate (%) of the 20 transitions, {n} command times each (paper: 100% with its strategies)")
+    st = data["settings"]
+    when = {"early": f"{st['after_s']:g} s", "late": f"{st.get('late_after_s', float('nan')):g} s"}
+    n_cols = len(rows[0][1])
+    fig, axes = plt.subplots(len(rows), n_cols, figsize=(5 * n_cols, 4.5 * len(rows)), squeeze=False)
+    for r, (kind, mats) in enumerate(rows):
+        for ax, (variant, m) in zip(axes[r], mats.items()):
+            arr = np.array([[np.nan if v is None else v for v in row] for row in m], float)
+            ax.imshow(arr, vmin=0, vmax=1, cmap="RdYlGn")
+            for i in range(5):
+                for j in range(5):
+                    if not np.isnan(arr[i, j]):
+                        ax.text(j, i, f"{100 * arr[i, j]:.0f}", ha="center", va="center", fontsize=9)
+            ax.set_xticks(range(5), GAIT_NAMES)
+            ax.set_yticks(range(5), GAIT_NAMES)
+            ax.set_xlabel("to")
+            ax.set_ylabel("from")
+            ax.set_title(f"{titles.get(variant, variant)}, {kind} ({when[kind]})", fontsize=10)
+    fig.suptitle(f"Success rate (%) of the 20 transitions, {st['n_trials']} command times each, Power Pair edges "
+                 f"{st.get('pulse_curve', '?')} (paper: 100% with its strategies)")
     fig.tight_layout()
     fig.savefig(os.path.join(out, "success_tables.png"), dpi=110)
     plt.close(fig)
