@@ -22,6 +22,9 @@ from viser.theme import TitlebarConfig, TitlebarImage
 from cpg.constants import (
     GAIT_NAMES,
     GAIT_SYMMETRIES,
+    HIP_NEURONS,
+    PULSE_STRATEGIES,
+    WAITING_STRATEGIES,
     GAITS,
     LAYER_LIMITS,
     LEG_OF_PAIR,
@@ -30,7 +33,7 @@ from cpg.constants import (
     STRATEGY_LABELS,
     Couplings,
 )
-from cpg.plans import plan_for
+from cpg.plans import DEFAULT_PULSE, plan_for
 
 from . import commands as cmd
 from .loop import MESSAGE_HOLD_S
@@ -196,7 +199,8 @@ class DashboardView:
                                       min=lo, max=hi, step=0.001)
                     for k, (lo, hi) in PULSE_LIMITS.items()
                 }
-                self.pulse_neurons = [gui.add_checkbox(f"stimulate neuron {n}", n in (1, 3)) for n in (1, 2, 3, 4)]
+                self.pulse_neurons = [gui.add_checkbox(f"stimulate neuron {n}", n in DEFAULT_PULSE.neurons)
+                                      for n in HIP_NEURONS]
                 self.pulse_curve = gui.add_dropdown(
                     "pulse edges", tuple(PULSE_CURVES), initial_value=s.pulse_curve,
                     hint="authors: the authors' released code (default); paper_text: Appendix C's "
@@ -389,16 +393,21 @@ class DashboardView:
         strategy = None if choice == cmd.PAPER_STRATEGY else choice
         if not self.use_edited.value:
             return cmd.Transition(target, strategy)
-        pulse = window = None
-        if strategy in ("power_pair", "wait_power_pair") or (strategy is None and self._paper_strategy(target) in ("power_pair", "wait_power_pair")):
-            pulse = {k: float(h.value) for k, h in self.pulse_inputs.items()}
-            pulse["neurons"] = [n for n, box in zip((1, 2, 3, 4), self.pulse_neurons) if box.value]
-            pulse["curve"] = self.pulse_curve.value
-        if strategy in ("wait_switch", "wait_power_pair") or (strategy is None and self._paper_strategy(target) in ("wait_switch", "wait_power_pair")):
-            window = (float(self.window_lo.value), float(self.window_hi.value))
         if strategy is None:
             strategy = self._paper_strategy(target)
+        pulse = self._edited_pulse() if strategy in PULSE_STRATEGIES else None
+        window = self._edited_window() if strategy in WAITING_STRATEGIES else None
         return cmd.Transition(target, strategy, pulse, window)
+
+    def _edited_pulse(self) -> dict:
+        """The Power Pair panel's values as a pulse mapping (validated again by cmd.check_pulse)."""
+        pulse: dict = {k: float(h.value) for k, h in self.pulse_inputs.items()}
+        pulse["neurons"] = [n for n, box in zip(HIP_NEURONS, self.pulse_neurons) if box.value]
+        pulse["curve"] = self.pulse_curve.value
+        return pulse
+
+    def _edited_window(self) -> tuple[float, float]:
+        return (float(self.window_lo.value), float(self.window_hi.value))
 
     def _paper_strategy(self, target: str) -> str | None:
         current = self.last_gait()
@@ -426,7 +435,7 @@ class DashboardView:
                 return
             for k, handle in self.pulse_inputs.items():
                 handle.value = float(getattr(pp.pulse, k))
-            for n, box in zip((1, 2, 3, 4), self.pulse_neurons):
+            for n, box in zip(HIP_NEURONS, self.pulse_neurons):
                 box.value = n in pp.pulse.neurons
             self.window_lo.value, self.window_hi.value = (float(v) for v in pp.window)
 
@@ -585,7 +594,7 @@ class DashboardView:
             if s.pulse is not None:
                 for k, handle in self.pulse_inputs.items():
                     handle.value = float(s.pulse[k])
-                for n, box in zip((1, 2, 3, 4), self.pulse_neurons):
+                for n, box in zip(HIP_NEURONS, self.pulse_neurons):
                     box.value = n in s.pulse["neurons"]
             if s.window is not None:
                 self.window_lo.value, self.window_hi.value = (float(v) for v in s.window)
@@ -605,10 +614,8 @@ class DashboardView:
         s.environment_light = bool(self.environment_on)
         s.pulse_curve = self.pulse_curve.value
         if self.use_edited.value:
-            s.pulse = {k: float(h.value) for k, h in self.pulse_inputs.items()}
-            s.pulse["neurons"] = [n for n, box in zip((1, 2, 3, 4), self.pulse_neurons) if box.value]
-            s.pulse["curve"] = self.pulse_curve.value
-            s.window = [float(self.window_lo.value), float(self.window_hi.value)]
+            s.pulse = self._edited_pulse()
+            s.window = list(self._edited_window())
         return s
 
     def settings_json(self) -> str:

@@ -51,12 +51,13 @@ from .constants import (
 )
 from .network import NetworkParams, batch_state, gait_params, vector_field, with_pulse
 
-_DEFAULT_PULSE = PAPER_TRANSITIONS[("pronk", "walk")].pulse
+DEFAULT_PULSE = PAPER_TRANSITIONS[("pronk", "walk")].pulse
+"""The pulse used when a pair has none of its own: Appendix C's pronk->walk (our default)."""
 DEFAULT_PULSE_SHAPE = (
-    _DEFAULT_PULSE.gain_ratio,
-    _DEFAULT_PULSE.duration_s,
-    _DEFAULT_PULSE.rise_fraction,
-    _DEFAULT_PULSE.fall_fraction,
+    DEFAULT_PULSE.gain_ratio,
+    DEFAULT_PULSE.duration_s,
+    DEFAULT_PULSE.rise_fraction,
+    DEFAULT_PULSE.fall_fraction,
 )
 """[R_P, T_P, eta_R, eta_F] used when a pair has no pulse of its own: the pronk->walk pulse of
 Appendix C, [2.0, 0.1, 0.1, 0.1]. (Our default, not the paper's rule.)"""
@@ -88,7 +89,7 @@ def in_phase_neurons(target: str) -> tuple[int, ...]:
     """
     shifts = GAIT_SYMMETRIES[check_gait(target)].shifts
     neurons = (1,) + tuple(n for n, phi in zip(HIP_NEURONS[1:], shifts) if phi % 1.0 == 0.0)
-    return neurons if len(neurons) > 1 else _DEFAULT_PULSE.neurons
+    return neurons if len(neurons) > 1 else DEFAULT_PULSE.neurons
 
 
 def _as_pulse(pulse, target: str) -> PowerPairPulse:
