@@ -62,6 +62,8 @@ ROBOT_COLUMNS = (
     + tuple(f"foot{k}_{a}_m" for k in range(1, 5) for a in "xyz")
     + tuple(f"contact{k}" for k in range(1, 5))
 )
+SPEED_WINDOW_S = 0.5
+"""The readout's forward speed is the mean over this much simulated time."""
 NETWORK_RATE_HZ = 500.0
 NETWORK_CAPACITY = int(120 * NETWORK_RATE_HZ)
 ROBOT_CAPACITY = int(120 / CHUNK_S)
@@ -516,11 +518,7 @@ class SimulationLoop:
         state = self.sim.state()
         self._latest_state = state
         roll, pitch, yaw = roll_pitch_yaw_xyzw(state.base_quat_xyzw)
-        recent = self.robot_rows.last(0.5)
-        speed = float("nan")
-        if len(recent) > 1 and state.t_s - recent[0, 0] > 0.05:
-            d = state.base_position_m[:2] - recent[0, 1:3]
-            speed = float((d[0] * math.cos(yaw) + d[1] * math.sin(yaw)) / (state.t_s - recent[0, 0]))
+        speed = self.sim.metrics.recent_forward_speed(SPEED_WINDOW_S)  # robots.metrics' one definition
         feet = np.asarray(state.foot_positions_m, float)
         contact = np.asarray(state.foot_contacts, float)
         self.robot_rows.append(

@@ -97,6 +97,12 @@ class MetricsRecorder:
                            float(fallen)))
         return fallen
 
+    def recent_forward_speed(self, span_s: float) -> float:
+        """Mean forward speed (the base velocity along the heading, as the summary's) over the
+        samples of the last span_s; NaN before there are two samples."""
+        rows = self._rows.last(span_s)
+        return float(np.mean(rows[:, FIELDS.index("forward_speed_m_per_s")])) if len(rows) > 1 else math.nan
+
     def array(self, name: str) -> np.ndarray:
         """Samples of one field in time order (a copy)."""
         return self._rows.column(name)

@@ -265,3 +265,14 @@ def test_foot_contacts_come_from_pybullet():
     assert np.all((c.mean(axis=0) > 0.3) & (c.mean(axis=0) < 0.95)), c.mean(axis=0)
     same = lambda a, b: float(np.mean(c[:, a] == c[:, b]))  # noqa: E731
     assert same(0, 2) > same(0, 3) and same(1, 3) > same(1, 2)
+
+
+def test_recent_forward_speed_is_the_mean_of_the_last_samples():
+    from robots.metrics import MetricsRecorder
+
+    m = MetricsRecorder(0.01, capacity=50)
+    assert math.isnan(m.recent_forward_speed(0.5))
+    for k in range(100):  # speed = k, past the capacity: only the last 50 are kept
+        m.record(0.01 * k, float(k), 0.3, 0.0, 0.0, 0.0, 0.0, 0.0)
+    assert m.recent_forward_speed(0.045) == pytest.approx(np.mean([95, 96, 97, 98, 99]))
+    assert m.recent_forward_speed(10.0) == pytest.approx(np.mean(range(50, 100)))
