@@ -1,7 +1,7 @@
 """Markdown tables for docs/reproduction.md from the JSON of ``python -m cpg table``.
 
     python docs/make_tables.py docs/table.json [--compare docs/table_paper_text.json]
-        [--found docs/table_found.json]
+        [--found another_table.json]
 
 Prints the 5x5 matrices (early / late success, %), the per-transition table, the found
 windows and, with ``--compare``, the pulse pairs under both Power Pair curves. Nothing is
@@ -118,9 +118,10 @@ def main(argv=None) -> int:
     st = table["settings"]
     print(f"<!-- {args.table}: pulse curve {st['pulse_curve']}, {st['n_trials']} command times, "
           f"checks {st['after_s']:g} s / {st['late_after_s']:g} s -->")
-    variants = [v for v in ("paper", "switch") if any(e["variant"] == v for e in table["entries"])]
+    variants = [v for v in ("paper", "switch", "found") if any(e["variant"] == v for e in table["entries"])]
     for v in variants:
-        print(f"\n**{VARIANT_TITLES[v]}** (early / late success, % of {st['n_trials']})\n")
+        margin = f", entry margin {st['entry_margin']:g}" if v == "found" else ""
+        print(f"\n**{VARIANT_TITLES[v]}{margin}** (early / late success, % of {st['n_trials']})\n")
         print(matrix(table, v))
     if found is not None:
         print(f"\n**{VARIANT_TITLES['found']}, entry margin {found['settings']['entry_margin']:g}** "
@@ -128,9 +129,9 @@ def main(argv=None) -> int:
         print(matrix(found, "found"))
     print()
     print(per_transition(table, variants))
-    if found is not None:
+    if "found" in variants or found is not None:
         print()
-        print(found_windows(found))
+        print(found_windows(found if found is not None else table))
     if args.compare:
         other = json.loads(Path(args.compare).read_text())
         print()
