@@ -27,7 +27,6 @@ from cpg.constants import (
     WAITING_STRATEGIES,
     GAITS,
     LAYER_LIMITS,
-    LEG_OF_PAIR,
     PULSE_CURVES,
     PULSE_LIMITS,
     STRATEGY_LABELS,
@@ -37,22 +36,13 @@ from cpg.plans import DEFAULT_PULSE, plan_for
 
 from . import commands as cmd
 from .loop import MESSAGE_HOLD_S
-from .layout import FOOTFALL_ROWS, LEG_COLOURS
+from .plots import LivePlots
 from .scene import FootTrails, NetworkView, RobotView, add_ground, configure_lighting
 
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
-PLOT_POINTS = 240
-"""Points per plotted series: the rolling window is decimated to about one point per
-1.5 px of the 380 px plot panel (float32 on the wire)."""
-PHASE_POINTS = 240
-PLOT_PADDING_PX = (12, 24, 0, 0)
-"""uPlot padding (top, right, bottom, left) in px: room above the top y tick label."""
 JOINT_EPS_RAD = 2e-4
 """A joint rotation is resent only when its angle moved by more than this."""
 BASE_EPS_M = 2e-4
-COLOURS = LEG_COLOURS
-_FOOTFALL_HEIGHT = tuple(len(FOOTFALL_ROWS) - 1 - FOOTFALL_ROWS.index(leg) for leg in LEG_OF_PAIR)
-"""Baseline of each leg's trace (pair order) in the footfall plot: LF at 3, RH at 0."""
 LAYER_LABELS = {"rate_per_s": "a", "drive": "f", "sine_gain": "k₁", "sine_rad_per_s": "k₂"}
 LAYER_MARKS = {"hip": "ʰ", "knee": "ᵏ"}
 """The paper's superscripts h (hip layer) and k (knee layer): a^h is shown as aʰ."""
@@ -120,23 +110,6 @@ def gait_icons_html() -> str:
         '<div style="display:flex;gap:0.375em;flex:1;min-width:0">' + "".join(figures)
         + "</div></div>"
     )
-
-
-def _decimate(rows: np.ndarray, n: int = PLOT_POINTS) -> np.ndarray:
-    if len(rows) <= n:
-        return rows
-    index = np.linspace(0, len(rows) - 1, n).round().astype(int)
-    return rows[index]
-
-
-def _finite(a: np.ndarray, fill: float = 0.0) -> np.ndarray:
-    """uPlot reads NaN as a number (and a band with NaN fills everything): no NaN is sent.
-    float32 halves the payload; the plots cannot show more digits."""
-    return np.where(np.isfinite(a), a, fill).astype(np.float32)
-
-
-def _series(label: str, colour: str, width: float = 1.5, **extra) -> dict:
-    return {"label": label, "stroke": colour, "width": width, **extra}
 
 
 class DashboardView:
@@ -288,7 +261,7 @@ class DashboardView:
         # -- Plots: a panel of their own, docked left of the scene
         self.plot_panel = gui.add_panel()
         with self.plot_panel.add_tab("Live plots", viser.Icon.CHART_LINE):
-            self._build_plots()
+            self.plots = LivePlots(self.server)
             with gui.add_folder("Help", expand_by_default=False):
                 gui.add_markdown(help_text("plots"))
         self.plot_panel.dock_left()
@@ -296,47 +269,6 @@ class DashboardView:
         self._layers_shown = self._slider_layers()
         self._couplings_shown = self._slider_couplings()
         self._fill_pair_defaults()
-
-    def _build_plots(self) -> None:
-        gui = self.server.gui
-        z = np.zeros(2)
-        t = np.array([0.0, 1.0])
-        self.plot_hip = gui.add_uplot(
-            (t,) + (z,) * 4,
-            ({"label": "t (s)"},) + tuple(_series(f"x{i + 1}", COLOURS[i]) for i in range(4)),
-            scales={"x": {"time": False}}, title="hip neurons x1-x4", aspect=3.0, padding=PLOT_PADDING_PX,
-        )
-        self.plot_knee = gui.add_uplot(
-            (t,) + (z,) * 4,
-            ({"label": "t (s)"},) + tuple(_series(f"x{i + 5}", COLOURS[i]) for i in range(4)),
-            scales={"x": {"time": False}}, title="knee neurons x5-x8", aspect=3.0, padding=PLOT_PADDING_PX,
-        )
-        self.plot_f = gui.add_uplot(
-            (t, z, z, z, z),
-            (
-                {"label": "t (s)"},
-                _series("F(x1)", "#333333"),
-                _series("window high", "rgba(44,160,44,0.6)", 1.0),
-                _series("window low", "rgba(44,160,44,0.6)", 1.0),
-                _series("command / execution", "#9467bd", 1.0),
-            ),
-            bands=({"series": (2, 3), "fill": "rgba(44,160,44,0.25)"},),
-            scales={"x": {"time": False}, "y": {"auto": False, "range": (0.0, 2.0)}},
-            title="F(x1) and the successful interval", aspect=3.0, padding=PLOT_PADDING_PX,
-        )
-        self.plot_phase = gui.add_uplot(
-            (np.array([0.0, 1.0]), z),
-            ({"label": "x1"}, _series("x5 vs x1", "#8c564b", points={"show": False})),
-            scales={"x": {"time": False, "auto": False, "range": (0.0, 1.0)},
-                    "y": {"auto": False, "range": (0.0, 1.0)}},
-            title="hip-knee phase portrait x5 vs x1", aspect=2.0, padding=PLOT_PADDING_PX,
-        )
-        self.plot_feet = gui.add_uplot(
-            (t,) + (z,) * 4,
-            ({"label": "t (s)"},) + tuple(_series(LEG_OF_PAIR[k], COLOURS[k], 2.0) for k in range(4)),
-            scales={"x": {"time": False}, "y": {"auto": False, "range": (-0.2, 4.0)}},
-            title="footfalls (raised: stance)", aspect=3.0, padding=PLOT_PADDING_PX,
-        )
 
     @staticmethod
     def _paper_marks(layer: str, key: str):
@@ -716,27 +648,8 @@ class DashboardView:
             follow["target"], follow["look_at"] = target.copy(), look
 
     def show_plots(self, network_rows, robot_rows, marks) -> None:
-        rows = _decimate(network_rows.last(self.plot_window_s))
-        if len(rows) < 2:
-            return
-        t = rows[:, 0].astype(np.float32)
-        self.plot_hip.data = (t,) + tuple(_finite(rows[:, 1 + i]) for i in range(4))
-        self.plot_knee.data = (t,) + tuple(_finite(rows[:, 5 + i]) for i in range(4))
-        lo, hi = marks.window if marks.window is not None else self._chosen_window()
-        spikes = np.zeros_like(t)
-        for when in (marks.command_s, marks.execute_s):
-            if when is not None and t[0] <= when <= t[-1]:
-                spikes[int(np.argmin(np.abs(t - when)))] = 2.0
-        self.plot_f.data = (t, _finite(rows[:, 9]), np.full_like(t, hi), np.full_like(t, lo), spikes)
-        # x1 against x5: uPlot needs no sorting when the x scale has a fixed range.
-        phase = network_rows.last(min(self.plot_window_s, 1.5))
-        phase = _decimate(phase, PHASE_POINTS)
-        self.plot_phase.data = (_finite(phase[:, 1]), _finite(phase[:, 5]))
-        feet = _decimate(robot_rows.last(self.plot_window_s))
-        if len(feet) >= 2:
-            # Leg k (pair order LEG_OF_PAIR) on its row of FOOTFALL_ROWS, LF on top as in the icons.
-            self.plot_feet.data = (feet[:, 0].astype(np.float32),) + tuple(
-                _FOOTFALL_HEIGHT[k] + 0.6 * _finite(feet[:, 20 + k]) for k in range(4))
+        fallback = self._chosen_window() if marks.window is None else (0.0, 0.0)
+        self.plots.show(network_rows, robot_rows, marks, self.plot_window_s, fallback)
 
     def _chosen_window(self) -> tuple[float, float]:
         """Successful interval of the pair (current gait -> "Parameters for target") when no

@@ -1,0 +1,113 @@
+"""The live plots of the dashboard's left panel: neurons, F(x1) with the successful interval,
+the hip-knee phase portrait and the footfalls (viser's uPlot). Built once; ``show`` pushes
+the rolling window from the loop's recordings."""
+
+from __future__ import annotations
+
+import numpy as np
+import viser
+
+from cpg.constants import LEG_OF_PAIR
+
+from .layout import FOOTFALL_ROWS, LEG_COLOURS
+
+PLOT_POINTS = 240
+"""Points per plotted series: the rolling window is decimated to about one point per
+1.5 px of the 380 px plot panel (float32 on the wire)."""
+PHASE_POINTS = 240
+PLOT_PADDING_PX = (12, 24, 0, 0)
+"""uPlot padding (top, right, bottom, left) in px: room above the top y tick label."""
+COLOURS = LEG_COLOURS
+_FOOTFALL_HEIGHT = tuple(len(FOOTFALL_ROWS) - 1 - FOOTFALL_ROWS.index(leg) for leg in LEG_OF_PAIR)
+"""Baseline of each leg's trace (pair order) in the footfall plot: LF at 3, RH at 0."""
+
+
+def _decimate(rows: np.ndarray, n: int = PLOT_POINTS) -> np.ndarray:
+    if len(rows) <= n:
+        return rows
+    index = np.linspace(0, len(rows) - 1, n).round().astype(int)
+    return rows[index]
+
+
+def _finite(a: np.ndarray, fill: float = 0.0) -> np.ndarray:
+    """uPlot reads NaN as a number (and a band with NaN fills everything): no NaN is sent.
+    float32 halves the payload; the plots cannot show more digits."""
+    return np.where(np.isfinite(a), a, fill).astype(np.float32)
+
+
+def _series(label: str, colour: str, width: float = 1.5, **extra) -> dict:
+    return {"label": label, "stroke": colour, "width": width, **extra}
+
+
+class LivePlots:
+    """The five uPlot handles, added to the current GUI container of ``server``."""
+
+    def __init__(self, server: viser.ViserServer):
+        self.server = server
+        self._build_plots()
+
+    def _build_plots(self) -> None:
+        gui = self.server.gui
+        z = np.zeros(2)
+        t = np.array([0.0, 1.0])
+        self.plot_hip = gui.add_uplot(
+            (t,) + (z,) * 4,
+            ({"label": "t (s)"},) + tuple(_series(f"x{i + 1}", COLOURS[i]) for i in range(4)),
+            scales={"x": {"time": False}}, title="hip neurons x1-x4", aspect=3.0, padding=PLOT_PADDING_PX,
+        )
+        self.plot_knee = gui.add_uplot(
+            (t,) + (z,) * 4,
+            ({"label": "t (s)"},) + tuple(_series(f"x{i + 5}", COLOURS[i]) for i in range(4)),
+            scales={"x": {"time": False}}, title="knee neurons x5-x8", aspect=3.0, padding=PLOT_PADDING_PX,
+        )
+        self.plot_f = gui.add_uplot(
+            (t, z, z, z, z),
+            (
+                {"label": "t (s)"},
+                _series("F(x1)", "#333333"),
+                _series("window high", "rgba(44,160,44,0.6)", 1.0),
+                _series("window low", "rgba(44,160,44,0.6)", 1.0),
+                _series("command / execution", "#9467bd", 1.0),
+            ),
+            bands=({"series": (2, 3), "fill": "rgba(44,160,44,0.25)"},),
+            scales={"x": {"time": False}, "y": {"auto": False, "range": (0.0, 2.0)}},
+            title="F(x1) and the successful interval", aspect=3.0, padding=PLOT_PADDING_PX,
+        )
+        self.plot_phase = gui.add_uplot(
+            (np.array([0.0, 1.0]), z),
+            ({"label": "x1"}, _series("x5 vs x1", "#8c564b", points={"show": False})),
+            scales={"x": {"time": False, "auto": False, "range": (0.0, 1.0)},
+                    "y": {"auto": False, "range": (0.0, 1.0)}},
+            title="hip-knee phase portrait x5 vs x1", aspect=2.0, padding=PLOT_PADDING_PX,
+        )
+        self.plot_feet = gui.add_uplot(
+            (t,) + (z,) * 4,
+            ({"label": "t (s)"},) + tuple(_series(LEG_OF_PAIR[k], COLOURS[k], 2.0) for k in range(4)),
+            scales={"x": {"time": False}, "y": {"auto": False, "range": (-0.2, 4.0)}},
+            title="footfalls (raised: stance)", aspect=3.0, padding=PLOT_PADDING_PX,
+        )
+
+    def show(self, network_rows, robot_rows, marks, window_s: float, fallback_window: tuple[float, float]) -> None:
+        """The last ``window_s`` of the recordings; the F(x1) band is the transition's window,
+        else ``fallback_window``."""
+        rows = _decimate(network_rows.last(window_s))
+        if len(rows) < 2:
+            return
+        t = rows[:, 0].astype(np.float32)
+        self.plot_hip.data = (t,) + tuple(_finite(rows[:, 1 + i]) for i in range(4))
+        self.plot_knee.data = (t,) + tuple(_finite(rows[:, 5 + i]) for i in range(4))
+        lo, hi = marks.window if marks.window is not None else fallback_window
+        spikes = np.zeros_like(t)
+        for when in (marks.command_s, marks.execute_s):
+            if when is not None and t[0] <= when <= t[-1]:
+                spikes[int(np.argmin(np.abs(t - when)))] = 2.0
+        self.plot_f.data = (t, _finite(rows[:, 9]), np.full_like(t, hi), np.full_like(t, lo), spikes)
+        # x1 against x5: uPlot needs no sorting when the x scale has a fixed range.
+        phase = network_rows.last(min(window_s, 1.5))
+        phase = _decimate(phase, PHASE_POINTS)
+        self.plot_phase.data = (_finite(phase[:, 1]), _finite(phase[:, 5]))
+        feet = _decimate(robot_rows.last(window_s))
+        if len(feet) >= 2:
+            # Leg k (pair order LEG_OF_PAIR) on its row of FOOTFALL_ROWS, LF on top as in the icons.
+            self.plot_feet.data = (feet[:, 0].astype(np.float32),) + tuple(
+                _FOOTFALL_HEIGHT[k] + 0.6 * _finite(feet[:, 20 + k]) for k in range(4))
