@@ -36,6 +36,7 @@ from cpg.plans import DEFAULT_PULSE, plan_for
 
 from . import commands as cmd
 from .loop import MESSAGE_HOLD_S
+from .camera import FollowCamera
 from .plots import LivePlots
 from .scene import FootTrails, NetworkView, RobotView, add_ground, configure_lighting
 
@@ -52,20 +53,6 @@ STRATEGY_TEXT = {cmd.PAPER_STRATEGY: "paper's strategy for this pair", **STRATEG
 TRAIL_S = 1.0
 MAX_SETTINGS_BYTES = 65_536
 """Largest settings JSON the page may upload (an exported one is about 1 kB)."""
-CAMERA_TARGET_M = np.array([0.0, 0.0, 0.4])
-"""Camera look-at relative to the robot's base (x, y) and the ground (z): between the
-robot and the network cube above it (app.scene.NETWORK_OFFSET_M)."""
-CAMERA_OFFSET_M = np.array([0.45, -1.75, 0.45])
-"""Initial camera position relative to its look-at: from the robot's right side."""
-CAMERA_SHIFT_FRACTION = 0.2
-"""Look-at to the right of the robot by this fraction of the camera distance: the robot
-shows left of the canvas centre, clear of the floating control panel on the right."""
-CAMERA_DISTANCE_LIMITS_M = (0.2, 10.0)
-"""A camera report from the page is taken as the user's orbit only within this distance."""
-CAMERA_SETTLE_S = 1.0
-"""After a reset, camera reports are ignored for this long (they predate the move)."""
-
-
 def help_text(name: str) -> str:
     """A help page of static/help (fixed names only; nothing from the page becomes a path)."""
     if name not in ("gait", "network", "run", "plots", "export"):
@@ -136,13 +123,8 @@ class DashboardView:
         self._last_base = None
         self._last_joints = None
         self._last_trail = 0.0
-        self._last_camera = 0.0
-        self._last_pose_t_s = -math.inf
-        self._reset_seen = False  # a reset not yet passed to the follow camera
-        self._follow_state: dict[int, dict] = {}  # client id -> last target and camera offset
         self._build_gui()
-        server.on_client_connect(self._on_connect)
-        server.on_client_disconnect(lambda client: self._follow_state.pop(client.client_id, None))
+        self.camera = FollowCamera(server)
 
     # ------------------------------------------------------------------ GUI
     def _build_gui(self) -> None:
@@ -566,18 +548,12 @@ class DashboardView:
             return
         event.client.send_file_download("cpg8-settings.json", text.encode(), save_immediately=True)
 
-    def _on_connect(self, client: viser.ClientHandle) -> None:
-        client.camera.look_at = tuple(CAMERA_TARGET_M)
-        client.camera.position = tuple(CAMERA_TARGET_M + CAMERA_OFFSET_M)
-
     # --------------------------------------------------------- from the loop
     def show_pose(self, state, robot_rows) -> None:
         """Push what changed since the last push: base, moved joints, neuron spheres."""
         base = np.concatenate([np.asarray(state.base_position_m, float), np.asarray(state.base_quat_xyzw, float)])
         joints = np.array([state.joint_angles_rad[n] for n in self.robot.joint_names], float)
-        if state.t_s < self._last_pose_t_s:  # simulated time went back: the robot was reset
-            self._reset_seen = True
-        self._last_pose_t_s = float(state.t_s)
+        self.camera.note_time(state.t_s)
         with self.server.atomic():
             if self._last_base is None or np.abs(base - self._last_base).max() > BASE_EPS_M:
                 self.robot.set_base(state.base_position_m, state.base_quat_xyzw)
@@ -599,53 +575,8 @@ class DashboardView:
             if len(rows) > 2:
                 feet = rows[::2, 8:20].reshape(-1, 4, 3)
                 self.trails.set_paths(feet)
-        if self.follow_camera and now - self._last_camera > 0.1:
-            self._last_camera = now
-            base = np.asarray(state.base_position_m, float)
-            target = np.array([base[0] + CAMERA_TARGET_M[0], base[1] + CAMERA_TARGET_M[1], CAMERA_TARGET_M[2]])
-            if np.all(np.isfinite(target)):
-                reset, self._reset_seen = self._reset_seen, False
-                clients = self.server.get_clients()
-                for client in clients.values():
-                    self._follow_client(client, target, reset)
-                for gone in set(self._follow_state) - set(clients):  # disconnected meanwhile
-                    self._follow_state.pop(gone, None)
-
-    def _follow_client(self, client, target: np.ndarray, reset: bool = False) -> None:
-        """Move one client's camera with the robot, keeping the orbit the user chose.
-
-        The offset (camera minus look-at) is kept server side per client. A camera
-        report from the page replaces it only when it looks at the last look-at we sent
-        (the user orbited or zoomed) and puts the camera within CAMERA_DISTANCE_LIMITS_M;
-        a report from before our last move (a slow page) is ignored, and so is every
-        report for CAMERA_SETTLE_S after a reset (simulated time went back), so the camera does
-        not drift away. The look-at sits CAMERA_SHIFT_FRACTION of the camera distance to the
-        right of the robot, so the robot shows left of the floating control panel.
-        """
-        camera = client.camera
-        if camera.update_timestamp == 0.0:
-            return
-        now = time.perf_counter()
-        follow = self._follow_state.setdefault(
-            client.client_id, {"target": None, "look_at": None, "offset": CAMERA_OFFSET_M.copy(), "settle_until": 0.0})
-        if reset:
-            follow["settle_until"] = now + CAMERA_SETTLE_S
-        look_at, position = np.asarray(camera.look_at, float), np.asarray(camera.position, float)
-        if (now >= follow["settle_until"] and follow["look_at"] is not None
-                and np.linalg.norm(look_at - follow["look_at"]) < 1e-3):
-            offset = position - look_at
-            if CAMERA_DISTANCE_LIMITS_M[0] < np.linalg.norm(offset) < CAMERA_DISTANCE_LIMITS_M[1]:
-                follow["offset"] = offset
-        if follow["target"] is None or np.linalg.norm(target - follow["target"]) > 1e-3:
-            offset = follow["offset"]
-            right = np.cross(-offset, (0.0, 0.0, 1.0))
-            norm = np.linalg.norm(right)
-            shift = right / norm * CAMERA_SHIFT_FRACTION * np.linalg.norm(offset) if norm > 1e-9 else np.zeros(3)
-            look = target + shift
-            with client.atomic():
-                camera.position = look + offset
-                camera.look_at = look
-            follow["target"], follow["look_at"] = target.copy(), look
+        if self.follow_camera:
+            self.camera.follow(state.base_position_m)
 
     def show_plots(self, network_rows, robot_rows, marks) -> None:
         fallback = self._chosen_window() if marks.window is None else (0.0, 0.0)

@@ -1,0 +1,98 @@
+"""The camera that follows the robot, one per connected page, keeping the orbit the user chose."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import viser
+
+CAMERA_TARGET_M = np.array([0.0, 0.0, 0.4])
+"""Camera look-at relative to the robot's base (x, y) and the ground (z): between the
+robot and the network cube above it (app.scene.NETWORK_OFFSET_M)."""
+CAMERA_OFFSET_M = np.array([0.45, -1.75, 0.45])
+"""Initial camera position relative to its look-at: from the robot's right side."""
+CAMERA_SHIFT_FRACTION = 0.2
+"""Look-at to the right of the robot by this fraction of the camera distance: the robot
+shows left of the canvas centre, clear of the floating control panel on the right."""
+CAMERA_DISTANCE_LIMITS_M = (0.2, 10.0)
+"""A camera report from the page is taken as the user's orbit only within this distance."""
+CAMERA_SETTLE_S = 1.0
+"""After a reset, camera reports are ignored for this long (they predate the move)."""
+
+
+class FollowCamera:
+    """Moves every client's camera with the robot (at most every 0.1 s of wall time)."""
+
+    def __init__(self, server: viser.ViserServer):
+        self.server = server
+        self._follow_state: dict[int, dict] = {}  # client id -> last target and camera offset
+        self._reset_seen = False  # a reset not yet passed to the cameras
+        self._last_pose_t_s = -np.inf
+        self._last_move = 0.0
+        server.on_client_connect(self.place)
+        server.on_client_disconnect(lambda client: self._follow_state.pop(client.client_id, None))
+
+    def place(self, client: viser.ClientHandle) -> None:
+        """A new page's camera: CAMERA_OFFSET_M from the start's look-at."""
+        client.camera.look_at = tuple(CAMERA_TARGET_M)
+        client.camera.position = tuple(CAMERA_TARGET_M + CAMERA_OFFSET_M)
+
+    def note_time(self, t_s: float) -> None:
+        """Simulated time of the pose shown; going back means the robot was reset."""
+        if t_s < self._last_pose_t_s:
+            self._reset_seen = True
+        self._last_pose_t_s = float(t_s)
+
+    def follow(self, base_position_m) -> None:
+        """Move the cameras to the robot's base (x, y), if 0.1 s passed since the last move."""
+        now = time.perf_counter()
+        if now - self._last_move <= 0.1:
+            return
+        self._last_move = now
+        base = np.asarray(base_position_m, float)
+        target = np.array([base[0] + CAMERA_TARGET_M[0], base[1] + CAMERA_TARGET_M[1], CAMERA_TARGET_M[2]])
+        if not np.all(np.isfinite(target)):
+            return
+        reset, self._reset_seen = self._reset_seen, False
+        clients = self.server.get_clients()
+        for client in clients.values():
+            self._follow_client(client, target, reset)
+        for gone in set(self._follow_state) - set(clients):  # disconnected meanwhile
+            self._follow_state.pop(gone, None)
+
+    def _follow_client(self, client, target: np.ndarray, reset: bool = False) -> None:
+        """Move one client's camera with the robot, keeping the orbit the user chose.
+
+        The offset (camera minus look-at) is kept server side per client. A camera
+        report from the page replaces it only when it looks at the last look-at we sent
+        (the user orbited or zoomed) and puts the camera within CAMERA_DISTANCE_LIMITS_M;
+        a report from before our last move (a slow page) is ignored, and so is every
+        report for CAMERA_SETTLE_S after a reset (simulated time went back), so the camera does
+        not drift away. The look-at sits CAMERA_SHIFT_FRACTION of the camera distance to the
+        right of the robot, so the robot shows left of the floating control panel.
+        """
+        camera = client.camera
+        if camera.update_timestamp == 0.0:
+            return
+        now = time.perf_counter()
+        follow = self._follow_state.setdefault(
+            client.client_id, {"target": None, "look_at": None, "offset": CAMERA_OFFSET_M.copy(), "settle_until": 0.0})
+        if reset:
+            follow["settle_until"] = now + CAMERA_SETTLE_S
+        look_at, position = np.asarray(camera.look_at, float), np.asarray(camera.position, float)
+        if (now >= follow["settle_until"] and follow["look_at"] is not None
+                and np.linalg.norm(look_at - follow["look_at"]) < 1e-3):
+            offset = position - look_at
+            if CAMERA_DISTANCE_LIMITS_M[0] < np.linalg.norm(offset) < CAMERA_DISTANCE_LIMITS_M[1]:
+                follow["offset"] = offset
+        if follow["target"] is None or np.linalg.norm(target - follow["target"]) > 1e-3:
+            offset = follow["offset"]
+            right = np.cross(-offset, (0.0, 0.0, 1.0))
+            norm = np.linalg.norm(right)
+            shift = right / norm * CAMERA_SHIFT_FRACTION * np.linalg.norm(offset) if norm > 1e-9 else np.zeros(3)
+            look = target + shift
+            with client.atomic():
+                camera.position = look + offset
+                camera.look_at = look
+            follow["target"], follow["look_at"] = target.copy(), look
