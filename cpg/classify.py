@@ -67,6 +67,37 @@ LAG_TOLERANCE = 0.125
 STABILITY = 0.05
 """Largest cycle-to-cycle change of period, swing (relative) and lag (cycles) of a stable rhythm (step 6)."""
 
+@dataclass(frozen=True)
+class ClassifierSettings:
+    """How the classifier reads a trace (the module docstring's steps), validated."""
+
+    n_cycles: int = 6
+    """Cycles of neuron 1 analysed, the last ones of the trace (step 1)."""
+    tolerance: float = LAG_TOLERANCE
+    """Largest lag error to a template, cycles (step 4)."""
+    stability: float = STABILITY
+    """Largest cycle-to-cycle change of a stable rhythm (step 5)."""
+    min_swing: float = 1e-3
+    """Smallest swing of a neuron that counts as oscillating."""
+    hysteresis: float = 0.05
+    """Re-arm level below the mid-level, a fraction of the swing (step 2)."""
+
+    def __post_init__(self) -> None:
+        if isinstance(self.n_cycles, bool) or int(self.n_cycles) != self.n_cycles or self.n_cycles < 2:
+            raise ValueError(f"n_cycles = {self.n_cycles}: must be an integer >= 2")
+        if not (0.0 < self.tolerance <= 0.25):
+            raise ValueError(f"tolerance = {self.tolerance}: allowed range is (0, 0.25] cycle")
+        if not (0.0 < self.stability < 1.0):
+            raise ValueError(f"stability = {self.stability}: allowed range is (0, 1)")
+        if not self.min_swing >= 0.0:
+            raise ValueError(f"min_swing = {self.min_swing}: must be >= 0")
+        if not 0.0 <= self.hysteresis < 0.5:
+            raise ValueError(f"hysteresis = {self.hysteresis}: allowed range is [0, 0.5) of the swing")
+
+
+CLASSIFIER = ClassifierSettings()
+"""The settings every outcome of this project is read with."""
+
 # Lags of neurons 2, 3, 4 behind neuron 1 for each gait, Table "subgroup"; shape (5, 3).
 TEMPLATE_LAGS = np.array([GAIT_SYMMETRIES[g].lags for g in GAIT_NAMES], dtype=float)
 
@@ -142,7 +173,7 @@ def partition_label(lags, tolerance: float = LAG_TOLERANCE) -> str:
     return "".join("(" + "".join(str(n) for n in members) + ")" for members in ordered)
 
 
-def _check_inputs(t_s, x, batch: bool, n_cycles, tolerance, stability, min_swing, hysteresis):
+def _check_inputs(t_s, x, batch: bool):
     t = np.asarray(t_s, dtype=float)
     xs = np.asarray(x, dtype=float)
     want = 3 if batch else 2
@@ -155,16 +186,6 @@ def _check_inputs(t_s, x, batch: bool, n_cycles, tolerance, stability, min_swing
         raise ValueError("t_s: must be finite and strictly increasing")
     if not np.all(np.isfinite(xs[..., :4])):
         raise ValueError("x: hip neurons 1-4 contain non-finite values")
-    if int(n_cycles) != n_cycles or n_cycles < 2:
-        raise ValueError(f"n_cycles = {n_cycles}: must be an integer >= 2")
-    if not (0.0 < tolerance <= 0.25):
-        raise ValueError(f"tolerance = {tolerance}: allowed range is (0, 0.25] cycle")
-    if not (0.0 < stability < 1.0):
-        raise ValueError(f"stability = {stability}: allowed range is (0, 1)")
-    if not min_swing >= 0.0:
-        raise ValueError(f"min_swing = {min_swing}: must be >= 0")
-    if not 0.0 <= hysteresis < 0.5:
-        raise ValueError(f"hysteresis = {hysteresis}: allowed range is [0, 0.5) of the swing")
     if not batch:
         xs = xs[:, None, :]
     return t, np.ascontiguousarray(xs[..., :4])
@@ -211,42 +232,28 @@ def _no_rhythm(
     return GaitReading(NO_RHYTHM, "", nan, (nan, nan, nan), period_s, False, period_var, amp_var, n_cycles)
 
 
-def classify_batch(
-    t_s: np.ndarray,
-    x: np.ndarray,
-    n_cycles: int = 6,
-    tolerance: float = LAG_TOLERANCE,
-    stability: float = STABILITY,
-    min_swing: float = 1e-3,
-    hysteresis: float = 0.05,
-) -> list[GaitReading]:
+def classify_batch(t_s: np.ndarray, x: np.ndarray, settings: ClassifierSettings = CLASSIFIER) -> list[GaitReading]:
     """Classify many trials: t_s (m,), x (m, n_trials, k>=4), hip neurons 1-4 in columns 0-3.
 
     Mid-levels, crossings and window selection are vectorised over trials; the per-trial
     remainder works on a few dozen crossing times.
     """
-    t, xs = _check_inputs(t_s, x, True, n_cycles, tolerance, stability, min_swing, hysteresis)
-    return _classify(t, xs, int(n_cycles), float(tolerance), float(stability), float(min_swing), float(hysteresis))
+    t, xs = _check_inputs(t_s, x, True)
+    return _classify(t, xs, settings)
 
 
-def classify(
-    t_s: np.ndarray,
-    x: np.ndarray,
-    n_cycles: int = 6,
-    tolerance: float = LAG_TOLERANCE,
-    stability: float = STABILITY,
-    min_swing: float = 1e-3,
-    hysteresis: float = 0.05,
-) -> GaitReading:
+def classify(t_s: np.ndarray, x: np.ndarray, settings: ClassifierSettings = CLASSIFIER) -> GaitReading:
     """Classify one trace: t_s (m,), x (m, k>=4) with hip neurons 1-4 in columns 0-3.
 
     Analyses the last ``n_cycles`` cycles of neuron 1; see the module docstring.
     """
-    t, xs = _check_inputs(t_s, x, False, n_cycles, tolerance, stability, min_swing, hysteresis)
-    return _classify(t, xs, int(n_cycles), float(tolerance), float(stability), float(min_swing), float(hysteresis))[0]
+    t, xs = _check_inputs(t_s, x, False)
+    return _classify(t, xs, settings)[0]
 
 
-def _classify(t, xs, n_cycles, tolerance, stability, min_swing, hysteresis) -> list[GaitReading]:
+def _classify(t, xs, settings: ClassifierSettings) -> list[GaitReading]:
+    n_cycles, tolerance, stability = int(settings.n_cycles), float(settings.tolerance), float(settings.stability)
+    min_swing, hysteresis = float(settings.min_swing), float(settings.hysteresis)
     m, n, _ = xs.shape
     # Pass 1: mid-level of neuron 1 over the second half of the trace (a start-up
     # transient, such as Table "initial state"'s x = 1, would lift a whole-trace level

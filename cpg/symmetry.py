@@ -27,7 +27,7 @@ from typing import Iterable, Mapping
 
 import numpy as np
 
-from .classify import circular_difference, classify
+from .classify import ClassifierSettings, circular_difference, classify
 from .constants import (
     D4_GENERATORS,
     EIGHT_NEURON_GENERATORS,
@@ -388,7 +388,7 @@ def spatiotemporal_symmetries(
     if x.ndim != 2 or x.shape[1] < 4:
         raise ValueError(f"x_hip of shape {x.shape}: expected (m, 4) with hip neurons 1-4")
     x = x[:, :4]
-    reading = classify(t, x, n_cycles=n_cycles)
+    reading = classify(t, x, ClassifierSettings(n_cycles=n_cycles))
     if not reading.stable:
         raise ValueError(f"trace reads {reading.label!r}: symmetries need a stable periodic rhythm")
     check = None

@@ -33,6 +33,7 @@ from typing import Mapping
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
+from cpg.classify import ClassifierSettings, classify
 from cpg.constants import DEFAULT_DT_S, GAIT_NAMES
 from cpg.network import gait_params
 from cpg.stream import Stepper
@@ -335,6 +336,7 @@ CLASSIFY_EVERY_S = 0.2
 CLASSIFY_WINDOW_S = 1.5
 CLASSIFY_CYCLES = 4
 """It classifies the last CLASSIFY_CYCLES cycles within the last CLASSIFY_WINDOW_S of hip neurons."""
+CLASSIFY_SETTINGS = ClassifierSettings(n_cycles=CLASSIFY_CYCLES)
 CLASSIFY_SAMPLE_S = 1e-3
 """Hip neurons are kept for the classifier one sample per CLASSIFY_SAMPLE_S, whatever the physics rate."""
 
@@ -399,11 +401,9 @@ class FittedMapping:
         if gait == self.active or self.fade_from is not None or t_now < self.next_classify_s:
             return
         self.next_classify_s = t_now + CLASSIFY_EVERY_S
-        from cpg.classify import classify
-
         rows = self._window.snapshot()
         try:
-            reading = classify(rows[:, 0], rows[:, 1:], n_cycles=CLASSIFY_CYCLES)
+            reading = classify(rows[:, 0], rows[:, 1:], CLASSIFY_SETTINGS)
         except ValueError:
             return
         if reading.label in GAIT_NAMES and reading.label != self.active:

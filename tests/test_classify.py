@@ -7,6 +7,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from cpg.classify import (
+    ClassifierSettings,
     GaitReading,
     circular_difference,
     classify,
@@ -78,7 +79,7 @@ def test_noise_around_the_mid_level_adds_no_crossings(five_gaits):
     t, x, reading = five_gaits["walk"]
     noisy = x + np.random.default_rng(7).uniform(-0.01, 0.01, x.shape)
     assert classify(t, noisy).label == "walk"
-    assert classify(t, noisy, hysteresis=0.0).label == "unstable"  # without the trigger
+    assert classify(t, noisy, ClassifierSettings(hysteresis=0.0)).label == "unstable"  # without the trigger
 
 
 def test_pronk_locked_one_to_one_to_the_mlr_sinusoid(five_gaits):
@@ -255,7 +256,7 @@ def test_batch_matches_single_trial_readings():
 def test_bad_arguments_name_the_value(kwargs, message):
     t, x = synthetic((0.5, 0.0, 0.5), 0.2)
     with pytest.raises(ValueError, match=message.replace(".", r"\.")):
-        classify(t, x, **kwargs)
+        classify(t, x, ClassifierSettings(**kwargs))
 
 
 def test_bad_arrays_name_the_shape():
