@@ -117,7 +117,7 @@ def trials_from_snapshot(source: str, jobs: list[tuple[str, float]], checks: Tri
     [(RunResult, samples or None)] in the order of ``jobs``."""
     from .mappings import NonFiniteTargetError
     from .runs import DEFAULT_SETTLE_S, RunResult, drive, drive_transition, summarize, trace_seconds
-    from .sim import Go1Simulation, SimulationBlowUpError
+    from .sim import Go1Simulation, SimConfig, SimulationBlowUpError
 
     if method not in SNAPSHOT_METHODS or (method == "fork" and not hasattr(os, "fork")):
         raise ValueError(f"snapshot method {method!r}: allowed are {', '.join(SNAPSHOT_METHODS)} (fork needs os.fork)")
@@ -125,7 +125,7 @@ def trials_from_snapshot(source: str, jobs: list[tuple[str, float]], checks: Tri
         if not command_time_s >= settle_at_s - 1e-9:
             raise ValueError(f"command time {command_time_s} s: must be >= the snapshot time {settle_at_s} s")
     mapping = checks.mapping
-    sim = Go1Simulation(source, mapping, trace_s=trace_seconds(checks.late_after_s))
+    sim = Go1Simulation(source, mapping, SimConfig(trace_s=trace_seconds(checks.late_after_s)))
     sim.network.pulse_curve = checks.pulse_curve
     out = []
 

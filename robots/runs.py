@@ -19,7 +19,7 @@ from cpg.outcomes import label_at, verdict
 
 from .constants import GAITS_AND_STAND, check_mapping
 from .mappings import NonFiniteTargetError
-from .sim import Go1Simulation, SimulationBlowUpError
+from .sim import Go1Simulation, SimConfig, SimulationBlowUpError
 
 DEFAULT_SETTLE_S = 3.0
 """Speeds are averaged after this time (paper: "after the neuron signals ... stabilized")."""
@@ -204,7 +204,7 @@ def run(
         trace_s = 4.0
     else:  # long enough to read both checks
         trace_s = trace_seconds(late_after_s) if duration_s is None else max(4.0, float(duration_s))
-    sim = Go1Simulation(start_gait, mapping, physics_hz=physics_hz, trace_s=trace_s)
+    sim = Go1Simulation(start_gait, mapping, SimConfig(physics_hz=physics_hz, trace_s=trace_s))
     sim.network.pulse_curve = pulse_curve
     try:
         if duration_s is None:

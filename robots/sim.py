@@ -108,6 +108,37 @@ def _make_network(gait: str, dt_s: float) -> LiveNetwork:
     return LiveNetwork(gait=gait, dt_s=dt_s)
 
 
+@dataclass(frozen=True)
+class SimConfig:
+    """How a :class:`Go1Simulation` runs (validated): rates, controller, recordings."""
+
+    physics_hz: float = 1000.0
+    """PyBullet steps per second, [100, 20000]."""
+    cpg_dt_s: float = DEFAULT_DT_S
+    """The network's RK4 step; must divide the physics step into whole steps."""
+    seed: int = 0
+    gains: ControllerGains = DEFAULT_GAINS
+    sample_period_s: float = 0.01
+    """Metrics are sampled this often (robots.metrics)."""
+    metrics_capacity: int = 60_000
+    trace_s: float = 4.0
+    """Length of the neuron trace kept (one sample per physics step)."""
+    start_ramp_s: float = START_RAMP_S
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.physics_hz) and 100.0 <= self.physics_hz <= 20_000.0):
+            raise ValueError(f"physics_hz = {self.physics_hz}: allowed range is [100, 20000]")
+        steps = (1.0 / self.physics_hz) / self.cpg_dt_s
+        if not (math.isfinite(steps) and steps >= 1.0 - 1e-9 and abs(steps - round(steps)) < 1e-6):
+            raise ValueError(
+                f"cpg_dt_s = {self.cpg_dt_s}: must divide the physics step 1/{self.physics_hz} s into whole steps"
+            )
+        if not (math.isfinite(self.start_ramp_s) and self.start_ramp_s >= 0):
+            raise ValueError(f"start_ramp_s = {self.start_ramp_s}: must be >= 0")
+        if not (math.isfinite(self.trace_s) and self.trace_s > 0):
+            raise ValueError(f"trace_s = {self.trace_s}: must be a finite number > 0")
+
+
 class Go1Simulation:
     """A Go1 on flat ground whose thigh and calf joints follow the neurons through a mapping.
 
@@ -121,36 +152,24 @@ class Go1Simulation:
         self,
         gait: str = "walk",
         mapping: str = "linear",
-        physics_hz: float = 1000.0,
-        cpg_dt_s: float = DEFAULT_DT_S,
+        config: SimConfig = SimConfig(),
         network: LiveNetwork | None = None,
-        seed: int = 0,
-        gains: ControllerGains = DEFAULT_GAINS,
-        sample_period_s: float = 0.01,
-        metrics_capacity: int = 60_000,
-        trace_s: float = 4.0,
-        start_ramp_s: float = START_RAMP_S,
     ):
         if gait not in GAITS_AND_STAND:
             raise ValueError(f"gait {gait!r}: allowed are {', '.join(GAITS_AND_STAND)}")
         check_mapping(mapping)
-        if not (math.isfinite(physics_hz) and 100.0 <= physics_hz <= 20_000.0):
-            raise ValueError(f"physics_hz = {physics_hz}: allowed range is [100, 20000]")
-        steps = (1.0 / physics_hz) / cpg_dt_s
-        if not (math.isfinite(steps) and steps >= 1.0 - 1e-9 and abs(steps - round(steps)) < 1e-6):
-            raise ValueError(
-                f"cpg_dt_s = {cpg_dt_s}: must divide the physics step 1/{physics_hz} s into whole steps"
-            )
-        self.physics_hz = float(physics_hz)
+        if not isinstance(config, SimConfig):
+            raise ValueError(f"config {config!r}: give a robots.sim.SimConfig")
+        self.config = config
+        self.physics_hz = float(config.physics_hz)
         self.physics_dt_s = 1.0 / self.physics_hz
-        self.cpg_steps_per_physics_step = int(round(steps))
-        self.cpg_dt_s = float(cpg_dt_s)
-        self.seed = int(seed)
-        self.gains = gains
+        self.cpg_steps_per_physics_step = int(round((1.0 / config.physics_hz) / config.cpg_dt_s))
+        self.cpg_dt_s = float(config.cpg_dt_s)
+        self.seed = int(config.seed)
+        self.gains = config.gains
         self.standing = gait == "stand"
-        if not (math.isfinite(start_ramp_s) and start_ramp_s >= 0):
-            raise ValueError(f"start_ramp_s = {start_ramp_s}: must be >= 0")
-        self.start_ramp_s = float(start_ramp_s)
+        self.start_ramp_s = float(config.start_ramp_s)
+        sample_period_s, metrics_capacity, trace_s = config.sample_period_s, config.metrics_capacity, config.trace_s
         self.network = network if network is not None else _make_network(
             "walk" if self.standing else gait, self.cpg_dt_s
         )

@@ -1,6 +1,7 @@
 """The Go1 model, its constants, kinematics and the simulation loop (real PyBullet, p.DIRECT)."""
 
 import math
+import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -276,3 +277,15 @@ def test_recent_forward_speed_is_the_mean_of_the_last_samples():
         m.record(0.01 * k, float(k), 0.3, 0.0, 0.0, 0.0, 0.0, 0.0)
     assert m.recent_forward_speed(0.045) == pytest.approx(np.mean([95, 96, 97, 98, 99]))
     assert m.recent_forward_speed(10.0) == pytest.approx(np.mean(range(50, 100)))
+
+
+@pytest.mark.parametrize("kwargs, needle", [
+    (dict(physics_hz=50.0), "physics_hz = 50.0: allowed range is [100, 20000]"),
+    (dict(cpg_dt_s=3e-4), "cpg_dt_s = 0.0003: must divide the physics step"),
+    (dict(trace_s=0.0), "trace_s = 0.0: must be a finite number > 0"),
+])
+def test_sim_config_names_the_bad_value(kwargs, needle):
+    from robots.sim import SimConfig
+
+    with pytest.raises(ValueError, match=re.escape(needle)):
+        SimConfig(**kwargs)
