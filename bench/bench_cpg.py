@@ -31,6 +31,7 @@ from cpg.live import LiveNetwork
 from cpg.network import gait_params, vector_field
 from cpg.stream import Stepper
 from cpg.success_table import success_table
+from cpg.transitions import TransitionRun
 from cpg.plans import plan_for
 
 DT = 1e-4
@@ -125,7 +126,7 @@ def main(argv=None) -> int:
             last[0] = now
 
     wall, table = timed(lambda: success_table(n_trials=n_trials, variants=["paper"], progress=progress,
-                                              late_after_s=None))
+                                              run=TransitionRun()))
     trials = sum(e.n_trials for e in table.entries)
     sim_s = sum(e.n_trials for e in table.entries) * (4.0 + 1.0)
     print(f"table 20 x {n_trials} (paper's strategies, early check 4 s after the switch): {wall:7.1f} s wall, "

@@ -162,7 +162,7 @@ def _plan_from_args(args):
 
 
 def cmd_transition(args) -> int:
-    from .transitions import run_transition
+    from .transitions import TransitionRun, run_transition
 
     if args.source == args.target:
         raise InputError(f"--from {args.source} --to {args.target}: the gaits must differ")
@@ -173,11 +173,8 @@ def cmd_transition(args) -> int:
     if not args.late > args.after:
         raise InputError(f"--late {args.late} s: must be > --after {args.after} s")
     plan = _plan_from_args(args)
-    result = run_transition(
-        args.source, args.target, args.command_time, plan=plan, dt_s=args.dt,
-        duration_s=args.duration, clock_restart=not args.literal_clock,
-        after_s=args.after, late_after_s=args.late,
-    )
+    run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late, clock_restart=not args.literal_clock)
+    result = run_transition(args.source, args.target, args.command_time, plan=plan, run=run, duration_s=args.duration)
     if args.out:
         write_csv(args.out, result.t_s, result.x)
     pulse = None
@@ -217,6 +214,7 @@ def cmd_transition(args) -> int:
 
 def cmd_table(args) -> int:
     from .success_table import VARIANT_TITLES, success_table
+    from .transitions import TransitionRun
 
     variants = args.variants or ["paper", "switch", "found"]
     pairs = TRANSITION_PAIRS if not args.pairs else args.pairs
@@ -226,8 +224,8 @@ def cmd_table(args) -> int:
         raise InputError(f"--late {args.late} s: must be > --after {args.after} s")
     bar, update = _progress_bar(1, "table")
     try:
-        table = success_table(n_trials=args.trials, pairs=pairs, variants=variants, settle_s=args.settle,
-                              after_s=args.after, late_after_s=args.late, dt_s=args.dt,
+        run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late)
+        table = success_table(n_trials=args.trials, pairs=pairs, variants=variants, settle_s=args.settle, run=run,
                               entry_margin=args.entry_margin, progress=update, pulse_curve=args.pulse_curve)
     finally:
         bar.close()
@@ -260,6 +258,7 @@ def cmd_table(args) -> int:
 
 def cmd_windows(args) -> int:
     from .outcome_maps import find_window
+    from .transitions import TransitionRun
     from .outcomes import verdict_counts
 
     if args.source == args.target:
@@ -267,9 +266,10 @@ def cmd_windows(args) -> int:
     paper = PAPER_TRANSITIONS[(args.source, args.target)]
     bar, update = _progress_bar(args.trials, f"{args.source}->{args.target}")
     try:
+        run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late)
         best, ivs, m = find_window(args.source, args.target, n_commands=args.trials, progress=update,
-                                   strategy=args.strategy, settle_s=args.settle, after_s=args.after,
-                                   late_after_s=args.late, dt_s=args.dt, pulse_curve=args.pulse_curve)
+                                   strategy=args.strategy, settle_s=args.settle, run=run,
+                                   pulse_curve=args.pulse_curve)
     finally:
         bar.close()
     strategy = m.strategy

@@ -15,17 +15,15 @@ import numpy as np
 
 from .constants import (
     COMMAND_START_S,
-    DEFAULT_DT_S,
-    EARLY_CHECK_S,
     NO_WAIT_STRATEGIES,
     PAPER_TRANSITIONS,
     check_gait,
 )
-from .integrate import Progress, check_dt
+from .integrate import Progress
 from .windows import FInterval, best_window, successful_intervals
 from .outcomes import verdict, verdict_counts
 from .plans import command_grid, command_span_s, plan_for
-from .transitions import run_transitions
+from .transitions import TransitionRun, run_transitions
 
 
 @dataclass
@@ -107,12 +105,9 @@ def outcome_map(
     n_commands: int = 500,
     span_s: float | None = None,
     settle_s: float = COMMAND_START_S,
-    after_s: float = EARLY_CHECK_S,
-    late_after_s: float | None = None,
-    dt_s: float = DEFAULT_DT_S,
+    run: TransitionRun = TransitionRun(),
     pulse=None,
     window=None,
-    clock_restart: bool = True,
     chunk: int = 100,
     progress: Progress | None = None,
     pulse_curve: str | None = None,
@@ -121,10 +116,10 @@ def outcome_map(
 
     The source gait settles from Table "initial state" for ``settle_s``; the commands
     then fall over ``span_s`` (default :func:`command_span_s`, at least four cycles).
-    ``strategy`` None is the paper's; ``pulse``/``window``/``pulse_curve`` override the plan's.
+    ``strategy`` None is the paper's; ``pulse``/``window``/``pulse_curve`` override the plan's;
+    ``run`` (:class:`cpg.transitions.TransitionRun`) sets the step, the checks and the clock.
     """
     check_gait(source), check_gait(target)
-    check_dt(dt_s)
     if int(n_commands) != n_commands or n_commands < 1:
         raise ValueError(f"n_commands = {n_commands}: must be an integer >= 1")
     span = command_span_s(source) if span_s is None else float(span_s)
@@ -136,13 +131,12 @@ def outcome_map(
     for k in range(0, n_commands, chunk):
         parts.append(
             run_transitions(
-                source, target, times[k: k + chunk], plan=plan, dt_s=dt_s, settle_s=settle_s,
-                after_s=after_s, late_after_s=late_after_s, clock_restart=clock_restart,
+                source, target, times[k: k + chunk], plan=plan, run=run, settle_s=settle_s,
             )
         )
         if progress is not None:
             progress(min(k + chunk, n_commands), n_commands)
-    return _map_from_batches(plan, parts, settle_s, after_s, late_after_s)
+    return _map_from_batches(plan, parts, settle_s, run.after_s, run.late_after_s)
 
 
 def _map_from_batches(plan, parts, settle_s, after_s, late_after_s=None) -> OutcomeMap:

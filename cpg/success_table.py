@@ -14,9 +14,7 @@ import numpy as np
 
 from .constants import (
     COMMAND_START_S,
-    DEFAULT_DT_S,
     DEFAULT_PULSE_CURVE,
-    EARLY_CHECK_S,
     GAIT_NAMES,
     LATE_CHECK_S,
     PAPER_TRANSITIONS,
@@ -28,6 +26,7 @@ from .outcome_maps import OutcomeMap, outcome_map
 from .windows import best_window
 from .outcomes import verdict_counts
 from .plans import command_span_s
+from .transitions import TransitionRun
 
 
 VARIANTS = ("paper", "switch", "found")
@@ -132,11 +131,9 @@ def success_table(
     pairs: Sequence[tuple[str, str]] = TRANSITION_PAIRS,
     variants: Sequence[str] = VARIANTS,
     settle_s: float = COMMAND_START_S,
-    after_s: float = EARLY_CHECK_S,
-    dt_s: float = DEFAULT_DT_S,
+    run: TransitionRun = TransitionRun(late_after_s=LATE_CHECK_S),
     entry_margin: float = 0.0,
     progress: Progress | None = None,
-    late_after_s: float | None = LATE_CHECK_S,
     pulse_curve: str | None = None,
 ) -> SuccessTable:
     """The 20-transition success table (section "Gait transition strategy"'s claim).
@@ -174,13 +171,12 @@ def success_table(
         if progress is not None:
             progress(done[0] + k, total)
 
-    common = dict(n_commands=n_trials, settle_s=settle_s, after_s=after_s, late_after_s=late_after_s,
-                  dt_s=dt_s, progress=sub_progress, pulse_curve=pulse_curve)
+    common = dict(n_commands=n_trials, settle_s=settle_s, run=run, progress=sub_progress, pulse_curve=pulse_curve)
 
     maps: dict[tuple, OutcomeMap] = {}
     table = SuccessTable(settings={
-        "n_trials": n_trials, "settle_s": settle_s, "after_s": after_s, "late_after_s": late_after_s,
-        "dt_s": dt_s, "entry_margin": entry_margin,
+        "n_trials": n_trials, "settle_s": settle_s, "after_s": run.after_s, "late_after_s": run.late_after_s,
+        "dt_s": run.dt_s, "entry_margin": entry_margin,
         "pulse_curve": pulse_curve or DEFAULT_PULSE_CURVE,
         "command_span_s": {s: command_span_s(s) for s in GAIT_NAMES},
         "success": "classifier label after_s (late: late_after_s) after the target takes effect equals the target gait",

@@ -227,20 +227,47 @@ def _source_states(
     return exec_steps, states[np.maximum(exec_rows, 0)], f_cmd, f_exec
 
 
+@dataclass(frozen=True)
+class TransitionRun:
+    """How a transition is run and judged, validated: the RK4 step, the early and late checks,
+    the MLR clock, the couplings, the span each check reads and how long a Wait may wait."""
+
+    dt_s: float = DEFAULT_DT_S
+    after_s: float = EARLY_CHECK_S
+    """The early check, after the target parameters take effect."""
+    late_after_s: float | None = None
+    """The late check (None: none)."""
+    clock_restart: bool = True
+    """The MLR sinusoid restarts when the target takes effect (False: the literal clock)."""
+    couplings: Couplings = Couplings()
+    record_span_s: float = CHECK_SPAN_S
+    """Each check classifies the x of this span before it."""
+    max_wait_cycles: float = DEFAULT_MAX_WAIT_CYCLES
+    """A Wait strategy gives up after this many paper periods of the source gait."""
+
+    def __post_init__(self) -> None:
+        check_dt(self.dt_s)
+        for name in ("after_s", "record_span_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} = {value!r} s: must be a finite number > 0")
+        late = self.late_after_s
+        if late is not None and not (math.isfinite(late) and late > self.after_s):
+            raise ValueError(f"late_after_s = {late!r} s: must be finite and > after_s = {self.after_s}")
+        if not (math.isfinite(self.max_wait_cycles) and self.max_wait_cycles >= 0):
+            raise ValueError(f"max_wait_cycles = {self.max_wait_cycles!r}: must be a finite number >= 0")
+        if not isinstance(self.couplings, Couplings):
+            raise ValueError(f"couplings {self.couplings!r}: give a cpg.constants.Couplings")
+
+
 def run_transitions(
     source: str,
     target: str,
     command_times_s: Sequence[float] | np.ndarray | int,
     plan: TransitionPlan | None = None,
-    dt_s: float = DEFAULT_DT_S,
+    run: TransitionRun = TransitionRun(),
     settle_s: float = COMMAND_START_S,
-    after_s: float = EARLY_CHECK_S,
-    late_after_s: float | None = None,
-    clock_restart: bool = True,
     record_every: int = 10,
-    couplings: Couplings = Couplings(),
-    record_span_s: float = CHECK_SPAN_S,
-    max_wait_cycles: float = DEFAULT_MAX_WAIT_CYCLES,
 ) -> TransitionBatch:
     """One transition commanded at many times, all trials integrated together.
 
@@ -251,18 +278,15 @@ def run_transitions(
     the command with F(x1) in the window, at most ``max_wait_cycles`` paper periods later,
     else outcome :data:`NEVER_REACHED`). Outcomes are the classifier's labels over the last
     ``record_span_s`` before ``after_s`` (and ``late_after_s``) after the target parameters
-    take effect, from x recorded every ``record_every`` steps.
+    take effect, from x recorded every ``record_every`` steps (``run``: :class:`TransitionRun`).
     """
-    dt = check_dt(dt_s)
+    dt, after_s, late_after_s = run.dt_s, run.after_s, run.late_after_s
+    clock_restart, couplings, record_span_s, max_wait_cycles = (
+        run.clock_restart, run.couplings, run.record_span_s, run.max_wait_cycles)
     plan = _resolve_plan(source, target, plan)
     if isinstance(command_times_s, (int, np.integer)) and not isinstance(command_times_s, bool):
         command_times_s = command_grid(int(command_times_s), settle_s, command_span_s(source))
     cmd_t = _check_times(command_times_s, "command time")
-    for name, value in (("after_s", after_s), ("record_span_s", record_span_s)):
-        if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"{name} = {value!r} s: must be a finite number > 0")
-    if late_after_s is not None and not (math.isfinite(late_after_s) and late_after_s > after_s):
-        raise ValueError(f"late_after_s = {late_after_s!r} s: must be finite and > after_s = {after_s}")
     record_every = check_record_every(record_every)
     command_steps = _command_steps(cmd_t, dt)
     max_wait_steps = _max_wait_steps(source, max_wait_cycles, dt)
@@ -315,15 +339,9 @@ def run_transition(
     target: str,
     command_time_s: float,
     plan: TransitionPlan | None = None,
-    dt_s: float = DEFAULT_DT_S,
+    run: TransitionRun = TransitionRun(),
     duration_s: float | None = None,
-    after_s: float = EARLY_CHECK_S,
-    clock_restart: bool = True,
     record_every: int = 1,
-    couplings: Couplings = Couplings(),
-    record_span_s: float = CHECK_SPAN_S,
-    max_wait_cycles: float = DEFAULT_MAX_WAIT_CYCLES,
-    late_after_s: float | None = None,
 ) -> TransitionResult:
     """One transition with its full trace, sampled every record_every steps from t = 0.
 
@@ -333,7 +351,9 @@ def run_transition(
     ``early_outcome`` / ``late_outcome`` are the labels over the ``record_span_s`` before
     after_s / late_after_s past the switch, where the trace reaches them.
     """
-    dt = check_dt(dt_s)
+    dt, after_s, late_after_s = run.dt_s, run.after_s, run.late_after_s
+    clock_restart, couplings, record_span_s, max_wait_cycles = (
+        run.clock_restart, run.couplings, run.record_span_s, run.max_wait_cycles)
     plan = _resolve_plan(source, target, plan)
     t_cmd = float(_check_times([command_time_s], "command time")[0])
     record_every = check_record_every(record_every)
@@ -344,8 +364,6 @@ def run_transition(
     reached = exec_step >= 0
     n_pulse = pulse_steps(plan.pulse, dt)
     switch_step = exec_step + n_pulse if reached else -1
-    if late_after_s is not None and not (math.isfinite(late_after_s) and late_after_s > after_s):
-        raise ValueError(f"late_after_s = {late_after_s!r} s: must be finite and > after_s = {after_s}")
     if duration_s is None:
         last_check_s = after_s if late_after_s is None else late_after_s
         end_step = (switch_step if reached else cmd_step + max_wait_steps) + int(round(last_check_s / dt))

@@ -10,7 +10,7 @@ import argparse
 
 from cpg.constants import PAPER_TRANSITIONS, STRATEGY_LABELS, STRATEGY_NAMES
 from cpg.plans import plan_for
-from cpg.transitions import run_transition
+from cpg.transitions import TransitionRun, run_transition
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--command-time", type=float, default=10.0)
@@ -21,7 +21,7 @@ for strategy in STRATEGY_NAMES:
     paper_window = PAPER_TRANSITIONS[("bound", "trot")].window  # Appendix C: F(x1) in [0.58, 1.375]
     window = paper_window if strategy in ("wait_switch", "wait_power_pair") else None
     plan = plan_for("bound", "trot", strategy, window=window, pulse_curve=args.pulse_curve)
-    result = run_transition("bound", "trot", args.command_time, plan=plan, late_after_s=10.0)
+    result = run_transition("bound", "trot", args.command_time, plan=plan, run=TransitionRun(late_after_s=10.0))
     print(f"{STRATEGY_LABELS[strategy]:18} executed at {result.execution_time_s:.4f} s "
           f"(F(x1) = {result.f_at_execution:.3f}); 4 s after: {result.early_outcome}, "
           f"10 s after: {result.late_outcome} -> {result.verdict}")

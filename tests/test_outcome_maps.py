@@ -4,11 +4,12 @@ import numpy as np
 
 from cpg.constants import PAPER_TRANSITIONS
 from cpg.outcome_maps import outcome_map
+from cpg.transitions import TransitionRun
 
 
 def test_real_map_walk_to_trot_switch_finds_the_paper_window():
     """Fig. "difficulties-in-transitions"(e): Switch walk->trot succeeds near F in [1.52, 1.70]."""
-    m = outcome_map("walk", "trot", "switch", n_commands=80, settle_s=5.0, after_s=3.0)
+    m = outcome_map("walk", "trot", "switch", n_commands=80, settle_s=5.0, run=TransitionRun(after_s=3.0))
     assert m.n_trials == 80 and len(m.outcome) == 80
     assert 0.2 < m.success_rate < 0.7  # Switch alone fails often (trot, pace, invalid rhythms)
     assert "pace" in m.counts()

@@ -19,7 +19,7 @@ from cpg.constants import (
 from cpg.integrate import integrate, integrate_reference
 from cpg.network import effective_drive, gait_params, with_pulse
 from cpg.pulse import curve_code, pulse_drive
-from cpg.transitions import plan_for, run_transitions
+from cpg.transitions import TransitionRun, plan_for, run_transitions
 
 # bound -> trot (Appendix C): [R_P, T_P, eta_R, eta_F] = [1.8, 0.4, 0.4, 0.4], bound f^h 50, trot f^h 41.
 F0, PEAK, F1, T_P, ETA = 50.0, 90.0, 41.0, 0.4, 0.4
@@ -130,7 +130,8 @@ def test_plan_for_sets_the_curve_only_where_there_is_a_pulse():
 def test_bound_to_trot_reaches_trot_with_the_authors_edges_and_stays_bound_with_the_texts():
     """Issue 8's 'done when': eight command times in 10.0-10.19 s from Table 'initial state'."""
     times = np.linspace(10.0, 10.19, 8)
-    authors = run_transitions("bound", "trot", times, plan=plan_for("bound", "trot"), late_after_s=10.0)
+    authors = run_transitions("bound", "trot", times, plan=plan_for("bound", "trot"),
+                              run=TransitionRun(late_after_s=10.0))
     assert authors.outcome == ["trot"] * 8 and authors.late_outcome == ["trot"] * 8
     text = run_transitions("bound", "trot", [10.0], plan=plan_for("bound", "trot", pulse_curve="paper_text"))
     assert text.outcome == ["bound"]

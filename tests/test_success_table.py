@@ -4,6 +4,7 @@ import numpy as np
 
 from cpg.constants import PAPER_TRANSITIONS
 from cpg.network import gait_params
+from cpg.transitions import TransitionRun
 from cpg.sweeps import (
     stack_params,
     success_table,
@@ -12,7 +13,8 @@ from cpg.sweeps import (
 
 def test_success_table_reuses_runs_and_finds_windows():
     pairs = [("trot", "walk"), ("walk", "pace")]
-    table = success_table(n_trials=16, pairs=pairs, settle_s=5.0, after_s=3.0)
+    table = success_table(n_trials=16, pairs=pairs, settle_s=5.0,
+                          run=TransitionRun(after_s=3.0, late_after_s=10.0))
     assert len(table.entries) == 6
     switch_pair = table.entry("trot", "walk", "paper")
     assert switch_pair.strategy == "switch"

@@ -17,6 +17,7 @@ from cpg.network import effective_drive, gait_params, vector_field
 from cpg.transitions import (
     DEFAULT_PULSE_SHAPE,
     NEVER_REACHED,
+    TransitionRun,
     command_grid,
     f_of_state,
     f_of_x1,
@@ -132,7 +133,7 @@ def test_bad_plans_give_one_line_errors():
         plan_for("walk", "walk")
     assert_one_line(e, "walk -> walk")
     with pytest.raises(ValueError) as e:
-        run_transitions("walk", "trot", [8.0], dt_s=0.01)
+        run_transitions("walk", "trot", [8.0], run=TransitionRun(dt_s=0.01))
     assert_one_line(e, "0.01", "0.001")
     with pytest.raises(ValueError) as e:
         run_transitions("walk", "trot", [float("nan")])
@@ -255,7 +256,7 @@ def test_clock_restart_matters_for_pace_to_trot():
     """Read literally (absolute t), pace->trot by Wait & Switch stays in pace (measured 0/200)."""
     times = one_cycle("pace", 3)
     restarted = run_transitions("pace", "trot", times)
-    literal = run_transitions("pace", "trot", times, clock_restart=False)
+    literal = run_transitions("pace", "trot", times, run=TransitionRun(clock_restart=False))
     assert restarted.success.all(), restarted.counts()
     assert literal.outcome == ["pace"] * 3
     np.testing.assert_array_equal(restarted.execution_time_s, literal.execution_time_s)
@@ -274,7 +275,7 @@ def test_power_pair_pronk_to_walk_succeeds_at_any_moment():
 def test_window_never_reached_is_an_outcome():
     # walk's x1 never falls below its floor (about 0.12), so F(x1) never enters [0, 0].
     plan = plan_for("walk", "bound", "wait_switch", window=(0.0, 0.0))
-    batch = run_transitions("walk", "bound", [SETTLE_S], plan=plan, after_s=4.0)
+    batch = run_transitions("walk", "bound", [SETTLE_S], plan=plan, run=TransitionRun(after_s=4.0))
     assert batch.outcome == [NEVER_REACHED]
     assert math.isnan(batch.execution_time_s[0]) and not batch.success[0]
 
@@ -296,7 +297,7 @@ def test_single_run_matches_the_batch_and_starts_at_the_initial_state():
 def test_bound_to_walk_settles_late():
     """Wait & Power Pair bound->walk: often "unstable" 4 s after the pulse, walk by 6 s
     (measured: 32/100 walk early, 100/100 at 10 s; the paper's "unstable transition process")."""
-    batch = run_transitions("bound", "walk", one_cycle("bound", 6), late_after_s=6.0)
+    batch = run_transitions("bound", "walk", one_cycle("bound", 6), run=TransitionRun(late_after_s=6.0))
     assert "unstable" in batch.outcome
     assert batch.late_outcome == ["walk"] * 6 and batch.late_success.all()
     lo, hi = batch.plan.window
