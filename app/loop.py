@@ -32,12 +32,10 @@ import numpy as np
 
 from cpg.constants import EARLY_CHECK_S, LATE_CHECK_S, PERTURBATIONS, Couplings, LayerDrive
 from cpg.outcomes import label_at, verdict
-from cpg.plans import f_of_x1, plan_for
-from robots.frames import roll_pitch_yaw_xyzw
-from robots.ring import RingBuffer
+from cpg.plans import plan_for
 
 from . import commands as cmd
-from .record import merge_on_time, to_csv
+from .record import NETWORK_RATE_HZ, ROBOT_EVERY_S, RunRecording
 
 POSE_EVERY_S = 1.0 / 40.0
 """Scene pose pushes at up to 40 Hz (issue: 30 Hz or more)."""
@@ -45,7 +43,7 @@ PLOT_EVERY_S = 1.0 / 25.0
 """Plots at up to 25 Hz (issue: 20 Hz or more)."""
 READOUT_EVERY_S = 0.25
 CLASSIFY_EVERY_S = 0.5
-CHUNK_S = 0.01
+CHUNK_S = ROBOT_EVERY_S
 """Sim span per robot sample (robot buffer at 100 Hz); commands apply between chunks."""
 MAX_CATCHUP_S = 1.0
 """Most wall time of simulation owed after a stall (caught up at several times real
@@ -56,17 +54,7 @@ RTF_WINDOW_S = 2.0
 MESSAGE_HOLD_S = 10.0
 """How long the page shows a message (an error, a rejected input, a perturbation, a fall)
 unless a newer one replaces it."""
-NETWORK_COLUMNS = ("t_s",) + tuple(f"x{i}" for i in range(1, 9)) + ("F_x1",)
-ROBOT_COLUMNS = (
-    ("t_s", "base_x_m", "base_y_m", "base_z_m", "roll_rad", "pitch_rad", "yaw_rad", "forward_speed_m_per_s")
-    + tuple(f"foot{k}_{a}_m" for k in range(1, 5) for a in "xyz")
-    + tuple(f"contact{k}" for k in range(1, 5))
-)
-SPEED_WINDOW_S = 0.5
-"""The readout's forward speed is the mean over this much simulated time."""
-NETWORK_RATE_HZ = 500.0
-NETWORK_CAPACITY = int(120 * NETWORK_RATE_HZ)
-ROBOT_CAPACITY = int(120 / CHUNK_S)
+
 
 
 @dataclass
@@ -137,8 +125,9 @@ class SimulationLoop:
         self.commands = commands
         self.view = view
         self.sim = sim if sim is not None else Go1Simulation(gait=self.settings.gait, mapping=self.settings.mapping)
-        self.network_rows = RingBuffer(NETWORK_COLUMNS, NETWORK_CAPACITY)
-        self.robot_rows = RingBuffer(ROBOT_COLUMNS, ROBOT_CAPACITY)
+        self.recording = RunRecording()
+        self.network_rows = self.recording.network_rows  # the same buffers, for the publisher
+        self.robot_rows = self.recording.robot_rows
         self.readout = Readout(mapping=self.settings.mapping, speed=self.settings.speed,
                                gait_command=self.settings.gait)
         self.marks = Marks()
@@ -156,14 +145,12 @@ class SimulationLoop:
         self._readout_dirty = threading.Event()
         self._state = None
         self._publisher: threading.Thread | None = None
-        self.previous_run: tuple[np.ndarray, np.ndarray] | None = None  # rows before the last reset
         self.applied_log: collections.deque = collections.deque(maxlen=1000)
         """(put_time_s, applied_time_s, command type) of the last 1000 commands, perf_counter clock."""
         self.applied = 0
         self._lock = threading.Lock()  # guards settings snapshot for export
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self._last_net_t = -math.inf
         self._pending_step_s = 0.0
         self._noise: list[tuple[float, float]] = []  # (end_t_s, amplitude) of running noises
         self._rng = np.random.default_rng(0)
@@ -383,11 +370,7 @@ class SimulationLoop:
 
     def _after_reset(self) -> None:
         # The run before the reset stays exportable (export_csv(previous=True)) until the next reset.
-        if len(self.network_rows) > 1:
-            self.previous_run = (self.network_rows.snapshot(), self.robot_rows.snapshot())
-        self.network_rows.clear()
-        self.robot_rows.clear()
-        self._last_net_t = -math.inf
+        self.recording.start_over()
         self._noise.clear()
         self.marks = Marks()
         self._fall_seen_wall = None
@@ -435,7 +418,7 @@ class SimulationLoop:
                 if len(self.commands):  # a command from the page: apply it now, not after the batch
                     self.apply_commands()
         if done > 0:
-            self._record_network()
+            self.recording.record_network(self.sim)
             self._check_outcome()
             self._state = self._latest_state
         self.timings_s["physics"] += time.perf_counter() - t_start
@@ -463,7 +446,7 @@ class SimulationLoop:
         x = np.asarray(self.sim.network.x, float)
         if not np.all(np.isfinite(x)):
             raise FloatingPointError(f"network state is not finite at t = {self.sim.t_s:.3f} s: x = {x}")
-        self._record()
+        self._latest_state = self.recording.record_robot(self.sim)
         self._note_execution()
 
     def _check_outcome(self) -> None:
@@ -495,35 +478,6 @@ class SimulationLoop:
             if event.kind == "execute":  # cpg.live.EVENT_KINDS
                 self.marks.execute_s = float(event.t_s)
                 return
-
-    def _record_network(self) -> None:
-        """Append the neuron samples (physics rate, decimated to NETWORK_RATE_HZ) since the last call."""
-        t, x = self.sim.neuron_trace()
-        new = t > self._last_net_t + 1e-12
-        if np.any(new):
-            t, x = t[new], x[new]
-            keep = max(1, int(round(1.0 / (NETWORK_RATE_HZ * self.sim.physics_dt_s))))
-            if np.isfinite(self._last_net_t):
-                phase = np.round(t / self.sim.physics_dt_s).astype(np.int64) % keep == 0
-            else:
-                phase = np.ones(len(t), bool)
-            dx1 = np.gradient(x[:, 0], t) if len(t) > 1 else np.zeros(1)
-            f = f_of_x1(x[:, 0], dx1)
-            rows = np.column_stack([t, x, np.atleast_1d(f)])[phase]
-            if len(rows):
-                self.network_rows.append(rows)
-            self._last_net_t = float(t[-1])
-
-    def _record(self) -> None:
-        state = self.sim.state()
-        self._latest_state = state
-        roll, pitch, yaw = roll_pitch_yaw_xyzw(state.base_quat_xyzw)
-        speed = self.sim.metrics.recent_forward_speed(SPEED_WINDOW_S)  # robots.metrics' one definition
-        feet = np.asarray(state.foot_positions_m, float)
-        contact = np.asarray(state.foot_contacts, float)
-        self.robot_rows.append(
-            np.concatenate([[state.t_s], state.base_position_m, [roll, pitch, yaw, speed], feet.ravel(), contact])
-        )
 
     # -------------------------------------------------------------- reading
     def _classify(self) -> None:
@@ -619,24 +573,13 @@ class SimulationLoop:
 
     # ---------------------------------------------------------------- export
     def export_csv(self, span_s: float, previous: bool = False) -> str:
-        """Traces (neurons, F(x1)) and robot state of the last span_s seconds as CSV.
+        """The recordings as CSV (app.record.RunRecording.export_csv)."""
+        return self.recording.export_csv(span_s, previous)
 
-        ``previous``: of the run before the last reset (an error, a fall or the reset
-        button), so what led to a failure can still be exported.
-        """
-        span_s = cmd._number("export span", span_s, *cmd.EXPORT_LIMITS_S)
-        if previous:
-            if self.previous_run is None:
-                raise ValueError("no run before a reset to export yet")
-            net, robot = self.previous_run
-            if len(net):
-                net = net[net[:, 0] >= net[-1, 0] - span_s]
-            if len(robot):
-                robot = robot[robot[:, 0] >= robot[-1, 0] - span_s]
-        else:
-            net = self.network_rows.last(span_s)
-            robot = self.robot_rows.last(span_s)
-        return to_csv(NETWORK_COLUMNS + ROBOT_COLUMNS[1:], merge_on_time(net, robot))
+    @property
+    def previous_run(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """Neuron and robot rows of the run before the last reset (None before one)."""
+        return self.recording.previous_run
 
     def current_settings(self, base: cmd.Settings) -> cmd.Settings:
         """``base`` (the page's view settings) with what the running network really uses."""

@@ -3,8 +3,22 @@
 from __future__ import annotations
 
 import io
+import math
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from cpg.plans import f_of_x1
+from robots.frames import roll_pitch_yaw_xyzw
+from robots.ring import RingBuffer
+
+from . import commands as cmd
+
+if TYPE_CHECKING:  # types only: the recording reads a simulation, it does not build one
+    from robots.sim import Go1Simulation, RobotState
+
+ROBOT_EVERY_S = 0.01
+"""A robot row per loop chunk (app.loop.CHUNK_S)."""
 
 
 TIME_COLUMNS = ("t_s",)
@@ -41,3 +55,85 @@ def from_csv(text: str) -> tuple[tuple[str, ...], np.ndarray]:
         return columns, np.zeros((0, len(columns)))
     rows = np.loadtxt(io.StringIO("\n".join(lines[1:])), delimiter=",", ndmin=2)
     return columns, rows
+
+NETWORK_COLUMNS = ("t_s",) + tuple(f"x{i}" for i in range(1, 9)) + ("F_x1",)
+ROBOT_COLUMNS = (
+    ("t_s", "base_x_m", "base_y_m", "base_z_m", "roll_rad", "pitch_rad", "yaw_rad", "forward_speed_m_per_s")
+    + tuple(f"foot{k}_{a}_m" for k in range(1, 5) for a in "xyz")
+    + tuple(f"contact{k}" for k in range(1, 5))
+)
+SPEED_WINDOW_S = 0.5
+"""The readout's forward speed is the mean over this much simulated time."""
+NETWORK_RATE_HZ = 500.0
+NETWORK_CAPACITY = int(120 * NETWORK_RATE_HZ)
+ROBOT_CAPACITY = int(120 / ROBOT_EVERY_S)
+
+
+class RunRecording:
+    """The run's recordings, bounded: neuron rows (t, x1..x8, F(x1)) at NETWORK_RATE_HZ and
+    robot rows (base, attitude, speed, feet, contacts) one per loop chunk; the run before the
+    last reset is kept for export. Written by the physics thread only."""
+
+    def __init__(self):
+        self.network_rows = RingBuffer(NETWORK_COLUMNS, NETWORK_CAPACITY)
+        self.robot_rows = RingBuffer(ROBOT_COLUMNS, ROBOT_CAPACITY)
+        self.previous_run: tuple[np.ndarray, np.ndarray] | None = None  # rows before the last reset
+        self._last_net_t = -math.inf
+
+    def start_over(self) -> None:
+        """A reset: the rows so far become the previous run (if any), the buffers empty."""
+        if len(self.network_rows) > 1:
+            self.previous_run = (self.network_rows.snapshot(), self.robot_rows.snapshot())
+        self.network_rows.clear()
+        self.robot_rows.clear()
+        self._last_net_t = -math.inf
+
+    def record_network(self, sim: Go1Simulation) -> None:
+        """Append the neuron samples (physics rate, decimated to NETWORK_RATE_HZ) since the last call."""
+        t, x = sim.neuron_trace()
+        new = t > self._last_net_t + 1e-12
+        if np.any(new):
+            t, x = t[new], x[new]
+            keep = max(1, int(round(1.0 / (NETWORK_RATE_HZ * sim.physics_dt_s))))
+            if np.isfinite(self._last_net_t):
+                phase = np.round(t / sim.physics_dt_s).astype(np.int64) % keep == 0
+            else:
+                phase = np.ones(len(t), bool)
+            dx1 = np.gradient(x[:, 0], t) if len(t) > 1 else np.zeros(1)
+            f = f_of_x1(x[:, 0], dx1)
+            rows = np.column_stack([t, x, np.atleast_1d(f)])[phase]
+            if len(rows):
+                self.network_rows.append(rows)
+            self._last_net_t = float(t[-1])
+
+    def record_robot(self, sim: Go1Simulation) -> RobotState:
+        """One robot row from the simulation now; returns the state it was read from."""
+        state = sim.state()
+        roll, pitch, yaw = roll_pitch_yaw_xyzw(state.base_quat_xyzw)
+        speed = sim.metrics.recent_forward_speed(SPEED_WINDOW_S)  # robots.metrics' one definition
+        feet = np.asarray(state.foot_positions_m, float)
+        contact = np.asarray(state.foot_contacts, float)
+        self.robot_rows.append(
+            np.concatenate([[state.t_s], state.base_position_m, [roll, pitch, yaw, speed], feet.ravel(), contact])
+        )
+        return state
+
+    def export_csv(self, span_s: float, previous: bool = False) -> str:
+        """Traces (neurons, F(x1)) and robot state of the last span_s seconds as CSV.
+
+        ``previous``: of the run before the last reset (an error, a fall or the reset
+        button), so what led to a failure can still be exported.
+        """
+        span_s = cmd._number("export span", span_s, *cmd.EXPORT_LIMITS_S)
+        if previous:
+            if self.previous_run is None:
+                raise ValueError("no run before a reset to export yet")
+            net, robot = self.previous_run
+            if len(net):
+                net = net[net[:, 0] >= net[-1, 0] - span_s]
+            if len(robot):
+                robot = robot[robot[:, 0] >= robot[-1, 0] - span_s]
+        else:
+            net = self.network_rows.last(span_s)
+            robot = self.robot_rows.last(span_s)
+        return to_csv(NETWORK_COLUMNS + ROBOT_COLUMNS[1:], merge_on_time(net, robot))
