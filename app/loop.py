@@ -30,7 +30,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from cpg.constants import EARLY_CHECK_S, LATE_CHECK_S, PERTURBATIONS, Couplings, LayerDrive
+from cpg.constants import CHECK_SPAN_S, EARLY_CHECK_S, LATE_CHECK_S, PERTURBATIONS, Couplings, LayerDrive
 from cpg.outcomes import label_at, verdict
 from cpg.plans import plan_for
 
@@ -459,13 +459,15 @@ class SimulationLoop:
             if switch_s is None or switch_s < m.command_s - 1e-9:
                 return
             m.switch_s = float(switch_s)
-        rows = self.network_rows.last(LATE_CHECK_S + 1.0)
-        if not len(rows):
+        recorded_s = self.network_rows.newest_t()  # the rows lag the simulation by up to one batch
+        if recorded_s is None:
             return
-        recorded_s = float(rows[-1, 0])  # the neuron rows lag the simulation by up to one batch
         for name, after in (("early", EARLY_CHECK_S), ("late", LATE_CHECK_S)):
-            if getattr(m, name) is None and recorded_s >= m.switch_s + after - 0.5 / NETWORK_RATE_HZ:
-                label = label_at(rows[:, 0], rows[:, 1:9], m.switch_s, after - 0.5 / NETWORK_RATE_HZ)
+            check_s = after - 0.5 / NETWORK_RATE_HZ  # the rows are on a 2 ms grid
+            if getattr(m, name) is None and recorded_s >= m.switch_s + check_s:
+                # copy only the rows the check reads (a batch or a stall may have passed it)
+                rows = self.network_rows.last(recorded_s - (m.switch_s + check_s) + CHECK_SPAN_S + 0.01)
+                label = label_at(rows[:, 0], rows[:, 1:9], m.switch_s, check_s) if len(rows) else None
                 setattr(m, name, label or "no data")
 
     def _note_execution(self) -> None:
