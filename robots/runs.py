@@ -127,7 +127,6 @@ def drive_transition(sim: Go1Simulation, target: str, command_time_s: float, lat
     after the target's parameters take effect (or the wait gives up, or a fall). Spans end on
     the SPAN_S grid, as in :func:`drive`, so a run from a snapshot sees the same spans."""
     drive(sim, command_time_s, target, command_time_s, stop_on_fall)
-    grid_s = SPAN_S
     while not (stop_on_fall and sim.fallen()):
         switch_s = sim.network.switch_time_s
         if switch_s is not None:  # to the first physics step at or after the late check
@@ -136,7 +135,7 @@ def drive_transition(sim: Go1Simulation, target: str, command_time_s: float, lat
             return
         if sim.network.status == "idle":  # a Wait strategy gave up: the target never took effect
             return
-        drive(sim, (math.floor(sim.t_s / grid_s + 1e-9) + 1) * grid_s, stop_on_fall=stop_on_fall)
+        drive(sim, (math.floor(sim.t_s / SPAN_S + 1e-9) + 1) * SPAN_S, stop_on_fall=stop_on_fall)
 
 
 def trace_seconds(late_after_s: float) -> float:
