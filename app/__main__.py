@@ -9,6 +9,7 @@ from pathlib import Path
 
 from cpg.argtypes import OneLineParser, port
 from cpg.constants import GAIT_NAMES
+from robots.constants import MAPPING_NAMES
 
 from . import commands as cmd
 
@@ -22,7 +23,7 @@ def parse_args(argv=None) -> argparse.Namespace:
                         help="address to listen on (default 127.0.0.1; others are reachable from the network)")
     parser.add_argument("--port", type=port, default=8080, help="port (default 8080; a busy port is an error)")
     parser.add_argument("--gait", choices=GAIT_NAMES, default=None, help="gait to start in (default walk)")
-    parser.add_argument("--mapping", choices=cmd.MAPPINGS, default=None, help="joint mapping (default fitted: the mapping-function library, as in the paper)")
+    parser.add_argument("--mapping", choices=MAPPING_NAMES, default=None, help="joint mapping (default fitted: the mapping-function library, as in the paper)")
     parser.add_argument("--config", type=Path, default=None, help="settings JSON exported by the dashboard")
     return parser.parse_args(argv)
 
@@ -34,7 +35,12 @@ def load_settings(args: argparse.Namespace) -> cmd.Settings:
             text = args.config.read_text(encoding="utf-8")
         except OSError as exc:
             raise ValueError(f"--config {args.config}: cannot read ({exc.strerror})") from None
-        settings = cmd.Settings.from_json(text)
+        except UnicodeDecodeError:
+            raise ValueError(f"--config {args.config}: not UTF-8 text") from None
+        try:
+            settings = cmd.Settings.from_json(text)
+        except ValueError as exc:
+            raise ValueError(f"--config {args.config}: {exc}") from None
     if args.gait is not None and args.gait != settings.gait:
         settings = settings.with_gait_defaults(args.gait)
     if args.mapping is not None:

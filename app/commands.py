@@ -13,6 +13,7 @@ import json
 import math
 import threading
 import time
+from concurrent.futures import Future, TimeoutError as FutureTimeout
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
@@ -30,12 +31,12 @@ from cpg.constants import (
     LayerDrive,
     PowerPairPulse,
 )
+from cpg.perturbations import PERTURBATION_KINDS
 from robots.constants import MAPPING_NAMES
 
-MAPPINGS = MAPPING_NAMES
-"""Joint mappings of robots.sim (linear, fitted library, top layer with IK): robots.constants'."""
 MAPPING_LABELS = {"linear": "linear", "fitted": "fitted library", "top_layer": "top layer + IK"}
-assert set(MAPPING_LABELS) == set(MAPPINGS)
+"""The page's names of the joint mappings of robots.sim (robots.constants.MAPPING_NAMES)."""
+assert set(MAPPING_LABELS) == set(MAPPING_NAMES)
 PAPER_STRATEGY = "paper"
 """Strategy choice meaning "the paper's strategy for this pair" (S.1-S.4, Appendix C)."""
 STRATEGY_CHOICES = (PAPER_STRATEGY,) + STRATEGY_NAMES
@@ -44,34 +45,38 @@ SPEED_LIMITS = (0.25, 4.0)
 PLOT_WINDOW_LIMITS_S = (1.0, 20.0)
 EXPORT_LIMITS_S = (1.0, 120.0)
 STEP_LIMITS_S = (0.001, 1.0)
-PERTURBATION_KINDS = ("constant", "random", "noise_large", "noise_small")
-"""The four perturbations of Fig. "5gaits and perturbations"(f) (cpg.constants.PERTURBATIONS)."""
-LAYER_FIELDS = ("rate_per_s", "drive", "sine_gain", "sine_rad_per_s")
-COUPLING_FIELDS = ("alpha", "beta", "gamma", "delta")
+LAYER_FIELDS = tuple(f.name for f in fields(LayerDrive))
+COUPLING_FIELDS = tuple(f.name for f in fields(Couplings))
+
+
+def _shown(value: Any) -> str:
+    """``value`` as an error message quotes it: its repr, cut to 60 characters."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _number(name: str, value: Any, low: float, high: float) -> float:
     """value as a finite float in [low, high], else one line naming it and the range."""
     if isinstance(value, bool):
-        raise ValueError(f"{name} = {value!r}: allowed range is [{low}, {high}]")
+        raise ValueError(f"{name} = {_shown(value)}: allowed range is [{low}, {high}]")
     try:
         number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} = {value!r}: allowed range is [{low}, {high}]") from None
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an integer of 400 digits
+        raise ValueError(f"{name} = {_shown(value)}: allowed range is [{low}, {high}]") from None
     if not math.isfinite(number) or not low <= number <= high:
-        raise ValueError(f"{name} = {value!r}: allowed range is [{low}, {high}]")
+        raise ValueError(f"{name} = {_shown(value)}: allowed range is [{low}, {high}]")
     return number
 
 
 def _choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
     if not isinstance(value, str) or value not in allowed:
-        raise ValueError(f"{name} = {value!r}: allowed are {', '.join(allowed)}")
+        raise ValueError(f"{name} = {_shown(value)}: allowed are {', '.join(allowed)}")
     return value
 
 
 def _flag(name: str, value: Any) -> bool:
     if not isinstance(value, bool):
-        raise ValueError(f"{name} = {value!r}: allowed are true, false")
+        raise ValueError(f"{name} = {_shown(value)}: allowed are true, false")
     return value
 
 
@@ -80,7 +85,7 @@ def check_layer(name: str, value: Any) -> LayerDrive:
     if isinstance(value, LayerDrive):
         value = asdict(value)
     if not isinstance(value, dict) or set(value) != set(LAYER_FIELDS):
-        raise ValueError(f"{name} = {value!r}: give {', '.join(LAYER_FIELDS)}")
+        raise ValueError(f"{name} = {_shown(value)}: give {', '.join(LAYER_FIELDS)}")
     return LayerDrive(**{k: _number(f"{name}.{k}", value[k], *LAYER_LIMITS[k]) for k in LAYER_FIELDS})
 
 
@@ -88,7 +93,7 @@ def check_couplings(value: Any) -> Couplings:
     if isinstance(value, Couplings):
         value = asdict(value)
     if not isinstance(value, dict) or set(value) != set(COUPLING_FIELDS):
-        raise ValueError(f"couplings = {value!r}: give {', '.join(COUPLING_FIELDS)}")
+        raise ValueError(f"couplings = {_shown(value)}: give {', '.join(COUPLING_FIELDS)}")
     return Couplings(
         **{k: _number(k, value[k], -COUPLING_LIMIT, COUPLING_LIMIT) for k in COUPLING_FIELDS}
     )
@@ -100,7 +105,7 @@ def check_pulse(value: Any) -> PowerPairPulse:
         value = asdict(value)
     keys = tuple(PULSE_LIMITS) + ("neurons",)
     if not isinstance(value, dict) or not set(keys) <= set(value) <= set(keys) | {"curve"}:
-        raise ValueError(f"pulse = {value!r}: give {', '.join(keys)} (and optionally curve)")
+        raise ValueError(f"pulse = {_shown(value)}: give {', '.join(keys)} (and optionally curve)")
     curve = _choice("pulse.curve", value.get("curve", DEFAULT_PULSE_CURVE), tuple(PULSE_CURVES))
     neurons = value["neurons"]
     if (
@@ -109,18 +114,18 @@ def check_pulse(value: Any) -> PowerPairPulse:
         or any(isinstance(n, bool) or not isinstance(n, int) or n not in HIP_NEURONS for n in neurons)
         or len(set(neurons)) != len(neurons)
     ):
-        raise ValueError(f"pulse.neurons = {neurons!r}: allowed are distinct hip neurons 1-4")
+        raise ValueError(f"pulse.neurons = {_shown(neurons)}: allowed are distinct hip neurons 1-4")
     shape = {k: _number(f"pulse.{k}", value[k], *PULSE_LIMITS[k]) for k in PULSE_LIMITS}
     return PowerPairPulse(**shape, neurons=tuple(sorted(neurons)), curve=curve)
 
 
 def check_window(value: Any) -> tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise ValueError(f"window = {value!r}: give [low, high] with 0 <= low <= high <= 2")
+        raise ValueError(f"window = {_shown(value)}: give [low, high] with 0 <= low <= high <= 2")
     low = _number("window low", value[0], 0.0, 2.0)
     high = _number("window high", value[1], 0.0, 2.0)
     if low > high:
-        raise ValueError(f"window = {value!r}: need 0 <= low <= high <= 2")
+        raise ValueError(f"window = {_shown(value)}: need 0 <= low <= high <= 2")
     return (low, high)
 
 
@@ -219,7 +224,7 @@ class SetMapping:
     mapping: str
 
     def __post_init__(self):
-        _choice("mapping", self.mapping, MAPPINGS)
+        _choice("mapping", self.mapping, MAPPING_NAMES)
 
 
 @dataclass(frozen=True)
@@ -240,9 +245,40 @@ class SetAutoReset:
         _flag("auto reset on fall", self.enabled)
 
 
+# A question to the loop: answered in the physics thread, on ``reply`` (a Future the page's
+# callback waits on), so the view never reads the loop's objects.
+
+
+@dataclass(frozen=True)
+class ExportRun:
+    """The recordings as CSV: the last span_s seconds (previous: of the run before the last reset)."""
+
+    span_s: float
+    previous: bool = False
+    reply: Future = field(default_factory=Future, compare=False, repr=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "span_s", _number("export span", self.span_s, *EXPORT_LIMITS_S))
+        _flag("previous", self.previous)
+
+
+ANSWER_TIMEOUT_S = 5.0
+"""Longest a page callback waits for the loop's answer."""
+
+
+def ask(commands: "Commands", question):
+    """Put ``question`` (ExportRun) and wait for the loop's answer; its error
+    (ValueError) or a loop that does not answer (TimeoutError) is raised here."""
+    commands.put(question)
+    try:
+        return question.reply.result(timeout=ANSWER_TIMEOUT_S)
+    except FutureTimeout:
+        raise TimeoutError(f"the simulation did not answer within {ANSWER_TIMEOUT_S:g} s") from None
+
+
 COMMAND_TYPES = (
     Transition, SetLayers, SetCouplings, Play, Pause, Step, Reset, SetSpeed, Perturb,
-    SetMapping, SetAutoReset, SetPulseCurve,
+    SetMapping, SetAutoReset, SetPulseCurve, ExportRun,
 )
 
 
@@ -282,26 +318,25 @@ class Commands:
 # Settings: what --config loads and the page exports as JSON
 
 
-def _layer_dict(layer: LayerDrive) -> dict:
-    return {k: float(getattr(layer, k)) for k in LAYER_FIELDS}
-
-
 @dataclass
 class Settings:
-    """Every setting the page can change, with the paper's defaults."""
+    """Every setting the page can change, with the paper's defaults. The network's settings
+    are the library's types (LayerDrive, Couplings, PowerPairPulse); the JSON holds their fields."""
 
     gait: str = "walk"
     mapping: str = "fitted"
     """The paper's physical simulation uses the mapping-function library (robots.library)."""
     speed: float = 1.0
-    hip: dict = field(default_factory=lambda: _layer_dict(GAITS["walk"].hip))
-    knee: dict = field(default_factory=lambda: _layer_dict(GAITS["walk"].knee))
-    couplings: dict = field(default_factory=lambda: asdict(Couplings()))
+    hip: LayerDrive = GAITS["walk"].hip
+    knee: LayerDrive = GAITS["walk"].knee
+    couplings: Couplings = Couplings()
     strategy: str = PAPER_STRATEGY
     pulse_curve: str = DEFAULT_PULSE_CURVE
     """Edges of every Power Pair pulse, the paper's and an edited one (cpg.constants.PULSE_CURVES)."""
-    pulse: dict | None = None
-    window: list | None = None
+    pulse: PowerPairPulse | None = None
+    """An edited Power Pair pulse (None: the paper's for the pair)."""
+    window: tuple[float, float] | None = None
+    """An edited Wait window of F(x1) (None: the paper's for the pair)."""
     plot_window_s: float = 4.0
     export_s: float = 20.0
     follow_camera: bool = True
@@ -315,17 +350,17 @@ class Settings:
 
     def validate(self) -> "Settings":
         """A checked copy; raises ValueError with one line naming the bad value."""
-        out = Settings(
+        return Settings(
             gait=_choice("gait", self.gait, GAIT_NAMES),
-            mapping=_choice("mapping", self.mapping, MAPPINGS),
+            mapping=_choice("mapping", self.mapping, MAPPING_NAMES),
             speed=_number("speed", self.speed, *SPEED_LIMITS),
-            hip=_layer_dict(check_layer("hip", self.hip)),
-            knee=_layer_dict(check_layer("knee", self.knee)),
-            couplings=asdict(check_couplings(self.couplings)),
+            hip=check_layer("hip", self.hip),
+            knee=check_layer("knee", self.knee),
+            couplings=check_couplings(self.couplings),
             strategy=_choice("strategy", self.strategy, STRATEGY_CHOICES),
             pulse_curve=_choice("pulse_curve", self.pulse_curve, tuple(PULSE_CURVES)),
-            pulse=None if self.pulse is None else _pulse_dict(check_pulse(self.pulse)),
-            window=None if self.window is None else list(check_window(self.window)),
+            pulse=None if self.pulse is None else check_pulse(self.pulse),
+            window=None if self.window is None else check_window(self.window),
             plot_window_s=_number("plot_window_s", self.plot_window_s, *PLOT_WINDOW_LIMITS_S),
             export_s=_number("export_s", self.export_s, *EXPORT_LIMITS_S),
             follow_camera=_flag("follow_camera", self.follow_camera),
@@ -333,7 +368,6 @@ class Settings:
             shadows=_flag("shadows", self.shadows),
             environment_light=_flag("environment_light", self.environment_light),
         )
-        return out
 
     def to_json(self) -> str:
         return json.dumps(asdict(self.validate()), indent=2, sort_keys=True)
@@ -344,6 +378,8 @@ class Settings:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise ValueError(f"settings: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+        except RecursionError:
+            raise ValueError("settings: JSON nested too deeply (an exported file is two levels deep)") from None
         if not isinstance(data, dict):
             raise ValueError("settings: expected a JSON object of settings")
         known = {f.name for f in fields(cls)}
@@ -355,10 +391,4 @@ class Settings:
     def with_gait_defaults(self, gait: str) -> "Settings":
         """Settings with the MLR parameters of ``gait`` from Table "gait parameter"."""
         _choice("gait", gait, GAIT_NAMES)
-        return replace(self, gait=gait, hip=_layer_dict(GAITS[gait].hip), knee=_layer_dict(GAITS[gait].knee))
-
-
-def _pulse_dict(pulse: PowerPairPulse) -> dict:
-    data = asdict(pulse)
-    data["neurons"] = list(pulse.neurons)
-    return data
+        return replace(self, gait=gait, hip=GAITS[gait].hip, knee=GAITS[gait].knee)

@@ -5,6 +5,8 @@ Only wiring of viser objects; poses come from :class:`robots.sim.RobotState`.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import trimesh
 import viser
@@ -12,6 +14,7 @@ from viser.extras import ViserUrdf
 
 from robots.frames import xyzw_to_wxyz
 
+from .camera import FollowCamera
 from .layout import (
     COUPLING_COLOURS,
     coupling_arrows,
@@ -219,3 +222,64 @@ def add_ground(server: viser.ViserServer) -> None:
         "/ground", width=40.0, height=40.0, cell_size=0.25, section_size=1.0,
         plane="xy", position=(0.0, 0.0, 0.0), infinite_grid=True, fade_distance=12.0,
     )
+
+
+JOINT_EPS_RAD = 2e-4
+"""A joint rotation is resent only when its angle moved by more than this."""
+BASE_EPS_M = 2e-4
+TRAIL_S = 1.0
+TRAIL_EVERY_S = 0.2
+"""Foot trails (the last TRAIL_S of the feet) are redrawn at most this often (wall time)."""
+
+
+class SceneView:
+    """The 3D scene of the page: robot, network cube, foot trails and the camera that follows."""
+
+    def __init__(self, server: viser.ViserServer, urdf, shadows: bool, environment_light: bool):
+        self.server = server
+        server.scene.set_up_direction("+z")
+        self.lighting = (bool(shadows), bool(environment_light))
+        configure_lighting(server, *self.lighting)
+        add_ground(server)
+        self.robot = RobotView(server, urdf)
+        self.network = NetworkView(server)
+        self.trails = FootTrails(server)
+        self.camera = FollowCamera(server)
+        self.follow_camera = True
+        self._last_base = None
+        self._last_joints = None
+        self._last_trail = 0.0
+
+    def set_lighting(self, shadows: bool, environment_light: bool) -> None:
+        if (bool(shadows), bool(environment_light)) != self.lighting:
+            self.lighting = (bool(shadows), bool(environment_light))
+            configure_lighting(self.server, *self.lighting)
+
+    def show_pose(self, state, robot_rows) -> None:
+        """Push what changed since the last push: base, moved joints, neuron spheres, trails."""
+        base = np.concatenate([np.asarray(state.base_position_m, float), np.asarray(state.base_quat_xyzw, float)])
+        joints = np.array([state.joint_angles_rad[n] for n in self.robot.joint_names], float)
+        self.camera.note_time(state.t_s)
+        with self.server.atomic():
+            if self._last_base is None or np.abs(base - self._last_base).max() > BASE_EPS_M:
+                self.robot.set_base(state.base_position_m, state.base_quat_xyzw)
+                self.network.follow(state.base_position_m)
+                self._last_base = base
+            if self._last_joints is None:
+                self.robot.set_joints(state.joint_angles_rad)
+                self._last_joints = joints
+            else:
+                moved = np.abs(joints - self._last_joints) > JOINT_EPS_RAD
+                if np.any(moved):
+                    self.robot.set_joints_subset(joints, moved)
+                    self._last_joints = np.where(moved, joints, self._last_joints)
+            self.network.set_potentials(state.neuron_x)
+        now = time.perf_counter()
+        if now - self._last_trail > TRAIL_EVERY_S:
+            self._last_trail = now
+            rows = robot_rows.last(TRAIL_S)
+            if len(rows) > 2:
+                feet = rows[::2, 8:20].reshape(-1, 4, 3)  # app.record.ROBOT_COLUMNS foot1_x_m..foot4_z_m
+                self.trails.set_paths(feet)
+        if self.follow_camera:
+            self.camera.follow(state.base_position_m)

@@ -121,7 +121,6 @@ class Dashboard:
                 raise OSError(f"port {self.port} on {self.host} is busy; choose another with --port")
             self.view = DashboardView(self.server, self.commands, self.settings, urdf)
             self.loop = SimulationLoop(self.settings, self.commands, self.view)
-            self.view.loop = self.loop
             self.loop.start()
         except BaseException:
             self.stop()

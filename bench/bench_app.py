@@ -169,9 +169,9 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
             gamma_slider.focus(timeout=60_000)
         loop = dashboard.loop
         time.sleep(2.0)
-        f0, p0, s0, w0 = loop.pose_pushes, loop.plot_pushes, loop.sim.t_s, time.perf_counter()
+        f0, p0, s0, w0 = loop.publisher.pose_pushes, loop.publisher.plot_pushes, loop.sim.t_s, time.perf_counter()
         timings0 = dict(loop.timings_s)
-        dropped0 = loop.dropped_s
+        dropped0 = loop.clock.dropped_s
         loop.applied_log.clear()
         rss0 = rss_mb()
         rss_series = [(0.0, rss0)]
@@ -190,7 +190,7 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
                 rss_series.append((time.perf_counter() - w0, rss_mb()))
                 next_rss += seconds / 10
             rtfs.append(loop.rtf())
-            lags.append(loop.lag_s())
+            lags.append(loop.clock.lag_s())
             before = loop.sim.network.couplings.gamma
             t_put, press_epoch_s = time.perf_counter(), time.time()
             if gamma_slider is not None:  # the page's slider, one keyboard step (0.01)
@@ -223,7 +223,7 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
         print(f"  real-time factor: overall {sim / wall:.3f}; shown (2 s window) min {rtfs.min():.3f}, "
               f"median {np.median(rtfs):.3f}; lag behind the clock (2 s max, shown) median "
               f"{np.nanmedian(lags) * 1000:.0f} ms, max {np.nanmax(lags) * 1000:.0f} ms")
-        print(f"  scene updates {(loop.pose_pushes - f0) / wall:.1f} Hz, plot updates {(loop.plot_pushes - p0) / wall:.1f} Hz")
+        print(f"  scene updates {(loop.publisher.pose_pushes - f0) / wall:.1f} Hz, plot updates {(loop.publisher.plot_pushes - p0) / wall:.1f} Hz")
         how = "page slider key press -> applied in the network" if gamma_slider is not None else "put -> applied in the network"
         print(f"  slider change -> network ({how}): median {np.median(latencies) * 1000:.1f} ms, "
               f"max {np.max(latencies) * 1000:.1f} ms ({len(latencies)} changes); command put -> applied in the loop: "
@@ -237,7 +237,7 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
                   f"({len(send_latencies)} of {len(latencies)} changes matched)")
         busy = {k: (loop.timings_s[k] - timings0[k]) / wall for k in timings0}
         print("  thread time per wall second: " + ", ".join(f"{k} {v * 100:.1f} %" for k, v in busy.items())
-              + f"; stalls dropped {loop.dropped_s - dropped0:.2f} s")
+              + f"; stalls dropped {loop.clock.dropped_s - dropped0:.2f} s")
         print(f"  resident memory {rss0:.0f} MB -> {rss1:.0f} MB over the run")
         if memory:
             print("  resident memory (s, MB): " + ", ".join(f"({t:.0f}, {m:.0f})" for t, m in rss_series + [(wall, rss1)]))

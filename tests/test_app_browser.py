@@ -147,8 +147,8 @@ def test_dashboard_in_chromium(live, page, tmp_path):
 
     print(f"\npage with robot {page.t_page_s:.1f} s; slider -> network {slider_latency_s * 1000:.0f} ms "
           f"(key press to applied in the network; server put->applied max {max(loop.latencies_s) * 1000:.1f} ms); "
-          f"RTF {loop.rtf():.3f}, lag {loop.lag_s() * 1000:.0f} ms; pose pushes {loop.pose_pushes}, "
-          f"plot pushes {loop.plot_pushes} in {loop.sim.t_s:.1f} s sim; hip-knee lag {lag_before:.3f} -> {lag_after:.3f}")
+          f"RTF {loop.rtf():.3f}, lag {loop.clock.lag_s() * 1000:.0f} ms; pose pushes {loop.publisher.pose_pushes}, "
+          f"plot pushes {loop.publisher.plot_pushes} in {loop.sim.t_s:.1f} s sim; hip-knee lag {lag_before:.3f} -> {lag_after:.3f}")
     # A fall is allowed here, an error is not.
     assert loop.alive and "error" not in loop.readout.message
     dashboard.commands.put(cmd.SetAutoReset(True))

@@ -27,19 +27,22 @@ def test_settings_upload_from_the_page():
         while loop.sim.network.couplings.delta != -0.2 and time.time() < deadline:
             time.sleep(0.02)
         assert loop.sim.network.gait == "bound" and loop.sim.network.hip == GAITS["bound"].hip
-        assert loop.sim.network.couplings.delta == -0.2 and loop.speed == 0.5 and loop.sim.mapping == "linear"
-        assert view.plot_window_s == 6.0 and not view.follow_camera and view.speed.value == 0.5
-        assert cmd.Settings.from_json(view.settings_json()).couplings["delta"] == -0.2
+        assert loop.sim.network.couplings.delta == -0.2 and loop.clock.speed == 0.5 and loop.sim.mapping == "linear"
+        assert view.plot_window_s == 6.0 and not view.scene.follow_camera and view.run_tab.speed.value == 0.5
+        # the page's export reads the network's settings from the loop's readout snapshots
+        while (view.last_readout is None or view.last_readout.couplings.delta != -0.2) and time.time() < deadline:
+            time.sleep(0.02)
+        assert cmd.Settings.from_json(view.settings_json()).couplings.delta == -0.2
         for content, needle in ((b"{not json", "not valid JSON"), (b'{"speed": 40}', "speed = 40"),
                                 (b"\xff\xfe", "not UTF-8"), (b" " * 70_000, "at most 65536")):
             with pytest.raises(ValueError, match=needle):
                 view.apply_settings_json(content)
-        assert loop.speed == 0.5  # a rejected file changes nothing
+        assert loop.clock.speed == 0.5  # a rejected file changes nothing
         # The publisher thread pushes poses, plots and readouts without a display error.
         deadline = time.time() + 10
-        while min(loop.pose_pushes, loop.plot_pushes, loop.readout_pushes) == 0 and time.time() < deadline:
+        while min(loop.publisher.pose_pushes, loop.publisher.plot_pushes, loop.publisher.readout_pushes) == 0 and time.time() < deadline:
             time.sleep(0.05)
-        assert loop.pose_pushes > 0 and loop.plot_pushes > 0 and loop.readout_pushes > 0
+        assert loop.publisher.pose_pushes > 0 and loop.publisher.plot_pushes > 0 and loop.publisher.readout_pushes > 0
         assert "display error" not in loop.readout.message and loop.alive
 
 

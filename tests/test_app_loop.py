@@ -27,7 +27,7 @@ def test_commands_reach_the_network(loop):
     q.put(cmd.SetMapping("fitted"))
     assert loop.apply_commands() == 4
     assert net.couplings.gamma == -0.3 and net.hip.drive == 45.0
-    assert loop.speed == 2.0 and loop.sim.mapping == "fitted"
+    assert loop.clock.speed == 2.0 and loop.sim.mapping == "fitted"
     logged = list(loop.applied_log)[-4:]
     assert [name for _, _, name in logged] == ["SetCouplings", "SetLayers", "SetSpeed", "SetMapping"]
 
@@ -87,7 +87,7 @@ def test_transition_reports_its_early_and_late_outcome_and_the_pulse_curve_reach
         net = loop.sim.network
         assert net.pulse_curve == "paper_text"  # from the settings
         loop.commands.put(cmd.SetPulseCurve("authors"))
-        loop.speed = 4.0
+        loop.clock.speed = 4.0
         for _ in range(4):
             loop.advance_for_wall(0.25)  # 4 s of bound
         loop.commands.put(cmd.Transition("trot"))  # bound -> trot: Wait & Power Pair
@@ -126,10 +126,10 @@ def test_loop_survives_nonfinite_state_and_keeps_data():
         time.sleep(0.5)
         assert loop.alive and np.all(np.isfinite(loop.sim.network.x))
         assert loop.sim.t_s < 5.0
-        header = loop.export_csv(5.0).splitlines()[0]
+        header = cmd.ask(loop.commands, cmd.ExportRun(5.0)).splitlines()[0]  # what the page's button does
         assert header.startswith("t_s,x1")
         # The run that ended in the error is still there to export.
-        columns, rows = from_csv(loop.export_csv(5.0, previous=True))
+        columns, rows = from_csv(cmd.ask(loop.commands, cmd.ExportRun(5.0, previous=True)))
         assert columns[0] == "t_s" and len(rows) > 100 and rows[-1, 0] >= 0.45
         assert np.all(np.isfinite(rows[:-1, 1:9]))
     finally:
@@ -152,7 +152,7 @@ def test_fall_is_reported_and_reset_automatically(loop):
     loop._fall_seen_wall -= 2.0  # a second later the option (on by default) resets the robot
     loop._check_fall()
     assert loop.sim.t_s == 0.0 and not loop.sim.fallen() and "robot was reset" in loop.readout.message
-    assert loop.previous_run is not None and loop.previous_run[0][-1, 0] > 1.0  # still exportable
+    assert loop.recording.previous_run is not None and loop.recording.previous_run[0][-1, 0] > 1.0  # still exportable
 
 
 def test_export_round_trip(loop, tmp_path):
@@ -160,7 +160,7 @@ def test_export_round_trip(loop, tmp_path):
 
     for _ in range(6):
         loop.advance_for_wall(0.25)
-    columns, rows = from_csv(loop.export_csv(1.0))
+    columns, rows = from_csv(loop.recording.export_csv(1.0))
     assert columns[:10] == ("t_s",) + tuple(f"x{i}" for i in range(1, 9)) + ("F_x1",)
     assert "base_x_m" in columns and "contact4" in columns
     assert 450 <= len(rows) <= 502  # 1 s at 500 Hz
@@ -172,7 +172,7 @@ def test_export_round_trip(loop, tmp_path):
                             pulse={"gain_ratio": 2.0, "duration_s": 0.1, "rise_fraction": 0.1,
                                    "fall_fraction": 0.1, "neurons": [1, 2]}).with_gait_defaults("bound")
     current = loop.current_settings(settings)
-    assert current.gait == "walk" and current.couplings == asdict(loop.sim.network.couplings)
+    assert current.gait == "walk" and current.couplings == loop.sim.network.couplings
     path = tmp_path / "settings.json"
     path.write_text(settings.to_json())
     loaded = load_settings(parse_args(["--config", str(path)]))
@@ -182,7 +182,9 @@ def test_export_round_trip(loop, tmp_path):
 
 def test_export_span_is_validated(loop):
     with pytest.raises(ValueError, match=r"export span = 1000"):
-        loop.export_csv(1000)
+        cmd.ExportRun(1000)
+    with pytest.raises(ValueError, match=r"export span = 1000"):
+        loop.recording.export_csv(1000)
 
 
 def test_csv_keeps_every_sample_time_of_a_long_run():

@@ -46,7 +46,7 @@ def test_lighting_defaults_to_fill_light_and_follows_the_settings(urdf):
                        if m.name == "/lights/fill"]
             # viser sends a visibility message only for a node added hidden
             assert bool(visible and not visible[-1].visible) == environment
-            assert view.environment.value == environment
+            assert view.run_tab.environment.value == environment
             assert cmd.Settings.from_json(view.settings_json()).environment_light == environment
         finally:
             server.stop()
@@ -83,32 +83,32 @@ def test_page_messages_stay_until_replaced_or_old_and_bad_choices_are_rejected(u
     import viser
 
     from app.gui import DashboardView
-    from app.loop import MESSAGE_HOLD_S, Readout
+    from app.readout import MESSAGE_HOLD_S, Readout
     from app.server import free_port
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         commands = cmd.Commands()
         view = DashboardView(server, commands, cmd.Settings(), urdf)
-        view.strategy.value = "jump"
-        view._put(lambda: view._transition_command("trot"))  # what a click on "trot" does
-        assert "Input rejected: strategy = 'jump'" in view.message_md.content and len(commands) == 0
+        view.gait_tab.strategy.value = "jump"
+        view._put(lambda: view.transition_command("trot"))  # what a click on "trot" does
+        assert "Input rejected: strategy = 'jump'" in view.message.handle.content and len(commands) == 0
         view.show_readout(Readout())  # the loop's readout, no message of its own
-        assert "strategy = 'jump'" in view.message_md.content
+        assert "strategy = 'jump'" in view.message.handle.content
         view.show_readout(Readout(message="perturbation: random at t = 1.00 s", message_s=time.perf_counter()))
-        assert "perturbation: random" in view.message_md.content
-        view._loop_message = (view._loop_message[0], time.perf_counter() - MESSAGE_HOLD_S - 1.0)
-        view._page_message = (view._page_message[0], time.perf_counter() - MESSAGE_HOLD_S - 1.0)
+        assert "perturbation: random" in view.message.handle.content
+        old = time.perf_counter() - MESSAGE_HOLD_S - 1.0
+        view.message.loop, view.message.page = (view.message.loop[0], old), (view.message.page[0], old)
         view.show_readout(Readout())
-        assert view.message_md.content.strip() == ""
+        assert view.message.handle.content.strip() == ""
 
         # Edited pulse values stay while "Use edited parameters" is ticked.
-        view.use_edited.value = True
-        view.pulse_inputs["gain_ratio"].value = 3.3
-        view._fill_pair_defaults()
-        assert view.pulse_inputs["gain_ratio"].value == 3.3
-        view._fill_pair_defaults(force=True)  # another pair chosen for the fields
-        assert view.pulse_inputs["gain_ratio"].value != 3.3
+        view.gait_tab.use_edited.value = True
+        view.gait_tab.pulse_inputs["gain_ratio"].value = 3.3
+        view.fill_pair_defaults()
+        assert view.gait_tab.pulse_inputs["gain_ratio"].value == 3.3
+        view.fill_pair_defaults(force=True)  # another pair chosen for the fields
+        assert view.gait_tab.pulse_inputs["gain_ratio"].value != 3.3
     finally:
         server.stop()
 
@@ -118,7 +118,7 @@ def test_symmetry_readout_uses_the_papers_symbols():
     from types import SimpleNamespace
 
     from cpg.constants import GAIT_SYMMETRIES
-    from app.loop import symmetry_text
+    from app.readout import symmetry_text
 
     trot = SimpleNamespace(stable=True, lags=GAIT_SYMMETRIES["trot"].lags)
     assert symmetry_text(trot) == "H = D₂(k, ω²), K = Z₂(k), H/K = Z₂(ω²)"

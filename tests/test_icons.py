@@ -128,7 +128,7 @@ def test_logo_shows_eight_neurons_and_the_four_couplings():
 
 
 def test_icon_names_are_checked():
-    from app.gui import icon_data_url
+    from app.assets import icon_data_url
 
     with pytest.raises(ValueError, match="icon '../help/gait': allowed are logo, walk"):
         icon_data_url("../help/gait")
@@ -153,13 +153,13 @@ def test_dashboard_shows_logo_and_gait_icons():
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         view = DashboardView(server, cmd.Commands(), cmd.Settings(), load_urdf(cached_urdf()))
-        html = view.gait_icons.content
+        html = view.gait_tab.icons.content
         urls = re.findall(r'src="(data:image/png;base64,[^"]+)"', html)
         assert len(urls) == len(GAIT_NAMES)
         for gait, url in zip(GAIT_NAMES, urls):
             assert np.array_equal(_data_url_pixels(url), _read(ICON_DIR / f"gait_{gait}.png")), gait
         assert re.findall(r'alt="(\w+) footfalls"', html) == list(GAIT_NAMES)
-        assert view.gait_buttons.options == GAIT_NAMES
+        assert view.gait_tab.buttons.options == GAIT_NAMES
 
         # What a browser connecting now receives: the theme with the titlebar logo.
         buffer = server._websock_server.get_message_buffer()
