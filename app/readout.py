@@ -124,6 +124,8 @@ class Marks:
                 setattr(self, name, label or "no data")
 
 
+RTF_WARNING = 0.98
+"""The readout warns when the real-time factor is below this."""
 CLASSIFY_SPAN_S = 2.5
 """The readout's gait is classified over this much of the latest neuron rows."""
 MIN_CLASSIFY_ROWS = 50
@@ -212,12 +214,19 @@ def _degrees(value_rad: float) -> float:
     return math.degrees(value_rad) if math.isfinite(value_rad) else math.nan
 
 
+def lag_text(lag_cycles: float) -> str:
+    """A phase lag in cycles, in [0, 1) to two decimals: 0.998 is "0.00", never "1.00"."""
+    shown = round(lag_cycles % 1.0, 2)
+    return f"{0.0 if shown >= 1.0 else shown:.2f}"
+
+
 def readout_markdown(r: Readout) -> str:
     """The readout block of the page (markdown; the texts from the loop shown literally)."""
-    lags = ", ".join(f"{v:.2f}" for v in r.lags) if r.lags and all(math.isfinite(v) for v in r.lags) else "-"
+    lags = ", ".join(lag_text(v) for v in r.lags) if r.lags and all(math.isfinite(v) for v in r.lags) else "-"
     period = f"{r.period_s:.3f} s" if math.isfinite(r.period_s) else "-"
     lag = f" (lag {r.lag_s * 1000.0:.0f} ms)" if math.isfinite(r.lag_s) else ""
     state = "playing" if r.playing else "paused"
+    behind = f" ⚠ below {RTF_WARNING:g}" if math.isfinite(r.rtf) and r.rtf < RTF_WARNING else ""
     return (
         f"**Gait seen:** {literal(r.reading)} &nbsp; (lags {lags}; period {period})  \n"
         f"**Symmetry:** {literal(r.symmetry)}  \n"
@@ -225,7 +234,7 @@ def readout_markdown(r: Readout) -> str:
         f"**Speed** {_num(r.forward_speed_m_per_s, '.2f')} m/s &nbsp; **height** {_num(r.height_m, '.3f')} m"
         f" &nbsp; **roll** {_num(_degrees(r.roll_rad), '.1f')}°"
         f" &nbsp; **pitch** {_num(_degrees(r.pitch_rad), '.1f')}°  \n"
-        f"**t** = {r.t_s:.2f} s &nbsp; {state} at {r.speed:g}x &nbsp; **RTF** {_num(r.rtf, '.2f')}{lag}"
+        f"**t** = {r.t_s:.2f} s &nbsp; {state} at {r.speed:g}x &nbsp; **RTF** {_num(r.rtf, '.2f')}{lag}{behind}"
         f" &nbsp; mapping {literal(MAPPING_LABELS.get(r.mapping, r.mapping))}"
     )
 

@@ -8,14 +8,15 @@ punctuation character) and for HTML (``<``, ``>`` and ``&`` as entities).
 
 from __future__ import annotations
 
-import re
+import string
 
-_MARKDOWN_PUNCTUATION = re.compile(r"([\\`*_{}\[\]()#+\-.!|~>])")
 _HTML = {"&": "&amp;", "<": "&lt;", ">": "&gt;"}
+_ESCAPED = {c: "\\" + c for c in string.punctuation if c not in _HTML}
+"""Every other ASCII punctuation character gets a backslash: CommonMark allows it before any
+of them, and it also breaks GFM's literal autolinks (``http\\://``, ``www\\.``, ``a\\@b``),
+inside which escapes would not be processed."""
 
 
 def literal(text: str) -> str:
     """``text`` escaped so a markdown handle shows exactly these characters."""
-    text = "".join(_HTML.get(c, c) for c in str(text))
-    text = _MARKDOWN_PUNCTUATION.sub(r"\\\1", text)
-    return text.replace("\n", " ")
+    return "".join(_HTML.get(c) or _ESCAPED.get(c, c) for c in str(text).replace("\n", " "))

@@ -94,6 +94,9 @@ def _advance_one(state, n, t0, dt, n_steps, record_every, records, bad, *args):
             row = (step + 1) // record_every - 1
             for i in range(8):
                 records[row, n, i] = s[0, i]
+            if records.shape[2] > 8:  # F(x1) too (Appendix C, eq. Function_neuron1), dx1/dt exact
+                _derivative(s, tmp, n, t + dt, *args)
+                records[row, n, 8] = s[0, 0] if tmp[0, 0] >= 0.0 else 2.0 - s[0, 0]
 
 
 @numba.njit(cache=True, fastmath=_FAST, error_model="numpy", parallel=True)

@@ -100,11 +100,13 @@ def integrate(
     record_every: int = 0,
     parallel: bool | None = None,
     kernel_args: tuple | None = None,
+    record_f_x1: bool = False,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Advance every trial by n_steps RK4 steps of dt_s from time t0_s (compiled).
 
     Returns ``(state, records)``: the final state (n, 3, 8) and, if record_every > 0,
-    x after every record_every-th step, shape (n_steps // record_every, n, 8).
+    x after every record_every-th step, shape (n_steps // record_every, n, 8); with
+    ``record_f_x1`` a ninth column holds F(x1) there, dx1/dt from the vector field.
     Raises :class:`NonFiniteStateError` if any trial blows up. ``kernel_args``
     (from :func:`cpg._kernel.kernel_args`) saves re-packing unchanged parameters.
     """
@@ -115,7 +117,7 @@ def integrate(
     s = batch_state(state, params.n_trials)
     n_rec = n_steps // record_every if record_every > 0 else 0
     try:
-        records = np.empty((n_rec, s.shape[0], 8))
+        records = np.empty((n_rec, s.shape[0], record_width(record_f_x1)))
     except (MemoryError, ValueError):
         raise ValueError(
             f"n_steps = {n_steps:.4g} with record_every = {record_every}: {n_rec:.4g} samples of "
@@ -146,6 +148,7 @@ def integrate_steps(
     t_origin_s: float = 0.0,
     parallel: bool | None = None,
     kernel_args: tuple | None = None,
+    record_f_x1: bool = False,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Advance from step ``first_step`` by ``n_steps``, recording on a grid that outlives the call.
 
@@ -153,7 +156,8 @@ def integrate_steps(
     every step j with (j - grid_origin_step) % record_every == 0, so runs cut into pieces
     (a parameter change, a kick, a span of a live run) sample as one run would. Returns
     ``(state, steps, records)``: the final state, the recorded step indices (m,) and x
-    there, shape (m, n, 8). This is the one place where a run is cut to keep its grid.
+    there, shape (m, n, 8) (with ``record_f_x1``, F(x1) as a ninth column). This is the one
+    place where a run is cut to keep its grid.
     """
     record_every = check_record_every(record_every, 0)
     if n_steps < 0:
@@ -163,7 +167,7 @@ def integrate_steps(
         kernel_args = _kernel.kernel_args(params)
     if record_every == 0:
         s, _ = integrate(s, params, t_origin_s + first_step * dt_s, dt_s, n_steps, 0, parallel, kernel_args)
-        return s, np.empty(0, dtype=np.int64), np.empty((0, s.shape[0], 8))
+        return s, np.empty(0, dtype=np.int64), np.empty((0, s.shape[0], record_width(record_f_x1)))
     a, b = first_step, first_step + n_steps
     head = min((grid_origin_step - a) % record_every, n_steps)
     body = ((b - a - head) // record_every) * record_every
@@ -173,13 +177,18 @@ def integrate_steps(
             continue
         on_grid = every > 0 and (start + length - grid_origin_step) % record_every == 0
         s, rec = integrate(s, params, t_origin_s + start * dt_s, dt_s, length, every if on_grid else 0,
-                           parallel, kernel_args)
+                           parallel, kernel_args, record_f_x1)
         if rec.shape[0]:
             steps.append(start + every * np.arange(1, rec.shape[0] + 1))
             records.append(rec)
     if not records:
-        return s, np.empty(0, dtype=np.int64), np.empty((0, s.shape[0], 8))
+        return s, np.empty(0, dtype=np.int64), np.empty((0, s.shape[0], record_width(record_f_x1)))
     return s, np.concatenate(steps), np.concatenate(records, axis=0)
+
+
+def record_width(record_f_x1: bool) -> int:
+    """Columns of a record: x1..x8, and F(x1) when asked for."""
+    return 9 if record_f_x1 else 8
 
 
 def steps_in(span_s: float, dt_s: float) -> int:

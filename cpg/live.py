@@ -28,7 +28,7 @@ from .constants import (
     check_pulse_curve,
 )
 from .network import coupling_weights, gait_params, kick_hip, layer_params
-from .integrate import check_record_every, steps_in
+from .integrate import check_record_every, record_width, steps_in
 from .stream import Stepper
 from .plans import (
     DEFAULT_MAX_WAIT_CYCLES,
@@ -305,8 +305,9 @@ class LiveNetwork:
 
     # -- time -------------------------------------------------------------------------
 
-    def advance(self, span_s: float, record_every: int = 1) -> tuple[np.ndarray, np.ndarray]:
-        """Advance by span_s (whole steps). Returns (t (m,), x (m, 8)) every record_every steps.
+    def advance(self, span_s: float, record_every: int = 1, record_f_x1: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Advance by span_s (whole steps). Returns (t (m,), x (m, 8)) every record_every steps;
+        with ``record_f_x1``, x has a ninth column, F(x1) at each sample (dx1/dt exact).
 
         While waiting, F(x1) is checked before every step and the transition executes at
         the first step inside the window; a pulse ends exactly at its last step.
@@ -325,25 +326,25 @@ class LiveNetwork:
                 before_deadline = max(1, int((self._wait_deadline_s - self.t_s) / self.dt_s))
                 limit = min(end - self._step, before_deadline)
                 n = self.stepper.steps_until_window(self.plan.window, limit)
-                self._run(max(n, 1), start, every, ts, xs)
+                self._run(max(n, 1), start, every, ts, xs, record_f_x1)
             elif self.status == "pulse":
                 if self._step >= self._pulse_end_step:
                     self._finish_pulse()
                     continue
-                self._run(min(end, self._pulse_end_step) - self._step, start, every, ts, xs)
+                self._run(min(end, self._pulse_end_step) - self._step, start, every, ts, xs, record_f_x1)
             else:
-                self._run(end - self._step, start, every, ts, xs)
+                self._run(end - self._step, start, every, ts, xs, record_f_x1)
         if self.status == "pulse" and self._step >= self._pulse_end_step:
             self._finish_pulse()
         if self.status == "waiting":
             self._try_execute()
         if not ts:
-            return np.empty(0), np.empty((0, 8))
+            return np.empty(0), np.empty((0, record_width(record_f_x1)))
         return np.concatenate(ts), np.concatenate(xs, axis=0)
 
-    def _run(self, n_steps: int, origin: int, every: int, ts: list, xs: list) -> None:
+    def _run(self, n_steps: int, origin: int, every: int, ts: list, xs: list, record_f_x1: bool) -> None:
         """n_steps steps, keeping samples on the grid (step - origin) % every == 0."""
-        t, x = self.stepper.advance(n_steps * self.dt_s, every, grid_origin_step=origin)
+        t, x = self.stepper.advance(n_steps * self.dt_s, every, grid_origin_step=origin, record_f_x1=record_f_x1)
         if t.size:
             ts.append(t)
             xs.append(x)

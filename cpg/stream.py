@@ -55,23 +55,25 @@ class Stepper:
         self._kernel_args = _kernel.kernel_args(params)
 
     def advance(
-        self, span_s: float, record_every: int = 1, grid_origin_step: int | None = None
+        self, span_s: float, record_every: int = 1, grid_origin_step: int | None = None,
+        record_f_x1: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Advance by span_s (rounded to whole steps). Returns (t (m,), x (m, 8)) of the recorded
         steps: every record_every-th step from now, or, with ``grid_origin_step``, the steps j
-        with (j - grid_origin_step) % record_every == 0 (:func:`cpg.integrate.integrate_steps`)."""
+        with (j - grid_origin_step) % record_every == 0 (:func:`cpg.integrate.integrate_steps`).
+        With ``record_f_x1``, x has a ninth column: F(x1) at each recorded step."""
         n_steps = steps_in(span_s, self.dt_s)
         start_index = self._step_index
         if grid_origin_step is None:
             self.state, rec = integrate(
                 self.state, self.params, self.t_s, self.dt_s, n_steps, record_every, parallel=False,
-                kernel_args=self._kernel_args,
+                kernel_args=self._kernel_args, record_f_x1=record_f_x1,
             )
             steps = start_index + record_every * np.arange(1, rec.shape[0] + 1)
         else:
             self.state, steps, rec = integrate_steps(
                 self.state, self.params, self.dt_s, start_index, n_steps, record_every, grid_origin_step,
-                self._t0_s, parallel=False, kernel_args=self._kernel_args,
+                self._t0_s, parallel=False, kernel_args=self._kernel_args, record_f_x1=record_f_x1,
             )
         self._step_index += n_steps
         return self._t0_s + steps * self.dt_s, rec[:, 0, :]

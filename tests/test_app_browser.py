@@ -226,3 +226,46 @@ def test_export_buttons_download_files(live, page):
     with open(csv_download.value.path(), encoding="utf-8") as fh:
         header = fh.readline().strip().split(",")
     assert tuple(header[:len(NETWORK_COLUMNS)]) == NETWORK_COLUMNS
+
+
+@pytest.mark.browser
+def test_uploaded_text_is_shown_literally_and_fetches_nothing(live, page):
+    """A settings file whose key is markdown and HTML (an image, bold, a dunder): the page
+    quotes the key as written, renders no image and no bold, and no request reaches the
+    image's address (a listener on loopback counts them)."""
+    import http.server
+    import json
+    import threading
+
+    from app.server import free_port
+
+    hits = []
+
+    class Listener(http.server.BaseHTTPRequestHandler):
+        def do_GET(self):  # noqa: N802 - http.server's name
+            hits.append(self.path)
+            self.send_response(404)
+            self.end_headers()
+
+        def log_message(self, *args):
+            pass
+
+    port = free_port()
+    server = http.server.HTTPServer(("127.0.0.1", port), Listener)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        key = f"![img](http://127.0.0.1:{port}/pwned.png) <b>bold</b> __class__"
+        page.get_by_role("tab", name="Export").click(force=True, no_wait_after=True, timeout=60_000)
+        page.locator("input[type=file]").first.set_input_files(
+            files=[{"name": "evil.json", "mimeType": "application/json", "buffer": json.dumps({key: 1}).encode()}])
+        shown = page.get_by_text("Settings rejected", exact=False).first
+        shown.wait_for(timeout=60_000)
+        text = shown.inner_text()
+        assert f"![img](http://127.0.0.1:{port}/pwned.png)" in text and "<b>bold</b>" in text and "__class__" in text
+        message = page.locator("p", has_text="Settings rejected").first
+        assert message.locator("img").count() == 0 and message.locator("b, strong em, em").count() == 0
+        assert page.locator(f"img[src*='127.0.0.1:{port}']").count() == 0
+        time.sleep(2.0)
+        assert hits == []
+    finally:
+        server.shutdown()

@@ -23,8 +23,17 @@ def _run_cli(*args, timeout=60):
 def test_cli_bad_input_exit_code_2(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"couplings": {"alpha": 5, "beta": 0, "gamma": 0, "delta": 0}}))
+    huge = tmp_path / "huge.json"  # a 401-digit integer: float() overflows
+    huge.write_text('{"speed": 1' + "0" * 400 + "}")
+    deep = tmp_path / "deep.json"  # nested 30 000 deep: json.loads recurses too far
+    deep.write_text("[" * 30_000 + "]" * 30_000)
+    latin = tmp_path / "latin.json"
+    latin.write_bytes(b'{"gait": "w\xe4lk"}')  # Latin-1, not UTF-8
     for args, needle in (
         (["--config", str(bad)], "alpha = 5"),
+        (["--config", str(huge)], f"--config {huge}: speed = 1000"),
+        (["--config", str(deep)], f"--config {deep}: settings: JSON nested too deeply"),
+        (["--config", str(latin)], f"--config {latin}: not UTF-8 text"),
         (["--config", str(tmp_path / "missing.json")], "cannot read"),
         (["--port", "70000"], "--port 70000"),
         (["--gait", "gallop"], "invalid choice"),
@@ -32,6 +41,7 @@ def test_cli_bad_input_exit_code_2(tmp_path):
         result = _run_cli(*args)
         assert result.returncode == 2, result.stderr
         assert needle in result.stderr and "Traceback" not in result.stderr
+        assert len(result.stderr.strip().splitlines()) == 1, result.stderr
 
 
 def test_cli_busy_port_is_an_error():

@@ -34,7 +34,9 @@ def test_settings_upload_from_the_page():
             time.sleep(0.02)
         assert cmd.Settings.from_json(view.settings_json()).couplings.delta == -0.2
         for content, needle in ((b"{not json", "not valid JSON"), (b'{"speed": 40}', "speed = 40"),
-                                (b"\xff\xfe", "not UTF-8"), (b" " * 70_000, "at most 65536")):
+                                (b"\xff\xfe", "not UTF-8"), (b" " * 70_000, "at most 65536"),
+                                (b'{"speed": 1' + b"0" * 400 + b"}", "speed = 1000"),
+                                (b"[" * 30_000 + b"]" * 30_000, "nested too deeply")):
             with pytest.raises(ValueError, match=needle):
                 view.apply_settings_json(content)
         assert loop.clock.speed == 0.5  # a rejected file changes nothing

@@ -84,6 +84,7 @@ def test_page_messages_stay_until_replaced_or_old_and_bad_choices_are_rejected(u
 
     from app.gui import DashboardView
     from app.readout import MESSAGE_HOLD_S, Readout
+    from app.text import literal
     from app.server import free_port
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
@@ -92,11 +93,11 @@ def test_page_messages_stay_until_replaced_or_old_and_bad_choices_are_rejected(u
         view = DashboardView(server, commands, cmd.Settings(), urdf)
         view.gait_tab.strategy.value = "jump"
         view._put(lambda: view.transition_command("trot"))  # what a click on "trot" does
-        assert "Input rejected: strategy = 'jump'" in view.message.handle.content and len(commands) == 0
+        assert literal("Input rejected: strategy = 'jump'") in view.message.handle.content and len(commands) == 0
         view.show_readout(Readout())  # the loop's readout, no message of its own
-        assert "strategy = 'jump'" in view.message.handle.content
+        assert literal("strategy = 'jump'") in view.message.handle.content
         view.show_readout(Readout(message="perturbation: random at t = 1.00 s", message_s=time.perf_counter()))
-        assert "perturbation: random" in view.message.handle.content
+        assert literal("perturbation: random") in view.message.handle.content
         old = time.perf_counter() - MESSAGE_HOLD_S - 1.0
         view.message.loop, view.message.page = (view.message.loop[0], old), (view.message.page[0], old)
         view.show_readout(Readout())
@@ -123,3 +124,11 @@ def test_symmetry_readout_uses_the_papers_symbols():
     trot = SimpleNamespace(stable=True, lags=GAIT_SYMMETRIES["trot"].lags)
     assert symmetry_text(trot) == "H = D₂(k, ω²), K = Z₂(k), H/K = Z₂(ω²)"
     assert symmetry_text(SimpleNamespace(stable=False, lags=GAIT_SYMMETRIES["trot"].lags)) == "-"
+
+
+def test_lags_are_printed_in_zero_to_one_cycles():
+    """Bound's lags measured as 0.998, 0.501, 0.499 read "0.00, 0.50, 0.50" (issue 12)."""
+    from app.readout import Readout, lag_text, readout_markdown
+
+    assert [lag_text(v) for v in (0.998, 0.501, 0.499, 1.0, -0.001, 0.25)] == ["0.00", "0.50", "0.50", "0.00", "0.00", "0.25"]
+    assert "(lags 0.00, 0.50, 0.50;" in readout_markdown(Readout(lags=(0.998, 0.501, 0.499)))

@@ -167,3 +167,26 @@ def test_kick_hip_moves_only_the_hip_neurons_x():
     kicked = kick_hip(batch, 0.1)
     assert np.array_equal(batch, np.repeat(before, 3, axis=0))  # pure: the input is not changed
     assert np.allclose(kicked[:, 0, :4], batch[:, 0, :4] + 0.1)
+
+
+def test_recorded_f_x1_is_the_exact_rule_at_each_sample_and_leaves_x_unchanged():
+    """advance(record_f_x1=True): x as without it, bit for bit, and a ninth column equal to
+    F(x1) of the state there (Appendix C, eq. Function_neuron1; dx1/dt from the vector field),
+    through a Power Pair pulse (bound -> trot) as well."""
+    from cpg.constants import DEFAULT_DT_S
+    from cpg.plans import f_of_state
+
+    with_f, plain, probe = LiveNetwork("bound"), LiveNetwork("bound"), LiveNetwork("bound")
+    for net in (with_f, plain, probe):
+        net.advance(8.0, record_every=100)
+        net.command("trot")
+    t, xf = with_f.advance(0.6, record_every=10, record_f_x1=True)
+    _, x = plain.advance(0.6, record_every=10)
+    assert xf.shape == (len(t), 9) and np.array_equal(xf[:, :8], x)
+    expected = []
+    for _ in range(len(t)):
+        probe.advance(10 * DEFAULT_DT_S, record_every=1000)
+        expected.append(f_of_state(probe.stepper.state, probe.stepper.params, probe.t_s)[0])
+    mismatch = np.abs(xf[:, 8] - np.array(expected))
+    assert np.mean(mismatch < 1e-12) > 0.99  # fastmath may flip the sign only where dx1/dt ~ 0
+    assert with_f.status_text() == plain.status_text()
