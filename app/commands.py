@@ -153,6 +153,11 @@ class Transition:
 
 
 @dataclass(frozen=True)
+class CancelTransition:
+    """Abort a transition waiting for its window or a Power Pair pulse in progress."""
+
+
+@dataclass(frozen=True)
 class SetLayers:
     """New MLR parameters of the hip and knee layers (Table "gait parameter")."""
 
@@ -277,7 +282,7 @@ def ask(commands: "Commands", question):
 
 
 COMMAND_TYPES = (
-    Transition, SetLayers, SetCouplings, Play, Pause, Step, Reset, SetSpeed, Perturb,
+    Transition, CancelTransition, SetLayers, SetCouplings, Play, Pause, Step, Reset, SetSpeed, Perturb,
     SetMapping, SetAutoReset, SetPulseCurve, ExportRun,
 )
 

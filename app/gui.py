@@ -77,7 +77,8 @@ class DashboardView:
 
     def _wire(self) -> None:
         g, n, r, e = self.gait_tab, self.network_tab, self.run_tab, self.export_tab
-        g.buttons.on_click(lambda ev: self._put(lambda: self.transition_command(ev.target.value)))
+        g.buttons.on_click(self._on_gait)
+        g.cancel.on_click(lambda _: self._put(cmd.CancelTransition))
         g.pair_target.on_update(lambda _: self.fill_pair_defaults(force=True))
         g.pulse_curve.on_update(lambda _: self._put(lambda: cmd.SetPulseCurve(g.pulse_curve.value)))
         for slider in [h for layer in n.layer_sliders.values() for h in layer.values()]:
@@ -117,6 +118,18 @@ class DashboardView:
             if event.client is not None:
                 self._put(command_factory)
         return callback
+
+    def _on_gait(self, event) -> None:
+        """A target button: the pulse and window fields always show the pair that runs."""
+        target, g = event.target.value, self.gait_tab
+        if target != g.pair_target.value:
+            if g.use_edited.value:
+                self.say(f"Input rejected: the edited parameters are for {self.last_gait()} -> {g.pair_target.value}, "
+                         f"not -> {target}; choose it under \"Parameters for target\" or untick \"Use edited parameters\"")
+                return
+            if target in g.pair_target.options:
+                g.pair_target.value = target  # fills the fields with Appendix C's values for the pair
+        self._put(lambda: self.transition_command(target))
 
     def transition_command(self, target: str) -> cmd.Transition:
         """What a click on ``target`` commands: the strategy chosen, with the edited pulse and
@@ -285,19 +298,8 @@ class DashboardView:
     def show_pose(self, state, robot_rows) -> None:
         self.scene.show_pose(state, robot_rows)
 
-    def show_plots(self, network_rows, robot_rows, marks) -> None:
-        fallback = self._chosen_window() if marks.window is None else (0.0, 0.0)
-        self.plots.show(network_rows, robot_rows, marks, self.plot_window_s, fallback)
-
-    def _chosen_window(self) -> tuple[float, float]:
-        """Successful interval of the pair (current gait -> "Parameters for target") when no
-        transition was commanded yet; (0, 0) draws no band (pairs without one)."""
-        try:
-            source, target = self.last_gait(), self.gait_tab.pair_target.value
-            window = plan_for(source, target).window if source != target else None
-        except ValueError:
-            window = None
-        return tuple(window) if window is not None else (0.0, 0.0)
+    def show_plots(self, network_rows, robot_rows, marks, events) -> None:
+        self.plots.show(network_rows, robot_rows, marks, events, self.plot_window_s)
 
     def show_readout(self, r: Readout) -> None:
         """Readout text, message and (when they changed) the sliders, from a snapshot."""

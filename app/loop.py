@@ -15,7 +15,7 @@ import time
 import traceback
 import numpy as np
 
-from cpg.constants import Couplings
+from cpg.constants import PULSE_STRATEGIES, Couplings
 from cpg.perturbations import HipPerturbations
 from cpg.plans import plan_for
 from robots.sim import Go1Simulation
@@ -187,8 +187,17 @@ class SimulationLoop:
             plan = plan_for(source, c.target, c.strategy, c.pulse, c.window)
         net.command(c.target, plan)
         used = net.plan if net.plan is not None else plan_for(source, c.target)
-        self.handover.marks = Marks(command_s=net.t_s, window=used.window, target=c.target)
+        pulse = used.pulse if used.strategy in PULSE_STRATEGIES else None
+        self.handover.marks = Marks(command_s=net.t_s, window=used.window, target=c.target, pulse=pulse)
+        self.recording.note_event("command", net.t_s)
         self.readout.gait_command = c.target
+
+    @_apply.register
+    def _(self, c: cmd.CancelTransition) -> None:
+        net = self.sim.network
+        if not net.cancel("cancelled from the page"):
+            self.say("no transition to cancel")
+        self.readout.gait_command = net.gait
 
     @_apply.register
     def _(self, c: cmd.SetLayers) -> None:
@@ -224,6 +233,7 @@ class SimulationLoop:
     @_apply.register
     def _(self, c: cmd.Perturb) -> None:
         self.perturbations.start(c.kind, self.sim.network)
+        self.recording.note_event("perturbation", self.sim.t_s)
         self.say(f"perturbation: {c.kind.replace('_', ' ')} at t = {self.sim.t_s:.2f} s")
 
     @_apply.register
@@ -288,11 +298,12 @@ class SimulationLoop:
         if not np.all(np.isfinite(x)):
             raise FloatingPointError(f"network state is not finite at t = {self.sim.t_s:.3f} s: x = {x}")
         self.handover.state = self.recording.record_robot(self.sim)
-        self.marks.note_execution(net.events)
+        if self.marks.note_execution(net.events):
+            self.recording.note_event("execution", self.marks.execute_s)
 
     # -------------------------------------------------------------- reading
     def _classify(self) -> None:
-        classify_into(self.readout, self.recording.network_rows.last(CLASSIFY_SPAN_S))
+        classify_into(self.readout, self.recording.network_rows.last(CLASSIFY_SPAN_S), self.marks.settling())
 
     def _check_fall(self) -> None:
         if not self.sim.fallen():

@@ -8,6 +8,7 @@ import numpy as np
 import viser
 
 from cpg.constants import LEG_OF_PAIR
+from cpg.pulse import pulse_envelope
 
 from .layout import FOOTFALL_ROWS, LEG_COLOURS
 
@@ -33,6 +34,31 @@ def _finite(a: np.ndarray, fill: float = 0.0) -> np.ndarray:
     """uPlot reads NaN as a number (and a band with NaN fills everything): no NaN is sent.
     float32 halves the payload; the plots cannot show more digits."""
     return np.where(np.isfinite(a), a, fill).astype(np.float32)
+
+
+MARK_COLOURS = {"command": "#9467bd", "execution": "#ff7f0e", "perturbation": "#17becf"}
+"""One series per app.record.EVENT_KINDS on the F(x1) plot."""
+F_TOP = 2.0
+"""F(x1) lies in [0, 2]: marks and the pulse's peak reach the top of the plot."""
+
+
+def mark_series(t: np.ndarray, events) -> list[np.ndarray]:
+    """Per kind of MARK_COLOURS: F_TOP at the sample nearest each event inside t, else 0."""
+    out = [np.zeros_like(t) for _ in MARK_COLOURS]
+    kinds = tuple(MARK_COLOURS)
+    for kind, when in events:
+        if t[0] <= when <= t[-1]:
+            out[kinds.index(kind)][int(np.argmin(np.abs(t - when)))] = F_TOP
+    return out
+
+
+def pulse_series(t: np.ndarray, marks) -> np.ndarray:
+    """The shape of the running or last Power Pair pulse (cpg.pulse.pulse_envelope), 0 to F_TOP."""
+    if marks.pulse is None or marks.execute_s is None:
+        return np.zeros_like(t)
+    p = marks.pulse
+    shape = pulse_envelope(t.astype(float) - marks.execute_s, p.duration_s, p.rise_fraction, p.fall_fraction, p.curve)
+    return (F_TOP * shape).astype(np.float32)
 
 
 def _series(label: str, colour: str, width: float = 1.5, **extra) -> dict:
@@ -61,13 +87,14 @@ class LivePlots:
             scales={"x": {"time": False}}, title="knee neurons x5-x8", aspect=3.0, padding=PLOT_PADDING_PX,
         )
         self.plot_f = gui.add_uplot(
-            (t, z, z, z, z),
+            (t,) + (z,) * (3 + len(MARK_COLOURS) + 1),
             (
                 {"label": "t (s)"},
                 _series("F(x1)", "#333333"),
                 _series("window high", "rgba(44,160,44,0.6)", 1.0),
                 _series("window low", "rgba(44,160,44,0.6)", 1.0),
-                _series("command / execution", "#9467bd", 1.0),
+                *(_series(kind, colour, 1.5) for kind, colour in MARK_COLOURS.items()),
+                _series("pulse (top: R_P f)", "#d62728", 1.5),
             ),
             bands=({"series": (2, 3), "fill": "rgba(44,160,44,0.25)"},),
             scales={"x": {"time": False}, "y": {"auto": False, "range": (0.0, 2.0)}},
@@ -87,21 +114,20 @@ class LivePlots:
             title="footfalls (raised: stance)", aspect=3.0, padding=PLOT_PADDING_PX,
         )
 
-    def show(self, network_rows, robot_rows, marks, window_s: float, fallback_window: tuple[float, float]) -> None:
-        """The last ``window_s`` of the recordings; the F(x1) band is the transition's window,
-        else ``fallback_window``."""
+    def show(self, network_rows, robot_rows, marks, events, window_s: float) -> None:
+        """The last ``window_s`` of the recordings. The F(x1) plot: the band while a transition
+        waits for its window, a full-height mark at each command, execution and perturbation
+        (``events``: app.record.RunRecording.events), and the Power Pair pulse's shape."""
         rows = _decimate(network_rows.last(window_s))
         if len(rows) < 2:
             return
         t = rows[:, 0].astype(np.float32)
         self.plot_hip.data = (t,) + tuple(_finite(rows[:, 1 + i]) for i in range(4))
         self.plot_knee.data = (t,) + tuple(_finite(rows[:, 5 + i]) for i in range(4))
-        lo, hi = marks.window if marks.window is not None else fallback_window
-        spikes = np.zeros_like(t)
-        for when in (marks.command_s, marks.execute_s):
-            if when is not None and t[0] <= when <= t[-1]:
-                spikes[int(np.argmin(np.abs(t - when)))] = 2.0
-        self.plot_f.data = (t, _finite(rows[:, 9]), np.full_like(t, hi), np.full_like(t, lo), spikes)
+        waiting = marks.window is not None and marks.execute_s is None
+        lo, hi = marks.window if waiting else (0.0, 0.0)
+        self.plot_f.data = (t, _finite(rows[:, 9]), np.full_like(t, hi), np.full_like(t, lo),
+                            *mark_series(t, events), pulse_series(t, marks))
         # x1 against x5: uPlot needs no sorting when the x scale has a fixed range.
         phase = network_rows.last(min(window_s, 1.5))
         phase = _decimate(phase, PHASE_POINTS)

@@ -31,7 +31,8 @@ class View(Protocol):
 
     def show_pose(self, state: RobotState, robot_rows: RingBuffer) -> None: ...
 
-    def show_plots(self, network_rows: RingBuffer, robot_rows: RingBuffer, marks: Marks) -> None: ...
+    def show_plots(self, network_rows: RingBuffer, robot_rows: RingBuffer, marks: Marks,
+                   events: list[tuple[str, float]]) -> None: ...
 
     def show_readout(self, readout: Readout) -> None: ...
 
@@ -101,7 +102,8 @@ class Publisher:
                     next_plot = max(next_plot + PLOT_EVERY_S, now - PLOT_EVERY_S)
                     newest = h.recording.network_rows.newest_t()
                     if newest is not None and newest != plotted_t:
-                        self.view.show_plots(h.recording.network_rows, h.recording.robot_rows, h.marks)
+                        self.view.show_plots(h.recording.network_rows, h.recording.robot_rows, h.marks,
+                                             list(h.recording.events))
                         plotted_t = newest
                         self.plot_pushes += 1
                         self._timed("plots", now)

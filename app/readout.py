@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from cpg.classify import classify
-from cpg.constants import CHECK_SPAN_S, DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, Couplings, LayerDrive
+from cpg.constants import CHECK_SPAN_S, DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, Couplings, LayerDrive, PowerPairPulse
 from cpg.outcomes import label_at, verdict
 
 from .commands import MAPPING_LABELS, Settings
@@ -80,6 +80,12 @@ class Marks:
     """The classifier's label EARLY_CHECK_S after the switch (None until then)."""
     late: str | None = None
     """The same at LATE_CHECK_S."""
+    pulse: PowerPairPulse | None = None
+    """The Power Pair pulse the transition runs (None: a Switch)."""
+
+    def settling(self) -> bool:
+        """The target's parameters are in effect and the late check has not come yet."""
+        return self.switch_s is not None and self.late is None
 
     def checks_text(self) -> str:
         """The early and late outcome of the last transition, as the readout shows it."""
@@ -92,16 +98,18 @@ class Marks:
             text += f" ({verdict(self.early, self.late, self.target)})"
         return text
 
-    def note_execution(self, events) -> None:
-        """Take the execution time from the network's events (cpg.live.TransitionEvent)."""
+    def note_execution(self, events) -> bool:
+        """Take the execution time from the network's events (cpg.live.TransitionEvent);
+        True when it is found now."""
         if self.command_s is None or self.execute_s is not None:
-            return
+            return False
         for event in reversed(list(events)):
             if event.t_s < self.command_s - 1e-9:
                 break
             if event.kind == "execute":  # cpg.live.EVENT_KINDS
                 self.execute_s = float(event.t_s)
-                return
+                return True
+        return False
 
     def read_checks(self, switch_time_s: float | None, network_rows, rate_hz: float) -> None:
         """The early and late labels (cpg.outcomes.label_at) once the recorded rows pass their
@@ -131,13 +139,14 @@ CLASSIFY_SPAN_S = 2.5
 MIN_CLASSIFY_ROWS = 50
 
 
-def classify_into(r: Readout, rows) -> None:
-    """The gait seen in ``rows`` (t, x1..x8, ...), its lags, period and symmetry, into ``r``."""
+def classify_into(r: Readout, rows, settling: bool = False) -> None:
+    """The gait seen in ``rows`` (t, x1..x8, ...), its lags, period and symmetry, into ``r``.
+    ``settling`` (after a switch, before its late check): an unstable rhythm reads "settling"."""
     if len(rows) < MIN_CLASSIFY_ROWS:
         r.reading = "-"
         return
     reading = classify(rows[:, 0], rows[:, 1:5])
-    r.reading = reading.label
+    r.reading = "settling" if settling and not reading.stable else reading.label
     r.lags = tuple(float(v) for v in reading.lags)
     r.period_s = float(reading.period_s)
     r.symmetry = symmetry_text(reading)
@@ -148,7 +157,9 @@ def transition_text(network, marks: Marks, reading: str) -> str:
     status = network.status_text()
     events = list(network.events)
     if events and events[-1].kind == "cancel":
-        return f"cancelled: {events[-1].detail}"
+        return f"cancelled at t = {events[-1].t_s:.2f} s: {events[-1].detail}"
+    if marks.command_s is not None:
+        status += f" (commanded at t = {marks.command_s:.2f} s)"
     if status.startswith("executed") and marks.execute_s is not None:
         checks = marks.checks_text()
         status += f"; {checks}" if checks else f"; gait seen since: {reading}"

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import collections
 import io
 import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from cpg.constants import LEG_OF_PAIR
 from cpg.plans import f_of_x1
 from robots.frames import roll_pitch_yaw_xyzw
 from robots.ring import RingBuffer
@@ -59,9 +61,13 @@ def from_csv(text: str) -> tuple[tuple[str, ...], np.ndarray]:
 NETWORK_COLUMNS = ("t_s",) + tuple(f"x{i}" for i in range(1, 9)) + ("F_x1",)
 ROBOT_COLUMNS = (
     ("t_s", "base_x_m", "base_y_m", "base_z_m", "roll_rad", "pitch_rad", "yaw_rad", "forward_speed_m_per_s")
-    + tuple(f"foot{k}_{a}_m" for k in range(1, 5) for a in "xyz")
-    + tuple(f"contact{k}" for k in range(1, 5))
+    + tuple(f"foot_{leg}_{a}_m" for leg in LEG_OF_PAIR for a in "xyz")
+    + tuple(f"contact_{leg}" for leg in LEG_OF_PAIR)
 )
+"""Feet and contacts by the paper's leg names, in the order of neuron pairs (1,5)..(4,8)."""
+EVENT_KINDS = ("command", "execution", "perturbation")
+"""Marks of the CSV export: 1 in the row of the first sample at or after the event, else 0."""
+MAX_EVENTS = 1000
 SPEED_WINDOW_S = 0.5
 """The readout's forward speed is the mean over this much simulated time."""
 NETWORK_RATE_HZ = 500.0
@@ -77,13 +83,16 @@ class RunRecording:
     def __init__(self):
         self.network_rows = RingBuffer(NETWORK_COLUMNS, NETWORK_CAPACITY)
         self.robot_rows = RingBuffer(ROBOT_COLUMNS, ROBOT_CAPACITY)
-        self.previous_run: tuple[np.ndarray, np.ndarray] | None = None  # rows before the last reset
+        self.events: collections.deque = collections.deque(maxlen=MAX_EVENTS)
+        """(kind in EVENT_KINDS, t_s) of this run."""
+        self.previous_run: tuple[np.ndarray, np.ndarray, list] | None = None  # rows and events before the last reset
         self._last_net_t = -math.inf
 
     def start_over(self) -> None:
         """A reset: the rows so far become the previous run (if any), the buffers empty."""
         if len(self.network_rows) > 1:
-            self.previous_run = (self.network_rows.snapshot(), self.robot_rows.snapshot())
+            self.previous_run = (self.network_rows.snapshot(), self.robot_rows.snapshot(), list(self.events))
+        self.events.clear()
         self.network_rows.clear()
         self.robot_rows.clear()
         self._last_net_t = -math.inf
@@ -105,6 +114,12 @@ class RunRecording:
             if len(rows):
                 self.network_rows.append(rows)
             self._last_net_t = float(t[-1])
+
+    def note_event(self, kind: str, t_s: float) -> None:
+        """A command, an execution or a perturbation at simulated time t_s (for plots and export)."""
+        if kind not in EVENT_KINDS:
+            raise ValueError(f"event {kind!r}: allowed are {', '.join(EVENT_KINDS)}")
+        self.events.append((kind, float(t_s)))
 
     def record_robot(self, sim: Go1Simulation) -> RobotState:
         """One robot row from the simulation now; returns the state it was read from."""
@@ -128,7 +143,7 @@ class RunRecording:
         if previous:
             if self.previous_run is None:
                 raise ValueError("no run before a reset to export yet")
-            net, robot = self.previous_run
+            net, robot, events = self.previous_run
             if len(net):
                 net = net[net[:, 0] >= net[-1, 0] - span_s]
             if len(robot):
@@ -136,4 +151,18 @@ class RunRecording:
         else:
             net = self.network_rows.last(span_s)
             robot = self.robot_rows.last(span_s)
-        return to_csv(NETWORK_COLUMNS + ROBOT_COLUMNS[1:], merge_on_time(net, robot))
+            events = list(self.events)
+        if len(robot):  # no neuron row before the first robot row: its robot columns would be NaN
+            net = net[net[:, 0] >= robot[0, 0] - 1e-9]
+        rows = np.concatenate([merge_on_time(net, robot), event_columns(net[:, 0], events)], axis=1)
+        return to_csv(NETWORK_COLUMNS + ROBOT_COLUMNS[1:] + EVENT_KINDS, rows)
+
+
+def event_columns(t_s: np.ndarray, events: list[tuple[str, float]]) -> np.ndarray:
+    """One 0/1 column per EVENT_KINDS: 1 in the first row at or after each event's time."""
+    out = np.zeros((len(t_s), len(EVENT_KINDS)))
+    for kind, when in events:
+        row = int(np.searchsorted(t_s, when - 1e-9))
+        if row < len(t_s):
+            out[row, EVENT_KINDS.index(kind)] = 1.0
+    return out

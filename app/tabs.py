@@ -60,6 +60,7 @@ def mapping_key(label: str) -> str:
 class GaitTab:
     icons: viser.GuiHtmlHandle
     buttons: viser.GuiButtonGroupHandle
+    cancel: viser.GuiButtonHandle
     strategy: viser.GuiDropdownHandle
     use_edited: viser.GuiCheckboxHandle
     pair_target: viser.GuiDropdownHandle
@@ -95,6 +96,8 @@ class GaitTab:
 def build_gait_tab(gui: viser.GuiApi, s: cmd.Settings) -> GaitTab:
     icons = gui.add_html(gait_icons_html())
     buttons = gui.add_button_group("Target gait", GAIT_NAMES)
+    cancel = gui.add_button("Cancel transition", icon=viser.Icon.X,
+                            hint="abort a transition waiting for its F(x1) window or a Power Pair pulse in progress")
     strategy = gui.add_dropdown("Strategy", tuple(STRATEGY_TEXT[k] for k in cmd.STRATEGY_CHOICES),
                                 initial_value=STRATEGY_TEXT[s.strategy])
     use_edited = gui.add_checkbox("Use edited parameters", False)
@@ -115,7 +118,7 @@ def build_gait_tab(gui: viser.GuiApi, s: cmd.Settings) -> GaitTab:
         window_hi = gui.add_number("to", WINDOW_LIMITS[1], min=WINDOW_LIMITS[0], max=WINDOW_LIMITS[1], step=0.001)
     with gui.add_folder("Help", expand_by_default=False):
         gui.add_markdown(help_text("gait"))
-    return GaitTab(icons, buttons, strategy, use_edited, pair_target, pulse_inputs, pulse_neurons,
+    return GaitTab(icons, buttons, cancel, strategy, use_edited, pair_target, pulse_inputs, pulse_neurons,
                    pulse_curve, window_lo, window_hi)
 
 

@@ -272,13 +272,22 @@ class LiveNetwork:
         for name, value in (("hip", hip), ("knee", knee)):
             if value is not None and not isinstance(value, LayerDrive):
                 raise ValueError(f"{name} {value!r}: give a cpg.constants.LayerDrive")
-        if self.status != "idle":
-            self.status = "idle"
-            self._queued = None
-            self._event("cancel", "MLR parameters edited")
+        self.cancel("MLR parameters edited")
         self.hip = hip if hip is not None else self.hip
         self.knee = knee if knee is not None else self.knee
         self.stepper.set_params(self._params(self.hip, self.knee))
+
+    def cancel(self, reason: str = "cancelled by a command") -> bool:
+        """Abort a pending wait or a pulse in progress (event "cancel", with ``reason``): the
+        gait in effect keeps its parameters, a pulse's stimulated f^h return to them now.
+        A command held during the pulse is dropped. False (and no event) when idle."""
+        if self.status == "idle":
+            return False
+        self.status = "idle"
+        self._queued = None
+        self.stepper.set_params(self._params(self.hip, self.knee))
+        self._event("cancel", f"{reason}; staying in {self.gait}")
+        return True
 
     def kick_hip(self, dx) -> None:
         """Add dx (scalar or (4,)) to x of the hip neurons 1-4 now (cpg.network.kick_hip); a

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 
 import numba
+import numpy as np
 
 from .constants import AUTHORS_PULSE_RESOLUTION_S, PULSE_CURVES, check_pulse_curve
 
@@ -61,3 +62,11 @@ def pulse_drive(tau_s, duration_s, rise_fraction, fall_fraction, start_drive, pe
     if tau_s < fall_start_s:
         return peak_drive
     return peak_drive - (peak_drive - end_drive) * _progress(min(tau_s - fall_start_s, fall_s), fall_s, code)
+
+
+def pulse_envelope(tau_s, duration_s: float, rise_fraction: float, fall_fraction: float, curve: str):
+    """The pulse's shape at tau_s after its start: 0 off, 1 at the peak R_P f (the rise and fall
+    of :func:`pulse_drive` from 0 to 1 and back to 0); 0 outside [0, duration_s). For plots."""
+    tau = np.asarray(tau_s, float)
+    shape = pulse_drive(tau, duration_s, rise_fraction, fall_fraction, 0.0, 1.0, 0.0, curve_code(curve))
+    return np.where((tau >= 0.0) & (tau < duration_s), shape, 0.0)

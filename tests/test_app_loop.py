@@ -76,6 +76,36 @@ def test_wait_transition_marks_command_and_execution(loop):
     rows = loop.network_rows.snapshot()
     at = np.argmin(np.abs(rows[:, 0] - loop.marks.execute_s))
     assert 1.50 <= rows[at, 9] <= 1.72  # F(x1) recorded at the execution lies in the window
+    assert [k for k, _ in loop.recording.events] == ["command", "execution"]
+    assert "(commanded at t = " in loop._update_readout().transition
+    columns, exported = from_csv(loop.recording.export_csv(5.0))
+    for kind, when in loop.recording.events:  # one mark each, in the first row at or after it
+        marked = exported[exported[:, columns.index(kind)] == 1.0, 0]
+        assert len(marked) == 1 and 0.0 <= marked[0] - when < 0.0021
+    assert not np.isnan(exported).any()  # no neuron row before the first robot row
+
+
+def test_a_waiting_transition_and_a_pulse_can_be_cancelled_from_the_page(loop):
+    net = loop.sim.network
+    for _ in range(4):
+        loop.advance_for_wall(0.25)
+    loop.commands.put(cmd.CancelTransition())
+    loop.apply_commands()
+    assert loop.readout.message == "no transition to cancel"
+    loop.commands.put(cmd.Transition("trot", "wait_switch", window=(1.99, 2.0)))  # F(x1) hardly gets there
+    loop.apply_commands()
+    assert net.status == "waiting" and loop.readout.gait_command == "trot"
+    loop.commands.put(cmd.CancelTransition())
+    loop.apply_commands()
+    assert net.status == "idle" and net.gait == "walk" and loop.readout.gait_command == "walk"
+    assert loop._update_readout().transition.startswith("cancelled at t = ")
+    loop.commands.put(cmd.Transition("trot", "power_pair"))  # a pulse of 0.1 s (Appendix C's T_P) starts now
+    loop.apply_commands()
+    assert net.status == "pulse" and loop.marks.pulse is not None
+    loop.commands.put(cmd.CancelTransition())
+    loop.apply_commands()
+    assert net.status == "idle" and net.gait == "walk" and net.hip == GAITS["walk"].hip
+    assert net.stepper.params.pulse_duration_s[0] == 0.0  # the stimulated f^h are back to walk's
 
 
 def test_transition_reports_its_early_and_late_outcome_and_the_pulse_curve_reaches_the_network():
@@ -162,7 +192,7 @@ def test_export_round_trip(loop, tmp_path):
         loop.advance_for_wall(0.25)
     columns, rows = from_csv(loop.recording.export_csv(1.0))
     assert columns[:10] == ("t_s",) + tuple(f"x{i}" for i in range(1, 9)) + ("F_x1",)
-    assert "base_x_m" in columns and "contact4" in columns
+    assert "base_x_m" in columns and "foot_LH_x_m" in columns and "contact_LF" in columns
     assert 450 <= len(rows) <= 502  # 1 s at 500 Hz
     assert np.all(np.diff(rows[:, 0]) > 0)
     assert np.allclose(rows[-1, 1:9], loop.sim.network.x, atol=1e-5)
