@@ -18,7 +18,6 @@ from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
 from cpg.constants import (
-    COUPLING_LIMIT,
     DEFAULT_PULSE_CURVE,
     GAIT_NAMES,
     GAITS,
@@ -40,6 +39,10 @@ assert set(MAPPING_LABELS) == set(MAPPING_NAMES)
 PAPER_STRATEGY = "paper"
 """Strategy choice meaning "the paper's strategy for this pair" (S.1-S.4, Appendix C)."""
 STRATEGY_CHOICES = (PAPER_STRATEGY,) + STRATEGY_NAMES
+COUPLING_RANGE = (-1.0, 1.0)
+"""The couplings alpha..delta the page accepts, the span of its sliders (the paper's values,
+the gamma sweep and the backward walk lie inside; the library accepts up to
+cpg.constants.COUPLING_LIMIT)."""
 SPEED_LIMITS = (0.25, 4.0)
 """Simulation speed relative to real time."""
 PLOT_WINDOW_LIMITS_S = (1.0, 20.0)
@@ -95,7 +98,7 @@ def check_couplings(value: Any) -> Couplings:
     if not isinstance(value, dict) or set(value) != set(COUPLING_FIELDS):
         raise ValueError(f"couplings = {_shown(value)}: give {', '.join(COUPLING_FIELDS)}")
     return Couplings(
-        **{k: _number(k, value[k], -COUPLING_LIMIT, COUPLING_LIMIT) for k in COUPLING_FIELDS}
+        **{k: _number(k, value[k], *COUPLING_RANGE) for k in COUPLING_FIELDS}
     )
 
 

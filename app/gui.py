@@ -9,6 +9,7 @@ by callbacks.
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 
@@ -19,6 +20,7 @@ from cpg.plans import plan_for
 
 from . import commands as cmd
 from .assets import help_text, titlebar
+from .debounce import Debouncer
 from .messages import MessageLine
 from .plots import LivePlots
 from .readout import Readout, readout_markdown, settings_in_force
@@ -47,6 +49,8 @@ class DashboardView:
         self.settings = settings.validate()
         s = self.settings
         self._gui_lock = threading.Lock()
+        self.debounce = Debouncer()
+        self._last_put_s = -math.inf  # a readout taken before this predates the page's last command
         self.plot_window_s = s.plot_window_s
         self.last_readout: Readout | None = None
         server.gui.configure_theme(control_width="large", show_share_button=False, titlebar_content=titlebar())
@@ -87,7 +91,7 @@ class DashboardView:
             slider.on_update(self._on_couplings)
         n.paper_values.on_click(self._on_paper_values)
         r.run_buttons.on_click(self._on_run)
-        r.speed.on_update(self._from_page(lambda: cmd.SetSpeed(r.speed.value)))
+        r.speed.on_update(self._on_speed)
         r.mapping.on_update(self._from_page(lambda: cmd.SetMapping(mapping_key(r.mapping.value))))
         r.perturb.on_click(lambda ev: self._put(lambda: cmd.Perturb(PERTURB_BUTTONS.get(ev.target.value, ev.target.value))))
         r.auto_reset.on_update(self._from_page(lambda: cmd.SetAutoReset(r.auto_reset.value)))
@@ -111,6 +115,8 @@ class DashboardView:
             self.commands.put(command_factory())
         except (ValueError, TypeError) as exc:
             self.say(f"Input rejected: {exc}")
+            return
+        self._last_put_s = time.perf_counter()
 
     def _from_page(self, command_factory):
         """A widget callback that puts a command when the page (not the server) changed it."""
@@ -168,18 +174,51 @@ class DashboardView:
             g.show_window(pp.window)
 
     def _on_layers(self, event) -> None:
-        if event.client is None:
+        if event.client is not None:
+            self.debounce.call("layers", self._apply_layers)
+
+    def _apply_layers(self) -> None:
+        """The MLR sliders as they settled; a rejected value: the values in force, shown again."""
+        try:
+            hip, knee = self.network_tab.layers()
+        except ValueError as exc:
+            self.say(f"Input rejected: {exc}")
+            self._show_network(*self._network_shown)
             return
-        hip, knee = self.network_tab.layers()
+        if (hip, knee) == self._network_shown[:2]:
+            return  # the page repeats a value it settled on (a field and its slider): nothing new
         self._network_shown = (hip, knee, self._network_shown[2])
         self._put(lambda: cmd.SetLayers(hip, knee))
 
     def _on_couplings(self, event) -> None:
-        if event.client is None:
+        if event.client is not None:
+            self.debounce.call("couplings", self._apply_couplings)
+
+    def _apply_couplings(self) -> None:
+        try:
+            couplings = self.network_tab.couplings()
+        except ValueError as exc:
+            self.say(f"Input rejected: {exc}")
+            self._show_network(*self._network_shown)
             return
-        couplings = self.network_tab.couplings()
+        if couplings == self._network_shown[2]:
+            return
         self._network_shown = self._network_shown[:2] + (couplings,)
         self._put(lambda: cmd.SetCouplings(couplings))
+
+    def _on_speed(self, event) -> None:
+        if event.client is not None:
+            self.debounce.call("speed", self._apply_speed)
+
+    def _apply_speed(self) -> None:
+        speed = self.run_tab.speed
+        try:
+            self.commands.put(cmd.SetSpeed(speed.value))
+        except ValueError as exc:
+            self.say(f"Input rejected: {exc}")
+            speed.value = float(self.last_readout.speed if self.last_readout is not None else self.settings.speed)
+            return
+        self._last_put_s = time.perf_counter()
 
     def _on_paper_values(self, event) -> None:
         gait = self.last_gait()
@@ -247,6 +286,7 @@ class DashboardView:
                         cmd.SetSpeed(s.speed), cmd.SetMapping(s.mapping), cmd.SetAutoReset(s.auto_reset),
                         cmd.SetPulseCurve(s.pulse_curve)):
             self.commands.put(command)
+        self._last_put_s = time.perf_counter()
         g, r = self.gait_tab, self.run_tab
         with self._gui_lock:
             g.strategy.value = STRATEGY_TEXT[s.strategy]
@@ -310,6 +350,7 @@ class DashboardView:
         self.message.show(r.message, r.message_s)
         # Sliders follow the network (a transition changes the MLR parameters).
         shown = (r.hip, r.knee, r.couplings)
-        if r.hip is not None and len(self.commands) == 0 and shown != self._network_shown:
+        current = r.taken_s > self._last_put_s and len(self.commands) == 0 and not self.debounce.pending
+        if r.hip is not None and current and shown != self._network_shown:
             self._show_network(*shown)
             self.fill_pair_defaults()

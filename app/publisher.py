@@ -48,6 +48,7 @@ class Handover:
     readout_ready: threading.Event = field(default_factory=threading.Event)
 
     def hand_readout(self, readout: Readout) -> None:
+        readout.taken_s = time.perf_counter()
         self.readout = readout.copy()
         self.readout_ready.set()
 

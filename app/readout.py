@@ -59,6 +59,9 @@ class Readout:
     couplings: Couplings | None = None
     pulse_curve: str = DEFAULT_PULSE_CURVE
     auto_reset: bool = True
+    taken_s: float = -math.inf
+    """perf_counter time the loop took this snapshot (the view ignores snapshots older than
+    its last command when it moves its sliders)."""
 
     def copy(self) -> "Readout":
         """A copy for the publisher thread (the fields are immutable values)."""

@@ -136,7 +136,8 @@ def _paper_hint(layer: str, key: str) -> str:
 
 def _set_clipped(handle, value: float) -> None:
     v = float(np.clip(value, handle.min, handle.max))
-    if abs(handle.value - v) > 1e-9:
+    shown = handle.value
+    if not isinstance(shown, (int, float)) or not abs(shown - v) <= 1e-9:  # also after a blank or NaN field
         handle.value = v
 
 
@@ -179,8 +180,9 @@ def build_network_tab(gui: viser.GuiApi, s: cmd.Settings) -> NetworkTab:
     with gui.add_folder("Couplings"):
         coupling_sliders = {
             k: gui.add_slider(
-                k, min=-1.0, max=1.0, step=0.01, initial_value=float(getattr(s.couplings, k)),
-                marks=(-1.0, getattr(paper, k), 0.0, 1.0),
+                k, min=cmd.COUPLING_RANGE[0], max=cmd.COUPLING_RANGE[1], step=0.01,
+                initial_value=float(getattr(s.couplings, k)),
+                marks=(cmd.COUPLING_RANGE[0], getattr(paper, k), 0.0, cmd.COUPLING_RANGE[1]),
                 hint=f"paper: {k} = {getattr(paper, k):g} (Table \"network parameter\"); "
                      "ticks at -1, the paper's value, 0 and 1",
             )

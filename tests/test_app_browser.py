@@ -138,7 +138,7 @@ def test_dashboard_in_chromium(live, page, tmp_path):
     page.keyboard.press("End")
     _wait(lambda: loop.sim.network.couplings.gamma == 1.0, 30, "gamma = +1 in the network")
     applied = [a for _, a, name in list(loop.applied_log) if name == "SetCouplings" and a >= t_key]
-    assert applied, "the slider's change reached the network without a SetCouplings command"
+    assert applied, ("the slider's change reached the network without a SetCouplings command", t_key, list(loop.applied_log)[-6:])
     slider_latency_s = applied[0] - t_key
     t_changed = loop.sim.t_s
     _wait(lambda: loop.network_rows.last(0.0)[-1, 0] > t_changed + 2.0, 60, "2 s of new network")
@@ -269,3 +269,22 @@ def test_uploaded_text_is_shown_literally_and_fetches_nothing(live, page):
         assert hits == []
     finally:
         server.shutdown()
+
+
+@pytest.mark.browser
+def test_typing_a_number_applies_the_value_typed_not_each_keystroke(live, page):
+    """Typing 45 into f^h's field reports 4, then 45: one SetLayers command, with 45, once
+    the field is quiet (app.debounce); f^h = 4 is never applied."""
+    dashboard, _, _ = live
+    loop = dashboard.loop
+    page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
+    field = page.locator("xpath=//label[normalize-space()='fʰ']/ancestor::div[contains(@class,'mantine-Flex-root')][1]"
+                         "//input[contains(@class,'NumberInput-input')]").first
+    field.click(force=True, timeout=60_000)
+    field.press("Control+a")
+    t_key = time.perf_counter()
+    field.press_sequentially("45", delay=150)  # less than app.debounce.SETTLE_S between keys
+    _wait(lambda: loop.sim.network.hip.drive == 45.0, 30, "f^h = 45 in the network")
+    time.sleep(1.0)
+    applied = [name for _, a, name in list(loop.applied_log) if a >= t_key and name == "SetLayers"]
+    assert applied == ["SetLayers"] and loop.sim.network.hip.drive == 45.0
