@@ -18,16 +18,18 @@ from typing import Any
 
 from cpg.constants import (
     COUPLING_LIMIT,
-    DEFAULT_PULSE_CURVE,
     GAIT_NAMES,
     GAITS,
     HIP_NEURONS,
     LAYER_LIMITS,
+    Couplings,
+    LayerDrive,
+)
+from cpg.strategies import (
+    DEFAULT_PULSE_CURVE,
     PULSE_CURVES,
     PULSE_LIMITS,
     STRATEGY_NAMES,
-    Couplings,
-    LayerDrive,
     PowerPairPulse,
 )
 from robots.constants import MAPPING_NAMES

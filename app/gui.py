@@ -23,14 +23,16 @@ from cpg.constants import (
     GAIT_NAMES,
     GAIT_SYMMETRIES,
     HIP_NEURONS,
-    PULSE_STRATEGIES,
-    WAITING_STRATEGIES,
     GAITS,
     LAYER_LIMITS,
+    Couplings,
+)
+from cpg.strategies import (
+    PULSE_STRATEGIES,
+    WAITING_STRATEGIES,
     PULSE_CURVES,
     PULSE_LIMITS,
     STRATEGY_LABELS,
-    Couplings,
 )
 from cpg.plans import DEFAULT_PULSE, plan_for
 

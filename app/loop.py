@@ -30,7 +30,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from cpg.constants import CHECK_SPAN_S, EARLY_CHECK_S, LATE_CHECK_S, PERTURBATIONS, Couplings, LayerDrive
+from cpg.constants import PERTURBATIONS, Couplings, LayerDrive
+from cpg.strategies import CHECK_SPAN_S, EARLY_CHECK_S, LATE_CHECK_S
 from cpg.outcomes import label_at, verdict
 from cpg.plans import plan_for
 

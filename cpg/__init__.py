@@ -1,6 +1,6 @@
 """The eight-neuron CPG of Liu et al. as a pure numerical library.
 
-Layers, bottom up: ``constants`` (every number of the paper), ``network`` (the vector
+Layers, bottom up: ``constants`` and ``strategies`` (every number of the paper), ``network`` (the vector
 field), ``integrate`` (RK4: numpy reference and compiled batched kernel), ``stream`` and
 ``live`` (one network advanced span by span, with gait commands), ``classify`` (gait
 labels from traces), ``transitions`` (the four strategies), ``symmetry`` (H, K, H/K),
@@ -12,15 +12,17 @@ from .constants import (
     GAIT_NAMES,
     GAIT_SYMMETRIES,
     GAITS,
-    PAPER_TRANSITIONS,
-    STRATEGY_NAMES,
-    TRANSITION_PAIRS,
     Couplings,
     GaitParams,
     LayerDrive,
+    initial_state,
+)
+from .strategies import (
+    PAPER_TRANSITIONS,
+    STRATEGY_NAMES,
+    TRANSITION_PAIRS,
     PowerPairPulse,
     TransitionPlan,
-    initial_state,
 )
 from .integrate import NonFiniteStateError, integrate, integrate_reference, rk4_step, simulate
 from .live import LiveNetwork

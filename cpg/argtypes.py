@@ -10,7 +10,8 @@ from __future__ import annotations
 import argparse
 import math
 
-from .constants import GAIT_NAMES, MAX_DT_S, TRANSITION_PAIRS
+from .constants import GAIT_NAMES, MAX_DT_S
+from .strategies import TRANSITION_PAIRS
 
 
 class OneLineParser(argparse.ArgumentParser):

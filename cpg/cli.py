@@ -16,20 +16,22 @@ import numpy as np
 
 from .argtypes import OneLineParser, count, dt, non_negative, number, pair, positive
 from .constants import (
-    COMMAND_START_S,
     COUPLING_LIMIT,
     DEFAULT_DT_S,
+    GAIT_NAMES,
+    MAX_DT_S,
+    Couplings,
+)
+from .strategies import (
+    COMMAND_START_S,
     DEFAULT_PULSE_CURVE,
     EARLY_CHECK_S,
     LATE_CHECK_S,
     PULSE_CURVES,
-    GAIT_NAMES,
-    MAX_DT_S,
     NO_WAIT_STRATEGIES,
     PAPER_TRANSITIONS,
     STRATEGY_NAMES,
     TRANSITION_PAIRS,
-    Couplings,
 )
 
 CSV_HEADER = "t," + ",".join(f"x{i}" for i in range(1, 9))

@@ -19,12 +19,14 @@ import numpy as np
 from .constants import (
     DEFAULT_DT_S,
     GAITS,
-    WAITING_STRATEGIES,
-    DEFAULT_PULSE_CURVE,
     Couplings,
     LayerDrive,
-    TransitionPlan,
     check_gait,
+)
+from .strategies import (
+    WAITING_STRATEGIES,
+    DEFAULT_PULSE_CURVE,
+    TransitionPlan,
     check_pulse_curve,
 )
 from .network import coupling_weights, gait_params, kick_hip, layer_params
@@ -133,7 +135,7 @@ class LiveNetwork:
     @property
     def pulse_curve(self) -> str:
         """Edges of the Power Pair pulses of the plans this network makes itself (commands
-        without a plan), one of :data:`cpg.constants.PULSE_CURVES`; a plan given to
+        without a plan), one of :data:`cpg.strategies.PULSE_CURVES`; a plan given to
         :meth:`command` keeps its own."""
         return self._pulse_curve
 
@@ -174,7 +176,7 @@ class LiveNetwork:
         check_gait(target)
         if plan is not None:
             if not isinstance(plan, TransitionPlan):
-                raise ValueError(f"plan {plan!r}: give a cpg.constants.TransitionPlan or None")
+                raise ValueError(f"plan {plan!r}: give a cpg.strategies.TransitionPlan or None")
             if plan.target != target:
                 raise ValueError(f"plan is for target {plan.target!r}, not {target!r}")
         if self.status == "pulse":

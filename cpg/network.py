@@ -14,7 +14,6 @@ import numpy as np
 
 from .constants import (
     BOTTOM_RING,
-    DEFAULT_PULSE_CURVE,
     GAITS,
     HIP_NEURONS,
     N_NEURONS,
@@ -23,10 +22,10 @@ from .constants import (
     Couplings,
     GaitParams,
     LayerDrive,
-    PowerPairPulse,
     SteinConstants,
     check_gait,
 )
+from .strategies import DEFAULT_PULSE_CURVE, PowerPairPulse
 from .pulse import curve_code, pulse_drive
 
 STEIN = SteinConstants()

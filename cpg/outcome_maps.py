@@ -13,11 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constants import (
+from .constants import check_gait
+from .strategies import (
     COMMAND_START_S,
     NO_WAIT_STRATEGIES,
     PAPER_TRANSITIONS,
-    check_gait,
 )
 from .integrate import Progress
 from .windows import FInterval, best_window, successful_intervals

@@ -8,7 +8,7 @@ from typing import Sequence
 import numpy as np
 
 from .classify import UNSTABLE, classify_batch
-from .constants import CHECK_SPAN_S
+from .strategies import CHECK_SPAN_S
 
 SETTLING = "settling"
 """Verdict of a trial that reads "unstable" at the early check and the target at the late one."""

@@ -34,19 +34,21 @@ from typing import Sequence
 import numpy as np
 
 from .constants import (
-    COMMAND_START_S,
     DEFAULT_DT_S,
     GAIT_SYMMETRIES,
     GAITS,
     HIP_NEURONS,
+    Couplings,
+    check_gait,
+)
+from .strategies import (
+    COMMAND_START_S,
     PAPER_TRANSITIONS,
     PULSE_STRATEGIES,
     STRATEGY_NAMES,
     WAITING_STRATEGIES,
-    Couplings,
     PowerPairPulse,
     TransitionPlan,
-    check_gait,
     check_pulse_curve,
 )
 from .network import NetworkParams, batch_state, gait_params, vector_field, with_pulse
@@ -120,7 +122,7 @@ def plan_for(
     pair's paper pulse if it has one, else :data:`DEFAULT_PULSE_SHAPE` on
     :func:`in_phase_neurons` of the target. Wait strategies without ``window`` use the
     pair's paper window if it has one; otherwise a window must be given. ``pulse_curve``
-    (one of :data:`cpg.constants.PULSE_CURVES`) sets the shape of the pulse's edges when
+    (one of :data:`cpg.strategies.PULSE_CURVES`) sets the shape of the pulse's edges when
     the plan has a pulse, and is ignored when it has none.
     """
     if pulse_curve is not None:

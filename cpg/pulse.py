@@ -7,7 +7,7 @@ kernel (:mod:`cpg._kernel`) calls it on scalars.
 A pulse of length T_P rises over T_R = eta_R T_P from the source f to the peak R_P f,
 holds, and falls over the last T_F = eta_F T_P to the target's f. Both edges follow the
 same progress function p(t, T_edge) from 0 to 1, chosen by the curve
-(:data:`cpg.constants.PULSE_CURVES`):
+(:data:`cpg.strategies.PULSE_CURVES`):
 
 * ``paper_text`` -- p = log10(1 + 9 t / T_edge): eq. (rising edge falling edge) read
   literally (log10 over [1, 10] rising; log_0.1 over [0.1, 1] falling is the same shape
@@ -23,7 +23,7 @@ import math
 
 import numba
 
-from .constants import AUTHORS_PULSE_RESOLUTION_S, PULSE_CURVES, check_pulse_curve
+from .strategies import AUTHORS_PULSE_RESOLUTION_S, PULSE_CURVES, check_pulse_curve
 
 PAPER_TEXT_CODE = 0.0
 AUTHORS_CODE = 1.0

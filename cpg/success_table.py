@@ -12,10 +12,10 @@ from typing import Sequence
 
 import numpy as np
 
-from .constants import (
+from .constants import GAIT_NAMES
+from .strategies import (
     COMMAND_START_S,
     DEFAULT_PULSE_CURVE,
-    GAIT_NAMES,
     LATE_CHECK_S,
     PAPER_TRANSITIONS,
     TRANSITION_PAIRS,

@@ -16,15 +16,17 @@ import numpy as np
 from . import _kernel
 from .classify import GaitReading, classify_batch
 from .constants import (
+    DEFAULT_DT_S,
+    Couplings,
+    initial_state,
+)
+from .strategies import (
     CHECK_SPAN_S,
     COMMAND_START_S,
-    DEFAULT_DT_S,
     EARLY_CHECK_S,
     WAITING_STRATEGIES,
-    Couplings,
     PowerPairPulse,
     TransitionPlan,
-    initial_state,
 )
 from .integrate import check_dt, check_record_every, integrate, integrate_steps
 from .network import batch_state, gait_params

@@ -30,9 +30,11 @@ from cpg.constants import (  # noqa: E402
     GAIT_NAMES,
     GAITS,
     GAMMA_SWEEP_CLAIM,
+    PERTURBATIONS,
+)
+from cpg.strategies import (  # noqa: E402
     LATE_CHECK_S,
     PAPER_TRANSITIONS,
-    PERTURBATIONS,
 )
 from cpg.integrate import simulate  # noqa: E402
 from cpg.network import gait_params  # noqa: E402

@@ -8,7 +8,7 @@ leave the network in bound: only the Power Pair's pulse moves it out of that att
 
 import argparse
 
-from cpg.constants import PAPER_TRANSITIONS, STRATEGY_LABELS, STRATEGY_NAMES
+from cpg.strategies import PAPER_TRANSITIONS, STRATEGY_LABELS, STRATEGY_NAMES
 from cpg.plans import plan_for
 from cpg.transitions import TransitionRun, run_transition
 

@@ -23,10 +23,10 @@ import numpy as np
 from tqdm import tqdm
 
 from cpg.argtypes import parse_pair
-from cpg.constants import (
+from cpg.constants import GAIT_NAMES
+from cpg.strategies import (
     DEFAULT_PULSE_CURVE,
     EARLY_CHECK_S,
-    GAIT_NAMES,
     LATE_CHECK_S,
     TRANSITION_PAIRS,
     check_pulse_curve,

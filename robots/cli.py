@@ -7,7 +7,7 @@ import json
 import sys
 
 from cpg.argtypes import OneLineParser, number, pair_list
-from cpg.constants import DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PULSE_CURVES
+from cpg.strategies import DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PULSE_CURVES
 
 from .constants import GAITS_AND_STAND, MAPPING_NAMES
 

@@ -7,10 +7,10 @@ from dataclasses import asdict, dataclass, field
 
 
 from cpg.classify import classify
-from cpg.constants import (
+from cpg.constants import GAIT_NAMES
+from cpg.strategies import (
     DEFAULT_PULSE_CURVE,
     EARLY_CHECK_S,
-    GAIT_NAMES,
     LATE_CHECK_S,
     PAPER_TRANSITIONS,
     check_pulse_curve,
@@ -44,7 +44,7 @@ class RunResult:
     error: str | None = None
     events: list = field(default_factory=list)
     pulse_curve: str | None = None
-    """Transitions with a Power Pair pulse: its edges (cpg.constants.PULSE_CURVES); else None."""
+    """Transitions with a Power Pair pulse: its edges (cpg.strategies.PULSE_CURVES); else None."""
     switch_time_s: float | None = None
     """Transitions: when the target gait's parameters took effect (None if they never did)."""
     early_gait: str | None = None

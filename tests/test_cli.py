@@ -8,7 +8,8 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 
-from cpg.constants import PAPER_TRANSITIONS, initial_state
+from cpg.constants import initial_state
+from cpg.strategies import PAPER_TRANSITIONS
 from cpg.cli import CSV_HEADER, main, read_csv
 
 

@@ -11,12 +11,14 @@ from cpg.constants import (
     COUPLING_TABLE,
     GAITS,
     INITIAL_STATE_XYZ,
-    PAPER_TRANSITIONS,
-    TRANSITION_PAIRS,
     Couplings,
     LayerDrive,
-    PowerPairPulse,
     initial_state,
+)
+from cpg.strategies import (
+    PAPER_TRANSITIONS,
+    TRANSITION_PAIRS,
+    PowerPairPulse,
 )
 from cpg.network import (
     coupling_structure,

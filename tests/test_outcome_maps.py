@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from cpg.constants import PAPER_TRANSITIONS
+from cpg.strategies import PAPER_TRANSITIONS
 from cpg.outcome_maps import outcome_map
 from cpg.transitions import TransitionRun
 

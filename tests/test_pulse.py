@@ -8,13 +8,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cpg.constants import (
+    GAITS,
+    initial_state,
+)
+from cpg.strategies import (
     AUTHORS_PULSE_RESOLUTION_S,
     DEFAULT_PULSE_CURVE,
-    GAITS,
     PAPER_TRANSITIONS,
     PULSE_CURVES,
     PowerPairPulse,
-    initial_state,
 )
 from cpg.integrate import integrate, integrate_reference
 from cpg.network import effective_drive, gait_params, with_pulse

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from cpg.constants import PAPER_TRANSITIONS
+from cpg.strategies import PAPER_TRANSITIONS
 from cpg.network import gait_params
 from cpg.transitions import TransitionRun
 from cpg.sweeps import (

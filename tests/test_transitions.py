@@ -11,7 +11,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cpg.constants import GAITS, PAPER_TRANSITIONS, STRATEGY_NAMES, TRANSITION_PAIRS, PowerPairPulse, initial_state
+from cpg.constants import GAITS, initial_state
+from cpg.strategies import PAPER_TRANSITIONS, STRATEGY_NAMES, TRANSITION_PAIRS, PowerPairPulse
 from cpg.integrate import integrate, integrate_reference
 from cpg.network import effective_drive, gait_params, vector_field
 from cpg.transitions import (
