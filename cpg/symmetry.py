@@ -1,16 +1,11 @@
-"""Symmetry of the network and of its gaits (section 2, eq. (generator difference), Appendix B).
+"""Spatiotemporal symmetries of a gait (Appendix B, "Symmetry of gait", the H/K theorem).
 
-* :class:`cpg.groups.Permutation` and :func:`cpg.groups.generate_group` -- permutations in the
-  paper's cycle notation and the groups they generate (re-exported here).
-* ``D4`` -- the eight elements of D4 on the hip neurons, from omega = (1324) and
-  k = (13)(24), named as eq. (1): e, omega, omega^2, omega^3, k, k omega, ...
-  (``k omega`` is the product k * omega: apply omega first).
-* :func:`network_automorphisms` -- which of omega, kappa, lambda (and which elements
-  of the group they generate) preserve the weighted coupling graph W.
-* :func:`spatiotemporal_symmetries` -- from a trace of hip neurons 1-4: the set H of
-  (sigma, theta) in D4 x [0, 1) with x_{sigma(i)}(t) = x_i(t + theta T) for all i,
-  its spatial part K (theta = 0) and the cyclic quotient H/K with the phase shift
-  each coset carries.
+From a trace of hip neurons 1-4 (:func:`spatiotemporal_symmetries`) or from ideal lags
+(:func:`symmetries_from_lags`): the set H of (sigma, theta) in D4 x [0, 1) with
+x_{sigma(i)}(t) = x_i(t + theta T) for all i, its spatial part K (theta = 0) and the
+cyclic quotient H/K with the phase shift each coset carries. D4 and its names are in
+:mod:`cpg.d4`, the network's automorphisms in :mod:`cpg.automorphisms`;
+:func:`analyse_gait` puts Table "subgroup" beside both.
 
 Convention check (Appendix B, walk): omega(1/4) with omega(1) = 3 says
 x_3(t) = x_1(t + 1/4), the row of Table "subgroup".
@@ -18,174 +13,23 @@ x_3(t) = x_1(t + 1/4), the row of Table "subgroup".
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 from fractions import Fraction
-from types import MappingProxyType
-from typing import Iterable, Mapping
 
 import numpy as np
 
+from .automorphisms import AutomorphismReport, network_automorphisms
 from .classify import ClassifierSettings, circular_difference, classify
-from .constants import (
-    D4_GENERATORS,
-    EIGHT_NEURON_GENERATORS,
-    GAIT_SYMMETRIES,
-    N_NEURONS,
-    Couplings,
-    GaitSymmetry,
-    check_gait,
-)
+from .constants import GAIT_SYMMETRIES, Couplings, GaitSymmetry, check_gait
+from .d4 import D4, D4_NAMES, d4_name, subgroup_name
+from .groups import Permutation
 from .integrate import simulate
-from .groups import Permutation, generate_group
 from .network import coupling_weights, gait_params
-
-
-# ---------------------------------------------------------------------------
-# D4 on the four hip neurons (section 2, eq. (1))
-
-OMEGA = Permutation.from_cycles(D4_GENERATORS["omega"], 4)
-K_REFLECTION = Permutation.from_cycles(D4_GENERATORS["k"], 4)
-
-D4_NAMES = ("e", "omega", "omega^2", "omega^3", "k", "k omega", "k omega^2", "k omega^3")
-D4: Mapping[str, Permutation] = MappingProxyType(
-    {
-        name: (K_REFLECTION if name.startswith("k") else Permutation.identity(4)) * OMEGA**power
-        for name, power in zip(D4_NAMES, (0, 1, 2, 3, 0, 1, 2, 3))
-    }
-)
-"""The elements of eq. (1), e.g. D4["k omega"] = k * omega = (34)."""
-_D4_NAME_OF = {p: name for name, p in D4.items()}
 
 # Preferred coset representatives when naming H/K: rotations before reflections,
 # but k before omega^2 so the quotients read as the paper's (pace, bound: Z2(k)).
 _REPRESENTATIVE_ORDER = ("e", "omega", "k", "omega^2", "omega^3", "k omega", "k omega^2", "k omega^3")
-
-
-def d4_name(p: Permutation) -> str:
-    """Name of an element of D4 as in eq. (1)."""
-    if p not in _D4_NAME_OF:
-        raise ValueError(f"permutation {p}: not an element of D4 = <(1324), (13)(24)>")
-    return _D4_NAME_OF[p]
-
-
-def _subgroup(*names: str) -> frozenset[Permutation]:
-    return generate_group([D4[n] for n in names]) if names else frozenset({D4["e"]})
-
-
-SUBGROUPS_OF_D4: Mapping[str, frozenset[Permutation]] = MappingProxyType(
-    {
-        "1": _subgroup(),
-        "Z2(omega^2)": _subgroup("omega^2"),
-        "Z2(k)": _subgroup("k"),
-        "Z2(k omega)": _subgroup("k omega"),
-        "Z2(k omega^2)": _subgroup("k omega^2"),
-        "Z2(k omega^3)": _subgroup("k omega^3"),
-        "Z4(omega)": _subgroup("omega"),
-        "D2(k, omega^2)": _subgroup("k", "omega^2"),
-        "D2(k omega, omega^2)": _subgroup("k omega", "omega^2"),
-        "D4(k, omega)": _subgroup("k", "omega"),
-    }
-)
-"""All ten subgroups of D4, in the notation of Table "subgroup"."""
-
-
-def subgroup_name(elements: Iterable[Permutation]) -> str:
-    """Name of a subgroup of D4 in the notation of Table "subgroup"."""
-    s = frozenset(elements)
-    for name, group in SUBGROUPS_OF_D4.items():
-        if group == s:
-            return name
-    raise ValueError(f"{sorted(str(p) for p in s)}: not a subgroup of D4")
-
-
-# ---------------------------------------------------------------------------
-# The eight-neuron network (eq. (generator difference))
-
-EIGHT_GENERATORS: Mapping[str, Permutation] = MappingProxyType(
-    {name: Permutation.from_cycles(c, N_NEURONS) for name, c in EIGHT_NEURON_GENERATORS.items()}
-)
-LAYER_SWAP_D4 = Permutation.from_cycles("(13)(24)(57)(68)", N_NEURONS)
-"""k acting on both layers; eq. (generator difference) says kappa = lambda . this."""
-
-
-def eight_neuron_group() -> frozenset[Permutation]:
-    """The group generated by omega, kappa and lambda on neurons 1-8."""
-    return generate_group(EIGHT_GENERATORS.values())
-
-
-def is_automorphism(sigma: Permutation, weights: np.ndarray, atol: float = 1e-12) -> bool:
-    """sigma preserves the weighted coupling graph: W[sigma(j), sigma(i)] = W[j, i] for all j, i."""
-    w = _check_weights(weights)
-    if sigma.degree != w.shape[0]:
-        raise ValueError(f"permutation of degree {sigma.degree} for a {w.shape[0]}-neuron network")
-    p = sigma.as_index()
-    return bool(np.allclose(w[np.ix_(p, p)], w, rtol=0.0, atol=atol))
-
-
-def _check_weights(weights: np.ndarray) -> np.ndarray:
-    w = np.asarray(weights, dtype=float)
-    if w.ndim != 2 or w.shape[0] != w.shape[1]:
-        raise ValueError(f"weights of shape {w.shape}: expected a square (n, n) matrix, e.g. (8, 8)")
-    if not np.all(np.isfinite(w)):
-        raise ValueError("weights: must be finite")
-    return w
-
-
-@dataclass(frozen=True)
-class AutomorphismReport:
-    """Which symmetries of eq. (generator difference) the weighted network keeps."""
-
-    generators: Mapping[str, bool]
-    """omega, kappa, lambda: is each an automorphism of W?"""
-    elements: frozenset[Permutation]
-    """Elements of <omega, kappa, lambda> that are automorphisms (a subgroup)."""
-    group_order: int
-    """Order of <omega, kappa, lambda>."""
-    name: str
-    """"Z4(omega)" when the kept elements are exactly <omega>; else their generators."""
-    full: frozenset[Permutation]
-    """All automorphisms of W among the n! permutations of the neurons."""
-
-
-def graph_automorphisms(weights: np.ndarray, atol: float = 1e-12) -> frozenset[Permutation]:
-    """Every permutation of the neurons that preserves W (brute force over n!, n <= 8)."""
-    w = _check_weights(weights)
-    n = w.shape[0]
-    if n > 8:
-        raise ValueError(f"{n} neurons: brute force is limited to n <= 8")
-    perms = np.array(list(itertools.permutations(range(n))), dtype=int)  # (n!, n)
-    permuted = w[perms[:, :, None], perms[:, None, :]]  # W[p(j), p(i)]
-    keep = np.all(np.abs(permuted - w[None]) <= atol, axis=(1, 2))
-    return frozenset(Permutation(tuple(p + 1)) for p in perms[keep])
-
-
-def network_automorphisms(weights: np.ndarray, atol: float = 1e-12) -> AutomorphismReport:
-    """Which of omega, kappa, lambda and of the group they generate preserve W (8, 8).
-
-    W[j, i] is the weight from neuron j to neuron i (``cpg.network.coupling_weights``);
-    sigma is an automorphism when W[sigma(j), sigma(i)] = W[j, i] for all j, i.
-    """
-    w = _check_weights(weights)
-    if w.shape != (N_NEURONS, N_NEURONS):
-        raise ValueError(f"weights of shape {w.shape}: expected (8, 8)")
-    gens = {name: is_automorphism(p, w, atol) for name, p in EIGHT_GENERATORS.items()}
-    group = eight_neuron_group()
-    kept = frozenset(p for p in group if is_automorphism(p, w, atol))
-    omega_group = generate_group([EIGHT_GENERATORS["omega"]])
-    if kept == omega_group:
-        name = "Z4(omega)"
-    elif kept == group:
-        name = "<omega, kappa, lambda>"
-    else:
-        kept_gens = [n for n, ok in gens.items() if ok]
-        name = f"order {len(kept)}" + (f" containing <{', '.join(kept_gens)}>" if kept_gens else "")
-    return AutomorphismReport(MappingProxyType(gens), kept, len(group), name, graph_automorphisms(w, atol))
-
-
-# ---------------------------------------------------------------------------
-# Spatiotemporal symmetries of a gait (Appendix B, "Symmetry of gait", H/K theorem)
 
 
 def shift_name(theta: float, tolerance: float = 0.05) -> str:

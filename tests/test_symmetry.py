@@ -8,24 +8,17 @@ from cpg.constants import GAIT_NAMES, GAIT_SYMMETRIES, Couplings
 from cpg.integrate import simulate
 from cpg.network import coupling_weights, gait_params
 from cpg.network import stack_params
-from cpg.symmetry import (
-    D4,
-    D4_NAMES,
+from cpg.automorphisms import (
     EIGHT_GENERATORS,
     LAYER_SWAP_D4,
-    SUBGROUPS_OF_D4,
-    Permutation,
-    d4_name,
     eight_neuron_group,
-    generate_group,
     graph_automorphisms,
     is_automorphism,
     network_automorphisms,
-    report_as_dict,
-    spatiotemporal_symmetries,
-    subgroup_name,
-    symmetries_from_lags,
 )
+from cpg.d4 import D4, D4_NAMES, SUBGROUPS_OF_D4, d4_name, subgroup_name
+from cpg.groups import Permutation, generate_group
+from cpg.symmetry import report_as_dict, spatiotemporal_symmetries, symmetries_from_lags
 
 # ---------------------------------------------------------------------------
 # Permutations and groups
