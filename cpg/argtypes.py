@@ -14,6 +14,10 @@ from .constants import GAIT_NAMES, MAX_DT_S
 from .strategies import TRANSITION_PAIRS
 
 
+class InputError(ValueError):
+    """Bad input from the command line."""
+
+
 class OneLineParser(argparse.ArgumentParser):
     """argparse, but a usage error is one line and exit code 2 (the usage stays in --help)."""
 

@@ -7,21 +7,16 @@ Bad input ends with one line naming the value and what is allowed, exit code 2.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from typing import Sequence
 
 import numpy as np
 
-from .argtypes import OneLineParser, count, dt, non_negative, number, pair, positive
-from .constants import (
-    COUPLING_LIMIT,
-    DEFAULT_DT_S,
-    GAIT_NAMES,
-    MAX_DT_S,
-    Couplings,
-)
+from .argtypes import InputError, OneLineParser, count, dt, non_negative, number, pair, positive
+from .constants import COUPLING_LIMIT, DEFAULT_DT_S, GAIT_NAMES, MAX_DT_S
+from .files import finite_or_none, read_csv, write_csv, write_json
+from .reports import describe_gait, format_matrix
 from .strategies import (
     COMMAND_START_S,
     DEFAULT_PULSE_CURVE,
@@ -33,12 +28,6 @@ from .strategies import (
     STRATEGY_NAMES,
     TRANSITION_PAIRS,
 )
-
-CSV_HEADER = "t," + ",".join(f"x{i}" for i in range(1, 9))
-
-
-class InputError(ValueError):
-    """Bad input from the command line."""
 
 
 # ---------------------------------------------------------------------------
@@ -57,78 +46,6 @@ def _progress_bar(total: int, desc: str, unit: str = "trial"):
         bar.update(done - bar.n)
 
     return bar, update
-
-
-def _write_json(path: str | None, data: dict) -> None:
-    if path:
-        with open(path, "w") as fh:
-            json.dump(data, fh, indent=2, default=_json_default)
-            fh.write("\n")
-
-
-def _json_default(value):
-    if isinstance(value, (np.floating, float)):
-        v = float(value)
-        return None if not math.isfinite(v) else v
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
-
-
-def _finite_or_none(v) -> float | None:
-    v = float(v)
-    return v if math.isfinite(v) else None
-
-
-def write_csv(path: str, t_s: np.ndarray, x: np.ndarray) -> None:
-    """Write a trace as CSV: header t,x1,...,x8, one row per sample."""
-    data = np.column_stack([t_s, x])
-    np.savetxt(path, data, delimiter=",", header=CSV_HEADER, comments="", fmt="%.10g")
-
-
-def read_csv(path: str) -> tuple[np.ndarray, np.ndarray]:
-    """Read a trace written by ``simulate`` or ``transition``. Raises InputError if it is not one."""
-    what = f"file {path!r}: not a CSV with header {CSV_HEADER} and numeric rows"
-    try:
-        with open(path) as fh:
-            header = fh.readline().strip()
-            if header.replace(" ", "") != CSV_HEADER:
-                raise InputError(f"{what} (header is {header[:60]!r})")
-            data = np.loadtxt(fh, delimiter=",", ndmin=2)
-    except FileNotFoundError:
-        raise InputError(f"file {path!r}: does not exist") from None
-    except IsADirectoryError:
-        raise InputError(f"file {path!r}: is a directory, need a CSV file") from None
-    except UnicodeDecodeError:
-        raise InputError(f"{what} (binary content)") from None
-    except ValueError as exc:
-        if isinstance(exc, InputError):
-            raise
-        raise InputError(f"{what} ({str(exc).splitlines()[0][:80]})") from None
-    if data.shape[1] != 9 or data.shape[0] < 2:
-        raise InputError(f"{what} (found {data.shape[0]} rows of {data.shape[1]} columns; need >= 2 rows of 9)")
-    if not np.all(np.isfinite(data)):
-        raise InputError(f"{what} (contains NaN or infinite values)")
-    t = data[:, 0]
-    if not np.all(np.diff(t) > 0):
-        raise InputError(f"{what} (t must increase strictly)")
-    return t, data[:, 1:]
-
-
-def _fmt_rate(r: float) -> str:
-    return "   \\  " if (r is None or (isinstance(r, float) and math.isnan(r))) else f"{100 * r:5.1f}%"
-
-
-def format_matrix(matrix: np.ndarray, title: str) -> str:
-    """A 5x5 table of rates: rows = source gait ("from"), columns = target gait ("to")."""
-    lines = [title, "from \\ to " + "".join(f"{g:>8}" for g in GAIT_NAMES)]
-    for i, g in enumerate(GAIT_NAMES):
-        lines.append(f"{g:<10}" + "".join(f"{_fmt_rate(matrix[i, j]):>8}" for j in range(len(GAIT_NAMES))))
-    return "\n".join(lines)
 
 
 # ---------------------------------------------------------------------------
@@ -189,18 +106,18 @@ def cmd_transition(args) -> int:
         "source": plan.source, "target": plan.target, "strategy": plan.strategy,
         "window": list(plan.window) if plan.window else None, "pulse": pulse,
         "command_time": result.command_time_s,
-        "execution_time": _finite_or_none(result.execution_time_s),
-        "switch_time": _finite_or_none(result.switch_time_s),
-        "F_at_command": _finite_or_none(result.f_at_command),
-        "F_at_execution": _finite_or_none(result.f_at_execution),
+        "execution_time": finite_or_none(result.execution_time_s),
+        "switch_time": finite_or_none(result.switch_time_s),
+        "F_at_command": finite_or_none(result.f_at_command),
+        "F_at_execution": finite_or_none(result.f_at_execution),
         "outcome": result.outcome, "success": result.success,
         "early_outcome": result.early_outcome, "late_outcome": result.late_outcome,
         "after_s": args.after, "late_after_s": args.late, "verdict": result.verdict,
-        "lags": None if r is None else [_finite_or_none(v) for v in r.lags],
-        "period_s": None if r is None else _finite_or_none(r.period_s),
+        "lags": None if r is None else [finite_or_none(v) for v in r.lags],
+        "period_s": None if r is None else finite_or_none(r.period_s),
         "duration": float(result.t_s[-1]), "dt": args.dt, "clock_restart": not args.literal_clock,
     }
-    _write_json(args.json, data)
+    write_json(args.json, data)
     ex = "never (window not reached)" if data["execution_time"] is None else f"{data['execution_time']:.4f} s"
 
     def check(label, after):
@@ -234,7 +151,7 @@ def cmd_table(args) -> int:
     data = table.to_dict()
     data["paper_claim"] = "every transition succeeds with its strategy (section 'Gait transition strategy')"
     data["command"] = "python -m cpg " + " ".join(sys.argv[1:])
-    _write_json(args.json, data)
+    write_json(args.json, data)
     claim = np.where(np.eye(len(GAIT_NAMES), dtype=bool), np.nan, 1.0)
     print(f"Success rates: {args.trials} command times per transition, outcome {args.after:g} s (early) and "
           f"{args.late:g} s (late) after the target takes effect; Power Pair edges: {table.settings['pulse_curve']}")
@@ -290,7 +207,7 @@ def cmd_windows(args) -> int:
     data["intervals"] = [iv.to_dict() for iv in ivs]
     data["best"] = None if best is None else best.to_dict()
     data["paper_window"] = list(paper.window) if paper.window else None
-    _write_json(args.json, data)
+    write_json(args.json, data)
     return 0
 
 
@@ -305,53 +222,18 @@ def cmd_classify(args) -> int:
     lags = ", ".join("nan" if math.isnan(v) else f"{v:.3f}" for v in r.lags)
     print(f"{r.label}: lags of neurons 2-4 behind 1 ({lags}) cycles, period {r.period_s:.4f} s, "
           f"nearest {r.nearest or '-'} at {r.distance:.3f} cycle, stable {r.stable}, cycles {r.n_cycles}")
-    _write_json(args.json, {
-        "label": r.label, "nearest": r.nearest, "distance": _finite_or_none(r.distance),
-        "lags": [_finite_or_none(v) for v in r.lags], "period_s": _finite_or_none(r.period_s),
+    write_json(args.json, {
+        "label": r.label, "nearest": r.nearest, "distance": finite_or_none(r.distance),
+        "lags": [finite_or_none(v) for v in r.lags], "period_s": finite_or_none(r.period_s),
         "stable": r.stable, "n_cycles": r.n_cycles,
     })
     return 0
 
 
-def describe_gait(gait: str, dt_s: float = DEFAULT_DT_S, duration_s: float = 10.0,
-                  analyse_s: float = 2.0) -> tuple[str, dict]:
-    """Text and JSON of ``cpg symmetry``: Table "subgroup" beside the template's and the
-    simulated trace's symmetries (:func:`cpg.symmetry.analyse_gait`) and the network's."""
-    from .symmetry import analyse_gait, report_as_dict
-
-    a = analyse_gait(gait, dt_s, duration_s, analyse_s)
-    row, auto = a.paper, a.automorphisms
-
-    def line(label, rep) -> str:
-        els = ", ".join(e.label for e in rep.elements)
-        return f"{label}: H = {rep.H_name}, K = {rep.K_name}, H/K = {rep.H_over_K}  [{els}]"
-
-    lags = ", ".join(f"{v:.3f}" for v in a.measured.lags)
-    text = "\n".join(
-        [
-            f"{gait}: Table 'subgroup' H = {row.H}, K = {row.K}, H/K = {row.H_over_K}; "
-            f"lags of x2..x4 {tuple(round(v, 3) for v in row.lags)}",
-            line("  template pattern", a.template),
-            line(f"  measured (lags {lags}, last {analyse_s:g} s of {duration_s:g} s)", a.measured),
-            f"  network automorphisms (alpha, beta, gamma, delta) = {Couplings().as_tuple()}: "
-            f"{auto.name}; omega {auto.generators['omega']}, kappa {auto.generators['kappa']}, "
-            f"lambda {auto.generators['lambda']}",
-        ]
-    )
-    data = {
-        "gait": gait,
-        "paper": {"H": row.H, "K": row.K, "H_over_K": row.H_over_K, "lags": list(row.lags)},
-        "template": report_as_dict(a.template),
-        "measured": report_as_dict(a.measured),
-        "automorphisms": {"name": auto.name, "generators": dict(auto.generators), "order": len(auto.elements)},
-    }
-    return text, data
-
-
 def cmd_symmetry(args) -> int:
     text, data = describe_gait(args.gait, dt_s=args.dt)
     print(text)
-    _write_json(args.json, data)
+    write_json(args.json, data)
     return 0
 
 
@@ -387,7 +269,7 @@ def cmd_gamma_sweep(args) -> int:
     if st.any():
         print(f"measured: shift {sweep.shift_5[st].min():.3f}-{sweep.shift_5[st].max():.3f} where stable; "
               f"unstable at gamma = {', '.join(f'{g:g}' for g in sweep.gammas[~st]) or 'none'}")
-    _write_json(args.json, sweep.to_dict())
+    write_json(args.json, sweep.to_dict())
     return 0
 
 

@@ -10,7 +10,8 @@ import pytest
 
 from cpg.constants import initial_state
 from cpg.strategies import PAPER_TRANSITIONS
-from cpg.cli import CSV_HEADER, main, read_csv
+from cpg.cli import main
+from cpg.files import CSV_HEADER, read_csv
 
 
 def cpg(*args, cwd=None, timeout=300):

@@ -289,7 +289,7 @@ def test_symmetry_of_a_trace_needs_a_stable_rhythm():
 
 
 def test_describe_gait_puts_paper_beside_measured():
-    from cpg.cli import describe_gait
+    from cpg.reports import describe_gait
 
     text, data = describe_gait("pace", dt_s=1e-4)
     assert "Table 'subgroup' H = D2(k, omega^2)" in text
