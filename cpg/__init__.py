@@ -29,7 +29,8 @@ from .live import LiveNetwork
 from .network import NetworkParams, coupling_weights, gait_params, layer_params, vector_field
 from .stream import Stepper
 from .plans import f_of_x1, plan_for
-from .transitions import run_transition, run_transitions
+from .transitions import run_transitions
+from .transition_trace import run_transition
 
 __all__ = [
     "GAIT_NAMES", "GAIT_SYMMETRIES", "GAITS", "PAPER_TRANSITIONS", "STRATEGY_NAMES",

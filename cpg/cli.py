@@ -81,7 +81,8 @@ def _plan_from_args(args):
 
 
 def cmd_transition(args) -> int:
-    from .transitions import TransitionRun, run_transition
+    from .transitions import TransitionRun
+    from .transition_trace import run_transition
 
     if args.source == args.target:
         raise InputError(f"--from {args.source} --to {args.target}: the gaits must differ")

@@ -4,7 +4,7 @@
 * :func:`f_of_x1` / :func:`f_of_state` -- Appendix C, eq. (Function_neuron1).
 * :func:`plan_for` -- the paper's plan of a transition, or another strategy by name.
 * :func:`transition_phases` -- the schedule of one transition as parameter phases, executed by
-  the batched runners (:mod:`cpg.transitions`) and by :class:`cpg.live.LiveNetwork`.
+  the runners (:mod:`cpg.transitions`, :mod:`cpg.transition_trace`) and by :class:`cpg.live.LiveNetwork`.
 * :func:`command_grid` -- the command times of every sweep.
 
 The schedule follows the authors' released implementation by default:

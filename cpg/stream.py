@@ -81,7 +81,7 @@ class Stepper:
         step, now included), at most max_steps. Compiled; the state does not change.
 
         F(x1) here comes from the compiled vector field, which may differ from
-        :func:`cpg.transitions.f_of_state` in the last bits: callers that need the exact
+        :func:`cpg.plans.f_of_state` in the last bits: callers that need the exact
         criterion check it again where this stops.
         """
         lo, hi = window

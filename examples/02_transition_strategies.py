@@ -10,7 +10,8 @@ import argparse
 
 from cpg.strategies import PAPER_TRANSITIONS, STRATEGY_LABELS, STRATEGY_NAMES
 from cpg.plans import plan_for
-from cpg.transitions import TransitionRun, run_transition
+from cpg.transitions import TransitionRun
+from cpg.transition_trace import run_transition
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--command-time", type=float, default=10.0)

@@ -52,7 +52,7 @@ class RunResult:
     late_gait: str | None = None
     """Transitions: the same at late_after_s."""
     verdict: str | None = None
-    """Transitions: cpg.transitions.verdict of early and late, "failure" after a fall or an error."""
+    """Transitions: cpg.outcomes.verdict of early and late, "failure" after a fall or an error."""
 
     def as_dict(self) -> dict:
         return asdict(self)

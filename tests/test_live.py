@@ -8,7 +8,8 @@ from cpg.constants import GAITS, Couplings, LayerDrive, initial_state
 from cpg.live import MAX_EVENTS, LiveNetwork
 from cpg.network import gait_params
 from cpg.stream import Stepper
-from cpg.transitions import in_window, plan_for, run_transition
+from cpg.plans import in_window, plan_for
+from cpg.transition_trace import run_transition
 
 DT = 1e-4
 

@@ -21,7 +21,8 @@ from cpg.strategies import (
 from cpg.integrate import integrate, integrate_reference
 from cpg.network import effective_drive, gait_params, with_pulse
 from cpg.pulse import curve_code, pulse_drive
-from cpg.transitions import TransitionRun, plan_for, run_transitions
+from cpg.transitions import TransitionRun, run_transitions
+from cpg.plans import plan_for
 
 # bound -> trot (Appendix C): [R_P, T_P, eta_R, eta_F] = [1.8, 0.4, 0.4, 0.4], bound f^h 50, trot f^h 41.
 F0, PEAK, F1, T_P, ETA = 50.0, 90.0, 41.0, 0.4, 0.4

@@ -15,19 +15,18 @@ from cpg.constants import GAITS, initial_state
 from cpg.strategies import PAPER_TRANSITIONS, STRATEGY_NAMES, TRANSITION_PAIRS, PowerPairPulse
 from cpg.integrate import integrate, integrate_reference
 from cpg.network import effective_drive, gait_params, vector_field
-from cpg.transitions import (
+from cpg.transitions import TransitionRun, run_transitions
+from cpg.plans import (
     DEFAULT_PULSE_SHAPE,
-    NEVER_REACHED,
-    TransitionRun,
     command_grid,
     f_of_state,
     f_of_x1,
     in_phase_neurons,
     plan_for,
-    run_transition,
-    run_transitions,
     transition_phases,
 )
+from cpg.outcomes import NEVER_REACHED
+from cpg.transition_trace import run_transition
 
 SETTLE_S = 8.0
 
