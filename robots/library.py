@@ -1,9 +1,9 @@
-"""The mapping-function library (paper Fig. "control_architecture") and the top-layer mapping.
+"""The mapping-function library (paper Fig. "control_architecture") and the fitted mapping that reads it.
 
 Step 1 (preparation), for each gait:
 
-1. a designed foot trajectory (:class:`FootTrajectory`, our design: the paper's Fig.
-   "control_architecture"(b) gives only pictures);
+1. a designed foot trajectory (:class:`robots.trajectories.FootTrajectory`, our design:
+   the paper's Fig. "control_architecture"(b) gives only pictures);
 2. the network is run to its settled gait and one period is cut out;
 3. each neuron's signal is *monotonized within its period* -- the idea of F(x1)
    (Appendix C, eq. Function_neuron1) with the signal normalised to its swing:
@@ -16,10 +16,7 @@ Step 1 (preparation), for each gait:
 
 Step 2 (run): :class:`FittedMapping` computes each neuron's phase from its live signal
 (direction from the previous sample) and evaluates the spline of the gait running.
-
-:class:`TopLayerMapping` (section "Top layer for foot trajectory control"): only hip
-neurons 1-4 are read; each gives its leg's phase, a trajectory shape gives the foot
-position, inverse kinematics the hip and knee angles.
+The top-layer mapping (:mod:`robots.top_layer`) reads the same library.
 """
 
 from __future__ import annotations
@@ -27,8 +24,6 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from types import MappingProxyType
-from typing import Mapping
 
 import numpy as np
 from scipy.interpolate import PchipInterpolator
@@ -41,89 +36,7 @@ from cpg.stream import Stepper
 from . import kinematics
 from .constants import DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD
 from .ring import RingBuffer
-
-TRAJECTORY_SHAPES = ("half_ellipse", "ellipse", "rectangle", "triangle")
-
-
-@dataclass(frozen=True)
-class FootTrajectory:
-    """A closed foot path in the hip frame (x forward, z up), as a function of the cycle fraction.
-
-    Stance (the first ``duty`` of the cycle) moves the foot backward along the ground
-    line z = -hip_height_m from +stride/2 to -stride/2 around ``x_centre_m``; swing
-    brings it forward, raised by up to ``clearance_m``, along the chosen shape.
-    """
-
-    stride_m: float = 0.14
-    clearance_m: float = 0.05
-    hip_height_m: float = 0.20
-    """Paper Fig. "control_architecture"(b): the hip at (0, 20) above the ground line."""
-    duty: float = 0.5
-    x_centre_m: float = 0.0
-    shape: str = "half_ellipse"
-
-    def __post_init__(self) -> None:
-        if self.shape not in TRAJECTORY_SHAPES:
-            raise ValueError(f"shape {self.shape!r}: allowed are {', '.join(TRAJECTORY_SHAPES)}")
-        checks = {
-            "stride_m": (0.0, 0.3), "clearance_m": (0.0, 0.12), "hip_height_m": (0.12, 0.38),
-            "duty": (0.05, 0.95), "x_centre_m": (-0.15, 0.15),
-        }
-        for name, (low, high) in checks.items():
-            v = getattr(self, name)
-            if not (math.isfinite(v) and low <= v <= high):
-                raise ValueError(f"{name} = {v}: allowed range is [{low}, {high}]")
-
-    def foot_xz(self, cycle) -> np.ndarray:
-        """Foot (x, z) at cycle fraction(s) in [0, 1) (wrapped). Shape (..., 2)."""
-        u = np.mod(np.asarray(cycle, float), 1.0)
-        half = 0.5 * self.stride_m
-        ground = -self.hip_height_m
-        stance = u < self.duty
-        a = np.where(stance, u / self.duty, (u - self.duty) / (1.0 - self.duty))  # 0..1 within the part
-        x = np.empty_like(u)
-        z = np.empty_like(u)
-        if self.shape == "ellipse":
-            # Stance: lower half of an ellipse (front to back), swing: its upper half.
-            ang = np.where(stance, math.pi * a, math.pi + math.pi * a)  # 0..pi stance, pi..2pi swing
-            x = self.x_centre_m + half * np.cos(ang)
-            z = ground + 0.5 * self.clearance_m * (1.0 - np.sin(ang))
-            return np.stack([x, z], axis=-1)
-        # Stance: straight line backward on the ground (common to the other shapes).
-        x_st = self.x_centre_m + half - self.stride_m * a
-        if self.shape == "half_ellipse":
-            ang = math.pi * a
-            x_sw = self.x_centre_m - half * np.cos(ang)
-            z_sw = ground + self.clearance_m * np.sin(ang)
-        elif self.shape == "rectangle":
-            # lift (first quarter), carry forward (middle half), lower (last quarter)
-            lift = np.clip(a / 0.25, 0, 1)
-            carry = np.clip((a - 0.25) / 0.5, 0, 1)
-            lower = np.clip((a - 0.75) / 0.25, 0, 1)
-            ease = lambda v: 0.5 - 0.5 * np.cos(math.pi * v)  # noqa: E731
-            x_sw = self.x_centre_m - half + self.stride_m * ease(carry)
-            z_sw = ground + self.clearance_m * (ease(lift) - ease(lower))
-        else:  # triangle: straight up-forward to the apex at mid-stride, straight down-forward
-            ease = 0.5 - 0.5 * np.cos(math.pi * a)
-            x_sw = self.x_centre_m - half + self.stride_m * ease
-            z_sw = ground + self.clearance_m * (1.0 - np.abs(2.0 * ease - 1.0))
-        x = np.where(stance, x_st, x_sw)
-        z = np.where(stance, ground, z_sw)
-        return np.stack([x, z], axis=-1)
-
-
-# Our design of the five gaits' foot trajectories (the paper shows them only as a figure).
-# The same path for the four two-beat and one-beat gaits; the four-beat walk keeps three
-# feet on the ground (duty 0.75) and takes a shorter step.
-GAIT_TRAJECTORIES: Mapping[str, FootTrajectory] = MappingProxyType(
-    {
-        "walk": FootTrajectory(stride_m=0.10, clearance_m=0.04, duty=0.75),
-        "trot": FootTrajectory(),
-        "pace": FootTrajectory(),
-        "bound": FootTrajectory(),
-        "pronk": FootTrajectory(),
-    }
-)
+from .trajectories import GAIT_TRAJECTORIES, FootTrajectory
 
 SETTLE_S = 6.0
 """The library cuts its period out of the network after this much time (the gait has settled)."""
@@ -301,9 +214,6 @@ def gait_library(gait: str) -> GaitLibrary:
     return build_gait_library(gait)
 
 
-LOWER, UPPER = DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD
-
-
 class _PhaseTracker:
     """Direction of each neuron from the previous sample (rising if it has not fallen)."""
 
@@ -428,44 +338,4 @@ class FittedMapping:
             out = before + w * (out - before)
             if a[-1] >= 1.0:
                 self.fade_from = None
-        return np.clip(out, LOWER, UPPER)
-
-
-class TopLayerMapping:
-    """Hip neurons 1-4 give each leg's cycle fraction; the foot path and IK give both joints."""
-
-    name = "top_layer"
-
-    def __init__(self, shape: str = "half_ellipse", trajectory: FootTrajectory | None = None):
-        if shape not in TRAJECTORY_SHAPES:
-            raise ValueError(f"shape {shape!r}: allowed are {', '.join(TRAJECTORY_SHAPES)}")
-        self.shape = shape
-        self.trajectory = trajectory
-        self.tracker = _PhaseTracker()
-
-    def reset(self) -> None:
-        self.tracker.reset()
-
-    def path(self, gait: str) -> FootTrajectory:
-        base = self.trajectory if self.trajectory is not None else GAIT_TRAJECTORIES[gait]
-        return FootTrajectory(base.stride_m, base.clearance_m, base.hip_height_m, base.duty, base.x_centre_m, self.shape)
-
-    def targets(self, x: np.ndarray, gait: str, t_s: float) -> np.ndarray:
-        return self.targets_batch(np.asarray(x, float)[None], gait, np.array([t_s]))[0]
-
-    def targets_batch(self, xs: np.ndarray, gait: str, t_s: np.ndarray) -> np.ndarray:
-        """Targets (m, 8) for consecutive samples xs (m, 8) of one gait."""
-        lib = gait_library(gait)
-        xs = np.asarray(xs, float)
-        rising = self.tracker.update_batch(xs)
-        phase = monotonized_phase(xs[:, :4], rising[:, :4], lib.x_min[:4], lib.x_max[:4])
-        cycles = np.stack([lib.cycle_of(i, phase[:, i]) for i in range(4)], axis=1)  # (m, 4)
-        q1, q2 = kinematics.inverse(self._path(gait).foot_xz(cycles))
-        return np.clip(np.concatenate([q1, q2], axis=1), LOWER, UPPER)
-
-    def _path(self, gait: str) -> FootTrajectory:
-        cache = self.__dict__.setdefault("_paths", {})
-        key = (gait, self.shape, self.trajectory)
-        if key not in cache:
-            cache[key] = self.path(gait)
-        return cache[key]
+        return np.clip(out, DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD)

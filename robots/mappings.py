@@ -12,7 +12,7 @@ calls it once per network chunk). A mapping written sample by sample derives fro
 - :class:`FittedMapping`: the mapping-function library of Fig. "control_architecture"
   (see :mod:`robots.library`).
 - :class:`TopLayerMapping`: section "Top layer for foot trajectory control"
-  (see :mod:`robots.library`).
+  (see :mod:`robots.top_layer`).
 """
 
 from __future__ import annotations
@@ -97,7 +97,7 @@ def make_mapping(name: str, gait: str = "walk") -> JointMapping:
 
         return FittedMapping()
     if name == "top_layer":
-        from .library import TopLayerMapping
+        from .top_layer import TopLayerMapping
 
         return TopLayerMapping()
     raise AssertionError(f"mapping {name!r} is in MAPPING_NAMES but has no class")  # pragma: no cover

@@ -10,13 +10,9 @@ require("pybullet")
 from cpg.constants import GAIT_NAMES  # noqa: E402
 from robots import kinematics  # noqa: E402
 from robots.constants import DRIVEN_JOINTS, DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD, JOINT_LIMITS  # noqa: E402
-from robots.library import (  # noqa: E402
-    TRAJECTORY_SHAPES,
-    FootTrajectory,
-    TopLayerMapping,
-    gait_library,
-    monotonized_phase,
-)
+from robots.library import gait_library, monotonized_phase  # noqa: E402
+from robots.top_layer import TopLayerMapping  # noqa: E402
+from robots.trajectories import TRAJECTORY_SHAPES, FootTrajectory  # noqa: E402
 from robots.mappings import LinearMapping  # noqa: E402
 from robots.sim import Go1Simulation  # noqa: E402
 
