@@ -15,7 +15,8 @@ from robots.ring import RingBuffer
 from . import commands as cmd
 
 if TYPE_CHECKING:  # types only: the recording reads a simulation, it does not build one
-    from robots.sim import Go1Simulation, RobotState
+    from robots.sim import Go1Simulation
+    from robots.snapshots import RobotState
 
 ROBOT_EVERY_S = 0.01
 """A robot row per loop chunk (app.loop.CHUNK_S)."""

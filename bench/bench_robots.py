@@ -36,7 +36,7 @@ def main() -> None:
     span_s = args.seconds / args.rounds
     steps = int(round(span_s * sim.physics_hz))
     bare_us, full_us, replay_us = [], [], []
-    robot, driven = sim._robot, sim._driven
+    robot, driven = sim._robot, sim.world.driven
     for _ in range(args.rounds):
         saved = p.saveState(physicsClientId=c)
         t0 = time.perf_counter()

@@ -1,0 +1,131 @@
+"""The PyBullet world of one Go1: flat ground, the robot from its URDF, its motors and what it reads.
+
+:class:`Go1World` builds the world in a PyBullet client it is given (the simulation owns
+the client and steps it): gravity, the time step, deterministic contact pairs, the ground,
+the Go1 with its joint indices, torque control on the eight driven joints and hip abduction
+locked at 0 (paper section "Physical simulation"). It places the robot standing and reads
+it: base pose and velocity, joint angles, feet (positions, contacts).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._quiet import quiet_fd
+
+with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
+    import pybullet as p
+
+from .assets import go1_urdf_path
+from .constants import (
+    ABDUCTION_JOINTS,
+    CALF_LENGTH_M,
+    DRIVEN_JOINTS,
+    FOOT_FRICTION,
+    FOOT_RADIUS_M,
+    GROUND_FRICTION,
+    JOINT_LIMITS,
+    JOINTS,
+    LEGS,
+    ControllerGains,
+)
+
+
+class Go1World:
+    """Ground and Go1 in PyBullet client ``client``, stepped by ``physics_dt_s``.
+
+    ``joint_index`` maps the URDF joint names to PyBullet's indices; ``all_joints``,
+    ``driven`` and ``abduction`` are the indices of the 12 revolute joints (JOINTS order),
+    of the 8 driven ones (DRIVEN_JOINTS order) and of the 4 hip abductions.
+    """
+
+    def __init__(self, client: int, physics_dt_s: float, gains: ControllerGains):
+        self.client = c = client
+        p.resetSimulation(physicsClientId=c)
+        p.setGravity(0, 0, -9.81, physicsClientId=c)
+        p.setTimeStep(physics_dt_s, physicsClientId=c)
+        # Contact pairs in a fixed order: without it a run continued from restoreState
+        # drifts from the original by about 1e-7 m within 0.4 s (measured); with it the
+        # two are bit-identical (bullet3 saveRestoreStateTest sets it too).
+        p.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=c)
+        plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
+        self.ground = p.createMultiBody(0, plane, physicsClientId=c)
+        p.changeDynamics(self.ground, -1, lateralFriction=GROUND_FRICTION, physicsClientId=c)
+        flags = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_MERGE_FIXED_LINKS | p.URDF_IGNORE_VISUAL_SHAPES
+        with quiet_fd(1):  # Bullet prints every merged link to the C stdout
+            self.robot = p.loadURDF(str(go1_urdf_path()), [0, 0, 0.4], flags=flags, physicsClientId=c)
+        by_name = {}
+        for j in range(p.getNumJoints(self.robot, physicsClientId=c)):
+            info = p.getJointInfo(self.robot, j, physicsClientId=c)
+            by_name[info[1].decode()] = j
+        missing = [name for name in JOINTS if name not in by_name]
+        if missing:
+            raise RuntimeError(f"Go1 URDF lacks joints {missing}")
+        self.joint_index = {name: by_name[name] for name in JOINTS}
+        self.all_joints = [self.joint_index[n] for n in JOINTS]
+        self.driven = [self.joint_index[n] for n in DRIVEN_JOINTS]
+        self.abduction = [self.joint_index[n] for n in ABDUCTION_JOINTS]
+        self.calf_links = [self.joint_index[f"{leg}_calf_joint"] for leg in LEGS]
+        self.effort_nm = [float(JOINT_LIMITS[n].effort_nm) for n in DRIVEN_JOINTS]
+        """Torque limits of the driven joints (URDF efforts), DRIVEN_JOINTS order."""
+        # Free the driven joints from PyBullet's default velocity motors: torque control only.
+        p.setJointMotorControlArray(
+            self.robot, self.driven, p.VELOCITY_CONTROL, forces=[0.0] * 8, physicsClientId=c
+        )
+        # Hip abduction is locked at 0 (the paper locks it): Bullet's constraint motor,
+        # limited to the URDF effort. Its stiffness depends on dt, which does not matter
+        # for a lock.
+        p.setJointMotorControlArray(
+            self.robot, self.abduction, p.POSITION_CONTROL, targetPositions=[0.0] * 4,
+            targetVelocities=[0.0] * 4, forces=[JOINT_LIMITS[n].effort_nm for n in ABDUCTION_JOINTS],
+            positionGains=[gains.abduction_position_gain] * 4, velocityGains=[1.0] * 4, physicsClientId=c,
+        )
+        for link in range(-1, p.getNumJoints(self.robot, physicsClientId=c)):
+            p.changeDynamics(self.robot, link, lateralFriction=FOOT_FRICTION, physicsClientId=c)
+
+    def place_standing(self, q0: np.ndarray) -> None:
+        """Driven joints at q0 (8,), abduction at 0, all at rest, the lowest foot on the ground."""
+        c = self.client
+        for i, j in enumerate(self.driven):
+            p.resetJointState(self.robot, j, q0[i], 0.0, physicsClientId=c)
+        for j in self.abduction:
+            p.resetJointState(self.robot, j, 0.0, 0.0, physicsClientId=c)
+        # Place the feet on the ground: the base COM sits above the hip axes by the leg's reach.
+        p.resetBasePositionAndOrientation(self.robot, [0, 0, 0], [0, 0, 0, 1], physicsClientId=c)
+        p.resetBaseVelocity(self.robot, [0, 0, 0], [0, 0, 0], physicsClientId=c)
+        feet = self.foot_positions()
+        height = -float(np.min(feet[:, 2])) + FOOT_RADIUS_M + 0.002
+        p.resetBasePositionAndOrientation(self.robot, [0, 0, height], [0, 0, 0, 1], physicsClientId=c)
+
+    def base_pose(self) -> tuple[tuple, tuple]:
+        """The trunk's centre of mass (x, y, z) in the world and its orientation (xyzw, PyBullet order)."""
+        return p.getBasePositionAndOrientation(self.robot, physicsClientId=self.client)
+
+    def base_velocity(self) -> tuple:
+        """The trunk's linear velocity (m/s, world)."""
+        return p.getBaseVelocity(self.robot, physicsClientId=self.client)[0]
+
+    def joint_angles(self) -> dict[str, float]:
+        """Angles of the 12 revolute joints by URDF name (rad)."""
+        states = p.getJointStates(self.robot, self.all_joints, physicsClientId=self.client)
+        return {name: float(s[0]) for name, s in zip(JOINTS, states)}
+
+    def foot_positions(self) -> np.ndarray:
+        """Feet in the world (4, 3), legs in LEGS order: the calf frame's origin plus the calf length."""
+        c = self.client
+        feet = np.empty((4, 3))
+        for k, link in enumerate(self.calf_links):
+            ls = p.getLinkState(self.robot, link, computeForwardKinematics=1, physicsClientId=c)
+            frame_pos, frame_quat = ls[4], ls[5]  # URDF link frame (the calf's knee axis)
+            rot = np.array(p.getMatrixFromQuaternion(frame_quat, physicsClientId=c)).reshape(3, 3)
+            feet[k] = np.array(frame_pos) + rot @ np.array([0.0, 0.0, -CALF_LENGTH_M])
+        return feet
+
+    def foot_contacts(self) -> np.ndarray:
+        """Whether each lower leg (calf with its foot) touches the ground, from the contact
+        points of the last physics step."""
+        c = self.client
+        return np.array([
+            len(p.getContactPoints(bodyA=self.robot, bodyB=self.ground, linkIndexA=link, physicsClientId=c)) > 0
+            for link in self.calf_links
+        ])
