@@ -1,10 +1,11 @@
 """The eight-neuron CPG of Liu et al. as a pure numerical library.
 
-Layers, bottom up: ``constants`` and ``strategies`` (every number of the paper), ``network`` (the vector
-field), ``integrate`` (RK4: numpy reference and compiled batched kernel), ``stream`` and
-``live`` (one network advanced span by span, with gait commands), ``classify`` (gait
-labels from traces), ``transitions`` (the four strategies), ``symmetry`` (H, K, H/K),
-``sweeps`` (the paper's figures and tables). ``cli`` is the command line.
+Layers, bottom up: ``constants`` and ``strategies`` (every number of the paper),
+``network`` (the vector field), ``integrate`` (RK4: numpy reference and compiled batched
+kernel), ``stream`` and ``live`` (one network advanced span by span, with gait commands),
+``classify`` (gait labels from traces), ``plans``, ``outcomes``, ``transitions`` and
+``transition_trace`` (the four strategies), ``d4``, ``automorphisms`` and ``symmetry``
+(H, K, H/K), ``sweeps`` (the paper's figures and tables). ``cli`` is the command line.
 """
 
 from .classify import GaitReading, classify, classify_batch
