@@ -17,19 +17,8 @@ from concurrent.futures import Future, TimeoutError as FutureTimeout
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
-from cpg.constants import (
-    DEFAULT_PULSE_CURVE,
-    GAIT_NAMES,
-    GAITS,
-    HIP_NEURONS,
-    LAYER_LIMITS,
-    PULSE_CURVES,
-    PULSE_LIMITS,
-    STRATEGY_NAMES,
-    Couplings,
-    LayerDrive,
-    PowerPairPulse,
-)
+from cpg.constants import GAIT_NAMES, GAITS, HIP_NEURONS, LAYER_LIMITS, Couplings, LayerDrive
+from cpg.strategies import DEFAULT_PULSE_CURVE, PULSE_CURVES, PULSE_LIMITS, STRATEGY_NAMES, PowerPairPulse
 from cpg.perturbations import PERTURBATION_KINDS
 from robots.constants import MAPPING_NAMES
 

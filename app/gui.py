@@ -15,7 +15,8 @@ import time
 
 import viser
 
-from cpg.constants import GAITS, PULSE_STRATEGIES, WAITING_STRATEGIES, Couplings
+from cpg.constants import GAITS, Couplings
+from cpg.strategies import PULSE_STRATEGIES, WAITING_STRATEGIES
 from cpg.plans import plan_for
 
 from . import commands as cmd

@@ -15,7 +15,8 @@ import time
 import traceback
 import numpy as np
 
-from cpg.constants import PULSE_STRATEGIES, Couplings
+from cpg.constants import Couplings
+from cpg.strategies import PULSE_STRATEGIES
 from cpg.perturbations import HipPerturbations
 from cpg.plans import plan_for
 from robots.sim import Go1Simulation

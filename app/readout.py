@@ -11,7 +11,8 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from cpg.classify import classify
-from cpg.constants import CHECK_SPAN_S, DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, Couplings, LayerDrive, PowerPairPulse
+from cpg.constants import Couplings, LayerDrive
+from cpg.strategies import CHECK_SPAN_S, DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PowerPairPulse
 from cpg.outcomes import label_at, verdict
 
 from .commands import MAPPING_LABELS, Settings

@@ -10,18 +10,8 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
-from cpg.constants import (
-    GAIT_NAMES,
-    GAITS,
-    HIP_NEURONS,
-    LAYER_LIMITS,
-    PULSE_CURVES,
-    PULSE_LIMITS,
-    STRATEGY_LABELS,
-    Couplings,
-    LayerDrive,
-    PowerPairPulse,
-)
+from cpg.constants import GAIT_NAMES, GAITS, HIP_NEURONS, LAYER_LIMITS, Couplings, LayerDrive
+from cpg.strategies import PULSE_CURVES, PULSE_LIMITS, STRATEGY_LABELS, PowerPairPulse
 from cpg.plans import DEFAULT_PULSE
 from robots.constants import MAPPING_NAMES
 

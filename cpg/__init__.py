@@ -1,10 +1,11 @@
 """The eight-neuron CPG of Liu et al. as a pure numerical library.
 
-Layers, bottom up: ``constants`` (every number of the paper), ``network`` (the vector
-field), ``integrate`` (RK4: numpy reference and compiled batched kernel), ``stream`` and
-``live`` (one network advanced span by span, with gait commands), ``classify`` (gait
-labels from traces), ``transitions`` (the four strategies), ``symmetry`` (H, K, H/K),
-``sweeps`` (the paper's figures and tables). ``cli`` is the command line.
+Layers, bottom up: ``constants`` and ``strategies`` (every number of the paper),
+``network`` (the vector field), ``integrate`` (RK4: numpy reference and compiled batched
+kernel), ``stream`` and ``live`` (one network advanced span by span, with gait commands),
+``classify`` (gait labels from traces), ``plans``, ``outcomes``, ``transitions`` and
+``transition_trace`` (the four strategies), ``d4``, ``automorphisms`` and ``symmetry``
+(H, K, H/K), ``sweeps`` (the paper's figures and tables). ``cli`` is the command line.
 """
 
 from .classify import GaitReading, classify, classify_batch
@@ -12,22 +13,25 @@ from .constants import (
     GAIT_NAMES,
     GAIT_SYMMETRIES,
     GAITS,
-    PAPER_TRANSITIONS,
-    STRATEGY_NAMES,
-    TRANSITION_PAIRS,
     Couplings,
     GaitParams,
     LayerDrive,
+    initial_state,
+)
+from .strategies import (
+    PAPER_TRANSITIONS,
+    STRATEGY_NAMES,
+    TRANSITION_PAIRS,
     PowerPairPulse,
     TransitionPlan,
-    initial_state,
 )
 from .integrate import NonFiniteStateError, integrate, integrate_reference, rk4_step, simulate
 from .live import LiveNetwork
 from .network import NetworkParams, coupling_weights, gait_params, layer_params, vector_field
 from .stream import Stepper
 from .plans import f_of_x1, plan_for
-from .transitions import run_transition, run_transitions
+from .transitions import run_transitions
+from .transition_trace import run_transition
 
 __all__ = [
     "GAIT_NAMES", "GAIT_SYMMETRIES", "GAITS", "PAPER_TRANSITIONS", "STRATEGY_NAMES",

@@ -10,7 +10,12 @@ from __future__ import annotations
 import argparse
 import math
 
-from .constants import GAIT_NAMES, MAX_DT_S, TRANSITION_PAIRS
+from .constants import GAIT_NAMES, MAX_DT_S
+from .strategies import TRANSITION_PAIRS
+
+
+class InputError(ValueError):
+    """Bad input from the command line."""
 
 
 class OneLineParser(argparse.ArgumentParser):
