@@ -10,7 +10,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from cpg.constants import LEG_OF_PAIR
-from cpg.plans import f_of_x1
 from robots.frames import roll_pitch_yaw_xyzw
 from robots.ring import RingBuffer
 
@@ -100,18 +99,16 @@ class RunRecording:
 
     def record_network(self, sim: Go1Simulation) -> None:
         """Append the neuron samples (physics rate, decimated to NETWORK_RATE_HZ) since the last call."""
-        t, x = sim.neuron_trace()
+        t, x, f = sim.neuron_trace()  # F(x1) exact, from the network's vector field
         new = t > self._last_net_t + 1e-12
         if np.any(new):
-            t, x = t[new], x[new]
+            t, x, f = t[new], x[new], f[new]
             keep = max(1, int(round(1.0 / (NETWORK_RATE_HZ * sim.physics_dt_s))))
             if np.isfinite(self._last_net_t):
                 phase = np.round(t / sim.physics_dt_s).astype(np.int64) % keep == 0
             else:
                 phase = np.ones(len(t), bool)
-            dx1 = np.gradient(x[:, 0], t) if len(t) > 1 else np.zeros(1)
-            f = f_of_x1(x[:, 0], dx1)
-            rows = np.column_stack([t, x, np.atleast_1d(f)])[phase]
+            rows = np.column_stack([t, x, f])[phase]
             if len(rows):
                 self.network_rows.append(rows)
             self._last_net_t = float(t[-1])

@@ -149,7 +149,7 @@ def summarize(sim: Go1Simulation, result: RunResult, settle_s: float, after_s: f
     source, target, command_time_s = result.source, result.target, result.command_time_s
     summary = sim.metrics.summary(settle_s if source is None else max(settle_s, command_time_s or 0.0))
     result.summary = summary.as_dict()
-    t, x = sim.neuron_trace()
+    t, x, _ = sim.neuron_trace()
     if t.size > 10:
         keep = t >= t[-1] - CLASSIFY_WINDOW_S
         result.final_gait = classify(t[keep], x[keep]).label

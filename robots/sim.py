@@ -17,6 +17,7 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -63,7 +64,17 @@ _SNAPSHOT_FIELDS = (
 )
 
 
-TRACE_COLUMNS = ("t_s",) + tuple(f"x{i}" for i in range(1, 9))
+TRACE_COLUMNS = ("t_s",) + tuple(f"x{i}" for i in range(1, 9)) + ("F_x1",)
+"""The neuron trace: x1..x8 and F(x1) (exact, from the network's vector field) per physics step."""
+
+
+class NeuronTrace(NamedTuple):
+    t_s: np.ndarray
+    """(m,) one sample per physics step."""
+    x: np.ndarray
+    """(m, 8) x_1..x_8."""
+    f_x1: np.ndarray
+    """(m,) F(x1) (Appendix C, eq. Function_neuron1), dx1/dt from the vector field."""
 """Columns of the neuron trace: time, then x_1..x_8."""
 
 
@@ -213,7 +224,9 @@ class Go1Simulation:
             chunk = min(n - done, self._chunk_steps if idle else 1)
             gait = self.network.gait
             first_step = self._step_count
-            _, x_rec = self.network.advance(chunk * self.physics_dt_s, record_every=self.cpg_steps_per_physics_step)
+            _, rec = self.network.advance(chunk * self.physics_dt_s, record_every=self.cpg_steps_per_physics_step,
+                                          record_f_x1=True)
+            x_rec = rec[:, :8]
             xs = np.concatenate([self._x_now[None], x_rec[:-1]], axis=0)
             targets, error = self._chunk_targets(xs, gait, first_step)
             self._step_physics(targets)
@@ -221,7 +234,7 @@ class Go1Simulation:
                 self.error = error
                 raise NonFiniteTargetError(error)
             self._x_now = np.array(x_rec[-1], float)
-            self._push_trace(x_rec)
+            self._push_trace(rec)
             done += chunk
 
     def _step_physics(self, targets: np.ndarray) -> None:
@@ -250,15 +263,16 @@ class Go1Simulation:
                 self._sample()
         self._targets = targets[-1].copy()
 
-    def _push_trace(self, x_rec: np.ndarray) -> None:
-        m = x_rec.shape[0]
+    def _push_trace(self, rec: np.ndarray) -> None:
+        """rec (m, 9): x1..x8 and F(x1) at the last m physics steps."""
+        m = rec.shape[0]
         t = self.t_s - self.physics_dt_s * np.arange(m - 1, -1, -1)
-        self._trace.append(np.column_stack([t, x_rec]))
+        self._trace.append(np.column_stack([t, rec]))
 
-    def neuron_trace(self) -> tuple[np.ndarray, np.ndarray]:
-        """The last ``trace_s`` seconds of the neurons, one sample per physics step: t (m,), x (m, 8)."""
+    def neuron_trace(self) -> NeuronTrace:
+        """The last ``trace_s`` seconds of the neurons, one sample per physics step."""
         rows = self._trace.snapshot()
-        return rows[:, 0], rows[:, 1:]
+        return NeuronTrace(rows[:, 0], rows[:, 1:9], rows[:, 9])
 
     def _sample(self) -> None:
         pos, quat = self.world.base_pose()

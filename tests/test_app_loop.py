@@ -236,3 +236,15 @@ def test_every_command_type_has_its_handler():
 
     handled = set(SimulationLoop.__dict__["_apply"].dispatcher.registry)
     assert set(cmd.COMMAND_TYPES) <= handled, set(cmd.COMMAND_TYPES) - handled
+
+
+def test_recorded_f_x1_is_the_networks_exact_value(loop):
+    """The recording's F(x1) column comes from the network's vector field (no finite
+    differences): at the newest row it equals LiveNetwork.f_x1 of the state there."""
+    for _ in range(4):
+        loop.advance_for_wall(0.25)
+    t, x, f = loop.sim.neuron_trace()
+    assert t[-1] == pytest.approx(loop.sim.network.t_s) and np.array_equal(x[-1], loop.sim.network.x)
+    assert f[-1] == loop.sim.network.f_x1
+    rows = loop.network_rows.snapshot()
+    assert set(np.round(rows[:, 9], 12)) <= set(np.round(f, 12))  # decimated from the trace, not recomputed
