@@ -9,18 +9,17 @@ by callbacks.
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 
 import viser
 
-from cpg.constants import GAITS, Couplings
 from cpg.strategies import PULSE_STRATEGIES, WAITING_STRATEGIES
 from cpg.plans import plan_for
 
 from . import commands as cmd
 from .assets import help_text, titlebar
+from .controls import NetworkControls, Sender
 from .debounce import Debouncer
 from .messages import MessageLine
 from .plots import LivePlots
@@ -51,7 +50,6 @@ class DashboardView:
         s = self.settings
         self._gui_lock = threading.Lock()
         self.debounce = Debouncer()
-        self._last_put_s = -math.inf  # a readout taken before this predates the page's last command
         self.plot_window_s = s.plot_window_s
         self.last_readout: Readout | None = None
         server.gui.configure_theme(control_width="large", show_share_button=False, titlebar_content=titlebar())
@@ -59,7 +57,8 @@ class DashboardView:
         self.scene.follow_camera = s.follow_camera
         gui = server.gui
         self.readout_md = gui.add_markdown("**Gait seen:** -")
-        self.message = MessageLine(gui.add_markdown(" "))
+        self.sender = Sender(commands, MessageLine(gui.add_markdown(" ")))
+        self.message = self.sender.message
         tabs = gui.add_tab_group()
         with tabs.add_tab("Gait", viser.Icon.WALK):
             self.gait_tab = build_gait_tab(gui, s)
@@ -76,21 +75,17 @@ class DashboardView:
                 gui.add_markdown(help_text("plots"))
         self.plot_panel.dock_left()
         self.plot_panel.set_width(PLOT_PANEL_WIDTH_PX)
-        self._network_shown = (s.hip, s.knee, s.couplings)
+        self.network = NetworkControls(self.network_tab, self.sender, self.debounce, self._gui_lock,
+                                       s.hip, s.knee, s.couplings, self.last_gait)
         self._wire()
         self.fill_pair_defaults()
 
     def _wire(self) -> None:
-        g, n, r, e = self.gait_tab, self.network_tab, self.run_tab, self.export_tab
+        g, r, e = self.gait_tab, self.run_tab, self.export_tab
         g.buttons.on_click(self._on_gait)
         g.cancel.on_click(lambda _: self._put(cmd.CancelTransition))
         g.pair_target.on_update(lambda _: self.fill_pair_defaults(force=True))
         g.pulse_curve.on_update(lambda _: self._put(lambda: cmd.SetPulseCurve(g.pulse_curve.value)))
-        for slider in [h for layer in n.layer_sliders.values() for h in layer.values()]:
-            slider.on_update(self._on_layers)
-        for slider in n.coupling_sliders.values():
-            slider.on_update(self._on_couplings)
-        n.paper_values.on_click(self._on_paper_values)
         r.run_buttons.on_click(self._on_run)
         r.speed.on_update(self._on_speed)
         r.mapping.on_update(self._from_page(lambda: cmd.SetMapping(mapping_key(r.mapping.value))))
@@ -108,16 +103,11 @@ class DashboardView:
     # ------------------------------------------------------------ callbacks
     def say(self, text: str) -> None:
         """A message of the page (a rejected input, an export), shown literally."""
-        self.message.say(text)
+        self.sender.say(text)
 
     def _put(self, command_factory) -> None:
         """Build (validating) and queue a command; a bad value shows as the message."""
-        try:
-            self.commands.put(command_factory())
-        except (ValueError, TypeError) as exc:
-            self.say(f"Input rejected: {exc}")
-            return
-        self._last_put_s = time.perf_counter()
+        self.sender.put(command_factory)
 
     def _from_page(self, command_factory):
         """A widget callback that puts a command when the page (not the server) changed it."""
@@ -174,63 +164,14 @@ class DashboardView:
             g.show_pulse(pp.pulse)
             g.show_window(pp.window)
 
-    def _on_layers(self, event) -> None:
-        if event.client is not None:
-            self.debounce.call("layers", self._apply_layers)
-
-    def _apply_layers(self) -> None:
-        """The MLR sliders as they settled; a rejected value: the values in force, shown again."""
-        try:
-            hip, knee = self.network_tab.layers()
-        except ValueError as exc:
-            self.say(f"Input rejected: {exc}")
-            self._show_network(*self._network_shown)
-            return
-        if (hip, knee) == self._network_shown[:2]:
-            return  # the page repeats a value it settled on (a field and its slider): nothing new
-        self._network_shown = (hip, knee, self._network_shown[2])
-        self._put(lambda: cmd.SetLayers(hip, knee))
-
-    def _on_couplings(self, event) -> None:
-        if event.client is not None:
-            self.debounce.call("couplings", self._apply_couplings)
-
-    def _apply_couplings(self) -> None:
-        try:
-            couplings = self.network_tab.couplings()
-        except ValueError as exc:
-            self.say(f"Input rejected: {exc}")
-            self._show_network(*self._network_shown)
-            return
-        if couplings == self._network_shown[2]:
-            return
-        self._network_shown = self._network_shown[:2] + (couplings,)
-        self._put(lambda: cmd.SetCouplings(couplings))
-
     def _on_speed(self, event) -> None:
         if event.client is not None:
             self.debounce.call("speed", self._apply_speed)
 
     def _apply_speed(self) -> None:
         speed = self.run_tab.speed
-        try:
-            self.commands.put(cmd.SetSpeed(speed.value))
-        except ValueError as exc:
-            self.say(f"Input rejected: {exc}")
+        if not self.sender.put(lambda: cmd.SetSpeed(speed.value)):  # rejected: the speed in force again
             speed.value = float(self.last_readout.speed if self.last_readout is not None else self.settings.speed)
-            return
-        self._last_put_s = time.perf_counter()
-
-    def _on_paper_values(self, event) -> None:
-        gait = self.last_gait()
-        self._show_network(GAITS[gait].hip, GAITS[gait].knee, Couplings())
-        self._put(lambda: cmd.SetLayers(GAITS[gait].hip, GAITS[gait].knee))
-        self._put(lambda: cmd.SetCouplings(Couplings()))
-
-    def _show_network(self, hip, knee, couplings) -> None:
-        with self._gui_lock:
-            self.network_tab.show(hip, knee, couplings)
-            self._network_shown = (hip, knee, couplings)
 
     def _on_run(self, event) -> None:
         action = event.target.value
@@ -283,11 +224,9 @@ class DashboardView:
         except UnicodeDecodeError:
             raise ValueError("settings file: not UTF-8 text") from None
         s = cmd.Settings.from_json(text)
-        for command in (cmd.Reset(s.gait), cmd.SetLayers(s.hip, s.knee), cmd.SetCouplings(s.couplings),
-                        cmd.SetSpeed(s.speed), cmd.SetMapping(s.mapping), cmd.SetAutoReset(s.auto_reset),
-                        cmd.SetPulseCurve(s.pulse_curve)):
-            self.commands.put(command)
-        self._last_put_s = time.perf_counter()
+        self.sender.put_all((cmd.Reset(s.gait), cmd.SetLayers(s.hip, s.knee), cmd.SetCouplings(s.couplings),
+                             cmd.SetSpeed(s.speed), cmd.SetMapping(s.mapping), cmd.SetAutoReset(s.auto_reset),
+                             cmd.SetPulseCurve(s.pulse_curve)))
         g, r = self.gait_tab, self.run_tab
         with self._gui_lock:
             g.strategy.value = STRATEGY_TEXT[s.strategy]
@@ -350,8 +289,5 @@ class DashboardView:
             self.readout_md.content = text
         self.message.show(r.message, r.message_s)
         # Sliders follow the network (a transition changes the MLR parameters).
-        shown = (r.hip, r.knee, r.couplings)
-        current = r.taken_s > self._last_put_s and len(self.commands) == 0 and not self.debounce.pending
-        if r.hip is not None and current and shown != self._network_shown:
-            self._show_network(*shown)
+        if self.network.follow(r):
             self.fill_pair_defaults()

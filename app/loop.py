@@ -9,20 +9,19 @@ the time owed in 10 ms chunks, applying pending commands between chunks.
 from __future__ import annotations
 
 import collections
-import functools
 import threading
 import time
 import traceback
+
 import numpy as np
 
 from cpg.constants import Couplings
-from cpg.strategies import PULSE_STRATEGIES
 from cpg.perturbations import HipPerturbations
-from cpg.plans import plan_for
 from robots.sim import Go1Simulation
 
 from . import commands as cmd
 from .clock import RealTimeClock
+from .handlers import apply
 from .publisher import Handover, Publisher, View
 from .readout import CLASSIFY_SPAN_S, Marks, Readout, classify_into, fill_readout, settings_in_force
 from .record import NETWORK_RATE_HZ, ROBOT_EVERY_S, RunRecording
@@ -153,7 +152,7 @@ class SimulationLoop:
             self.clock.pause()
             message += f"; reset failed ({inner}); paused"
         self.say(message)
-        self._after_reset()
+        self.after_reset()
         self._publish_readout()
 
     # ------------------------------------------------------------- commands
@@ -162,7 +161,7 @@ class SimulationLoop:
         items = self.commands.drain()
         for put_time, command in items:
             try:
-                self._apply(command)
+                apply(command, self)
             except ValueError as exc:
                 self.say(str(exc))
             self.applied_log.append((put_time, time.perf_counter(), type(command).__name__))
@@ -171,93 +170,7 @@ class SimulationLoop:
             self._publish_readout()
         return len(items)
 
-    # One handler per command type (functools.singledispatchmethod on the command's class).
-    @functools.singledispatchmethod
-    def _apply(self, c) -> None:  # pragma: no cover - Commands.put admits only COMMAND_TYPES
-        raise ValueError(f"command {c!r}: unknown")
-
-    @_apply.register
-    def _(self, c: cmd.Transition) -> None:
-        net = self.sim.network
-        source = net.gait
-        if c.target == source and net.status == "idle":
-            self.say(f"already in {source}")
-            return
-        plan = None
-        if c.strategy is not None or c.pulse is not None or c.window is not None:
-            plan = plan_for(source, c.target, c.strategy, c.pulse, c.window)
-        net.command(c.target, plan)
-        used = net.plan if net.plan is not None else plan_for(source, c.target)
-        pulse = used.pulse if used.strategy in PULSE_STRATEGIES else None
-        self.handover.marks = Marks(command_s=net.t_s, window=used.window, target=c.target, pulse=pulse)
-        self.recording.note_event("command", net.t_s)
-        self.readout.gait_command = c.target
-
-    @_apply.register
-    def _(self, c: cmd.CancelTransition) -> None:
-        net = self.sim.network
-        if not net.cancel("cancelled from the page"):
-            self.say("no transition to cancel")
-        self.readout.gait_command = net.gait
-
-    @_apply.register
-    def _(self, c: cmd.SetLayers) -> None:
-        self.sim.network.set_layers(hip=c.hip, knee=c.knee)
-
-    @_apply.register
-    def _(self, c: cmd.SetCouplings) -> None:
-        self.sim.network.set_couplings(c.couplings)
-
-    @_apply.register
-    def _(self, c: cmd.Play) -> None:
-        self.clock.play()
-
-    @_apply.register
-    def _(self, c: cmd.Pause) -> None:
-        self.clock.pause()
-
-    @_apply.register
-    def _(self, c: cmd.Step) -> None:
-        self.clock.step(c.span_s)
-
-    @_apply.register
-    def _(self, c: cmd.Reset) -> None:
-        gait = c.gait or self.sim.network.gait
-        self.sim.reset(gait)
-        self._after_reset()
-        self.readout.gait_command = gait
-
-    @_apply.register
-    def _(self, c: cmd.SetSpeed) -> None:
-        self.clock.set_speed(c.speed)
-
-    @_apply.register
-    def _(self, c: cmd.Perturb) -> None:
-        self.perturbations.start(c.kind, self.sim.network)
-        self.recording.note_event("perturbation", self.sim.t_s)
-        self.say(f"perturbation: {c.kind.replace('_', ' ')} at t = {self.sim.t_s:.2f} s")
-
-    @_apply.register
-    def _(self, c: cmd.SetMapping) -> None:
-        self.sim.set_mapping(c.mapping)
-        self.readout.mapping = c.mapping
-
-    @_apply.register
-    def _(self, c: cmd.SetAutoReset) -> None:
-        self.auto_reset = c.enabled
-
-    @_apply.register
-    def _(self, c: cmd.SetPulseCurve) -> None:
-        self.sim.network.pulse_curve = c.curve
-
-    @_apply.register
-    def _(self, c: cmd.ExportRun) -> None:
-        try:
-            c.reply.set_result(self.recording.export_csv(c.span_s, c.previous))
-        except ValueError as exc:
-            c.reply.set_exception(exc)
-
-    def _after_reset(self) -> None:
+    def after_reset(self) -> None:
         # The run before the reset stays exportable (ExportRun(previous=True)) until the next reset.
         self.recording.start_over()
         self.perturbations.clear()
@@ -321,7 +234,7 @@ class SimulationLoop:
         elif self.auto_reset and now - self._fall_seen_wall > FALL_RESET_AFTER_S:
             message = f"the robot fell at t = {self.sim.metrics.fall_time_s:.2f} s; robot was reset"
             self.sim.reset(self.sim.network.gait)
-            self._after_reset()
+            self.after_reset()
             self.say(message)
 
     @property

@@ -8,19 +8,20 @@ from app.readout import Readout, readout_markdown
 
 
 def _run(clock: RealTimeClock, pay_fraction: float, seconds: float, tick_s: float = 0.02) -> float:
-    """Passes every tick_s of wall time, each paying pay_fraction of what is owed."""
-    sim_t_s = 0.0
+    """Passes every tick_s of wall time; the simulation can do pay_fraction of real time."""
+    sim_t_s = credit_s = 0.0
     last = time.perf_counter()
     end = last + seconds
     while time.perf_counter() < end:
         time.sleep(tick_s)
         now = time.perf_counter()
         clock.owe(now - last)
+        credit_s += pay_fraction * (now - last) * clock.speed
         last = now
         done = 0.0
-        budget = clock.debt_s * pay_fraction
-        while clock.chunk_due() and done + clock.chunk_s <= budget + 1e-12:
+        while clock.chunk_due() and credit_s >= clock.chunk_s:
             clock.paid_chunk()
+            credit_s -= clock.chunk_s
             done += clock.chunk_s
         sim_t_s += done
         clock.note_pass(now, sim_t_s, done)
@@ -32,9 +33,9 @@ def test_rtf_is_one_in_step_and_the_true_rate_when_always_behind():
     t = _run(in_step, 1.0, 1.2)
     assert abs(in_step.rtf(t) - 1.0) < 0.1
     behind = RealTimeClock(speed=1.0, chunk_s=0.01)
-    t = _run(behind, 0.5, 1.2)  # pays half of the debt each pass: never in step
+    t = _run(behind, 0.5, 1.2)  # does half of real time: never in step
     rtf = behind.rtf(t)
-    assert math.isfinite(rtf) and 0.0 < rtf < 0.98  # a number, not "-" (issue 12)
+    assert math.isfinite(rtf) and abs(rtf - 0.5) < 0.1  # the rate achieved, not "-" (issue 12)
     assert "⚠ below 0.98" in readout_markdown(Readout(rtf=rtf))
     assert "⚠" not in readout_markdown(Readout(rtf=1.0))
 

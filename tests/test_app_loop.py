@@ -232,9 +232,9 @@ def test_csv_keeps_every_sample_time_of_a_long_run():
 
 
 def test_every_command_type_has_its_handler():
-    from app.loop import SimulationLoop
+    from app.handlers import apply
 
-    handled = set(SimulationLoop.__dict__["_apply"].dispatcher.registry)
+    handled = set(apply.registry)
     assert set(cmd.COMMAND_TYPES) <= handled, set(cmd.COMMAND_TYPES) - handled
 
 
