@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -23,6 +23,7 @@ from .integrate import Progress
 from .windows import FInterval, best_window, successful_intervals
 from .outcomes import verdict, verdict_counts
 from .plans import command_grid, command_span_s, plan_for
+from .tasks import Runner, finite_or_none, none_to_nan, run_serially
 from .transitions import TransitionRun, run_transitions
 
 
@@ -111,6 +112,8 @@ def outcome_map(
     chunk: int = 100,
     progress: Progress | None = None,
     pulse_curve: str | None = None,
+    runner: Runner | None = None,
+    label: str = "",
 ) -> OutcomeMap:
     """Run one transition for ``n_commands`` evenly spaced command times and collect the outcomes.
 
@@ -118,7 +121,19 @@ def outcome_map(
     then fall over ``span_s`` (default :func:`command_span_s`, at least four cycles).
     ``strategy`` None is the paper's; ``pulse``/``window``/``pulse_curve`` override the plan's;
     ``run`` (:class:`cpg.transitions.TransitionRun`) sets the step, the checks and the clock.
+    The trials run as tasks of ``chunk`` consecutive command times (:func:`map_tasks`) through
+    ``runner`` (default: in this process, :func:`cpg.tasks.run_serially`); ``label`` goes into
+    every trial's key.
     """
+    plan, times = map_plan(source, target, strategy, n_commands, span_s, settle_s, pulse, window, pulse_curve)
+    tasks = map_tasks(plan, times, run, settle_s, chunk, label)
+    rows = run_serially(tasks, progress) if runner is None else runner(tasks)
+    return map_from_rows(plan, [r for part in rows for r in part], settle_s, run)
+
+
+def map_plan(source, target, strategy=None, n_commands=500, span_s=None, settle_s=COMMAND_START_S,
+             pulse=None, window=None, pulse_curve=None):
+    """The plan and the command times of an outcome map, validated (one line per bad value)."""
     check_gait(source), check_gait(target)
     if int(n_commands) != n_commands or n_commands < 1:
         raise ValueError(f"n_commands = {n_commands}: must be an integer >= 1")
@@ -126,36 +141,91 @@ def outcome_map(
     if not (math.isfinite(span) and span > 0):
         raise ValueError(f"span = {span_s!r} s: must be a finite number > 0")
     plan = plan_for(source, target, strategy, pulse=pulse, window=window, pulse_curve=pulse_curve)
-    times = command_grid(n_commands, settle_s, span)
-    parts = []
-    for k in range(0, n_commands, chunk):
-        parts.append(
-            run_transitions(
-                source, target, times[k: k + chunk], plan=plan, run=run, settle_s=settle_s,
-            )
-        )
-        if progress is not None:
-            progress(min(k + chunk, n_commands), n_commands)
-    return _map_from_batches(plan, parts, settle_s, run.after_s, run.late_after_s)
+    return plan, command_grid(int(n_commands), settle_s, span)
 
 
-def _map_from_batches(plan, parts, settle_s, after_s, late_after_s=None) -> OutcomeMap:
-    def cat(name, dtype=float):
-        return np.concatenate([np.asarray(getattr(b, name), dtype) for b in parts])
+def trial_key(label: str, plan, command_time_s: float) -> str:
+    """Key of one network trial in a batch: map label, pair, command time (repr: exact)."""
+    return f"{label}|{plan.source}->{plan.target}|{float(command_time_s)!r}"
 
-    late = None
-    if all(b.late_outcome is not None for b in parts):
-        late = [str(v) for b in parts for v in b.late_outcome]
+
+@dataclass(frozen=True)
+class MapChunk:
+    """A task (:mod:`cpg.tasks`): consecutive command times of one outcome map, integrated in
+    one batch by :func:`cpg.transitions.run_transitions`. The batch fixes the source run's
+    pieces, so a chunk gives the same rows bit for bit wherever it runs."""
+
+    plan: object
+    command_times_s: tuple[float, ...]
+    run_settings: TransitionRun
+    settle_s: float
+    label: str = ""
+    forks = False
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return tuple(trial_key(self.label, self.plan, c) for c in self.command_times_s)
+
+    def run(self) -> list[dict]:
+        b = run_transitions(self.plan.source, self.plan.target, np.array(self.command_times_s), plan=self.plan,
+                            run=self.run_settings, settle_s=self.settle_s)
+        inputs = trial_inputs(self.plan, self.run_settings, self.settle_s, self.label)
+        late = b.late_outcome or [None] * b.n_trials
+        late_readings = b.late_readings or [None] * b.n_trials
+        rows = []
+        for k, key in enumerate(self.keys):
+            early_r, late_r = b.readings[k], late_readings[k]
+            rows.append({
+                "key": key, **inputs,
+                "command_time_s": float(b.command_time_s[k]),
+                "execution_time_s": finite_or_none(b.execution_time_s[k]),
+                "f_at_command": finite_or_none(b.f_at_command[k]),
+                "f_at_execution": finite_or_none(b.f_at_execution[k]),
+                "early_outcome": b.outcome[k], "late_outcome": late[k],
+                "verdict": b.verdicts[k], "success": bool(b.outcome[k] == self.plan.target),
+                "early_lags": None if early_r is None else [finite_or_none(v) for v in early_r.lags],
+                "early_period_s": None if early_r is None else finite_or_none(early_r.period_s),
+                "late_lags": None if late_r is None else [finite_or_none(v) for v in late_r.lags],
+                "late_period_s": None if late_r is None else finite_or_none(late_r.period_s),
+            })
+        return rows
+
+
+def trial_inputs(plan, run: TransitionRun, settle_s: float, label: str = "") -> dict:
+    """Every input of a network trial but its command time, JSON-ready (a store row's inputs)."""
+    pulse = None if plan.pulse is None else {**asdict(plan.pulse), "neurons": list(plan.pulse.neurons)}
+    return {
+        "label": label, "source": plan.source, "target": plan.target, "strategy": plan.strategy,
+        "window": None if plan.window is None else list(plan.window), "pulse": pulse,
+        "pulse_curve": None if plan.pulse is None else plan.pulse.curve,
+        "dt_s": run.dt_s, "after_s": run.after_s, "late_after_s": run.late_after_s,
+        "clock_restart": run.clock_restart, "couplings": asdict(run.couplings),
+        "record_span_s": run.record_span_s, "max_wait_cycles": run.max_wait_cycles, "settle_s": settle_s,
+    }
+
+
+def map_tasks(plan, times: np.ndarray, run: TransitionRun, settle_s: float, chunk: int = 100,
+              label: str = "") -> list[MapChunk]:
+    """An outcome map's tasks: ``chunk`` consecutive command times each."""
+    if int(chunk) != chunk or chunk < 1:
+        raise ValueError(f"chunk = {chunk}: must be an integer >= 1")
+    return [MapChunk(plan, tuple(float(c) for c in times[k: k + chunk]), run, settle_s, label)
+            for k in range(0, len(times), int(chunk))]
+
+
+def map_from_rows(plan, rows: list[dict], settle_s: float, run: TransitionRun) -> OutcomeMap:
+    """The outcome map of ``plan`` from its trials' rows (:meth:`MapChunk.run`, or a store)."""
+    def col(name):
+        return np.array([none_to_nan(r[name]) for r in rows], float)
+
+    late = None if run.late_after_s is None else [str(r["late_outcome"]) for r in rows]
     return OutcomeMap(
         source=plan.source, target=plan.target, strategy=plan.strategy, window=plan.window,
-        command_times_s=cat("command_time_s"),
-        execution_times_s=cat("execution_time_s"),
-        f_at_command=cat("f_at_command"),
-        f_at_execution=cat("f_at_execution"),
-        outcome=[str(v) for b in parts for v in b.outcome],
-        late_outcome=late,
-        success=cat("success", bool),
-        settle_s=settle_s, after_s=after_s, late_after_s=late_after_s,
+        command_times_s=col("command_time_s"), execution_times_s=col("execution_time_s"),
+        f_at_command=col("f_at_command"), f_at_execution=col("f_at_execution"),
+        outcome=[str(r["early_outcome"]) for r in rows], late_outcome=late,
+        success=np.array([r["early_outcome"] == plan.target for r in rows], dtype=bool),
+        settle_s=settle_s, after_s=run.after_s, late_after_s=run.late_after_s,
     )
 
 

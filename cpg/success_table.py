@@ -22,10 +22,11 @@ from .constants import (
     WAITING_STRATEGIES,
 )
 from .integrate import Progress
-from .outcome_maps import OutcomeMap, outcome_map
+from .outcome_maps import OutcomeMap, map_from_rows, map_plan, map_tasks
 from .windows import best_window
 from .outcomes import verdict_counts
 from .plans import command_span_s
+from .tasks import Runner, run_serially
 from .transitions import TransitionRun
 
 
@@ -126,6 +127,28 @@ def _entry(m: OutcomeMap, variant: str, note: str = "") -> TableEntry:
                       verdicts=verdict_counts(m.verdicts))
 
 
+def table_jobs(pairs: Sequence[tuple[str, str]], variants: Sequence[str]) -> list[tuple]:
+    """The outcome maps a table needs, (pair, kind), in run order; runs that coincide once.
+    Kinds: "paper", "switch", "power_pair_map" (Power Pair without its wait, for (c)), and
+    "found" (the paper's strategy in the window found from one of the two before)."""
+    for v in variants:
+        if v not in VARIANTS:
+            raise ValueError(f"variant {v!r}: allowed are {', '.join(VARIANTS)}")
+    jobs: list[tuple] = []
+    for pair in pairs:
+        paper = PAPER_TRANSITIONS[pair]
+        if "paper" in variants or ("found" in variants and paper.strategy not in WAITING_STRATEGIES):
+            jobs.append((pair, "paper"))
+        if "switch" in variants or ("found" in variants and paper.strategy == "wait_switch"):
+            if paper.strategy != "switch" or "paper" not in variants:
+                jobs.append((pair, "switch"))
+        if "found" in variants and paper.strategy == "wait_power_pair":
+            jobs.append((pair, "power_pair_map"))
+        if "found" in variants and paper.strategy in WAITING_STRATEGIES:
+            jobs.append((pair, "found"))
+    return jobs
+
+
 def success_table(
     n_trials: int = 500,
     pairs: Sequence[tuple[str, str]] = TRANSITION_PAIRS,
@@ -135,6 +158,8 @@ def success_table(
     entry_margin: float = 0.0,
     progress: Progress | None = None,
     pulse_curve: str | None = None,
+    runner: Runner | None = None,
+    chunk: int = 100,
 ) -> SuccessTable:
     """The 20-transition success table (section "Gait transition strategy"'s claim).
 
@@ -148,30 +173,33 @@ def success_table(
     counts the outcome ``late_after_s`` after execution and the trials that settle
     (unstable early, the target late); ``pulse_curve`` sets the Power Pair edges of every
     pulse (default: the plans', :data:`cpg.constants.DEFAULT_PULSE_CURVE`).
+    The maps run as tasks of ``chunk`` command times through ``runner`` (default: in this
+    process), in two rounds: every map but the "found" ones, then those (their windows come
+    from the first round).
     """
-    for v in variants:
-        if v not in VARIANTS:
-            raise ValueError(f"variant {v!r}: allowed are {', '.join(VARIANTS)}")
-    jobs: list[tuple] = []  # (pair, kind) in run order
-    for pair in pairs:
-        paper = PAPER_TRANSITIONS[pair]
-        if "paper" in variants:
-            jobs.append((pair, "paper"))
-        if "switch" in variants or ("found" in variants and paper.strategy == "wait_switch"):
-            if paper.strategy != "switch" or "paper" not in variants:
-                jobs.append((pair, "switch"))
-        if "found" in variants and paper.strategy == "wait_power_pair":
-            jobs.append((pair, "power_pair_map"))
-        if "found" in variants and paper.strategy in WAITING_STRATEGIES:
-            jobs.append((pair, "found"))
-    total = len(jobs) * n_trials
+    jobs = table_jobs(pairs, variants)
+    total = sum(n_trials for _ in jobs)
     done = [0]
 
-    def sub_progress(k, _n):
-        if progress is not None:
-            progress(done[0] + k, total)
+    def run_maps(round_jobs: list[tuple]) -> None:
+        tasks, spans = [], []
+        for key, plan, times in round_jobs:
+            part = map_tasks(plan, times, run, settle_s, chunk, label=key[1])
+            spans.append((key, plan, len(tasks), len(tasks) + len(part)))
+            tasks += part
+        if runner is None:
+            def sub(k, _n):
+                if progress is not None:
+                    progress(done[0] + k, total)
+            rows = run_serially(tasks, sub)
+        else:
+            rows = runner(tasks)
+        done[0] += sum(len(t.keys) for t in tasks)
+        for key, plan, a, b in spans:
+            maps[key] = map_from_rows(plan, [r for part in rows[a:b] for r in part], settle_s, run)
 
-    common = dict(n_commands=n_trials, settle_s=settle_s, run=run, progress=sub_progress, pulse_curve=pulse_curve)
+    def planned(pair, strategy, pulse=None, window=None):
+        return map_plan(*pair, strategy, n_trials, None, settle_s, pulse, window, pulse_curve)
 
     maps: dict[tuple, OutcomeMap] = {}
     table = SuccessTable(settings={
@@ -182,26 +210,33 @@ def success_table(
         "success": "classifier label after_s (late: late_after_s) after the target takes effect equals the target gait",
         "settling": "unstable at after_s and the target at late_after_s",
     })
-    windows: dict[tuple, tuple] = {}
+    first = []
     for pair, kind in jobs:
         paper = PAPER_TRANSITIONS[pair]
         if kind == "paper":
-            maps[(pair, kind)] = outcome_map(*pair, None, **common)
+            first.append(((pair, kind), *planned(pair, None)))
         elif kind == "switch":
-            maps[(pair, kind)] = outcome_map(*pair, "switch", **common)
+            first.append(((pair, kind), *planned(pair, "switch")))
         elif kind == "power_pair_map":
-            maps[(pair, kind)] = outcome_map(*pair, "power_pair", pulse=paper.pulse, **common)
-        elif kind == "found":
-            base = maps[(pair, "switch" if paper.strategy == "wait_switch" else "power_pair_map")]
-            ivs = base.intervals()
-            best = best_window(ivs)
-            windows[pair] = (best, ivs, base)
-            if best is None:
-                maps[(pair, kind)] = base
-            else:
-                maps[(pair, kind)] = outcome_map(*pair, paper.strategy, pulse=paper.pulse,
-                                                 window=best.as_window(entry_margin), **common)
-        done[0] += n_trials
+            first.append(((pair, kind), *planned(pair, "power_pair", pulse=paper.pulse)))
+    run_maps(first)
+    windows: dict[tuple, tuple] = {}
+    second = []
+    for pair, kind in jobs:
+        if kind != "found":
+            continue
+        paper = PAPER_TRANSITIONS[pair]
+        base = maps[(pair, "switch" if paper.strategy == "wait_switch" else "power_pair_map")]
+        ivs = base.intervals()
+        best = best_window(ivs)
+        windows[pair] = (best, ivs, base)
+        if best is None:
+            maps[(pair, kind)] = base
+            done[0] += n_trials
+        else:
+            second.append(((pair, kind), *planned(pair, paper.strategy, paper.pulse, best.as_window(entry_margin))))
+    if second:
+        run_maps(second)
     for pair in pairs:
         paper = PAPER_TRANSITIONS[pair]
         if "paper" in variants:
@@ -218,8 +253,7 @@ def success_table(
                 ) if ivs else "no successful interval: ran without waiting"
                 table.entries.append(_entry(maps[(pair, "found")], "found", note))
             else:
-                m = maps.get((pair, "paper")) or outcome_map(*pair, None, **common)
-                table.entries.append(_entry(m, "found", "no window in this strategy: same as (a)"))
+                table.entries.append(_entry(maps[(pair, "paper")], "found", "no window in this strategy: same as (a)"))
     table.settings["found_windows"] = {
         f"{s}->{t}": (None if w[0] is None else w[0].to_dict()) for (s, t), w in windows.items()
     }
