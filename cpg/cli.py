@@ -15,6 +15,7 @@ from typing import Sequence
 import numpy as np
 
 from .argtypes import OneLineParser, count, dt, non_negative, number, pair, positive
+from .executor import add_execution_args
 from .constants import (
     COMMAND_START_S,
     COUPLING_LIMIT,
@@ -213,22 +214,24 @@ def cmd_transition(args) -> int:
 
 
 def cmd_table(args) -> int:
+    from .batch_args import TABLE_CHUNK, apply_table_params, table_params
+    from .executor import open_batch
     from .success_table import VARIANT_TITLES, success_table
     from .transitions import TransitionRun
 
+    if args.from_store:
+        apply_table_params(args)
     variants = args.variants or ["paper", "switch", "found"]
     pairs = TRANSITION_PAIRS if not args.pairs else args.pairs
     if not args.entry_margin < 1.0:
         raise InputError(f"entry margin = {args.entry_margin}: allowed range is [0, 1)")
     if not args.late > args.after:
         raise InputError(f"--late {args.late} s: must be > --after {args.after} s")
-    bar, update = _progress_bar(1, "table")
-    try:
-        run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late)
+    run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late)
+    with open_batch(args, table_params(args), "table") as runner:
         table = success_table(n_trials=args.trials, pairs=pairs, variants=variants, settle_s=args.settle, run=run,
-                              entry_margin=args.entry_margin, progress=update, pulse_curve=args.pulse_curve)
-    finally:
-        bar.close()
+                              entry_margin=args.entry_margin, pulse_curve=args.pulse_curve, runner=runner,
+                              chunk=TABLE_CHUNK)
     data = table.to_dict()
     data["paper_claim"] = "every transition succeeds with its strategy (section 'Gait transition strategy')"
     data["command"] = "python -m cpg " + " ".join(sys.argv[1:])
@@ -449,6 +452,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="(c): move a found window's entry end inwards by this fraction of its width")
     add_dt(p)
     p.add_argument("--json", help="JSON file with every entry")
+    add_execution_args(p)
     p.set_defaults(func=cmd_table)
 
     p = sub.add_parser("windows", help="successful intervals of F(x1) from an outcome map")

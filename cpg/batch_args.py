@@ -1,0 +1,37 @@
+"""The batch parameters of ``python -m cpg table`` as a store keeps them (I/O edge, beside cli.py).
+
+``table_params(args)`` is the store header's ``params``; ``--from-store`` puts them back into
+``args`` (:func:`apply_table_params`), so the table is redrawn with the store's parameters.
+"""
+
+from __future__ import annotations
+
+from .constants import TRANSITION_PAIRS
+
+TABLE_CHUNK = 100
+"""Command times per task in ``cpg table`` (the batch the numbers depend on, see cpg.outcome_maps)."""
+
+TABLE_ARGS = ("trials", "pairs", "variants", "settle", "after", "late", "pulse_curve", "entry_margin", "dt")
+
+
+def table_params(args) -> dict:
+    return {
+        "command": "cpg table", "trials": args.trials,
+        "pairs": [list(p) for p in (args.pairs or TRANSITION_PAIRS)],
+        "variants": list(args.variants or ["paper", "switch", "found"]),
+        "settle": args.settle, "after": args.after, "late": args.late, "pulse_curve": args.pulse_curve,
+        "entry_margin": args.entry_margin, "dt": args.dt, "chunk": TABLE_CHUNK,
+    }
+
+
+def apply_table_params(args) -> None:
+    """--from-store: the store's parameters into args (StoreError if it is not a cpg table store)."""
+    from .executor import load_stored_args
+    from .store import StoreError
+
+    params = load_stored_args(args, TABLE_ARGS)
+    if params.get("command") != "cpg table":
+        raise StoreError(f"store {args.from_store!r}: made by {params.get('command')!r}, not cpg table")
+    for name in TABLE_ARGS:
+        setattr(args, name, params[name])
+    args.pairs = [tuple(p) for p in args.pairs]

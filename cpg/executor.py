@@ -1,0 +1,300 @@
+"""The execution layer: where the tasks of every batch run (issue 10), and the runner that
+goes through the trial store. I/O edge, beside :mod:`cpg.store` (the numerical modules only
+see a :data:`cpg.tasks.Runner`).
+
+One executor, three places, all behind ``concurrent.futures``:
+
+* local processes (default): ``ProcessPoolExecutor`` with ``workers`` processes, started by
+  ``spawn`` (clean single-threaded interpreters);
+* ``--scheduler tcp://HOST:PORT`` (or the environment's ``DASK_SCHEDULER_ADDRESS``): a running
+  Dask cluster (``dask scheduler``, ``dask worker``), through ``distributed.Client.get_executor``;
+* ``--scheduler local-cluster``: a ``distributed.LocalCluster`` of ``workers`` single-threaded
+  worker processes on this machine.
+
+A task gives the same rows bit for bit wherever it runs (:mod:`cpg.tasks`). A task that forks
+(the robot's trials start as forked copies of a settled PyBullet world) must not fork a
+multi-threaded process (a Dask worker has an event loop and a thread pool; only the forking
+thread survives in the child, with whatever locks the others held): where more than one
+thread runs, :func:`run_task` runs it in a fresh single-threaded child interpreter
+(``subprocess``; multiprocessing cannot start children from Dask's daemonic workers), which
+then forks per trial.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import logging
+import multiprocessing
+import os
+import pickle
+import subprocess
+import sys
+import threading
+from typing import Sequence
+
+from .store import StoreError, TrialStore, json_ready, read_store, stored_params
+
+SCHEDULER_ENV = "DASK_SCHEDULER_ADDRESS"
+LOCAL_CLUSTER = "local-cluster"
+CONNECT_TIMEOUT_S = 5.0
+
+
+def scheduler_spec(text: str | None) -> str | None:
+    """None (local processes), "local-cluster" or "tcp://HOST:PORT", checked (one-line ValueError)."""
+    if text is None or text == "":
+        return None
+    text = text.strip()
+    if text == LOCAL_CLUSTER:
+        return text
+    rest = text[len("tcp://"):] if text.startswith("tcp://") else None
+    host, _, port = (rest or "").rpartition(":")
+    if rest is None or not host or not port.isdigit() or not 1 <= int(port) <= 65535:
+        raise ValueError(f"scheduler {text!r}: allowed are tcp://HOST:PORT (port 1-65535) of a running dask "
+                         f"scheduler, or {LOCAL_CLUSTER}")
+    return text
+
+
+class Executor:
+    """Runs tasks in local processes, on a Dask cluster, or on a local Dask cluster (see the module).
+    ``scheduler`` None takes ``DASK_SCHEDULER_ADDRESS`` if set. Use as a context manager."""
+
+    def __init__(self, workers: int = 2, scheduler: str | None = None, connect_timeout_s: float = CONNECT_TIMEOUT_S):
+        if int(workers) != workers or workers < 1:
+            raise ValueError(f"workers {workers}: must be a whole number >= 1")
+        self.workers = int(workers)
+        self.scheduler = scheduler_spec(scheduler if scheduler is not None else os.environ.get(SCHEDULER_ENV))
+        self.connect_timeout_s = connect_timeout_s
+        self._pool = self._client = self._cluster = None
+
+    def __enter__(self) -> "Executor":
+        if self.scheduler is None:
+            self._pool = cf.ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"))
+            self.threads = max(1, (os.cpu_count() or 1) // self.workers)
+            return self
+        import distributed
+
+        self.threads = 1
+        if self.scheduler == LOCAL_CLUSTER:
+            try:
+                self._cluster = distributed.LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                                         dashboard_address=None, silence_logs=logging.ERROR)
+            except (OSError, RuntimeError, TimeoutError) as exc:
+                raise ValueError(f"scheduler {LOCAL_CLUSTER}: could not start {self.workers} workers "
+                                 f"({type(exc).__name__}: {exc})") from None
+            address = self._cluster.scheduler_address
+        else:
+            address = self.scheduler
+        try:
+            self._client = distributed.Client(address, timeout=self.connect_timeout_s, set_as_default=False)
+        except (OSError, TimeoutError) as exc:
+            self._close_cluster()
+            raise ValueError(f"scheduler {address}: unreachable within {self.connect_timeout_s:g} s "
+                             f"({type(exc).__name__}); allowed: the address of a running dask scheduler, "
+                             f"{LOCAL_CLUSTER}, or none for local processes") from None
+        if not self._client.scheduler_info().get("workers"):
+            self._client.wait_for_workers(1, timeout=self.connect_timeout_s)
+        self._pool = self._client.get_executor(pure=False)
+        return self
+
+    def describe(self) -> str:
+        if self._client is None:
+            return f"{self.workers} local process(es)"
+        n = len(self._client.scheduler_info().get("workers", {}))
+        where = "local dask cluster" if self._cluster is not None else f"dask {self.scheduler}"
+        return f"{where} ({n} workers)"
+
+    def submit(self, task) -> cf.Future:
+        """run_task(task) on a worker."""
+        return self._pool.submit(run_task, task, self.threads)
+
+    def _close_cluster(self) -> None:
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None
+
+    def __exit__(self, *exc) -> None:
+        if self._client is None:
+            if self._pool is not None:
+                self._pool.shutdown(wait=exc[0] is None, cancel_futures=True)
+        else:
+            self._pool.shutdown(wait=False)
+            self._client.close()
+            self._close_cluster()
+
+
+def run_task(task, threads: int = 1) -> list[dict]:
+    """Worker side: the task's rows. numba's thread count set to ``threads`` (it does not change
+    the numbers: trials are independent); a forking task in a multi-threaded process goes to
+    a fresh single-threaded child interpreter (:func:`run_isolated`)."""
+    try:
+        import numba
+
+        numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+    except ImportError:
+        pass
+    if getattr(task, "forks", False) and threading.active_count() > 1:
+        return run_isolated(task)
+    return task.run()
+
+
+def run_isolated(task) -> list[dict]:
+    """task.run() in a new Python process (this interpreter, this sys.path), its rows returned."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+    proc = subprocess.run([sys.executable, "-c", "from cpg.executor import _isolated_main; _isolated_main()"],
+                          input=pickle.dumps(task), capture_output=True, env=env)
+    if proc.returncode != 0:
+        tail = proc.stderr.decode(errors="replace").strip().splitlines()[-1:] or ["no message"]
+        raise RuntimeError(f"isolated task process ended with code {proc.returncode}: {tail[0]}")
+    return pickle.loads(proc.stdout)
+
+
+def _isolated_main() -> None:
+    task = pickle.load(sys.stdin.buffer)
+    rows = task.run()
+    out = pickle.dumps(rows)
+    sys.stdout.flush()
+    sys.stdout.buffer.write(out)
+    sys.stdout.buffer.flush()
+
+
+class BatchRunner:
+    """The command lines' :data:`cpg.tasks.Runner`: tasks whose trials are all in the store are
+    not run again (their stored rows are returned); the others go through the executor, and
+    each finished task's rows are appended to the store at once. A tqdm bar on stderr counts
+    trials with the remaining time. With ``executor`` None only the store is read
+    (``--from-store``): a missing trial is a StoreError naming how many lack.
+
+    A task that raises on its worker (or whose worker died) gives ``task.failed_rows(message)``
+    if it has that method (not stored, so ``--resume`` runs it again); otherwise the error is
+    raised.
+    """
+
+    def __init__(self, executor: Executor | None, store: TrialStore | None = None, stored: dict | None = None,
+                 desc: str = "trials", path: str | None = None):
+        self.executor, self.store, self.desc, self.path = executor, store, desc, path
+        self.stored = stored if stored is not None else (store.rows if store is not None else {})
+        self.ran = 0  # trials run (not from the store)
+        self._bar = None
+
+    def __call__(self, tasks: Sequence) -> list[list[dict]]:
+        from tqdm import tqdm
+
+        out: list[list[dict] | None] = [None] * len(tasks)
+        todo = []
+        for i, task in enumerate(tasks):
+            if all(k in self.stored for k in task.keys):
+                out[i] = [_without_code(self.stored[k]) for k in task.keys]
+            else:
+                todo.append(i)
+        if self.executor is None:
+            if todo:
+                missing = sum(sum(k not in self.stored for k in tasks[i].keys) for i in todo)
+                total = sum(len(t.keys) for t in tasks)
+                raise StoreError(f"store {self.path!r}: lacks {missing} of the {total} trials of this batch; "
+                                 f"finish it with --store {self.path} --resume")
+            return out  # type: ignore[return-value]
+        if self._bar is None:
+            self._bar = tqdm(total=0, desc=self.desc, unit="trial", file=sys.stderr, dynamic_ncols=True)
+        bar = self._bar
+        bar.total += sum(len(t.keys) for t in tasks)
+        bar.update(sum(len(tasks[i].keys) for i in range(len(tasks)) if out[i] is not None))
+        futures = {self.executor.submit(tasks[i]): i for i in todo}
+        try:
+            for fut in cf.as_completed(futures):
+                i = futures[fut]
+                task = tasks[i]
+                try:
+                    rows = [json_ready(r) for r in fut.result()]
+                except Exception as exc:  # noqa: BLE001 - a task's failure is the task's trials' failure
+                    if not hasattr(task, "failed_rows"):
+                        raise
+                    out[i] = [json_ready(r) for r in task.failed_rows(f"{type(exc).__name__}: {exc}")]
+                else:
+                    if [r["key"] for r in rows] != list(task.keys):
+                        raise RuntimeError(f"task returned rows of other keys than its trials ({task.keys[:1]} ...)")
+                    if self.store is not None:
+                        self.store.append(rows)
+                    out[i] = rows
+                    self.ran += len(rows)
+                bar.update(len(task.keys))
+        except BaseException:
+            for fut in futures:
+                fut.cancel()
+            raise
+        return out  # type: ignore[return-value]
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+
+
+def _without_code(row: dict) -> dict:
+    return {k: v for k, v in row.items() if k != "code"}
+
+
+# ---------------------------------------------------------------------------
+# Command-line wiring, shared by python -m cpg and python -m robots
+
+
+def add_execution_args(p, workers_default: int = 2) -> None:
+    """--workers, --scheduler, --store, --resume, --from-store on an argparse (sub)parser."""
+    from .argtypes import count
+
+    p.add_argument("--workers", type=count, default=workers_default,
+                   help=f"local processes, or local-cluster workers (default {workers_default})")
+    p.add_argument("--scheduler", default=None,
+                   help=f"where tasks run: tcp://HOST:PORT of a dask scheduler, or {LOCAL_CLUSTER} "
+                        f"(default: ${SCHEDULER_ENV} if set, else local processes)")
+    p.add_argument("--store", default=None, help="append every finished trial to this JSON-lines store")
+    p.add_argument("--resume", action="store_true", help="with --store: continue that store, run only what it lacks")
+    p.add_argument("--from-store", default=None, metavar="FILE",
+                   help="redraw from this store with its parameters, running nothing")
+
+
+def load_stored_args(args, names: Sequence[str]) -> dict:
+    """--from-store: the store's parameters (StoreError if not a store)."""
+    params = stored_params(args.from_store)
+    missing = [n for n in names if n not in params]
+    if missing:
+        raise StoreError(f"store {args.from_store!r}: made by another command (no parameter {missing[0]})")
+    return params
+
+
+class open_batch:
+    """Context manager giving the :class:`BatchRunner` the command-line args ask for; ``params``
+    are the batch's parameters (the store's header). Checks the flags (ValueError, one line)."""
+
+    def __init__(self, args, params: dict, desc: str):
+        self.args, self.params, self.desc = args, params, desc
+        self.executor = self.store = self.runner = None
+
+    def __enter__(self) -> BatchRunner:
+        a = self.args
+        if a.resume and not a.store:
+            raise ValueError("--resume: needs --store FILE (the store to continue)")
+        if a.from_store and (a.store or a.resume):
+            raise ValueError("--from-store: runs nothing, so --store and --resume are not allowed with it")
+        if a.from_store:
+            _, rows, _ = read_store(a.from_store)
+            self.runner = BatchRunner(None, stored=rows, desc=self.desc, path=a.from_store)
+            return self.runner
+        self.executor = Executor(a.workers, a.scheduler).__enter__()  # an unreachable scheduler: before any file
+        if a.store:
+            try:
+                self.store = TrialStore(a.store, self.params, resume=a.resume)
+            except BaseException:
+                self.executor.__exit__(None, None, None)
+                raise
+            if self.store.stored_code not in (None, self.store.code):
+                print(f"note: store {a.store} was begun by code {self.store.stored_code}, this is {self.store.code}",
+                      file=sys.stderr)
+        self.runner = BatchRunner(self.executor, self.store, desc=self.desc, path=a.store)
+        return self.runner
+
+    def __exit__(self, *exc) -> None:
+        if self.runner is not None:
+            self.runner.close()
+        if self.executor is not None:
+            self.executor.__exit__(*exc)
+        if self.store is not None:
+            self.store.close()
