@@ -126,7 +126,11 @@ def drive_transition(sim: Go1Simulation, target: str, command_time_s: float, lat
     """Advance ``sim`` to ``command_time_s``, command ``target``, and go on until ``late_after_s``
     after the target's parameters take effect (or the wait gives up, or a fall). Spans end on
     the SPAN_S grid, as in :func:`drive`, so a run from a snapshot sees the same spans."""
-    drive(sim, command_time_s, target, command_time_s, stop_on_fall)
+    # to the command's physics step (the first at or after command_time_s), where drive commands
+    # it; driving to command_time_s itself rounds to the nearest step and missed the command
+    # when that was the step before (10 + 1/3 s)
+    drive(sim, math.ceil(command_time_s * sim.physics_hz - 1e-6) / sim.physics_hz, target, command_time_s,
+          stop_on_fall)
     while not (stop_on_fall and sim.fallen()):
         switch_s = sim.network.switch_time_s
         if switch_s is not None:  # to the first physics step at or after the late check
