@@ -1,11 +1,12 @@
-"""Batch runs in processes: Table 6 (``table``) and Table 5 (``speeds``).
+"""Batch runs: Table 6 (``table``) and Table 5 (``speeds``), through :mod:`cpg.executor`.
 
-PyBullet holds Python's interpreter lock during a step, so trials run in
-processes (concurrent.futures.ProcessPoolExecutor), one PyBullet client each.
-Table 6: each pool task simulates its source gait once to 10 s and starts each of its
-trials from there as a forked copy of itself (:func:`trials_from_snapshot`), which is
-bit-identical to a run from t = 0. A trial that fails (blow-up, exception) is recorded
-with its message; the others go on.
+PyBullet holds Python's interpreter lock during a step, so trials run in processes (local
+ones, or Dask workers), one PyBullet client each. Table 6: each task (:class:`RobotChunk`)
+simulates its source gait once to 10 s and starts each of its trials from there as a forked
+copy of itself (:func:`trials_from_snapshot`), which is bit-identical to a run from t = 0; in
+a multi-threaded Dask worker the task runs in a fresh single-threaded interpreter first
+(:func:`cpg.executor.run_task`). A trial that fails (blow-up, exception) is recorded with its
+message; the others go on. Every finished trial can go to a store (``--store``, ``--resume``).
 """
 
 from __future__ import annotations
@@ -16,11 +17,9 @@ import os
 import pickle
 import sys
 import time
-from dataclasses import dataclass
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass
 
 import numpy as np
-from tqdm import tqdm
 
 from cpg.argtypes import parse_pair
 from cpg.constants import (
@@ -61,9 +60,10 @@ def command_times(trials: int) -> np.ndarray:
     return command_grid(trials, low, high - low)
 
 
-CHUNK_TRIALS = 50
-"""Trials per pool task in ``table``: each task settles its source gait once, then runs its
-trials from that snapshot."""
+CHUNK_TRIALS = 20
+"""Trials per task in ``table``: each task settles its source gait once (about 1 s of CPU),
+then runs its trials from that snapshot (about 1 s each); a task's rows reach the store when
+it ends, so a crash loses at most one task per worker."""
 
 
 def _in_fork(fn):
@@ -171,8 +171,14 @@ def _failed_trial(source: str, target: str, command_time_s: float, error: str) -
             "error": error}
 
 
+TRIAL_FIELDS = ("source", "target", "command_time_s", "success", "verdict", "switch_time_s", "early_gait",
+                "late_gait", "fallen", "fall_time_s", "final_gait", "pulse_curve", "error")
+"""The fields of a trial in ``table --json`` (a store row holds these and its inputs and metrics)."""
+
+
 def transition_chunk(source: str, jobs: list[tuple[str, float]], checks: TrialChecks) -> list[dict]:
-    """A pool task: trials_from_snapshot as JSON-ready dicts (a failure marks its trials)."""
+    """trials_from_snapshot as JSON-ready dicts (a failure marks its trials), with each
+    trial's run summary (speeds, COM height, roll, pitch, fall) under "summary"."""
     try:
         results = trials_from_snapshot(source, jobs, checks)
     except Exception as exc:  # a task's failure does not stop the batch
@@ -181,44 +187,63 @@ def transition_chunk(source: str, jobs: list[tuple[str, float]], checks: TrialCh
              "verdict": r.verdict, "switch_time_s": r.switch_time_s,
              "early_gait": r.early_gait, "late_gait": r.late_gait,
              "fallen": bool(r.summary.get("fallen")), "fall_time_s": r.summary.get("fall_time_s"),
-             "final_gait": r.final_gait, "pulse_curve": r.pulse_curve, "error": r.error} for r, _ in results]
+             "final_gait": r.final_gait, "pulse_curve": r.pulse_curve, "error": r.error,
+             "summary": r.summary} for r, _ in results]
+
+
+def robot_key(source: str, target: str, command_time_s: float) -> str:
+    """Key of one robot trial in a batch: pair and command time (repr: exact)."""
+    return f"{source}->{target}|{float(command_time_s)!r}"
+
+
+@dataclass(frozen=True)
+class RobotChunk:
+    """A task (cpg.tasks): trials of one source gait started from one settled snapshot. A
+    trial's numbers do not depend on which chunk it is in (each starts from the same state)."""
+
+    source: str
+    jobs: tuple[tuple[str, float], ...]
+    checks: TrialChecks
+    forks = True  # a forked copy per trial (_in_fork): cpg.executor keeps it single-threaded
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return tuple(robot_key(self.source, t, c) for t, c in self.jobs)
+
+    def inputs(self) -> dict:
+        from .sim import SimConfig
+
+        cfg = SimConfig()
+        return {**asdict(self.checks), "snapshot_at_s": TABLE6_COMMAND_WINDOW_S[0],
+                "physics_hz": cfg.physics_hz, "network_dt_s": cfg.cpg_dt_s, "seed": cfg.seed}
+
+    def run(self) -> list[dict]:
+        inputs = self.inputs()
+        rows = transition_chunk(self.source, list(self.jobs), self.checks)
+        return [{"key": k, **inputs, **row} for k, row in zip(self.keys, rows)]
+
+    def failed_rows(self, error: str) -> list[dict]:
+        inputs = self.inputs()
+        return [{"key": k, **inputs, **_failed_trial(self.source, t, c, error)}
+                for k, (t, c) in zip(self.keys, self.jobs)]
 
 
 def table_tasks(pairs: list[tuple[str, str]], times: np.ndarray, checks: TrialChecks,
-                chunk_trials: int = CHUNK_TRIALS) -> list[tuple]:
-    """Pool tasks (source, jobs, checks): each source's trials in strided chunks of at most
+                chunk_trials: int = CHUNK_TRIALS) -> list[RobotChunk]:
+    """Tasks (source, jobs, checks): each source's trials in strided chunks of at most
     chunk_trials, so chunks mix targets and command times and take similar time."""
     tasks = []
     for source in dict.fromkeys(s for s, _ in pairs):
         jobs = [(t, float(c)) for (s, t) in pairs if s == source for c in times]
         n_chunks = max(1, math.ceil(len(jobs) / chunk_trials))
         for k in range(n_chunks):
-            tasks.append((source, jobs[k::n_chunks], checks))
+            tasks.append(RobotChunk(source, tuple(jobs[k::n_chunks]), checks))
     return tasks
 
 
-def _pool_chunks(tasks: list[tuple], workers: int) -> list[dict]:
-    """Run table tasks in processes, a progress bar counting trials; a crashed worker marks its trials."""
-    total = sum(len(t[1]) for t in tasks)
-    out: list[list[dict] | None] = [None] * len(tasks)
-    bar = tqdm(total=total, desc="transitions", unit="trial", file=sys.stderr)
-    if workers == 1:
-        for i, task in enumerate(tasks):
-            out[i] = transition_chunk(*task)
-            bar.update(len(task[1]))
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(transition_chunk, *task): i for i, task in enumerate(tasks)}
-            for fut in as_completed(futures):
-                i = futures[fut]
-                source, jobs = tasks[i][0], tasks[i][1]
-                try:
-                    out[i] = fut.result()
-                except Exception as exc:
-                    out[i] = [_failed_trial(source, t, c, f"{type(exc).__name__}: {exc}") for t, c in jobs]
-                bar.update(len(jobs))
-    bar.close()
-    trials = [t for chunk in out for t in chunk]  # type: ignore[union-attr]
+def run_table(tasks: list[RobotChunk], runner) -> list[dict]:
+    """Every trial of the tasks through ``runner`` (cpg.tasks.Runner), sorted by pair and time."""
+    trials = [t for rows in runner(tasks) for t in rows]
     return sorted(trials, key=lambda t: (t["source"], t["target"], t["command_time_s"]))
 
 
@@ -237,21 +262,26 @@ def speed_trial(gait: str, mapping: str, duration_s: float, settle_s: float) -> 
                 "fallen": None, "error": f"{type(exc).__name__}: {exc}"}
 
 
-def _pool_map(fn, jobs: list[tuple], workers: int, desc: str) -> list[dict]:
-    results: list[dict | None] = [None] * len(jobs)
-    if workers == 1:
-        for i, job in enumerate(tqdm(jobs, desc=desc, file=sys.stderr)):
-            results[i] = fn(*job)
-        return results  # type: ignore[return-value]
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(fn, *job): i for i, job in enumerate(jobs)}
-        for fut in tqdm(as_completed(futures), total=len(jobs), desc=desc, file=sys.stderr):
-            i = futures[fut]
-            try:
-                results[i] = fut.result()
-            except Exception as exc:  # a crashed worker: keep the others
-                results[i] = {"job": list(jobs[i]), "success": False, "error": f"{type(exc).__name__}: {exc}"}
-    return results  # type: ignore[return-value]
+@dataclass(frozen=True)
+class SpeedTask:
+    """A task (cpg.tasks): one Table 5 run of a gait with a mapping."""
+
+    gait: str
+    mapping: str
+    duration_s: float
+    settle_s: float
+    forks = False
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return (f"{self.gait}|{self.mapping}",)
+
+    def run(self) -> list[dict]:
+        return [{"key": self.keys[0], **speed_trial(self.gait, self.mapping, self.duration_s, self.settle_s)}]
+
+    def failed_rows(self, error: str) -> list[dict]:
+        return [{"key": self.keys[0], "gait": self.gait, "mapping": self.mapping, "speed_m_per_s": math.nan,
+                 "std_m_per_s": math.nan, "fallen": None, "error": error}]
 
 
 def parse_pairs(text: str | None) -> list[tuple[str, str]]:
@@ -306,19 +336,43 @@ def format_table6(ours: dict[tuple[str, str], float], title: str = "Success rate
     return "\n".join(lines)
 
 
+TABLE_ARGS = ("trials", "pairs", "mapping", "after", "late", "pulse_curve", "chunk")
+
+
+def table_params(args) -> dict:
+    """The batch parameters of ``robots table`` (a store's header)."""
+    return {"command": "robots table", "trials": args.trials,
+            "pairs": [list(p) for p in (args.pairs or TRANSITION_PAIRS)], "mapping": args.mapping,
+            "after": args.after, "late": args.late, "pulse_curve": args.pulse_curve, "chunk": args.chunk}
+
+
 def cmd_table(args, bad) -> int:
+    from cpg.executor import load_stored_args, open_batch
+    from cpg.store import StoreError
+
     try:
+        if args.from_store:
+            params = load_stored_args(args, TABLE_ARGS)
+            if params.get("command") != "robots table":
+                raise StoreError(f"store {args.from_store!r}: made by {params.get('command')!r}, not robots table")
+            for name in TABLE_ARGS:
+                setattr(args, name, params[name])
+            args.pairs = [tuple(p) for p in args.pairs]
         if args.trials < 1:
             raise ValueError(f"trials {args.trials}: must be >= 1")
         if args.workers < 1:
             raise ValueError(f"workers {args.workers}: must be >= 1")
+        if args.chunk < 1:
+            raise ValueError(f"chunk {args.chunk}: must be >= 1")
         checks = TrialChecks(args.mapping, args.pulse_curve, args.after, args.late)
         pairs = args.pairs or list(TRANSITION_PAIRS)
+        times = command_times(args.trials)
+        t0 = time.perf_counter()
+        with open_batch(args, table_params(args), "transitions") as runner:
+            trials = run_table(table_tasks(pairs, times, checks, args.chunk), runner)
+            where = "read from the store" if runner.executor is None else runner.executor.describe()
     except ValueError as exc:
         raise bad(str(exc))
-    times = command_times(args.trials)
-    t0 = time.perf_counter()
-    trials = _pool_chunks(table_tasks(pairs, times, checks), args.workers)
     wall_s = time.perf_counter() - t0
     judged = [t for t in trials if "source" in t]
     early = success_table(judged, early_success)
@@ -331,7 +385,7 @@ def cmd_table(args, bad) -> int:
               + ", ".join(f"{s}->{t} {n}" for (s, t), n in sorted(settling.items())))
     print(f"{len(trials)} trials ({args.trials} command times per pair over {TABLE6_COMMAND_WINDOW_S[0]:g}-"
           f"{TABLE6_COMMAND_WINDOW_S[1]:g} s, each until {checks.late_after_s:g} s after its switch, mapping "
-          f"{checks.mapping}, {checks.pulse_curve} pulse edges) in {wall_s:.0f} s with {args.workers} worker(s)")
+          f"{checks.mapping}, {checks.pulse_curve} pulse edges) in {wall_s:.0f} s, {where}")
     errors = [t for t in trials if t.get("error")]
     if errors:
         print(f"{len(errors)} trial(s) stopped with an error; first: {errors[0]['error']}")
@@ -346,7 +400,7 @@ def cmd_table(args, bad) -> int:
                        "success_percent": {f"{s}->{t}": v for (s, t), v in success_table(judged).items()},
                        "settling": {f"{s}->{t}": v for (s, t), v in settling.items()},
                        "paper_percent": {f"{s}->{t}": v for (s, t), v in PAPER_SUCCESS_PERCENT.items()},
-                       "trials": trials}, fh, indent=1)
+                       "trials": [{k: t.get(k) for k in TRIAL_FIELDS} for t in trials]}, fh, indent=1)
         print(f"wrote {args.json}")
     return 0
 
@@ -375,8 +429,16 @@ def cmd_speeds(args, bad) -> int:
             raise ValueError(f"settle {args.settle} s: allowed range is [0, {args.duration})")
     except ValueError as exc:
         raise bad(str(exc))
-    jobs = [(g, m, args.duration, args.settle) for m in mappings for g in GAIT_NAMES]
-    rows = _pool_map(speed_trial, jobs, args.workers, "gaits")
+    from cpg.executor import Executor, BatchRunner
+
+    tasks = [SpeedTask(g, m, args.duration, args.settle) for m in mappings for g in GAIT_NAMES]
+    try:
+        with Executor(args.workers, args.scheduler) as executor:
+            runner = BatchRunner(executor, desc="gaits")
+            rows = [{k: v for k, v in r.items() if k != "key"} for part in runner(tasks) for r in part]
+            runner.close()
+    except ValueError as exc:
+        raise bad(str(exc))
     print(format_table5(rows))
     if args.json:
         with open(args.json, "w") as fh:

@@ -7,9 +7,13 @@ import json
 import sys
 
 from cpg.argtypes import OneLineParser, number, pair_list
+from cpg.executor import add_execution_args
 from cpg.constants import DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PULSE_CURVES
 
 from .constants import GAITS_AND_STAND, MAPPING_NAMES
+
+CHUNK_TRIALS = 20
+"""Default trials per table task (robots.batch.CHUNK_TRIALS; not imported, so --help stays light)."""
 
 
 def _bad(message: str) -> "SystemExit":
@@ -50,18 +54,20 @@ def build_parser() -> argparse.ArgumentParser:
 
     t = sub.add_parser("table", help="Table 6: success rate of the 20 transitions")
     t.add_argument("--trials", type=int, default=100, help="command times per transition, spread over 10-11 s")
-    t.add_argument("--workers", type=int, default=2, help="processes (>= 1)")
     t.add_argument("--mapping", default="linear", help=f"one of {', '.join(MAPPING_NAMES)}")
     add_checks(t)
     add_pulse_curve(t)
     t.add_argument("--pairs", type=pair_list, default=None, help="comma list like bound:trot,walk:pace (default all 20)")
     t.add_argument("--json", help="write every trial to this file")
+    t.add_argument("--chunk", type=int, default=CHUNK_TRIALS, help=f"trials per task (default {CHUNK_TRIALS})")
+    add_execution_args(t)
 
     s = sub.add_parser("speeds", help="Table 5: speed of the five gaits for each mapping")
     s.add_argument("--duration", type=number, default=20.0)
     s.add_argument("--settle", type=number, default=3.0)
     s.add_argument("--mappings", default=",".join(MAPPING_NAMES), help="comma list of mappings")
     s.add_argument("--workers", type=int, default=2)
+    s.add_argument("--scheduler", default=None, help="as in table: tcp://HOST:PORT or local-cluster")
     s.add_argument("--json", help="write the figures to this file")
     return parser
 

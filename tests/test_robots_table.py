@@ -66,13 +66,15 @@ def test_table_tasks_cover_every_trial_once_in_balanced_chunks():
     times = 10.0 + np.arange(30) / 30
     checks = TrialChecks("fitted", pulse_curve="paper_text")
     tasks = table_tasks(pairs, times, checks, chunk_trials=25)
-    jobs = [(s, t, c) for s, chunk, _ in tasks for t, c in chunk]
+    jobs = [(task.source, t, c) for task in tasks for t, c in task.jobs]
     assert sorted(jobs) == sorted((s, t, float(c)) for s, t in pairs for c in times)
-    sizes = [len(chunk) for _, chunk, _ in tasks]
+    sizes = [len(task.jobs) for task in tasks]
     assert max(sizes) <= 25 and max(sizes) - min(sizes) <= 5
-    assert {s for s, *_ in tasks} == {"bound", "walk"}
-    assert all({t for t, _ in chunk} == {"trot", "walk"} for s, chunk, _ in tasks if s == "bound")
-    assert all(c is checks for *_, c in tasks)
+    assert {task.source for task in tasks} == {"bound", "walk"}
+    assert all({t for t, _ in task.jobs} == {"trot", "walk"} for task in tasks if task.source == "bound")
+    assert all(task.checks is checks for task in tasks)
+    keys = [k for task in tasks for k in task.keys]
+    assert len(set(keys)) == len(keys) == len(jobs) and all(task.forks for task in tasks)
 
 
 def test_snapshot_needs_command_times_after_it_and_a_known_method():
