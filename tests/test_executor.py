@@ -1,0 +1,185 @@
+"""The execution layer and the store (issue 10), with real parts: the command lines as
+subprocesses, a real Dask scheduler and two real workers on 127.0.0.1 (free ports, killed at
+the end), real PyBullet. Small batches: 4 pairs x 6 command times, short checks."""
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from conftest import ROOT, require
+
+PAIRS = ["walk:pace", "bound:trot", "trot:walk", "pronk:bound"]  # the four strategies
+CPG_TABLE = ["-m", "cpg", "table", "--trials", "6", "--pairs", *PAIRS, "--settle", "3", "--after", "2", "--late", "3"]
+ROBOT_TABLE = ["-m", "robots", "table", "--trials", "6", "--pairs", ",".join(PAIRS), "--mapping", "fitted",
+               "--after", "0.5", "--late", "1.0"]
+ENV = dict(os.environ, PYTHONPATH=str(ROOT))
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _cli(*args, check=True, timeout=600):
+    proc = subprocess.run([sys.executable, *args], cwd=ROOT, env=ENV, capture_output=True, text=True, timeout=timeout)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"{args} exit {proc.returncode}: {proc.stderr[-2000:]}")
+    return proc
+
+
+def _rows(path) -> dict:
+    from cpg.store import read_store
+
+    header, rows, _ = read_store(str(path))
+    return {k: {n: v for n, v in r.items() if n != "code"} for k, r in rows.items()}
+
+
+def _one_line_error(proc, *words):
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1, (proc.returncode, proc.stderr[-1500:])
+    assert "Traceback" not in proc.stderr and all(w in lines[0] for w in words), lines[0]
+
+
+@pytest.fixture(scope="module")
+def dask_scheduler():
+    """A dask scheduler and two single-threaded dask workers (with nannies, as deployed)."""
+    require("distributed")
+    dask = require(executable=str(Path(sys.executable).parent / "dask"))
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                              cwd=ROOT, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              start_new_session=True)]
+    try:
+        for _ in range(2):
+            procs.append(subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--host", "127.0.0.1",
+                                           "--no-dashboard"], cwd=ROOT, env=ENV, stdout=subprocess.DEVNULL,
+                                          stderr=subprocess.DEVNULL, start_new_session=True))
+        import distributed
+
+        with distributed.Client(address, timeout=60) as client:
+            client.wait_for_workers(2, timeout=120)
+        yield address
+    finally:
+        for proc in reversed(procs):
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            proc.wait()
+
+
+@pytest.fixture(scope="module")
+def local_runs(tmp_path_factory):
+    """The network and the robot table run uninterrupted in local processes, into stores."""
+    require("pybullet")
+    d = tmp_path_factory.mktemp("local")
+    out = {}
+    for name, cmd in (("cpg", CPG_TABLE), ("robots", ROBOT_TABLE)):
+        store = d / f"{name}.jsonl"
+        proc = _cli(*cmd, "--workers", "2", "--store", str(store))
+        out[name] = (store, proc.stdout)
+    return out
+
+
+@pytest.mark.parametrize("name", ["cpg", "robots"])
+def test_dask_cluster_gives_the_local_rows_bit_for_bit(name, local_runs, dask_scheduler, tmp_path):
+    store, _ = local_runs[name]
+    cmd = CPG_TABLE if name == "cpg" else ROBOT_TABLE
+    remote = tmp_path / "remote.jsonl"
+    _cli(*cmd, "--scheduler", dask_scheduler, "--store", str(remote))
+    local_rows, remote_rows = _rows(store), _rows(remote)
+    assert len(local_rows) >= 24 and remote_rows == local_rows
+    if name == "robots":  # every trial was commanded (10 + 1/3 s lies between physics steps)
+        assert all(r["switch_time_s"] is not None and r["switch_time_s"] >= r["command_time_s"]
+                   for r in local_rows.values())
+        assert {round(r["command_time_s"], 4) for r in local_rows.values()} >= {10.3333, 10.8333}
+
+
+@pytest.mark.parametrize("name", ["cpg", "robots"])
+def test_sigkill_then_resume_gives_the_uninterrupted_rows(name, local_runs, tmp_path):
+    store, stdout = local_runs[name]
+    cmd = CPG_TABLE if name == "cpg" else [*ROBOT_TABLE, "--chunk", "3"]  # rows of other chunks: the same
+    killed = tmp_path / "killed.jsonl"
+    proc = subprocess.Popen([sys.executable, *cmd, "--workers", "2", "--store", str(killed)], cwd=ROOT, env=ENV,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        if killed.exists() and killed.read_bytes().count(b"\n") >= 3:  # header and two rows
+            break
+        time.sleep(0.02)
+    assert proc.poll() is None, "the run ended before it could be killed"
+    os.killpg(proc.pid, signal.SIGKILL)  # the command and its worker processes
+    proc.wait()
+    partial = _rows(killed)
+    full = _rows(store)
+    assert 2 <= len(partial) < len(full)
+    assert all(full[k] == row for k, row in partial.items())
+    with open(killed, "ab") as fh:  # as if the crash had torn the row being written
+        fh.write(b'{"key":"torn|row","sour')
+    resumed = _cli(*cmd, "--workers", "2", "--store", str(killed), "--resume")
+    assert _rows(killed) == full
+    if name == "cpg":  # the same table, and the same again from the store alone
+        assert resumed.stdout == stdout
+        assert _cli("-m", "cpg", "table", "--from-store", str(killed)).stdout == stdout
+
+
+def test_a_store_of_other_parameters_is_refused(local_runs):
+    store, _ = local_runs["cpg"]
+    before = store.read_bytes()
+    proc = _cli(*CPG_TABLE[:4], "5", *CPG_TABLE[5:], "--store", str(store), "--resume", check=False)
+    _one_line_error(proc, "other parameters", "trials 6 there, 5 here")
+    proc = _cli(*CPG_TABLE, "--store", str(store), check=False)  # without --resume: not overwritten
+    _one_line_error(proc, "exists", "--resume")
+    store_r, _ = local_runs["robots"]
+    proc = _cli(*ROBOT_TABLE, "--mapping", "linear", "--store", str(store_r), "--resume", check=False)
+    _one_line_error(proc, "other parameters", "mapping")
+    assert store.read_bytes() == before
+
+
+def test_bad_input_is_one_line_and_exit_2(tmp_path):
+    require("distributed")
+    port = _free_port()  # nothing listens there
+    proc = _cli(*CPG_TABLE, "--scheduler", f"tcp://127.0.0.1:{port}", check=False)
+    _one_line_error(proc, f"tcp://127.0.0.1:{port}", "unreachable")
+    proc = _cli(*ROBOT_TABLE, "--scheduler", "127.0.0.1:8786", check=False)
+    _one_line_error(proc, "'127.0.0.1:8786'", "tcp://HOST:PORT")
+    text = tmp_path / "notes.txt"
+    text.write_text("not a store\n")
+    for cmd in (["-m", "cpg", "table"], ["-m", "robots", "table"]):
+        _one_line_error(_cli(*cmd, "--from-store", str(text), check=False), "not a trial store")
+    _one_line_error(_cli(*CPG_TABLE, "--resume", check=False), "--resume", "--store")
+    store = tmp_path / "s.jsonl"
+    store.write_text(json.dumps({"store": "cpg8-trials", "format": 1, "params": {"command": "cpg table"}}) + "\n")
+    _one_line_error(_cli("-m", "robots", "table", "--from-store", str(store), check=False), "another command")
+
+
+def test_the_store_reads_back_bit_for_bit_and_ignores_a_torn_line(tmp_path):
+    from cpg.store import StoreError, TrialStore, read_store
+
+    path = tmp_path / "s.jsonl"
+    rows = [{"key": "a", "x": 0.1 + 0.2, "y": float("nan"), "z": [1e-300, -0.0]}, {"key": "b", "x": 1 / 3}]
+    with TrialStore(str(path), {"n": 2}) as store:
+        store.append(rows)
+        store.append(rows[:1])  # already there: not written twice
+    path.write_bytes(path.read_bytes() + b'{"key":"c","x":0.')
+    header, back, good = read_store(str(path))
+    assert header["params"] == {"n": 2} and list(back) == ["a", "b"] and good < path.stat().st_size
+    assert back["a"]["x"] == 0.1 + 0.2 and back["a"]["y"] is None and back["b"]["x"] == 1 / 3
+    assert str(back["a"]["z"][1]) == "-0.0"
+    with TrialStore(str(path), {"n": 2}, resume=True) as store:  # cuts the torn line off, appends after
+        assert path.stat().st_size == good
+        store.append([{"key": "c", "x": 2.0}])
+    assert list(read_store(str(path))[1]) == ["a", "b", "c"]
+    lines = path.read_bytes().split(b"\n")
+    path.write_bytes(b"\n".join([lines[0], b"garbage", *lines[1:]]))
+    with pytest.raises(StoreError, match="line 2: not a trial row"):
+        read_store(str(path))
