@@ -1,6 +1,6 @@
 """Command line of the CPG library: ``python -m cpg <command>`` (console script ``cpg``).
 
-Commands: simulate, transition, table, windows, classify, symmetry, gamma-sweep.
+Commands: simulate, transition, table, windows, classify, symmetry, gamma-sweep, study.
 Bad input ends with one line naming the value and what is allowed, exit code 2.
 """
 
@@ -16,6 +16,7 @@ import numpy as np
 
 from .argtypes import OneLineParser, count, dt, non_negative, number, pair, positive
 from .executor import add_execution_args
+from .study_cli import add_study_parser
 from .constants import (
     COMMAND_START_S,
     COUPLING_LIMIT,
@@ -488,6 +489,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_dt(p)
     p.add_argument("--json")
     p.set_defaults(func=cmd_gamma_sweep)
+    add_study_parser(sub)
     return parser
 
 

@@ -183,3 +183,27 @@ def test_the_store_reads_back_bit_for_bit_and_ignores_a_torn_line(tmp_path):
     path.write_bytes(b"\n".join([lines[0], b"garbage", *lines[1:]]))
     with pytest.raises(StoreError, match="line 2: not a trial row"):
         read_store(str(path))
+
+
+def test_study_at_the_paper_coupling_gives_the_table_rows_and_bad_grids_are_refused(tmp_path):
+    common = ["--trials", "6", "--settle", "3", "--after", "2", "--late", "3", "--workers", "1"]
+    study, table = tmp_path / "study.jsonl", tmp_path / "table.jsonl"
+    out = _cli("-m", "cpg", "study", "--pairs", "walk:pace", "--grid", "gamma=-0.6,-0.3", *common,
+               "--store", str(study), "--json", str(tmp_path / "study.json")).stdout
+    _cli("-m", "cpg", "table", "--pairs", "walk:pace", "--variants", "paper", *common, "--store", str(table))
+    strip = ("key", "label", "couplings")
+    at_paper = {r["command_time_s"]: {k: v for k, v in r.items() if k not in strip}
+                for r in _rows(study).values() if r["label"] == "gamma=-0.6"}
+    paper = {r["command_time_s"]: {k: v for k, v in r.items() if k not in strip} for r in _rows(table).values()}
+    assert len(at_paper) == 6 and at_paper == paper
+    assert {r["couplings"]["gamma"] for r in _rows(study).values()} == {-0.6, -0.3}
+    points = json.loads((tmp_path / "study.json").read_text())["points"]
+    assert [p["label"] for p in points] == ["gamma=-0.6", "gamma=-0.3"] and len(points[0]["map"]["trials"]) == 6
+    assert _cli("-m", "cpg", "study", "--from-store", str(study)).stdout == out.replace(
+        f"wrote {tmp_path / 'study.json'}\n", "")
+    for grid, words in (("gamma=-1:0", ("'gamma=-1:0'", "NAME=LO:HI:N")), ("gamma=-3:0:4", ("gamma = -3", "[-2, 2]")),
+                        ("speed=1", ("'speed=1'", "alpha")), ("window=1.5-0.5", ("window '1.5-0.5'", "LO <= HI")),
+                        ("R_P=2", ("R_P", "has no pulse"))):
+        proc = _cli("-m", "cpg", "study", "--pairs", "walk:trot" if grid == "R_P=2" else "bound:trot",
+                    "--grid", grid, check=False)
+        _one_line_error(proc, *words)
