@@ -108,13 +108,16 @@ state, a fitted-mapping trot drifts by 3.5e-6 m within 0.3 s)."""
 
 def trials_from_snapshot(source: str, jobs: list[tuple[str, float]], checks: TrialChecks,
                          settle_at_s: float = TABLE6_COMMAND_WINDOW_S[0], keep_samples: bool = False,
-                         method: str = "fork"):
+                         method: str = "fork", point: dict | None = None):
     """Transitions from ``source``, commanded at (target, command_time_s) in ``jobs``, each
     running until ``checks.late_after_s`` after its target takes effect; the source gait runs
     from t = 0 to ``settle_at_s`` once and every trial starts from that snapshot (command
     times >= settle_at_s). With method "fork" each trial's figures are those of
     :func:`robots.runs.run` with the same arguments (duration None), bit for bit. Returns
-    [(RunResult, samples or None)] in the order of ``jobs``."""
+    [(RunResult, samples or None)] in the order of ``jobs``. ``point`` (a grid point of
+    cpg.studies: strategy, window, pulse values) replaces the paper's plan of each pair."""
+    from cpg.studies import point_plan
+
     from .mappings import NonFiniteTargetError
     from .runs import DEFAULT_SETTLE_S, RunResult, drive, drive_transition, summarize, trace_seconds
     from .sim import Go1Simulation, SimConfig, SimulationBlowUpError
@@ -132,7 +135,8 @@ def trials_from_snapshot(source: str, jobs: list[tuple[str, float]], checks: Tri
     def trial(target: str, command_time_s: float):
         result = RunResult(f"{source}->{target}", mapping, None, source, target, float(command_time_s))
         try:
-            drive_transition(sim, target, command_time_s, checks.late_after_s, stop_on_fall=True)
+            plan = point_plan(source, target, point, checks.pulse_curve) if point else None
+            drive_transition(sim, target, command_time_s, checks.late_after_s, stop_on_fall=True, plan=plan)
         except (NonFiniteTargetError, SimulationBlowUpError) as exc:
             result.error = str(exc)
         result.duration_s = sim.t_s
@@ -176,11 +180,12 @@ TRIAL_FIELDS = ("source", "target", "command_time_s", "success", "verdict", "swi
 """The fields of a trial in ``table --json`` (a store row holds these and its inputs and metrics)."""
 
 
-def transition_chunk(source: str, jobs: list[tuple[str, float]], checks: TrialChecks) -> list[dict]:
+def transition_chunk(source: str, jobs: list[tuple[str, float]], checks: TrialChecks,
+                     point: dict | None = None) -> list[dict]:
     """trials_from_snapshot as JSON-ready dicts (a failure marks its trials), with each
     trial's run summary (speeds, COM height, roll, pitch, fall) under "summary"."""
     try:
-        results = trials_from_snapshot(source, jobs, checks)
+        results = trials_from_snapshot(source, jobs, checks, point=point)
     except Exception as exc:  # a task's failure does not stop the batch
         return [_failed_trial(source, t, c, f"{type(exc).__name__}: {exc}") for t, c in jobs]
     return [{"source": source, "target": r.target, "command_time_s": r.command_time_s, "success": bool(r.success),
@@ -191,9 +196,9 @@ def transition_chunk(source: str, jobs: list[tuple[str, float]], checks: TrialCh
              "summary": r.summary} for r, _ in results]
 
 
-def robot_key(source: str, target: str, command_time_s: float) -> str:
-    """Key of one robot trial in a batch: pair and command time (repr: exact)."""
-    return f"{source}->{target}|{float(command_time_s)!r}"
+def robot_key(source: str, target: str, command_time_s: float, label: str = "") -> str:
+    """Key of one robot trial in a batch: grid point (if any), pair and command time (repr: exact)."""
+    return (f"{label}|" if label else "") + f"{source}->{target}|{float(command_time_s)!r}"
 
 
 @dataclass(frozen=True)
@@ -204,22 +209,26 @@ class RobotChunk:
     source: str
     jobs: tuple[tuple[str, float], ...]
     checks: TrialChecks
+    point: tuple = ()
+    """A grid point of a study (cpg.studies) as (name, value) items: strategy, window, pulse."""
+    label: str = ""
     forks = True  # a forked copy per trial (_in_fork): cpg.executor keeps it single-threaded
 
     @property
     def keys(self) -> tuple[str, ...]:
-        return tuple(robot_key(self.source, t, c) for t, c in self.jobs)
+        return tuple(robot_key(self.source, t, c, self.label) for t, c in self.jobs)
 
     def inputs(self) -> dict:
         from .sim import SimConfig
 
         cfg = SimConfig()
+        extra = {"label": self.label, "point": dict(self.point)} if self.label else {}
         return {**asdict(self.checks), "snapshot_at_s": TABLE6_COMMAND_WINDOW_S[0],
-                "physics_hz": cfg.physics_hz, "network_dt_s": cfg.cpg_dt_s, "seed": cfg.seed}
+                "physics_hz": cfg.physics_hz, "network_dt_s": cfg.cpg_dt_s, "seed": cfg.seed, **extra}
 
     def run(self) -> list[dict]:
         inputs = self.inputs()
-        rows = transition_chunk(self.source, list(self.jobs), self.checks)
+        rows = transition_chunk(self.source, list(self.jobs), self.checks, dict(self.point) or None)
         return [{"key": k, **inputs, **row} for k, row in zip(self.keys, rows)]
 
     def failed_rows(self, error: str) -> list[dict]:
@@ -229,7 +238,7 @@ class RobotChunk:
 
 
 def table_tasks(pairs: list[tuple[str, str]], times: np.ndarray, checks: TrialChecks,
-                chunk_trials: int = CHUNK_TRIALS) -> list[RobotChunk]:
+                chunk_trials: int = CHUNK_TRIALS, point: tuple = (), label: str = "") -> list[RobotChunk]:
     """Tasks (source, jobs, checks): each source's trials in strided chunks of at most
     chunk_trials, so chunks mix targets and command times and take similar time."""
     tasks = []
@@ -237,7 +246,7 @@ def table_tasks(pairs: list[tuple[str, str]], times: np.ndarray, checks: TrialCh
         jobs = [(t, float(c)) for (s, t) in pairs if s == source for c in times]
         n_chunks = max(1, math.ceil(len(jobs) / chunk_trials))
         for k in range(n_chunks):
-            tasks.append(RobotChunk(source, tuple(jobs[k::n_chunks]), checks))
+            tasks.append(RobotChunk(source, tuple(jobs[k::n_chunks]), checks, point, label))
     return tasks
 
 
@@ -443,5 +452,76 @@ def cmd_speeds(args, bad) -> int:
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"rows": rows, "paper": dict(PAPER_SPEED_M_PER_S)}, fh, indent=1)
+        print(f"wrote {args.json}")
+    return 0
+
+
+STUDY_AXES = ("mapping", "pulse_curve", "strategy", "window", "R_P", "T_P", "eta_R", "eta_F")
+"""Grid axes of ``robots study`` (cpg.studies; the mapping besides the plan's)."""
+STUDY_ARGS = ("pairs", "grid", "trials", "mapping", "after", "late", "pulse_curve", "chunk")
+
+
+def study_params(args) -> dict:
+    return {"command": "robots study", "pairs": [list(p) for p in args.pairs], "grid": list(args.grid),
+            "trials": args.trials, "mapping": args.mapping, "after": args.after, "late": args.late,
+            "pulse_curve": args.pulse_curve, "chunk": args.chunk}
+
+
+def cmd_study(args, bad) -> int:
+    """Table 6's trials over a grid of mapping, pulse edges, strategy, window and pulse values."""
+    from cpg.executor import load_stored_args, open_batch
+    from cpg.store import StoreError
+    from cpg.studies import grid_points, parse_axis, point_label, point_plan
+
+    from .constants import MAPPING_NAMES
+
+    try:
+        if args.from_store:
+            params = load_stored_args(args, STUDY_ARGS)
+            if params.get("command") != "robots study":
+                raise StoreError(f"store {args.from_store!r}: made by {params.get('command')!r}, not robots study")
+            for name in STUDY_ARGS:
+                setattr(args, name, params[name])
+            args.pairs = [tuple(p) for p in args.pairs]
+        if not args.pairs:
+            raise ValueError("--pairs: give at least one FROM:TO (e.g. bound:trot)")
+        if args.trials < 1 or args.chunk < 1:
+            raise ValueError(f"trials {args.trials}, chunk {args.chunk}: both must be >= 1")
+        points = grid_points([parse_axis(g, STUDY_AXES, {"mapping": MAPPING_NAMES}) for g in args.grid])
+        times = command_times(args.trials)
+        tasks, labels = [], []
+        for point in points:
+            checks = TrialChecks(point.get("mapping", args.mapping), point.get("pulse_curve", args.pulse_curve),
+                                 args.after, args.late)
+            for s, t in args.pairs:  # every plan checked before anything runs
+                point_plan(s, t, point, checks.pulse_curve)
+            labels.append((point_label(point), checks))
+            tasks += table_tasks(args.pairs, times, checks, args.chunk, tuple(point.items()), point_label(point))
+        t0 = time.perf_counter()
+        with open_batch(args, study_params(args), "study") as runner:
+            trials = [t for rows in runner(tasks) for t in rows]
+    except ValueError as exc:
+        raise bad(str(exc))
+    wall_s = time.perf_counter() - t0
+    print(f"robots study: {len(points)} grid point(s) x {len(args.pairs)} pair(s) x {args.trials} command times over "
+          f"{TABLE6_COMMAND_WINDOW_S[0]:g}-{TABLE6_COMMAND_WINDOW_S[1]:g} s; checks {args.after:g} s and {args.late:g} s "
+          f"after the switch; {wall_s:.0f} s")
+    print(f"{'pair':<13} {'grid point':<40} {'early %':>8} {'late %':>7} {'falls':>6} {'settling':>8}")
+    out = []
+    for label, checks in labels:
+        mine = [t for t in trials if t.get("label") == label]
+        early, late = success_table(mine, early_success), success_table(mine, late_success)
+        settling = settling_counts(mine)
+        for pair in args.pairs:
+            falls = sum(bool(t.get("fallen")) for t in mine if (t["source"], t["target"]) == tuple(pair))
+            print(f"{pair[0] + '->' + pair[1]:<13} {label:<40} {early[tuple(pair)]:8.1f} {late[tuple(pair)]:7.1f} "
+                  f"{falls:6d} {settling.get(tuple(pair), 0):8d}")
+            out.append({"pair": list(pair), "label": label, "mapping": checks.mapping, "pulse_curve": checks.pulse_curve,
+                        "early_percent": early[tuple(pair)], "late_percent": late[tuple(pair)], "falls": falls,
+                        "settling": settling.get(tuple(pair), 0)})
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"params": study_params(args), "command": "python -m robots " + " ".join(sys.argv[1:]),
+                       "points": out, "trials": sorted(trials, key=lambda t: t["key"])}, fh, indent=1)
         print(f"wrote {args.json}")
     return 0

@@ -1,4 +1,4 @@
-"""Command line: ``python -m robots run | table | speeds``."""
+"""Command line: ``python -m robots run | table | study | speeds``."""
 
 from __future__ import annotations
 
@@ -61,6 +61,19 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--json", help="write every trial to this file")
     t.add_argument("--chunk", type=int, default=CHUNK_TRIALS, help=f"trials per task (default {CHUNK_TRIALS})")
     add_execution_args(t)
+
+    st = sub.add_parser("study", help="Table 6's trials over a grid (mapping, pulse edges, strategy, window, pulse)")
+    st.add_argument("--pairs", type=pair_list, default=None, help="comma list like bound:trot,walk:pace")
+    st.add_argument("--grid", action="append", default=[], metavar="NAME=LO:HI:N",
+                    help="an axis, NAME=LO:HI:N or NAME=V1,V2,... (window: LO-HI,...); NAME one of mapping, "
+                         "pulse_curve, strategy, window, R_P, T_P, eta_R, eta_F; repeat for more axes")
+    st.add_argument("--trials", type=int, default=20, help="command times per pair and grid point over 10-11 s")
+    st.add_argument("--mapping", default="fitted", help=f"one of {', '.join(MAPPING_NAMES)} where the grid sets none")
+    add_checks(st)
+    add_pulse_curve(st)
+    st.add_argument("--chunk", type=int, default=CHUNK_TRIALS, help=f"trials per task (default {CHUNK_TRIALS})")
+    st.add_argument("--json", help="write every grid point's rates and every trial to this file")
+    add_execution_args(st)
 
     s = sub.add_parser("speeds", help="Table 5: speed of the five gaits for each mapping")
     s.add_argument("--duration", type=number, default=20.0)
@@ -131,6 +144,10 @@ def main(argv=None) -> int:
         from .batch import cmd_table
 
         return cmd_table(args, _bad)
+    if args.command == "study":
+        from .batch import cmd_study
+
+        return cmd_study(args, _bad)
     if args.command == "speeds":
         from .batch import cmd_speeds
 

@@ -96,7 +96,7 @@ checked at the end of each span, so a run started from a snapshot sees the same 
 
 
 def drive(sim: Go1Simulation, t_end_s: float, target: str | None = None, command_time_s: float | None = None,
-          stop_on_fall: bool = True) -> None:
+          stop_on_fall: bool = True, plan=None) -> None:
     """Advance ``sim`` to ``t_end_s``, commanding ``target`` at ``command_time_s`` (if given and
     not yet past). Times are taken on the physics step grid: the command at the first step at or
     after ``command_time_s``, the end at the nearest step. Spans end on the SPAN_S grid and at
@@ -109,7 +109,7 @@ def drive(sim: Go1Simulation, t_end_s: float, target: str | None = None, command
     while sim.step_count < end:
         k = sim.step_count
         if not commanded and k >= cmd:
-            sim.network.command(target)
+            sim.network.command(target, plan)
             commanded = True
         stop = min((k // grid + 1) * grid, end)
         if not commanded:
@@ -118,19 +118,20 @@ def drive(sim: Go1Simulation, t_end_s: float, target: str | None = None, command
         if stop_on_fall and sim.fallen():
             return
     if not commanded and sim.step_count >= cmd:
-        sim.network.command(target)
+        sim.network.command(target, plan)
 
 
 def drive_transition(sim: Go1Simulation, target: str, command_time_s: float, late_after_s: float = LATE_CHECK_S,
-                     stop_on_fall: bool = True) -> None:
+                     stop_on_fall: bool = True, plan=None) -> None:
     """Advance ``sim`` to ``command_time_s``, command ``target``, and go on until ``late_after_s``
     after the target's parameters take effect (or the wait gives up, or a fall). Spans end on
-    the SPAN_S grid, as in :func:`drive`, so a run from a snapshot sees the same spans."""
+    the SPAN_S grid, as in :func:`drive`, so a run from a snapshot sees the same spans. ``plan``
+    (a cpg.constants.TransitionPlan) replaces the paper's plan for the pair."""
     # to the command's physics step (the first at or after command_time_s), where drive commands
     # it; driving to command_time_s itself rounds to the nearest step and missed the command
     # when that was the step before (10 + 1/3 s)
     drive(sim, math.ceil(command_time_s * sim.physics_hz - 1e-6) / sim.physics_hz, target, command_time_s,
-          stop_on_fall)
+          stop_on_fall, plan)
     while not (stop_on_fall and sim.fallen()):
         switch_s = sim.network.switch_time_s
         if switch_s is not None:  # to the first physics step at or after the late check

@@ -157,6 +157,9 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path):
     for cmd in (["-m", "cpg", "table"], ["-m", "robots", "table"]):
         _one_line_error(_cli(*cmd, "--from-store", str(text), check=False), "not a trial store")
     _one_line_error(_cli(*CPG_TABLE, "--resume", check=False), "--resume", "--store")
+    for grid, words in (("mapping=spline", ("mapping='spline'", "fitted")), ("R_P=2", ("R_P", "has no pulse")),
+                        ("gamma=-0.5", ("'gamma=-0.5'", "NAME=LO:HI:N"))):
+        _one_line_error(_cli("-m", "robots", "study", "--pairs", "trot:walk", "--grid", grid, check=False), *words)
     store = tmp_path / "s.jsonl"
     store.write_text(json.dumps({"store": "cpg8-trials", "format": 1, "params": {"command": "cpg table"}}) + "\n")
     _one_line_error(_cli("-m", "robots", "table", "--from-store", str(store), check=False), "another command")
