@@ -1,4 +1,5 @@
-"""The batch parameters of ``python -m cpg table`` as a store keeps them (I/O edge, beside cli.py).
+"""The batch parameters of ``python -m cpg table`` and ``windows`` as a store keeps them (I/O
+edge, beside cli.py).
 
 ``table_params(args)`` is the store header's ``params``; ``--from-store`` puts them back into
 ``args`` (:func:`apply_table_params`), so the table is redrawn with the store's parameters.
@@ -35,3 +36,22 @@ def apply_table_params(args) -> None:
     for name in TABLE_ARGS:
         setattr(args, name, params[name])
     args.pairs = [tuple(p) for p in args.pairs]
+
+
+WINDOWS_ARGS = ("source", "target", "strategy", "trials", "settle", "after", "late", "pulse_curve", "dt")
+
+
+def windows_params(args) -> dict:
+    return {"command": "cpg windows", **{name: getattr(args, name) for name in WINDOWS_ARGS}, "chunk": 100}
+
+
+def apply_windows_params(args) -> None:
+    """--from-store: the store's parameters into args (StoreError if it is not a windows store)."""
+    from .executor import load_stored_args
+    from .store import StoreError
+
+    params = load_stored_args(args, WINDOWS_ARGS)
+    if params.get("command") != "cpg windows":
+        raise StoreError(f"store {args.from_store!r}: made by {params.get('command')!r}, not cpg windows")
+    for name in WINDOWS_ARGS:
+        setattr(args, name, params[name])

@@ -265,17 +265,21 @@ def cmd_windows(args) -> int:
     from .transitions import TransitionRun
     from .outcomes import verdict_counts
 
+    from .batch_args import apply_windows_params, windows_params
+    from .executor import open_batch
+
+    if args.from_store:
+        apply_windows_params(args)
+    if args.source is None or args.target is None:
+        raise InputError("--from and --to: both are needed (or --from-store FILE)")
     if args.source == args.target:
         raise InputError(f"--from {args.source} --to {args.target}: the gaits must differ")
     paper = PAPER_TRANSITIONS[(args.source, args.target)]
-    bar, update = _progress_bar(args.trials, f"{args.source}->{args.target}")
-    try:
-        run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late)
-        best, ivs, m = find_window(args.source, args.target, n_commands=args.trials, progress=update,
+    run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late)
+    with open_batch(args, windows_params(args), f"{args.source}->{args.target}") as runner:
+        best, ivs, m = find_window(args.source, args.target, n_commands=args.trials, runner=runner,
                                    strategy=args.strategy, settle_s=args.settle, run=run,
-                                   pulse_curve=args.pulse_curve)
-    finally:
-        bar.close()
+                                   pulse_curve=args.pulse_curve, label="windows")
     strategy = m.strategy
     late = m.late_success
     print(f"{args.source} -> {args.target} by {strategy} without waiting: {m.n_trials} commands, "
@@ -457,8 +461,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_table)
 
     p = sub.add_parser("windows", help="successful intervals of F(x1) from an outcome map")
-    p.add_argument("--from", dest="source", choices=GAIT_NAMES, required=True)
-    p.add_argument("--to", dest="target", choices=GAIT_NAMES, required=True)
+    p.add_argument("--from", dest="source", choices=GAIT_NAMES, help="gait before (needed unless --from-store)")
+    p.add_argument("--to", dest="target", choices=GAIT_NAMES, help="gait after (needed unless --from-store)")
     p.add_argument("--strategy", choices=NO_WAIT_STRATEGIES, default=None,
                    help="strategy without waiting (default: the paper's, without its wait)")
     p.add_argument("--trials", type=count, default=500)
@@ -467,6 +471,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_pulse_curve(p)
     add_dt(p)
     p.add_argument("--json", help="JSON file with the map and intervals")
+    add_execution_args(p)
     p.set_defaults(func=cmd_windows)
 
     p = sub.add_parser("classify", help="classify the rhythm of a CSV trace (hip neurons 1-4)")
