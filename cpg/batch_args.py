@@ -1,5 +1,5 @@
-"""The batch parameters of ``python -m cpg table`` and ``windows`` as a store keeps them (I/O
-edge, beside cli.py).
+"""The batch parameters of ``python -m cpg table``, ``windows`` and ``gamma-sweep`` as a store
+keeps them (I/O edge, beside cli.py).
 
 ``table_params(args)`` is the store header's ``params``; ``--from-store`` puts them back into
 ``args`` (:func:`apply_table_params`), so the table is redrawn with the store's parameters.
@@ -55,3 +55,18 @@ def apply_windows_params(args) -> None:
         raise StoreError(f"store {args.from_store!r}: made by {params.get('command')!r}, not cpg windows")
     for name in WINDOWS_ARGS:
         setattr(args, name, params[name])
+
+
+def gamma_params(args, gammas) -> dict:
+    return {"command": "cpg gamma-sweep", "gammas": [float(g) for g in gammas], "duration": args.duration,
+            "analyse": args.analyse, "dt": args.dt, "chunk": 10}
+
+
+def apply_gamma_params(args) -> None:
+    from .executor import load_stored_args
+    from .store import StoreError
+
+    params = load_stored_args(args, ("gammas", "duration", "analyse", "dt"))
+    if params.get("command") != "cpg gamma-sweep":
+        raise StoreError(f"store {args.from_store!r}: made by {params.get('command')!r}, not cpg gamma-sweep")
+    args.gammas, args.duration, args.analyse, args.dt = (params[n] for n in ("gammas", "duration", "analyse", "dt"))

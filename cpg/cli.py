@@ -362,9 +362,13 @@ def cmd_symmetry(args) -> int:
 
 
 def cmd_gamma_sweep(args) -> int:
+    from .batch_args import apply_gamma_params, gamma_params
     from .constants import GAMMA_SWEEP_CLAIM
-    from .experiments import gamma_sweep
+    from .executor import open_batch
+    from .experiments import gamma_tasks, sweep_from_rows
 
+    if args.from_store:
+        apply_gamma_params(args)
     if args.gammas:
         gammas = np.array(args.gammas, float)
     else:
@@ -376,12 +380,9 @@ def cmd_gamma_sweep(args) -> int:
         raise InputError(f"gamma = {bad[0]}: allowed range is [{-COUPLING_LIMIT:g}, {COUPLING_LIMIT:g}]")
     if not args.duration > args.analyse:
         raise InputError(f"duration = {args.duration} s: must be > the analysed span {args.analyse} s")
-    steps = int(round(args.duration / args.dt))
-    bar, update = _progress_bar(steps, "gamma sweep", unit="step")
-    try:
-        sweep = gamma_sweep(gammas, duration_s=args.duration, analyse_s=args.analyse, dt_s=args.dt, progress=update)
-    finally:
-        bar.close()
+    with open_batch(args, gamma_params(args, gammas), "gamma sweep") as runner:
+        rows = runner(gamma_tasks(gammas, duration_s=args.duration, analyse_s=args.analyse, dt_s=args.dt))
+    sweep = sweep_from_rows([r for part in rows for r in part])
     claim = GAMMA_SWEEP_CLAIM
     print(f"gamma sweep with walk settings ({gammas.size} values, last {args.analyse:g} s of {args.duration:g} s)")
     print(f"paper: phase {claim.stable_phase_range[0]}-{claim.stable_phase_range[1]} where stable; "
@@ -493,6 +494,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--analyse", type=positive, default=5.0, help="analysed span at the end, s")
     add_dt(p)
     p.add_argument("--json")
+    add_execution_args(p)
     p.set_defaults(func=cmd_gamma_sweep)
     add_study_parser(sub)
     return parser

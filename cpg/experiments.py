@@ -213,3 +213,40 @@ def gamma_sweep(
         hip_label=[h.label for h in hip], period_s=np.array([r.period_s for r in pair]),
         settings={"gait": gait, "duration_s": duration_s, "analyse_s": analyse_s, "dt_s": dt},
     )
+
+
+@dataclass(frozen=True)
+class GammaChunk:
+    """A task (cpg.tasks): some gamma values of a sweep. The trials of :func:`gamma_sweep` are
+    independent, so a chunk's rows equal those of the whole sweep bit for bit (tests/test_experiments.py)."""
+
+    gammas: tuple[float, ...]
+    duration_s: float = 20.0
+    analyse_s: float = 5.0
+    dt_s: float = DEFAULT_DT_S
+    gait: str = "walk"
+    forks = False
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return tuple(f"gamma|{g!r}" for g in self.gammas)
+
+    def run(self) -> list[dict]:
+        sweep = gamma_sweep(np.array(self.gammas), self.duration_s, self.analyse_s, self.dt_s, self.gait)
+        return [{"key": k, **sweep.settings, **row} for k, row in zip(self.keys, sweep.to_dict()["rows"])]
+
+
+def gamma_tasks(gammas: Sequence[float], chunk: int = 10, **settings) -> list[GammaChunk]:
+    g = [float(v) for v in gammas]
+    return [GammaChunk(tuple(g[k:k + chunk]), **settings) for k in range(0, len(g), chunk)]
+
+
+def sweep_from_rows(rows: list[dict]) -> GammaSweep:
+    """The sweep from its rows (:meth:`GammaChunk.run`, or a store)."""
+    def col(name, dtype=float):
+        return np.array([math.nan if r[name] is None else r[name] for r in rows], dtype)
+
+    settings = {k: rows[0][k] for k in ("gait", "duration_s", "analyse_s", "dt_s")} if rows else {}
+    return GammaSweep(gammas=col("gamma"), lag_5_behind_1=col("lag_5_behind_1"), shift_5=col("shift_5"),
+                      stable=col("stable", bool), hip_label=[r["hip_label"] for r in rows],
+                      period_s=col("period_s"), settings=settings)

@@ -38,3 +38,17 @@ def test_gamma_sweep_reproduces_phase_relation_claims():
     assert sweep.hip_label[3] == "walk"
     with pytest.raises(ValueError, match="gamma"):
         gamma_sweep([-3.0])
+
+
+def test_gamma_sweep_in_chunks_equals_one_batch_bit_for_bit():
+    # the tasks of cpg gamma-sweep (cpg.experiments.GammaChunk): trials are independent
+    from cpg.experiments import gamma_sweep, gamma_tasks, sweep_from_rows
+
+    gammas = [0.0, -0.2, -0.45, -0.6, -0.8, -1.0]
+    whole = gamma_sweep(gammas, duration_s=6.0, analyse_s=3.0)
+    tasks = gamma_tasks(gammas, chunk=4, duration_s=6.0, analyse_s=3.0)
+    assert [len(t.keys) for t in tasks] == [4, 2]
+    parts = sweep_from_rows([r for t in tasks for r in t.run()])
+    for name in ("gammas", "lag_5_behind_1", "shift_5", "stable", "period_s"):
+        assert np.array_equal(getattr(parts, name), getattr(whole, name), equal_nan=True), name
+    assert parts.hip_label == whole.hip_label and parts.settings == whole.settings
