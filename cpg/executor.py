@@ -91,8 +91,13 @@ class Executor:
             raise ValueError(f"scheduler {address}: unreachable within {self.connect_timeout_s:g} s "
                              f"({type(exc).__name__}); allowed: the address of a running dask scheduler, "
                              f"{LOCAL_CLUSTER}, or none for local processes") from None
-        if not self._client.scheduler_info().get("workers"):
+        try:
             self._client.wait_for_workers(1, timeout=self.connect_timeout_s)
+        except (OSError, TimeoutError):
+            self._client.close()
+            self._close_cluster()
+            raise ValueError(f"scheduler {address}: no worker joined within {self.connect_timeout_s:g} s; "
+                             "start workers with: dask worker " + address) from None
         self._pool = self._client.get_executor(pure=False)
         return self
 
@@ -123,17 +128,14 @@ class Executor:
 
 
 def run_task(task, threads: int = 1) -> list[dict]:
-    """Worker side: the task's rows. numba's thread count set to ``threads`` (it does not change
-    the numbers: trials are independent); a forking task in a multi-threaded process goes to
-    a fresh single-threaded child interpreter (:func:`run_isolated`)."""
-    try:
-        import numba
+    """Worker side: the task's rows. A forking task in a multi-threaded process goes to a fresh
+    single-threaded child interpreter (:func:`run_isolated`); for the others numba's thread
+    count is set to ``threads`` (it does not change the numbers: trials are independent)."""
+    if getattr(task, "forks", False):  # no numba thread pool started here: the task forks this process
+        return run_isolated(task) if threading.active_count() > 1 else task.run()
+    import numba
 
-        numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-    except ImportError:
-        pass
-    if getattr(task, "forks", False) and threading.active_count() > 1:
-        return run_isolated(task)
+    numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
     return task.run()
 
 
