@@ -1,11 +1,13 @@
 """Wall time of the execution layer (cpg.executor): 1 vs 2 local processes, and a Dask local
 cluster of 2 workers vs the process pool, on a network table and a robot table; per-trial cost;
-the projected wall time of Table 6 at 500 command times a pair (10 000 robot trials).
+the overhead per task (empty tasks); the projected wall time of Table 6 at 500 command times a
+pair (10 000 robot trials).
 
 Every figure is measured in this run on this machine; ratios are against the 1-process run of
-the same batch. The projection assumes the per-trial cost measured with 1 process and perfect
-scaling over workers (Table 6 at 500 a pair is 500 tasks of 20 trials, so up to 500 workers
-stay busy), plus the start-up measured here.
+the same batch. The projection: Table 6 at 500 a pair is 500 tasks of 20 trials (one 10 s
+settle each, timed here in this process), the per-trial cost from the 1-process robot run
+with its settles taken off, the measured overhead per task, perfect scaling over workers (up to
+500 stay busy; ceil(500 / workers) rounds of tasks), plus the start-up measured here.
 
     python bench/bench_executor.py [--net-trials 200] [--robot-trials 4] [--skip-dask]
 """
@@ -13,8 +15,25 @@ stay busy), plus the start-up measured here.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import time
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class EmptyTask:
+    """A task that does nothing: what remains of its wall time is the executor's overhead."""
+
+    i: int
+    forks = False
+
+    @property
+    def keys(self):
+        return (f"empty|{self.i}",)
+
+    def run(self):
+        return [{"key": self.keys[0]}]
 
 
 def timed_run(make_tasks, collect, workers: int, scheduler: str | None):
@@ -50,10 +69,10 @@ def main() -> None:
             tasks += map_tasks(plan, times, run, 10.0, 100, label="paper")
         return tasks
 
-    robot_pairs = [("bound", "trot"), ("walk", "pace"), ("pronk", "walk"), ("trot", "bound")]
+    robot_pairs = [("bound", "trot"), ("bound", "walk"), ("bound", "pace"), ("bound", "pronk")]
     checks = TrialChecks("fitted")
 
-    def robot_tasks():  # Table 6's tasks: 20 trials each (here fewer, so that 2 workers share 4 tasks)
+    def robot_tasks():  # Table 6's tasks hold 20 trials; here 4, so that 2 workers share 4 tasks
         return table_tasks(robot_pairs, command_times(args.robot_trials), checks, chunk_trials=args.robot_trials)
 
     def flatten(rows):
@@ -77,15 +96,32 @@ def main() -> None:
         if not args.skip_dask:
             pool2 = results[(name, "pool", 2)][0]
             print(f"{name:8} local-cluster / pool with 2 workers: {results[(name, 'local-cluster', 2)][0] / pool2:4.2f}")
+    for label, workers, scheduler in cases[1:]:
+        n_empty = 200
+        wall, up, _ = timed_run(lambda: [EmptyTask(i) for i in range(n_empty)], flatten, workers, scheduler)
+        results[("empty", label)] = (wall - up) / n_empty * workers
+        print(f"overhead per task, {label} with {workers} workers: {(wall - up) / n_empty * 1000:.1f} ms wall "
+              f"({n_empty} empty tasks, after {up:.1f} s start-up)")
+    from robots.runs import drive
+    from robots.sim import Go1Simulation, SimConfig
+
+    t0 = time.perf_counter()
+    sim = Go1Simulation("bound", "fitted", SimConfig(trace_s=11.0))
+    drive(sim, 10.0)
+    sim.close()
+    settle_s = time.perf_counter() - t0
     wall1, up1 = results[("robot", "pool", 1)]
-    n_robot = sum(len(t.keys) for t in robot_tasks())
-    per_trial = (wall1 - up1) / n_robot
-    print(f"robot trial (until 10 s after the switch, fitted mapping), 1 process: {per_trial:.2f} s each "
-          f"(incl. its share of the 10 s settle per task of {args.robot_trials})")
-    total = 20 * 500
+    tasks = robot_tasks()
+    n_robot = sum(len(t.keys) for t in tasks)
+    per_trial = (wall1 - up1 - len(tasks) * settle_s) / n_robot
+    overhead = results.get(("empty", "pool"), 0.0)
+    print(f"robot trial (until 10 s after the switch, fitted mapping, bound's four pairs), 1 process: "
+          f"{per_trial:.2f} s each; a task's 10 s settle: {settle_s:.2f} s; overhead per task {overhead * 1000:.1f} ms")
+    total, per_task = 20 * 500, 20
+    task_s = settle_s + per_task * per_trial + overhead
     for workers in (1, 2, 16, 64):
-        print(f"projected Table 6 at 500 a pair ({total} trials) on {workers:2d} workers: "
-              f"{(total * per_trial / workers + up1) / 3600:6.2f} h")
+        print(f"projected Table 6 at 500 a pair ({total} trials, {total // per_task} tasks) on {workers:2d} workers: "
+              f"{(math.ceil(total // per_task / workers) * task_s + up1) / 3600:6.2f} h")
 
 
 if __name__ == "__main__":

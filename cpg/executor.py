@@ -65,15 +65,15 @@ class Executor:
         self.scheduler = scheduler_spec(scheduler if scheduler is not None else os.environ.get(SCHEDULER_ENV))
         self.connect_timeout_s = connect_timeout_s
         self._pool = self._client = self._cluster = None
+        self.threads = 1
+        """numba threads per worker: a worker is one core (``--workers`` counts cores)."""
 
     def __enter__(self) -> "Executor":
         if self.scheduler is None:
             self._pool = cf.ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"))
-            self.threads = max(1, (os.cpu_count() or 1) // self.workers)
             return self
         import distributed
 
-        self.threads = 1
         if self.scheduler == LOCAL_CLUSTER:
             try:
                 self._cluster = distributed.LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
