@@ -345,14 +345,15 @@ def format_table6(ours: dict[tuple[str, str], float], title: str = "Success rate
     return "\n".join(lines)
 
 
-TABLE_ARGS = ("trials", "pairs", "mapping", "after", "late", "pulse_curve", "chunk")
+TABLE_ARGS = ("trials", "pairs", "mapping", "after", "late", "pulse_curve")
+"""What a robot trial's numbers depend on (not --chunk: every trial starts from the same state)."""
 
 
 def table_params(args) -> dict:
     """The batch parameters of ``robots table`` (a store's header)."""
     return {"command": "robots table", "trials": args.trials,
             "pairs": [list(p) for p in (args.pairs or TRANSITION_PAIRS)], "mapping": args.mapping,
-            "after": args.after, "late": args.late, "pulse_curve": args.pulse_curve, "chunk": args.chunk}
+            "after": args.after, "late": args.late, "pulse_curve": args.pulse_curve}
 
 
 def cmd_table(args, bad) -> int:
@@ -458,13 +459,13 @@ def cmd_speeds(args, bad) -> int:
 
 STUDY_AXES = ("mapping", "pulse_curve", "strategy", "window", "R_P", "T_P", "eta_R", "eta_F")
 """Grid axes of ``robots study`` (cpg.studies; the mapping besides the plan's)."""
-STUDY_ARGS = ("pairs", "grid", "trials", "mapping", "after", "late", "pulse_curve", "chunk")
+STUDY_ARGS = ("pairs", "grid", "trials", "mapping", "after", "late", "pulse_curve")
 
 
 def study_params(args) -> dict:
     return {"command": "robots study", "pairs": [list(p) for p in args.pairs], "grid": list(args.grid),
             "trials": args.trials, "mapping": args.mapping, "after": args.after, "late": args.late,
-            "pulse_curve": args.pulse_curve, "chunk": args.chunk}
+            "pulse_curve": args.pulse_curve}
 
 
 def cmd_study(args, bad) -> int:
