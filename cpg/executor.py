@@ -98,6 +98,14 @@ class Executor:
             self._close_cluster()
             raise ValueError(f"scheduler {address}: no worker joined within {self.connect_timeout_s:g} s; "
                              "start workers with: dask worker " + address) from None
+        from .store import code_version
+
+        here = code_version()
+        other = {w: v for w, v in self._client.run(code_version).items() if v != here}
+        if other:  # rows would carry this side's version: say so
+            w, v = next(iter(other.items()))
+            print(f"note: {len(other)} worker(s) run other code than this command ({w}: {v}; here: {here})",
+                  file=sys.stderr)
         self._pool = self._client.get_executor(pure=False)
         return self
 
