@@ -9,7 +9,7 @@ settle each, timed here in this process), the per-trial cost from the 1-process 
 with its settles taken off, the measured overhead per task, perfect scaling over workers (up to
 500 stay busy; ceil(500 / workers) rounds of tasks), plus the start-up measured here.
 
-    python bench/bench_executor.py [--net-trials 200] [--robot-trials 4] [--skip-dask]
+    python bench/bench_executor.py [--net-trials 200] [--robot-trials 4] [--skip-dask] [--skip-network]
 """
 
 from __future__ import annotations
@@ -53,6 +53,7 @@ def main() -> None:
     ap.add_argument("--net-trials", type=int, default=200, help="command times per pair of the network table")
     ap.add_argument("--robot-trials", type=int, default=4, help="command times per pair of the robot table")
     ap.add_argument("--skip-dask", action="store_true")
+    ap.add_argument("--skip-network", action="store_true", help="only the robot table, the overhead, the projection")
     args = ap.parse_args()
 
     from cpg.outcome_maps import map_plan, map_tasks
@@ -81,7 +82,7 @@ def main() -> None:
     cases = [("pool", 1, None), ("pool", 2, None)] + ([] if args.skip_dask else [("local-cluster", 2, "local-cluster")])
     print(f"load average at start {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     results = {}
-    for name, make in (("network", net_tasks), ("robot", robot_tasks)):
+    for name, make in (("network", net_tasks), ("robot", robot_tasks))[1 if args.skip_network else 0:]:
         n_trials = sum(len(t.keys) for t in make())
         base_rows = None
         for label, workers, scheduler in cases:

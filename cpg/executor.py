@@ -15,9 +15,9 @@ A task gives the same rows bit for bit wherever it runs (:mod:`cpg.tasks`). A ta
 (the robot's trials start as forked copies of a settled PyBullet world) must not fork a
 multi-threaded process (a Dask worker has an event loop and a thread pool; only the forking
 thread survives in the child, with whatever locks the others held): where more than one
-thread runs, :func:`run_task` runs it in a fresh single-threaded child interpreter
-(``subprocess``; multiprocessing cannot start children from Dask's daemonic workers), which
-then forks per trial.
+thread runs, :func:`run_task` runs it in a single-threaded helper interpreter of that worker
+(``subprocess``, started once per worker; multiprocessing cannot start children from Dask's
+daemonic workers), which then forks per trial.
 """
 
 from __future__ import annotations
@@ -136,8 +136,8 @@ class Executor:
 
 
 def run_task(task, threads: int = 1) -> list[dict]:
-    """Worker side: the task's rows. A forking task in a multi-threaded process goes to a fresh
-    single-threaded child interpreter (:func:`run_isolated`); for the others numba's thread
+    """Worker side: the task's rows. A forking task in a multi-threaded process goes to the
+    worker's single-threaded helper interpreter (:func:`run_isolated`); for the others numba's thread
     count is set to ``threads`` (it does not change the numbers: trials are independent)."""
     if getattr(task, "forks", False):  # no numba thread pool started here: the task forks this process
         return run_isolated(task) if threading.active_count() > 1 else task.run()
@@ -147,24 +147,83 @@ def run_task(task, threads: int = 1) -> list[dict]:
     return task.run()
 
 
+class _Helper:
+    """A single-threaded Python process (this interpreter, this sys.path) that runs tasks sent to
+    it, one at a time, and stays for the next (imports and caches are paid once per worker, as in
+    a pool process). Tasks and rows travel as length-prefixed pickles over two pipes of their own
+    (not stdout: Bullet writes to fd 1)."""
+
+    def __init__(self):
+        to_child_r, self._to_child = os.pipe()
+        self._from_child, from_child_w = os.pipe()
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+        code = f"from cpg.executor import _helper_main; _helper_main({to_child_r}, {from_child_w})"
+        self.proc = subprocess.Popen([sys.executable, "-c", code], pass_fds=(to_child_r, from_child_w), env=env,
+                                     stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
+        os.close(to_child_r)
+        os.close(from_child_w)
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def run(self, task) -> list[dict]:
+        try:
+            _send(self._to_child, pickle.dumps(task))
+            kind, value = pickle.loads(_receive(self._from_child))
+        except (OSError, EOFError) as exc:
+            self.proc.wait()  # its stderr went to the worker's
+            raise RuntimeError(f"isolated task process ended (code {self.proc.returncode}): {exc}") from None
+        if kind == "error":
+            raise RuntimeError(value)
+        return value
+
+
+_helper: _Helper | None = None
+_helper_lock = threading.Lock()
+
+
 def run_isolated(task) -> list[dict]:
-    """task.run() in a new Python process (this interpreter, this sys.path), its rows returned."""
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
-    proc = subprocess.run([sys.executable, "-c", "from cpg.executor import _isolated_main; _isolated_main()"],
-                          input=pickle.dumps(task), capture_output=True, env=env)
-    if proc.returncode != 0:
-        tail = proc.stderr.decode(errors="replace").strip().splitlines()[-1:] or ["no message"]
-        raise RuntimeError(f"isolated task process ended with code {proc.returncode}: {tail[0]}")
-    return pickle.loads(proc.stdout)
+    """task.run() in this worker's single-threaded helper process (:class:`_Helper`, started on
+    first use, restarted if it died), its rows returned."""
+    global _helper
+    with _helper_lock:
+        if _helper is None or not _helper.alive():
+            _helper = _Helper()
+        return _helper.run(task)
 
 
-def _isolated_main() -> None:
-    task = pickle.load(sys.stdin.buffer)
-    rows = task.run()
-    out = pickle.dumps(rows)
-    sys.stdout.flush()
-    sys.stdout.buffer.write(out)
-    sys.stdout.buffer.flush()
+def _send(fd: int, data: bytes) -> None:
+    view = memoryview(len(data).to_bytes(8, "little") + data)
+    while view:
+        view = view[os.write(fd, view):]
+
+
+def _receive(fd: int) -> bytes:
+    def exactly(n: int) -> bytes:
+        parts, left = [], n
+        while left:
+            chunk = os.read(fd, min(left, 1 << 20))
+            if not chunk:
+                raise EOFError("pipe closed")
+            parts.append(chunk)
+            left -= len(chunk)
+        return b"".join(parts)
+
+    return exactly(int.from_bytes(exactly(8), "little"))
+
+
+def _helper_main(read_fd: int, write_fd: int) -> None:
+    """The helper's loop: a task in, its rows (or its error) out, until the pipe closes."""
+    while True:
+        try:
+            task = pickle.loads(_receive(read_fd))
+        except EOFError:
+            return
+        try:
+            reply = ("ok", task.run())
+        except Exception as exc:  # noqa: BLE001 - reported to the worker
+            reply = ("error", f"{type(exc).__name__}: {exc}")
+        _send(write_fd, pickle.dumps(reply))
 
 
 class BatchRunner:

@@ -4,7 +4,7 @@ PyBullet holds Python's interpreter lock during a step, so trials run in process
 ones, or Dask workers), one PyBullet client each. Table 6: each task (:class:`RobotChunk`)
 simulates its source gait once to 10 s and starts each of its trials from there as a forked
 copy of itself (:func:`trials_from_snapshot`), which is bit-identical to a run from t = 0; in
-a multi-threaded Dask worker the task runs in a fresh single-threaded interpreter first
+a multi-threaded Dask worker the task runs in the worker's single-threaded helper interpreter
 (:func:`cpg.executor.run_task`). A trial that fails (blow-up, exception) is recorded with its
 message; the others go on. Every finished trial can go to a store (``--store``, ``--resume``).
 """
