@@ -307,9 +307,18 @@ def _without_code(row: dict) -> dict:
 
 def add_execution_args(p, workers_default: int = 2) -> None:
     """--workers, --scheduler, --store, --resume, --from-store on an argparse (sub)parser."""
-    from .argtypes import count
+    import argparse
 
-    p.add_argument("--workers", type=count, default=workers_default,
+    def workers(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = 0
+        if value < 1 or str(value) != text.strip():
+            raise argparse.ArgumentTypeError(f"workers {text}: must be a whole number >= 1")
+        return value
+
+    p.add_argument("--workers", type=workers, default=workers_default,
                    help=f"local processes, or local-cluster workers (default {workers_default})")
     p.add_argument("--scheduler", default=None,
                    help=f"where tasks run: tcp://HOST:PORT of a dask scheduler, or {LOCAL_CLUSTER} "
