@@ -1,6 +1,6 @@
 """Command line of the CPG library: ``python -m cpg <command>`` (console script ``cpg``).
 
-Commands: simulate, transition, table, windows, classify, symmetry, gamma-sweep.
+Commands: simulate, transition, table, windows, classify, symmetry, gamma-sweep, study.
 Bad input ends with one line naming the value and what is allowed, exit code 2.
 """
 
@@ -16,7 +16,9 @@ import numpy as np
 from .argtypes import InputError, OneLineParser, count, dt, non_negative, number, pair, positive
 from .constants import COUPLING_LIMIT, DEFAULT_DT_S, GAIT_NAMES, MAX_DT_S
 from .files import finite_or_none, read_csv, write_csv, write_json
+from .executor import add_execution_args
 from .reports import describe_gait, format_matrix
+from .study_cli import add_study_parser
 from .strategies import (
     COMMAND_START_S,
     DEFAULT_PULSE_CURVE,
@@ -133,22 +135,24 @@ def cmd_transition(args) -> int:
 
 
 def cmd_table(args) -> int:
+    from .batch_args import TABLE_CHUNK, apply_table_params, table_params
+    from .executor import open_batch
     from .success_table import VARIANT_TITLES, success_table
     from .transitions import TransitionRun
 
+    if args.from_store:
+        apply_table_params(args)
     variants = args.variants or ["paper", "switch", "found"]
     pairs = TRANSITION_PAIRS if not args.pairs else args.pairs
     if not args.entry_margin < 1.0:
         raise InputError(f"entry margin = {args.entry_margin}: allowed range is [0, 1)")
     if not args.late > args.after:
         raise InputError(f"--late {args.late} s: must be > --after {args.after} s")
-    bar, update = _progress_bar(1, "table")
-    try:
-        run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late)
+    run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late)
+    with open_batch(args, table_params(args), "table") as runner:
         table = success_table(n_trials=args.trials, pairs=pairs, variants=variants, settle_s=args.settle, run=run,
-                              entry_margin=args.entry_margin, progress=update, pulse_curve=args.pulse_curve)
-    finally:
-        bar.close()
+                              entry_margin=args.entry_margin, pulse_curve=args.pulse_curve, runner=runner,
+                              chunk=TABLE_CHUNK)
     data = table.to_dict()
     data["paper_claim"] = "every transition succeeds with its strategy (section 'Gait transition strategy')"
     data["command"] = "python -m cpg " + " ".join(sys.argv[1:])
@@ -181,17 +185,21 @@ def cmd_windows(args) -> int:
     from .transitions import TransitionRun
     from .outcomes import verdict_counts
 
+    from .batch_args import apply_windows_params, windows_params
+    from .executor import open_batch
+
+    if args.from_store:
+        apply_windows_params(args)
+    if args.source is None or args.target is None:
+        raise InputError("--from and --to: both are needed (or --from-store FILE)")
     if args.source == args.target:
         raise InputError(f"--from {args.source} --to {args.target}: the gaits must differ")
     paper = PAPER_TRANSITIONS[(args.source, args.target)]
-    bar, update = _progress_bar(args.trials, f"{args.source}->{args.target}")
-    try:
-        run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late)
-        best, ivs, m = find_window(args.source, args.target, n_commands=args.trials, progress=update,
+    run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late)
+    with open_batch(args, windows_params(args), f"{args.source}->{args.target}") as runner:
+        best, ivs, m = find_window(args.source, args.target, n_commands=args.trials, runner=runner,
                                    strategy=args.strategy, settle_s=args.settle, run=run,
-                                   pulse_curve=args.pulse_curve)
-    finally:
-        bar.close()
+                                   pulse_curve=args.pulse_curve, label="windows")
     strategy = m.strategy
     late = m.late_success
     print(f"{args.source} -> {args.target} by {strategy} without waiting: {m.n_trials} commands, "
@@ -239,9 +247,13 @@ def cmd_symmetry(args) -> int:
 
 
 def cmd_gamma_sweep(args) -> int:
+    from .batch_args import apply_gamma_params, gamma_params
     from .constants import GAMMA_SWEEP_CLAIM
-    from .experiments import gamma_sweep
+    from .executor import open_batch
+    from .experiments import gamma_tasks, sweep_from_rows
 
+    if args.from_store:
+        apply_gamma_params(args)
     if args.gammas:
         gammas = np.array(args.gammas, float)
     else:
@@ -253,12 +265,9 @@ def cmd_gamma_sweep(args) -> int:
         raise InputError(f"gamma = {bad[0]}: allowed range is [{-COUPLING_LIMIT:g}, {COUPLING_LIMIT:g}]")
     if not args.duration > args.analyse:
         raise InputError(f"duration = {args.duration} s: must be > the analysed span {args.analyse} s")
-    steps = int(round(args.duration / args.dt))
-    bar, update = _progress_bar(steps, "gamma sweep", unit="step")
-    try:
-        sweep = gamma_sweep(gammas, duration_s=args.duration, analyse_s=args.analyse, dt_s=args.dt, progress=update)
-    finally:
-        bar.close()
+    with open_batch(args, gamma_params(args, gammas), "gamma sweep") as runner:
+        rows = runner(gamma_tasks(gammas, duration_s=args.duration, analyse_s=args.analyse, dt_s=args.dt))
+    sweep = sweep_from_rows([r for part in rows for r in part])
     claim = GAMMA_SWEEP_CLAIM
     print(f"gamma sweep with walk settings ({gammas.size} values, last {args.analyse:g} s of {args.duration:g} s)")
     print(f"paper: phase {claim.stable_phase_range[0]}-{claim.stable_phase_range[1]} where stable; "
@@ -334,11 +343,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="(c): move a found window's entry end inwards by this fraction of its width")
     add_dt(p)
     p.add_argument("--json", help="JSON file with every entry")
+    add_execution_args(p)
     p.set_defaults(func=cmd_table)
 
     p = sub.add_parser("windows", help="successful intervals of F(x1) from an outcome map")
-    p.add_argument("--from", dest="source", choices=GAIT_NAMES, required=True)
-    p.add_argument("--to", dest="target", choices=GAIT_NAMES, required=True)
+    p.add_argument("--from", dest="source", choices=GAIT_NAMES, help="gait before (needed unless --from-store)")
+    p.add_argument("--to", dest="target", choices=GAIT_NAMES, help="gait after (needed unless --from-store)")
     p.add_argument("--strategy", choices=NO_WAIT_STRATEGIES, default=None,
                    help="strategy without waiting (default: the paper's, without its wait)")
     p.add_argument("--trials", type=count, default=500)
@@ -347,6 +357,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_pulse_curve(p)
     add_dt(p)
     p.add_argument("--json", help="JSON file with the map and intervals")
+    add_execution_args(p)
     p.set_defaults(func=cmd_windows)
 
     p = sub.add_parser("classify", help="classify the rhythm of a CSV trace (hip neurons 1-4)")
@@ -368,7 +379,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--analyse", type=positive, default=5.0, help="analysed span at the end, s")
     add_dt(p)
     p.add_argument("--json")
+    add_execution_args(p)
     p.set_defaults(func=cmd_gamma_sweep)
+    add_study_parser(sub)
     return parser
 
 

@@ -1,0 +1,129 @@
+"""Wall time of the execution layer (cpg.executor): 1 vs 2 local processes, and a Dask local
+cluster of 2 workers vs the process pool, on a network table and a robot table; per-trial cost;
+the overhead per task (empty tasks); the projected wall time of Table 6 at 500 command times a
+pair (10 000 robot trials).
+
+Every figure is measured in this run on this machine; ratios are against the 1-process run of
+the same batch. The projection: Table 6 at 500 a pair is 500 tasks of 20 trials (one 10 s
+settle each, timed here in this process), the per-trial cost from the 1-process robot run
+with its settles taken off, the measured overhead per task, perfect scaling over workers (up to
+500 stay busy; ceil(500 / workers) rounds of tasks), plus the start-up measured here.
+
+    python bench/bench_executor.py [--net-trials 200] [--robot-trials 4] [--skip-dask] [--skip-network]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import time
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class EmptyTask:
+    """A task that does nothing: what remains of its wall time is the executor's overhead."""
+
+    i: int
+    forks = False
+
+    @property
+    def keys(self):
+        return (f"empty|{self.i}",)
+
+    def run(self):
+        return [{"key": self.keys[0]}]
+
+
+def timed_run(make_tasks, collect, workers: int, scheduler: str | None):
+    from cpg.executor import BatchRunner, Executor
+
+    t0 = time.perf_counter()
+    with Executor(workers, scheduler) as ex:
+        t_up = time.perf_counter() - t0
+        runner = BatchRunner(ex, desc=f"{scheduler or 'pool'} x{workers}")
+        rows = runner(make_tasks())
+        runner.close()
+    return time.perf_counter() - t0, t_up, collect(rows)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--net-trials", type=int, default=200, help="command times per pair of the network table")
+    ap.add_argument("--robot-trials", type=int, default=4, help="command times per pair of the robot table")
+    ap.add_argument("--skip-dask", action="store_true")
+    ap.add_argument("--skip-network", action="store_true", help="only the robot table, the overhead, the projection")
+    args = ap.parse_args()
+
+    from cpg.outcome_maps import map_plan, map_tasks
+    from cpg.transitions import TransitionRun
+    from robots.batch import TrialChecks, command_times, table_tasks
+
+    net_pairs = [("walk", "pace"), ("bound", "trot"), ("trot", "walk"), ("pronk", "bound")]
+    run = TransitionRun(late_after_s=10.0)
+
+    def net_tasks():
+        tasks = []
+        for pair in net_pairs:
+            plan, times = map_plan(*pair, None, args.net_trials)
+            tasks += map_tasks(plan, times, run, 10.0, 100, label="paper")
+        return tasks
+
+    robot_pairs = [("bound", "trot"), ("bound", "walk"), ("bound", "pace"), ("bound", "pronk")]
+    checks = TrialChecks("fitted")
+
+    def robot_tasks():  # Table 6's tasks hold 20 trials; here 4, so that 2 workers share 4 tasks
+        return table_tasks(robot_pairs, command_times(args.robot_trials), checks, chunk_trials=args.robot_trials)
+
+    def flatten(rows):
+        return [r for part in rows for r in part]
+
+    cases = [("pool", 1, None), ("pool", 2, None)] + ([] if args.skip_dask else [("local-cluster", 2, "local-cluster")])
+    print(f"load average at start {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    results = {}
+    for name, make in (("network", net_tasks), ("robot", robot_tasks))[1 if args.skip_network else 0:]:
+        n_trials = sum(len(t.keys) for t in make())
+        base_rows = None
+        for label, workers, scheduler in cases:
+            wall, up, rows = timed_run(make, flatten, workers, scheduler)
+            same = base_rows is None or rows == base_rows
+            base_rows = base_rows or rows
+            results[(name, label, workers)] = (wall, up)
+            base = results[(name, "pool", 1)][0]
+            print(f"{name:8} {label:14} {workers} worker(s): {wall:7.1f} s wall ({up:4.1f} s start-up), "
+                  f"{wall * workers / n_trials * 1000:7.1f} ms x worker per trial, speed-up {base / wall:4.2f}"
+                  f"{'' if same else '  ROWS DIFFER'}")
+        if not args.skip_dask:
+            pool2 = results[(name, "pool", 2)][0]
+            print(f"{name:8} local-cluster / pool with 2 workers: {results[(name, 'local-cluster', 2)][0] / pool2:4.2f}")
+    for label, workers, scheduler in cases[1:]:
+        n_empty = 200
+        wall, up, _ = timed_run(lambda: [EmptyTask(i) for i in range(n_empty)], flatten, workers, scheduler)
+        results[("empty", label)] = (wall - up) / n_empty * workers
+        print(f"overhead per task, {label} with {workers} workers: {(wall - up) / n_empty * 1000:.1f} ms wall "
+              f"({n_empty} empty tasks, after {up:.1f} s start-up)")
+    from robots.runs import drive
+    from robots.sim import Go1Simulation, SimConfig
+
+    t0 = time.perf_counter()
+    sim = Go1Simulation("bound", "fitted", SimConfig(trace_s=11.0))
+    drive(sim, 10.0)
+    sim.close()
+    settle_s = time.perf_counter() - t0
+    wall1, up1 = results[("robot", "pool", 1)]
+    tasks = robot_tasks()
+    n_robot = sum(len(t.keys) for t in tasks)
+    per_trial = (wall1 - up1 - len(tasks) * settle_s) / n_robot
+    overhead = results.get(("empty", "pool"), 0.0)
+    print(f"robot trial (until 10 s after the switch, fitted mapping, bound's four pairs), 1 process: "
+          f"{per_trial:.2f} s each; a task's 10 s settle: {settle_s:.2f} s; overhead per task {overhead * 1000:.1f} ms")
+    total, per_task = 20 * 500, 20
+    task_s = settle_s + per_task * per_trial + overhead
+    for workers in (1, 2, 16, 64):
+        print(f"projected Table 6 at 500 a pair ({total} trials, {total // per_task} tasks) on {workers:2d} workers: "
+              f"{(math.ceil(total // per_task / workers) * task_s + up1) / 3600:6.2f} h")
+
+
+if __name__ == "__main__":
+    main()
