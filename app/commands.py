@@ -145,6 +145,26 @@ class Transition:
 
 
 @dataclass(frozen=True)
+class SetProbe:
+    """The transition the page is set up for (target, strategy choice, edited pulse and window):
+    what the live successful intervals are computed for (app.intervals)."""
+
+    target: str
+    strategy: str | None = None
+    pulse: PowerPairPulse | None = None
+    window: tuple[float, float] | None = None
+
+    def __post_init__(self):
+        _choice("target gait", self.target, GAIT_NAMES)
+        if self.strategy is not None:
+            _choice("strategy", self.strategy, STRATEGY_NAMES)
+        if self.pulse is not None:
+            object.__setattr__(self, "pulse", check_pulse(self.pulse))
+        if self.window is not None:
+            object.__setattr__(self, "window", check_window(self.window))
+
+
+@dataclass(frozen=True)
 class CancelTransition:
     """Abort a transition waiting for its window or a Power Pair pulse in progress."""
 
@@ -274,7 +294,7 @@ def ask(commands: "Commands", question):
 
 
 COMMAND_TYPES = (
-    Transition, CancelTransition, SetLayers, SetCouplings, Play, Pause, Step, Reset, SetSpeed, Perturb,
+    Transition, SetProbe, CancelTransition, SetLayers, SetCouplings, Play, Pause, Step, Reset, SetSpeed, Perturb,
     SetMapping, SetAutoReset, SetPulseCurve, ExportRun,
 )
 

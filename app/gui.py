@@ -52,6 +52,7 @@ class DashboardView:
         self.debounce = Debouncer()
         self.plot_window_s = s.plot_window_s
         self.last_readout: Readout | None = None
+        self.last_intervals = None  # the live map's progress (app.intervals.MapProgress) last plotted
         server.gui.configure_theme(control_width="large", show_share_button=False, titlebar_content=titlebar())
         self.scene = SceneView(server, urdf, s.shadows, s.environment_light)
         self.scene.follow_camera = s.follow_camera
@@ -95,6 +96,10 @@ class DashboardView:
         r.shadows.on_update(self._on_lighting)
         r.environment.on_update(self._on_lighting)
         r.plot_window.on_update(self._on_plot_window)
+        g.use_found.on_click(self._on_use_found)
+        for handle in (g.strategy, g.use_edited, g.pair_target, g.window_lo, g.window_hi, *g.pulse_inputs.values(),
+                       *g.pulse_neurons):
+            handle.on_update(lambda e: e.client is not None and self.debounce.call("probe", self.send_probe))
         e.csv.on_click(lambda ev: self._download_csv(ev, previous=False))
         e.previous_csv.on_click(lambda ev: self._download_csv(ev, previous=True))
         e.settings_json.on_click(self._on_export_json)
@@ -127,6 +132,33 @@ class DashboardView:
             if target in g.pair_target.options:
                 g.pair_target.value = target  # fills the fields with Appendix C's values for the pair
         self._put(lambda: self.transition_command(target))
+
+    def send_probe(self) -> None:
+        """Tell the loop which transition the page is set up for (the live intervals' pair)."""
+        target = self.gait_tab.pair_target.value
+
+        def probe() -> cmd.SetProbe:
+            if target == self.last_gait():
+                return cmd.SetProbe(target)
+            t = self.transition_command(target)
+            return cmd.SetProbe(t.target, t.strategy, t.pulse, t.window)
+
+        self._put(probe)
+
+    def _on_use_found(self, event) -> None:
+        found = self.last_intervals.best if self.last_intervals is not None else None
+        if found is None:
+            self.say("no successful interval found live yet")
+            return
+        g = self.gait_tab
+        with self._gui_lock:
+            g.show_window(found.as_window())
+            g.use_edited.value = True
+        if g.strategy_choice() in ("switch", "power_pair"):  # a window needs a Wait strategy
+            g.strategy.value = STRATEGY_TEXT["wait_" + g.strategy_choice()]
+        self.send_probe()
+        lo, hi = found.as_window()
+        self.say(f"Wait window set to the interval found live: [{lo:.3f}, {hi:.3f}]")
 
     def transition_command(self, target: str) -> cmd.Transition:
         """What a click on ``target`` commands: the strategy chosen, with the edited pulse and
@@ -278,8 +310,9 @@ class DashboardView:
     def show_pose(self, state, robot_rows) -> None:
         self.scene.show_pose(state, robot_rows)
 
-    def show_plots(self, network_rows, robot_rows, marks, events) -> None:
-        self.plots.show(network_rows, robot_rows, marks, events, self.plot_window_s)
+    def show_plots(self, feed) -> None:
+        self.last_intervals = feed.intervals
+        self.plots.show(feed, self.plot_window_s)
 
     def show_readout(self, r: Readout) -> None:
         """Readout text, message and (when they changed) the sliders, from a snapshot."""

@@ -40,6 +40,14 @@ def _(c: cmd.Transition, loop: SimulationLoop) -> None:
     loop.readout.gait_command = c.target
 
 
+@apply.register(cmd.SetProbe)
+def _(c: cmd.SetProbe, loop: SimulationLoop) -> None:
+    if c.target != loop.sim.network.gait:
+        plan_for(loop.sim.network.gait, c.target, c.strategy, c.pulse, c.window)  # one line if it cannot run
+    loop.probe = c
+    loop.map_wanted = True
+
+
 @apply.register(cmd.CancelTransition)
 def _(c: cmd.CancelTransition, loop: SimulationLoop) -> None:
     net = loop.sim.network
@@ -51,11 +59,13 @@ def _(c: cmd.CancelTransition, loop: SimulationLoop) -> None:
 @apply.register(cmd.SetLayers)
 def _(c: cmd.SetLayers, loop: SimulationLoop) -> None:
     loop.sim.network.set_layers(hip=c.hip, knee=c.knee)
+    loop.map_wanted = True
 
 
 @apply.register(cmd.SetCouplings)
 def _(c: cmd.SetCouplings, loop: SimulationLoop) -> None:
     loop.sim.network.set_couplings(c.couplings)
+    loop.map_wanted = True
 
 
 @apply.register(cmd.Play)
@@ -107,6 +117,7 @@ def _(c: cmd.SetAutoReset, loop: SimulationLoop) -> None:
 @apply.register(cmd.SetPulseCurve)
 def _(c: cmd.SetPulseCurve, loop: SimulationLoop) -> None:
     loop.sim.network.pulse_curve = c.curve
+    loop.map_wanted = True
 
 
 @apply.register(cmd.ExportRun)

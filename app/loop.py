@@ -17,11 +17,14 @@ import numpy as np
 
 from cpg.constants import Couplings
 from cpg.perturbations import HipPerturbations
+from cpg.plans import plan_for
+from cpg.transitions import SourceStart
 from robots.sim import Go1Simulation
 
 from . import commands as cmd
 from .clock import RealTimeClock
 from .handlers import apply
+from .intervals import LiveIntervals, MapProgress, MapRequest, prediction_text
 from .publisher import Handover, Publisher, View
 from .readout import CLASSIFY_SPAN_S, Marks, Readout, classify_into, fill_readout, settings_in_force
 from .record import NETWORK_RATE_HZ, ROBOT_EVERY_S, RunRecording
@@ -40,7 +43,7 @@ class SimulationLoop:
     """The simulation thread. ``view`` None: no publisher (tests, benchmarks)."""
 
     def __init__(self, settings: cmd.Settings, commands: cmd.Commands, view: View | None = None,
-                 sim: Go1Simulation | None = None):
+                 sim: Go1Simulation | None = None, live_intervals: bool = False):
         self.settings = settings.validate()
         self.commands = commands
         s = self.settings
@@ -59,6 +62,13 @@ class SimulationLoop:
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self.perturbations = HipPerturbations(seed=0)
+        self.intervals = LiveIntervals(self._intervals_report) if live_intervals else None
+        """The live successful intervals' worker (app.intervals; None: not computed)."""
+        self.probe = cmd.SetProbe("trot")
+        """The transition the page is set up for (its latest SetProbe)."""
+        self.map_wanted = True
+        """The network or the probe changed: a new map is asked for once the network is idle."""
+        self._mapped_gait: str | None = None
         self._fall_seen_wall: float | None = None
         self._apply_initial()
 
@@ -91,6 +101,8 @@ class SimulationLoop:
         self._thread.start()
         if self.publisher is not None:
             self.publisher.start()
+        if self.intervals is not None:
+            self.intervals.start()
 
     def stop(self, timeout_s: float = 5.0) -> None:
         self._stop.set()
@@ -99,6 +111,8 @@ class SimulationLoop:
             self._thread.join(timeout_s)
         if self.publisher is not None:
             self.publisher.stop(timeout_s)
+        if self.intervals is not None:
+            self.intervals.stop(timeout_s)
         self.sim.close()
 
     @property
@@ -121,6 +135,7 @@ class SimulationLoop:
                     self._classify()
                     next_classify = now + CLASSIFY_EVERY_S
                 self._check_fall()
+                self._ask_for_map()
                 if now >= next_readout:
                     self._publish_readout()
                     next_readout = now + READOUT_EVERY_S
@@ -133,6 +148,29 @@ class SimulationLoop:
                 continue  # still behind (a batch ran out of its budget): no sleep
             self.commands.wakeup.wait(min(max(wait, 0.001), 0.05))
             self.commands.wakeup.clear()
+
+    def _ask_for_map(self) -> None:
+        """Hand the interval worker a snapshot of the network (when idle) and the probe's pair."""
+        net = self.sim.network
+        if net.gait != self._mapped_gait:
+            self.map_wanted = True
+        if self.intervals is None or not self.map_wanted or net.status != "idle":
+            return
+        self.map_wanted = False
+        self._mapped_gait = net.gait
+        probe = self.probe
+        if probe.target == net.gait:
+            self.handover.intervals = None
+            return
+        plan = plan_for(net.gait, probe.target, probe.strategy, probe.pulse, probe.window, pulse_curve=net.pulse_curve)
+        stepper = net.stepper
+        start = SourceStart(np.array(stepper.state[0]), stepper.params, stepper.step_index)
+        self.intervals.request(MapRequest(start, net.gait, probe.target, plan.strategy, plan.window, plan.pulse,
+                                          net.pulse_curve, net.couplings, float(net.hip.drive)))
+
+    def _intervals_report(self, progress: MapProgress) -> None:
+        """The interval worker's thread: hand the progress over (replaced whole)."""
+        self.handover.intervals = progress
 
     def say(self, text: str) -> None:
         """Set the message line (shown for MESSAGE_HOLD_S unless replaced)."""
@@ -175,6 +213,7 @@ class SimulationLoop:
         self.recording.start_over()
         self.perturbations.clear()
         self.handover.marks = Marks()
+        self.map_wanted = True  # a new run from Table "initial state"
         self._fall_seen_wall = None
         self.clock.restart()
 
@@ -247,7 +286,11 @@ class SimulationLoop:
         return self.clock.rtf(self.sim.t_s)
 
     def _update_readout(self) -> Readout:
-        return fill_readout(self.readout, self.sim, self.clock, self.marks, self.robot_rows, self.auto_reset)
+        r = fill_readout(self.readout, self.sim, self.clock, self.marks, self.robot_rows, self.auto_reset)
+        progress = self.handover.intervals
+        r.intervals = progress.text() if progress is not None else ""
+        r.prediction = prediction_text(progress, self.sim.network, self.probe.target)
+        return r
 
     def _publish_readout(self) -> None:
         """Physics thread: hand a copy of the readout to the publisher thread."""

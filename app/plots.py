@@ -87,16 +87,21 @@ class LivePlots:
             scales={"x": {"time": False}}, title="knee neurons x5-x8", aspect=3.0, padding=PLOT_PADDING_PX,
         )
         self.plot_f = gui.add_uplot(
-            (t,) + (z,) * (3 + len(MARK_COLOURS) + 1),
+            (t,) + (z,) * (7 + len(MARK_COLOURS) + 1),
             (
                 {"label": "t (s)"},
                 _series("F(x1)", "#333333"),
-                _series("window high", "rgba(44,160,44,0.6)", 1.0),
-                _series("window low", "rgba(44,160,44,0.6)", 1.0),
+                _series("waiting: window high", "rgba(44,160,44,0.6)", 1.0),
+                _series("waiting: window low", "rgba(44,160,44,0.6)", 1.0),
+                _series("found interval high", "rgba(31,119,180,0.5)", 1.0),
+                _series("found interval low", "rgba(31,119,180,0.5)", 1.0),
+                _series("next command's window high", "#2ca02c", 1.0, dash=[4, 4]),
+                _series("next command's window low", "#2ca02c", 1.0, dash=[4, 4]),
                 *(_series(kind, colour, 1.5) for kind, colour in MARK_COLOURS.items()),
                 _series("pulse (top: R_P f)", "#d62728", 1.5),
             ),
-            bands=({"series": (2, 3), "fill": "rgba(44,160,44,0.25)"},),
+            bands=({"series": (2, 3), "fill": "rgba(44,160,44,0.25)"},
+                   {"series": (4, 5), "fill": "rgba(31,119,180,0.18)"}),
             scales={"x": {"time": False}, "y": {"auto": False, "range": (0.0, 2.0)}},
             title="F(x1) and the successful interval", aspect=3.0, padding=PLOT_PADDING_PX,
         )
@@ -114,10 +119,12 @@ class LivePlots:
             title="footfalls (raised: stance)", aspect=3.0, padding=PLOT_PADDING_PX,
         )
 
-    def show(self, network_rows, robot_rows, marks, events, window_s: float) -> None:
-        """The last ``window_s`` of the recordings. The F(x1) plot: the band while a transition
-        waits for its window, a full-height mark at each command, execution and perturbation
-        (``events``: app.record.RunRecording.events), and the Power Pair pulse's shape."""
+    def show(self, feed, window_s: float) -> None:
+        """The last ``window_s`` of the recordings (``feed``: app.publisher.PlotFeed). The F(x1)
+        plot: the band while a transition waits for its window, the best successful interval
+        found live (blue band) and the window the next command would wait for (dashed), a
+        full-height mark at each command, execution and perturbation, and the pulse's shape."""
+        network_rows, robot_rows, marks, events = feed.network_rows, feed.robot_rows, feed.marks, feed.events
         rows = _decimate(network_rows.last(window_s))
         if len(rows) < 2:
             return
@@ -126,7 +133,12 @@ class LivePlots:
         self.plot_knee.data = (t,) + tuple(_finite(rows[:, 5 + i]) for i in range(4))
         waiting = marks.window is not None and marks.execute_s is None
         lo, hi = marks.window if waiting else (0.0, 0.0)
+        found = feed.intervals.best if feed.intervals is not None else None
+        f_lo, f_hi = found.as_window() if found is not None else (0.0, 0.0)
+        window = feed.intervals.request.window if feed.intervals is not None else None
+        w_lo, w_hi = window if window is not None else (0.0, 0.0)
         self.plot_f.data = (t, _finite(rows[:, 9]), np.full_like(t, hi), np.full_like(t, lo),
+                            np.full_like(t, f_hi), np.full_like(t, f_lo), np.full_like(t, w_hi), np.full_like(t, w_lo),
                             *mark_series(t, events), pulse_series(t, marks))
         # x1 against x5: uPlot needs no sorting when the x scale has a fixed range.
         phase = network_rows.last(min(window_s, 1.5))

@@ -13,6 +13,7 @@ import time
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Callable, Protocol
 
+from .intervals import MapProgress
 from .readout import Marks, Readout
 from .record import RunRecording
 
@@ -31,10 +32,22 @@ class View(Protocol):
 
     def show_pose(self, state: RobotState, robot_rows: RingBuffer) -> None: ...
 
-    def show_plots(self, network_rows: RingBuffer, robot_rows: RingBuffer, marks: Marks,
-                   events: list[tuple[str, float]]) -> None: ...
+    def show_plots(self, feed: PlotFeed) -> None: ...
 
     def show_readout(self, readout: Readout) -> None: ...
+
+
+@dataclass(frozen=True)
+class PlotFeed:
+    """What the plots are drawn from, one push."""
+
+    network_rows: RingBuffer
+    robot_rows: RingBuffer
+    marks: Marks
+    events: list[tuple[str, float]]
+    """app.record.RunRecording.events of this run."""
+    intervals: MapProgress | None
+    """The live successful intervals (app.intervals), if computed."""
 
 
 @dataclass
@@ -45,6 +58,7 @@ class Handover:
     state: RobotState | None = None
     readout: Readout | None = None
     marks: Marks = field(default_factory=Marks)
+    intervals: MapProgress | None = None
     readout_ready: threading.Event = field(default_factory=threading.Event)
 
     def hand_readout(self, readout: Readout) -> None:
@@ -86,7 +100,7 @@ class Publisher:
         h = self.handover
         next_pose = next_plot = time.perf_counter()
         pushed_state = None
-        plotted_t = None
+        plotted_t = plotted_intervals = None
         while not self._stop.is_set():
             now = time.perf_counter()
             try:
@@ -102,10 +116,10 @@ class Publisher:
                 if now >= next_plot:
                     next_plot = max(next_plot + PLOT_EVERY_S, now - PLOT_EVERY_S)
                     newest = h.recording.network_rows.newest_t()
-                    if newest is not None and newest != plotted_t:
-                        self.view.show_plots(h.recording.network_rows, h.recording.robot_rows, h.marks,
-                                             list(h.recording.events))
-                        plotted_t = newest
+                    if newest is not None and (newest != plotted_t or h.intervals is not plotted_intervals):
+                        self.view.show_plots(PlotFeed(h.recording.network_rows, h.recording.robot_rows, h.marks,
+                                                      list(h.recording.events), h.intervals))
+                        plotted_t, plotted_intervals = newest, h.intervals
                         self.plot_pushes += 1
                         self._timed("plots", now)
                 if h.readout_ready.is_set():

@@ -60,6 +60,10 @@ class Readout:
     couplings: Couplings | None = None
     pulse_curve: str = DEFAULT_PULSE_CURVE
     auto_reset: bool = True
+    intervals: str = ""
+    """Where the live successful intervals stand (app.intervals.MapProgress.text)."""
+    prediction: str = ""
+    """What the live map predicts for the next command."""
     taken_s: float = -math.inf
     """perf_counter time the loop took this snapshot (the view ignores snapshots older than
     its last command when it moves its sliders)."""
@@ -251,5 +255,7 @@ def readout_markdown(r: Readout) -> str:
         f" &nbsp; **pitch** {_num(_degrees(r.pitch_rad), '.1f')}°  \n"
         f"**t** = {r.t_s:.2f} s &nbsp; {state} at {r.speed:g}x &nbsp; **RTF** {_num(r.rtf, '.2f')}{lag}{behind}"
         f" &nbsp; mapping {literal(MAPPING_LABELS.get(r.mapping, r.mapping))}"
+        + (f"  \n**Intervals:** {literal(r.intervals)}" if r.intervals else "")
+        + (f"  \n**Next command:** {literal(r.prediction)}" if r.prediction else "")
     )
 

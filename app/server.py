@@ -120,7 +120,7 @@ class Dashboard:
             if self.server.get_port() != self.port:
                 raise OSError(f"port {self.port} on {self.host} is busy; choose another with --port")
             self.view = DashboardView(self.server, self.commands, self.settings, urdf)
-            self.loop = SimulationLoop(self.settings, self.commands, self.view)
+            self.loop = SimulationLoop(self.settings, self.commands, self.view, live_intervals=True)
             self.loop.start()
         except BaseException:
             self.stop()

@@ -59,6 +59,7 @@ class GaitTab:
     pulse_curve: viser.GuiDropdownHandle
     window_lo: viser.GuiNumberHandle
     window_hi: viser.GuiNumberHandle
+    use_found: viser.GuiButtonHandle
 
     def strategy_choice(self) -> str:
         return strategy_key(self.strategy.value)
@@ -106,10 +107,13 @@ def build_gait_tab(gui: viser.GuiApi, s: cmd.Settings) -> GaitTab:
     with gui.add_folder("Wait interval of F(x1)", expand_by_default=False):
         window_lo = gui.add_number("from", WINDOW_LIMITS[0], min=WINDOW_LIMITS[0], max=WINDOW_LIMITS[1], step=0.001)
         window_hi = gui.add_number("to", WINDOW_LIMITS[1], min=WINDOW_LIMITS[0], max=WINDOW_LIMITS[1], step=0.001)
+        use_found = gui.add_button("Use the interval found live", icon=viser.Icon.TARGET,
+                                   hint="the best successful interval of the live map (blue band on the F(x1) plot) "
+                                        "as the Wait window, with \"Use edited parameters\" ticked")
     with gui.add_folder("Help", expand_by_default=False):
         gui.add_markdown(help_text("gait"))
     return GaitTab(icons, buttons, cancel, strategy, use_edited, pair_target, pulse_inputs, pulse_neurons,
-                   pulse_curve, window_lo, window_hi)
+                   pulse_curve, window_lo, window_hi, use_found)
 
 
 def _paper_marks(layer: str, key: str) -> tuple[float, ...]:

@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .constants import check_gait
+from .constants import GAITS, check_gait
 from .strategies import (
     COMMAND_START_S,
     NO_WAIT_STRATEGIES,
@@ -24,7 +24,7 @@ from .windows import FInterval, best_window, successful_intervals
 from .outcomes import verdict, verdict_counts
 from .plans import command_grid, command_span_s, plan_for
 from .tasks import Runner, finite_or_none, none_to_nan, run_serially
-from .transitions import TransitionRun, run_transitions
+from .transitions import SourceStart, TransitionRun, run_transitions
 
 
 @dataclass
@@ -160,6 +160,8 @@ class MapChunk:
     run_settings: TransitionRun
     settle_s: float
     label: str = ""
+    start: SourceStart | None = None
+    """The source runs on from a live network's state (None: from Table "initial state")."""
     forks = False
 
     @property
@@ -168,7 +170,7 @@ class MapChunk:
 
     def run(self) -> list[dict]:
         b = run_transitions(self.plan.source, self.plan.target, np.array(self.command_times_s), plan=self.plan,
-                            run=self.run_settings, settle_s=self.settle_s)
+                            run=self.run_settings, settle_s=self.settle_s, start=self.start)
         inputs = trial_inputs(self.plan, self.run_settings, self.settle_s, self.label)
         late = b.late_outcome or [None] * b.n_trials
         late_readings = b.late_readings or [None] * b.n_trials
@@ -227,6 +229,30 @@ def map_from_rows(plan, rows: list[dict], settle_s: float, run: TransitionRun) -
         success=np.array([r["early_outcome"] == plan.target for r in rows], dtype=bool),
         settle_s=settle_s, after_s=run.after_s, late_after_s=run.late_after_s,
     )
+
+
+LIVE_SETTLE_CYCLES = 4.0
+"""A live map lets the source run on from the snapshot for this many paper periods first."""
+
+
+def live_map_tasks(start: SourceStart, source: str, target: str, strategy: str, n_commands: int,
+                   run: TransitionRun = TransitionRun(), pulse=None, pulse_curve: str | None = None,
+                   chunk: int = 16, skip_times_s=()) -> tuple[object, float, list[MapChunk]]:
+    """The tasks of an outcome map from a live network's state (``start``): the strategy without
+    its wait (with ``pulse`` and ``pulse_curve`` for a Power Pair), the source running on for
+    LIVE_SETTLE_CYCLES paper periods, then ``n_commands`` command times over
+    :func:`command_span_s` (times in ``skip_times_s``, already computed, left out: the grids
+    of 32, 128 and 256 times nest). Returns (plan, settle time, tasks)."""
+    base = underlying_strategy(strategy)
+    if base not in NO_WAIT_STRATEGIES:
+        raise ValueError(f"strategy {strategy!r}: allowed are {', '.join(NO_WAIT_STRATEGIES)} and their Wait forms")
+    settle_s = start.step * run.dt_s + LIVE_SETTLE_CYCLES * GAITS[check_gait(source)].paper_period_s
+    plan, times = map_plan(source, target, base, n_commands, None, settle_s,
+                           pulse if base == "power_pair" else None, None, pulse_curve)
+    skip = {float(t) for t in skip_times_s}
+    times = np.array([t for t in times if float(t) not in skip])
+    return plan, settle_s, [MapChunk(plan, tuple(float(c) for c in times[k: k + chunk]), run, settle_s, "live", start)
+                            for k in range(0, len(times), int(chunk))]
 
 
 def underlying_strategy(strategy: str) -> str:

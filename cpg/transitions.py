@@ -18,7 +18,7 @@ from . import _kernel
 from .classify import classify_batch
 from .constants import DEFAULT_DT_S, Couplings, initial_state
 from .integrate import check_dt, check_record_every, integrate
-from .network import batch_state, gait_params
+from .network import NetworkParams, batch_state, gait_params
 from .outcomes import NEVER_REACHED, verdict
 from .plans import (
     DEFAULT_MAX_WAIT_CYCLES,
@@ -118,16 +118,40 @@ def _max_wait_steps(source: str, max_wait_cycles: float, dt_s: float) -> int:
     return int(round(max_wait_s(source, max_wait_cycles) / dt_s))
 
 
+@dataclass(frozen=True)
+class SourceStart:
+    """Where the source run begins when not at Table "initial state" at t = 0: a live network's
+    ``state`` (3, 8) at step ``step`` (t = step * dt), with the ``params`` in effect there (one
+    trial: its edited MLR values, couplings and clock origin; no pulse running)."""
+
+    state: np.ndarray
+    params: NetworkParams
+    step: int
+
+    def __post_init__(self) -> None:
+        if np.shape(self.state) != (3, 8) or not np.all(np.isfinite(self.state)):
+            raise ValueError(f"start state of shape {np.shape(self.state)}: give a finite (3, 8) state")
+        if self.params.n_trials != 1:
+            raise ValueError(f"start params have {self.params.n_trials} trials: give one")
+        if int(self.step) != self.step or self.step < 0:
+            raise ValueError(f"start step = {self.step!r}: must be an integer >= 0")
+
+
 def _source_states(
     plan: TransitionPlan,
     command_steps: np.ndarray,
     dt_s: float,
     couplings: Couplings,
     max_wait_steps: int,
+    start: SourceStart | None = None,
 ):
-    """Run the source gait once from Table "initial state"; return per trial the execution step,
-    the state there, F at command and F at execution (-1 / NaN where never reached)."""
-    params = gait_params(plan.source, 1, couplings)
+    """Run the source gait once from Table "initial state" (or from ``start``); return per
+    trial the execution step, the state there, F at command and F at execution (-1 / NaN
+    where never reached)."""
+    params = gait_params(plan.source, 1, couplings) if start is None else start.params
+    first_step = 0 if start is None else int(start.step)
+    if command_steps.min() < first_step:
+        raise ValueError(f"command time {command_steps.min() * dt_s:.4f} s: before the start at {first_step * dt_s:.4f} s")
     args = _kernel.kernel_args(params)
     waits = plan.strategy in WAITING_STRATEGIES
     if waits:
@@ -146,15 +170,15 @@ def _source_states(
         needed = np.unique(command_steps)
     # One trajectory, full state at every needed step.
     states = np.empty((needed.size, 3, 8))
-    s = batch_state(initial_state(), 1)
-    step = 0
+    s = batch_state(initial_state() if start is None else start.state, 1)
+    step = first_step
     for k, target_step in enumerate(needed):
         if target_step > step:
             s, _ = integrate(s, params, step * dt_s, dt_s, int(target_step - step), 0, parallel=False, kernel_args=args)
             step = int(target_step)
         states[k] = s[0]
     # F at each stored state, exactly: one vector-field call, time carried by per-row clock origins.
-    rows = params.take(np.zeros(needed.size, dtype=int)).with_(clock_origin_s=-needed * dt_s)
+    rows = params.take(np.zeros(needed.size, dtype=int)).with_(clock_origin_s=params.clock_origin_s[0] - needed * dt_s)
     f_all = f_of_state(states, rows, 0.0)
     cmd_rows = np.searchsorted(needed, command_steps)  # needed holds every command step
     f_cmd = f_all[cmd_rows]
@@ -214,6 +238,7 @@ def run_transitions(
     run: TransitionRun = TransitionRun(),
     settle_s: float = COMMAND_START_S,
     record_every: int = 10,
+    start: SourceStart | None = None,
 ) -> TransitionBatch:
     """One transition commanded at many times, all trials integrated together.
 
@@ -225,6 +250,8 @@ def run_transitions(
     else outcome :data:`NEVER_REACHED`). Outcomes are the classifier's labels over the last
     ``record_span_s`` before ``after_s`` (and ``late_after_s``) after the target parameters
     take effect, from x recorded every ``record_every`` steps (``run``: :class:`TransitionRun`).
+    With ``start`` (:class:`SourceStart`) the source runs on from a live network's state and
+    parameters instead, and command times are on its clock.
     """
     dt, after_s, late_after_s = run.dt_s, run.after_s, run.late_after_s
     clock_restart, couplings, record_span_s, max_wait_cycles = (
@@ -236,7 +263,7 @@ def run_transitions(
     record_every = check_record_every(record_every)
     command_steps = _command_steps(cmd_t, dt)
     max_wait_steps = _max_wait_steps(source, max_wait_cycles, dt)
-    exec_steps, states, f_cmd, f_exec = _source_states(plan, command_steps, dt, couplings, max_wait_steps)
+    exec_steps, states, f_cmd, f_exec = _source_states(plan, command_steps, dt, couplings, max_wait_steps, start)
     n = cmd_t.size
     reached = exec_steps >= 0
     exec_t = np.where(reached, exec_steps * dt, np.nan)
@@ -246,7 +273,12 @@ def run_transitions(
     late_readings: list | None = [None] * n if late_after_s is not None else None
     idx = np.flatnonzero(reached)
     if idx.size:
-        phases = transition_phases(plan, exec_t[idx], dt, couplings, clock_restart)
+        if start is None:
+            phases = transition_phases(plan, exec_t[idx], dt, couplings, clock_restart)
+        else:  # the pulse starts from the live f^h and the source's clock carries on through it
+            phases = transition_phases(plan, exec_t[idx], dt, couplings, clock_restart,
+                                       source_clock_origin_s=start.params.clock_origin_s[0],
+                                       source_params=start.params.take(np.zeros(idx.size, dtype=int)))
         s = states[idx].copy()
         step = 0
         for phase in phases[:-1]:

@@ -293,3 +293,42 @@ def test_typing_a_number_applies_the_value_typed_not_each_keystroke(live, page):
     assert applied and min(applied) - t_key >= SETTLE_S  # no keystroke applied at once
     time.sleep(1.0)
     assert loop.sim.network.hip.drive == 45.0
+
+
+@pytest.mark.browser
+def test_successful_intervals_follow_the_sliders(live, page):
+    """The live map (app.intervals) for walk -> trot: computed, shown on the page with what
+    it was computed for; moving gamma on the page restarts it and the found interval moves;
+    one click takes the found interval as the Wait window."""
+    from app import commands as cmd
+    from cpg.constants import Couplings
+
+    dashboard, _, _ = live
+    loop = dashboard.loop
+
+    def finished_for(gamma):
+        p = loop.handover.intervals
+        return p is not None and p.finished and p.request.couplings.gamma == gamma and p.request.source == "walk" and p
+
+    for command in (cmd.SetCouplings(Couplings()), cmd.Reset("walk"), cmd.SetProbe("trot"), cmd.Play()):
+        dashboard.commands.put(command)
+    first = _wait(lambda: finished_for(-0.6), 180, "the map at gamma = -0.6")
+    page.get_by_text("256 of 256 commands", exact=False).first.wait_for(timeout=60_000)
+    assert first.best is not None
+    page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
+    gamma = page.locator('[role="slider"][aria-valuenow="-0.6"]').first
+    gamma.focus(timeout=60_000)
+    for _ in range(30):  # -0.6 -> -0.3 in steps of 0.01
+        page.keyboard.press("ArrowRight")
+    second = _wait(lambda: finished_for(-0.3), 180, "the map at gamma = -0.3")
+    page.get_by_text("gamma -0.3", exact=False).first.wait_for(timeout=60_000)
+    assert second.best is not None and second.best != first.best
+    page.get_by_role("tab", name="Gait").click(force=True, no_wait_after=True, timeout=60_000)
+    page.get_by_text("Wait interval of F(x1)").first.click(force=True, no_wait_after=True, timeout=60_000)
+    page.get_by_role("button", name="Use the interval found live").click(force=True, no_wait_after=True,
+                                                                         timeout=60_000)
+    tab = dashboard.view.gait_tab
+    lo, hi = dashboard.view.last_intervals.best.as_window()
+    _wait(lambda: (tab.window_lo.value, tab.window_hi.value) == pytest.approx((lo, hi), abs=1e-9), 30,
+          "the found interval in the window fields")
+    assert tab.use_edited.value

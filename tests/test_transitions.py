@@ -302,3 +302,25 @@ def test_bound_to_walk_settles_late():
     assert batch.late_outcome == ["walk"] * 6 and batch.late_success.all()
     lo, hi = batch.plan.window
     assert np.all((batch.f_at_execution >= lo) & (batch.f_at_execution <= hi))
+
+
+def test_a_run_from_a_live_snapshot_equals_the_run_from_the_start():
+    """run_transitions(start=SourceStart(...)) from a LiveNetwork's state at 6 s gives, for the
+    same absolute command times, what the run from Table "initial state" gives: the same
+    execution times and outcomes, F values to rounding (the live run's RK steps carry their
+    time from the start of each piece), Wait & Power Pair, bound -> trot."""
+    from cpg.live import LiveNetwork
+    from cpg.transitions import SourceStart, TransitionRun, run_transitions
+
+    net = LiveNetwork("bound")
+    net.advance(6.0, record_every=1000)
+    start = SourceStart(np.array(net.stepper.state[0]), net.stepper.params, net.stepper.step_index)
+    times = 10.0 + 0.05 * np.arange(6)
+    run = TransitionRun()
+    a = run_transitions("bound", "trot", times, run=run)
+    b = run_transitions("bound", "trot", times, run=run, start=start)
+    assert np.array_equal(a.execution_time_s, b.execution_time_s)
+    assert np.allclose(a.f_at_command, b.f_at_command, rtol=0, atol=1e-12)
+    assert a.outcome == b.outcome
+    with pytest.raises(ValueError, match="before the start"):
+        run_transitions("bound", "trot", [5.0], run=run, start=start)

@@ -1,0 +1,75 @@
+"""app.intervals: the live successful intervals, computed in a real worker process."""
+
+from __future__ import annotations
+
+import multiprocessing
+import threading
+import time
+
+import numpy as np
+
+from cpg.constants import Couplings
+from cpg.live import LiveNetwork
+from cpg.outcome_maps import live_map_tasks, map_from_rows
+from cpg.plans import plan_for
+from cpg.tasks import run_serially
+from cpg.transitions import SourceStart, TransitionRun
+
+from app.intervals import LiveIntervals, MapRequest, predicted_outcome, prediction_text
+
+
+def _request(net: LiveNetwork, target: str, strategy: str) -> MapRequest:
+    start = SourceStart(np.array(net.stepper.state[0]), net.stepper.params, net.stepper.step_index)
+    plan = plan_for(net.gait, target, strategy)
+    return MapRequest(start, net.gait, target, plan.strategy, plan.window, plan.pulse, net.pulse_curve, net.couplings,
+                      float(net.hip.drive))
+
+
+def _collect(worker_stages, requests):
+    reports, done = [], threading.Event()
+
+    def report(p):
+        reports.append(p)
+        if p.finished and p.request is requests[-1]:
+            done.set()
+
+    worker = LiveIntervals(report, stages=worker_stages).start()
+    try:
+        for r in requests:
+            worker.request(r)
+        assert done.wait(120), [p.text() for p in reports[-3:]]
+        pids = {p.pid for p in multiprocessing.active_children()}
+    finally:
+        worker.stop()
+    return reports, pids
+
+
+def test_the_workers_map_is_cpgs_map_and_a_newer_request_replaces_the_older():
+    """walk -> trot from a live walk at 3 s: the worker's 32-command map (after a coarse 16)
+    gives the outcomes and F values of cpg.outcome_maps for the same snapshot; a walk -> pace
+    request put first is replaced before it finishes; stopping leaves no worker process."""
+    net = LiveNetwork("walk")
+    net.advance(3.0, record_every=1000)
+    older, newer = _request(net, "pace", "switch"), _request(net, "trot", "wait_switch")
+    reports, pids = _collect((16, 32), [older, newer])
+    final = reports[-1]
+    assert final.request is newer and final.done == final.total == 32 and not final.error
+    assert not any(p.finished and p.request is older for p in reports)
+    assert [p.done for p in reports if p.request is newer and p.total == 32][-1] == 32
+    plan, settle, tasks = live_map_tasks(newer.start, "walk", "trot", "wait_switch", 32, TransitionRun(), None,
+                                         "authors")
+    m = map_from_rows(plan, [r for part in run_serially(tasks) for r in part], settle, TransitionRun())
+    assert final.outcome_map.outcome == m.outcome
+    assert np.allclose(final.outcome_map.f_at_command, m.f_at_command, rtol=0, atol=1e-9)
+    assert final.best is not None and 1.4 < final.best.low < final.best.high < 1.8  # near Appendix C's [1.52, 1.70]
+    time.sleep(0.5)
+    assert not pids & {p.pid for p in multiprocessing.active_children()}  # the worker is gone
+
+    lo, hi = newer.window  # Appendix C's window of the plan the next command runs
+    f_exec = net.f_x1 if lo <= net.f_x1 <= hi else lo
+    expected = predicted_outcome(final, f_exec)
+    assert expected in ("trot", "pace") or expected.startswith("(")
+    assert prediction_text(final, net, "trot").endswith(f"; the map predicts {expected}")
+    assert prediction_text(final, net, "pace") == ""  # a map of another pair says nothing
+    assert "gamma -0.6" in final.text() and "32 of 32 commands" in final.text()
+    assert newer.couplings == Couplings()
