@@ -65,7 +65,7 @@ def main(argv=None) -> int:
         except (OSError, ValueError) as exc:
             print(f"cpg-dashboard: error: {exc}", file=sys.stderr)
             return 2
-        print(f"cpg-dashboard: serving {dashboard.url} (Ctrl-C stops)", flush=True)
+        print(f"cpg-dashboard: serving {' '.join(dashboard.urls)} (Ctrl-C stops)", flush=True)
         stop = threading.Event()
         while not stop.wait(0.5):
             if dashboard.loop is not None and not dashboard.loop.alive:

@@ -21,6 +21,8 @@ PLOT_PADDING_PX = (12, 24, 0, 0)
 COLOURS = LEG_COLOURS
 _FOOTFALL_HEIGHT = tuple(len(FOOTFALL_ROWS) - 1 - FOOTFALL_ROWS.index(leg) for leg in LEG_OF_PAIR)
 """Baseline of each leg's trace (pair order) in the footfall plot: LF at 3, RH at 0."""
+_ROW_PAIRS = tuple(LEG_OF_PAIR.index(leg) for leg in FOOTFALL_ROWS)
+"""Pair index (0-based) of each footfall row, top to bottom."""
 
 
 def _decimate(rows: np.ndarray, n: int = PLOT_POINTS) -> np.ndarray:
@@ -112,11 +114,14 @@ class LivePlots:
                     "y": {"auto": False, "range": (0.0, 1.0)}},
             title="hip-knee phase portrait x5 vs x1", aspect=2.0, padding=PLOT_PADDING_PX,
         )
+        # Legs in the order of their rows, top to bottom (FOOTFALL_ROWS, as in the gait icons);
+        # the rows' heights mean nothing, so no y axis.
         self.plot_feet = gui.add_uplot(
             (t,) + (z,) * 4,
-            ({"label": "t (s)"},) + tuple(_series(LEG_OF_PAIR[k], COLOURS[k], 2.0) for k in range(4)),
+            ({"label": "t (s)"},) + tuple(_series(leg, COLOURS[LEG_OF_PAIR.index(leg)], 2.0) for leg in FOOTFALL_ROWS),
             scales={"x": {"time": False}, "y": {"auto": False, "range": (-0.2, 4.0)}},
-            title="footfalls (raised: stance)", aspect=3.0, padding=PLOT_PADDING_PX,
+            axes=({}, {"show": False}),
+            title="footfalls, rows LF RF LH RH (raised: stance)", aspect=3.0, padding=PLOT_PADDING_PX,
         )
 
     def show(self, feed, window_s: float) -> None:
@@ -148,4 +153,4 @@ class LivePlots:
         if len(feet) >= 2:
             # Leg k (pair order LEG_OF_PAIR) on its row of FOOTFALL_ROWS, LF on top as in the icons.
             self.plot_feet.data = (feet[:, 0].astype(np.float32),) + tuple(
-                _FOOTFALL_HEIGHT[k] + 0.6 * _finite(feet[:, 20 + k]) for k in range(4))
+                _FOOTFALL_HEIGHT[k] + 0.6 * _finite(feet[:, 20 + k]) for k in _ROW_PAIRS)

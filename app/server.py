@@ -44,6 +44,33 @@ def check_port_free(host: str, port: int) -> None:
                           "choose another with --port") from None
 
 
+WILDCARD_HOSTS = ("0.0.0.0", "::", "")
+"""Addresses that listen on every interface: the URLs to print are the machine's own."""
+
+
+def machine_addresses(ipv6: bool = False) -> list[str]:
+    """This machine's addresses (loopback first), from its host name and the route out."""
+    family = socket.AF_INET6 if ipv6 else socket.AF_INET
+    found = ["::1" if ipv6 else "127.0.0.1"]
+    try:
+        found += [info[4][0] for info in socket.getaddrinfo(socket.gethostname(), None, family)]
+    except OSError:
+        pass
+    try:  # the address of the default route (no packet is sent by a UDP connect)
+        with socket.socket(family, socket.SOCK_DGRAM) as sock:
+            sock.connect(("2001:db8::1" if ipv6 else "192.0.2.1", 9))
+            found.append(sock.getsockname()[0])
+    except OSError:
+        pass
+    return list(dict.fromkeys(a for a in found if a))
+
+
+def serving_urls(host: str, port: int) -> list[str]:
+    """The URLs a browser can open: for a wildcard host, one per address of this machine."""
+    hosts = machine_addresses(ipv6=host == "::") if host in WILDCARD_HOSTS else [host]
+    return [f"http://[{h}]:{port}" if ":" in h else f"http://{h}:{port}" for h in hosts]
+
+
 def free_port(host: str = "127.0.0.1") -> int:
     with socket.socket() as sock:
         sock.bind((host, 0))
@@ -99,8 +126,12 @@ class Dashboard:
 
     @property
     def url(self) -> str:
-        host = f"[{self.host}]" if ":" in self.host else self.host
-        return f"http://{host}:{self.port}"
+        """The first of :attr:`urls` (loopback for a wildcard host)."""
+        return self.urls[0]
+
+    @property
+    def urls(self) -> list[str]:
+        return serving_urls(self.host, self.port)
 
     def start(self) -> "Dashboard":
         t0 = time.perf_counter()

@@ -19,6 +19,8 @@ from . import commands as cmd
 from .assets import gait_icons_html, help_text
 
 LAYER_LABELS = {"rate_per_s": "a", "drive": "f", "sine_gain": "k₁", "sine_rad_per_s": "k₂"}
+LAYER_UNITS = {"rate_per_s": " (1/s)", "drive": "", "sine_gain": "", "sine_rad_per_s": " (rad/s)"}
+"""Units after a slider's label: f and k1 are dimensionless (eq. driving signals)."""
 LAYER_MARKS = {"hip": "ʰ", "knee": "ᵏ"}
 """The paper's superscripts h (hip layer) and k (knee layer): a^h is shown as aʰ."""
 LAYER_STEPS = {"rate_per_s": 0.1, "drive": 0.5, "sine_gain": 0.005, "sine_rad_per_s": 0.5}
@@ -164,7 +166,7 @@ def build_network_tab(gui: viser.GuiApi, s: cmd.Settings) -> NetworkTab:
         with gui.add_folder(f"MLR, {layer} layer"):
             layer_sliders[layer] = {
                 k: gui.add_slider(
-                    f"{LAYER_LABELS[k]}{LAYER_MARKS[layer]}", min=lo if k == "rate_per_s" else 0.0,
+                    f"{LAYER_LABELS[k]}{LAYER_MARKS[layer]}{LAYER_UNITS[k]}", min=lo if k == "rate_per_s" else 0.0,
                     max=min(hi, LAYER_SHOWN_MAX[k]), step=LAYER_STEPS[k], initial_value=float(getattr(values, k)),
                     marks=_paper_marks(layer, k), hint=_paper_hint(layer, k),
                 )

@@ -67,9 +67,11 @@ def test_cli_serves_warns_off_loopback_and_stops_on_ctrl_c():
         deadline = time.time() + 60
         while "serving" not in line and time.time() < deadline:
             line = proc.stdout.readline()
-        assert f"http://0.0.0.0:{port}" in line
-        with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=10) as page:
-            assert page.status == 200
+        urls = [w for w in line.split() if w.startswith("http://")]
+        assert "0.0.0.0" not in line and urls[0] == f"http://127.0.0.1:{port}"  # usable addresses, not 0.0.0.0
+        for url in urls:  # each an address of this machine
+            with urllib.request.urlopen(url + "/", timeout=10) as page:
+                assert page.status == 200
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=20) == 0
         err = proc.stderr.read()
