@@ -279,12 +279,27 @@ class ExportRun:
         _flag("previous", self.previous)
 
 
+PROBE_EXPORTS = ("csv", "store")
+
+
+@dataclass(frozen=True)
+class ExportProbes:
+    """The probe log as CSV or as a trial store (cpg.store), with ``settings_json`` (the page's)."""
+
+    kind: str
+    settings_json: str = "{}"
+    reply: Future = field(default_factory=Future, compare=False, repr=False)
+
+    def __post_init__(self):
+        _choice("probe log export", self.kind, PROBE_EXPORTS)
+
+
 ANSWER_TIMEOUT_S = 5.0
 """Longest a page callback waits for the loop's answer."""
 
 
 def ask(commands: "Commands", question):
-    """Put ``question`` (ExportRun) and wait for the loop's answer; its error
+    """Put ``question`` (ExportRun, ExportProbes) and wait for the loop's answer; its error
     (ValueError) or a loop that does not answer (TimeoutError) is raised here."""
     commands.put(question)
     try:
@@ -295,7 +310,7 @@ def ask(commands: "Commands", question):
 
 COMMAND_TYPES = (
     Transition, SetProbe, CancelTransition, SetLayers, SetCouplings, Play, Pause, Step, Reset, SetSpeed, Perturb,
-    SetMapping, SetAutoReset, SetPulseCurve, ExportRun,
+    SetMapping, SetAutoReset, SetPulseCurve, ExportRun, ExportProbes,
 )
 
 

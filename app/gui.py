@@ -23,6 +23,7 @@ from .controls import NetworkControls, Sender
 from .debounce import Debouncer
 from .messages import MessageLine
 from .plots import LivePlots
+from .probes import probe_table
 from .readout import Readout, readout_markdown, settings_in_force
 from .scene import SceneView
 from .tabs import (
@@ -97,6 +98,8 @@ class DashboardView:
         r.environment.on_update(self._on_lighting)
         r.plot_window.on_update(self._on_plot_window)
         g.use_found.on_click(self._on_use_found)
+        g.probe_csv.on_click(lambda ev: self._download_probes(ev, "csv"))
+        g.probe_store.on_click(lambda ev: self._download_probes(ev, "store"))
         for handle in (g.strategy, g.use_edited, g.pair_target, g.window_lo, g.window_hi, *g.pulse_inputs.values(),
                        *g.pulse_neurons):
             handle.on_update(lambda e: e.client is not None and self.debounce.call("probe", self.send_probe))
@@ -236,6 +239,17 @@ class DashboardView:
         event.client.send_file_download(f"{name}-{time.strftime('%Y%m%d-%H%M%S')}.csv", text.encode(),
                                         save_immediately=True)
 
+    def _download_probes(self, event, kind: str) -> None:
+        if event.client is None:
+            return
+        try:
+            text = cmd.ask(self.commands, cmd.ExportProbes(kind, self.settings_json()))
+        except (ValueError, TimeoutError) as exc:
+            self.say(f"Cannot export the probe log: {exc}")
+            return
+        name = f"cpg8-probes-{time.strftime('%Y%m%d-%H%M%S')}." + ("csv" if kind == "csv" else "jsonl")
+        event.client.send_file_download(name, text.encode(), save_immediately=True)
+
     def _on_upload(self, event) -> None:
         uploaded = self.export_tab.upload.value
         if uploaded is None:
@@ -321,6 +335,9 @@ class DashboardView:
         if text != self.readout_md.content:  # only what changed goes on the wire
             self.readout_md.content = text
         self.message.show(r.message, r.message_s)
+        table = probe_table(r.probe_rows)
+        if table != self.gait_tab.probe_log.content:
+            self.gait_tab.probe_log.content = table
         # Sliders follow the network (a transition changes the MLR parameters).
         if self.network.follow(r):
             self.fill_pair_defaults()

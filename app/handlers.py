@@ -29,13 +29,16 @@ def _(c: cmd.Transition, loop: SimulationLoop) -> None:
     if c.target == source and net.status == "idle":
         loop.say(f"already in {source}")
         return
-    plan = None
-    if c.strategy is not None or c.pulse is not None or c.window is not None:
-        plan = plan_for(source, c.target, c.strategy, c.pulse, c.window)
+    if net.status == "pulse":  # held until the pulse ends, then planned from the gait reached
+        net.command(c.target, None)
+        return
+    # an edited pulse keeps its own edges; the paper's takes the network's (app: "pulse edges")
+    plan = plan_for(source, c.target, c.strategy, c.pulse, c.window,
+                    pulse_curve=None if c.pulse is not None else net.pulse_curve)
+    key = loop.probes.command(net, plan, net.f_x1)
     net.command(c.target, plan)
-    used = net.plan if net.plan is not None else plan_for(source, c.target)
-    pulse = used.pulse if used.strategy in PULSE_STRATEGIES else None
-    loop.handover.marks = Marks(command_s=net.t_s, window=used.window, target=c.target, pulse=pulse)
+    pulse = plan.pulse if plan.strategy in PULSE_STRATEGIES else None
+    loop.handover.marks = Marks(command_s=net.t_s, window=plan.window, target=c.target, pulse=pulse, probe_key=key)
     loop.recording.note_event("command", net.t_s)
     loop.readout.gait_command = c.target
 
@@ -118,6 +121,14 @@ def _(c: cmd.SetAutoReset, loop: SimulationLoop) -> None:
 def _(c: cmd.SetPulseCurve, loop: SimulationLoop) -> None:
     loop.sim.network.pulse_curve = c.curve
     loop.map_wanted = True
+
+
+@apply.register(cmd.ExportProbes)
+def _(c: cmd.ExportProbes, loop: SimulationLoop) -> None:
+    try:
+        c.reply.set_result(loop.probes.to_csv() if c.kind == "csv" else loop.probes.to_store(c.settings_json))
+    except ValueError as exc:
+        c.reply.set_exception(exc)
 
 
 @apply.register(cmd.ExportRun)

@@ -25,6 +25,7 @@ from . import commands as cmd
 from .clock import RealTimeClock
 from .handlers import apply
 from .intervals import LiveIntervals, MapProgress, MapRequest, prediction_text
+from .probes import ProbeLog
 from .publisher import Handover, Publisher, View
 from .readout import CLASSIFY_SPAN_S, Marks, Readout, classify_into, fill_readout, settings_in_force
 from .record import NETWORK_RATE_HZ, ROBOT_EVERY_S, RunRecording
@@ -62,6 +63,8 @@ class SimulationLoop:
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self.perturbations = HipPerturbations(seed=0)
+        self.probes = ProbeLog()
+        """The transitions commanded from the page (app.probes), kept across resets."""
         self.intervals = LiveIntervals(self._intervals_report) if live_intervals else None
         """The live successful intervals' worker (app.intervals; None: not computed)."""
         self.probe = cmd.SetProbe("trot")
@@ -162,7 +165,8 @@ class SimulationLoop:
         if probe.target == net.gait:
             self.handover.intervals = None
             return
-        plan = plan_for(net.gait, probe.target, probe.strategy, probe.pulse, probe.window, pulse_curve=net.pulse_curve)
+        plan = plan_for(net.gait, probe.target, probe.strategy, probe.pulse, probe.window,
+                        pulse_curve=None if probe.pulse is not None else net.pulse_curve)
         stepper = net.stepper
         start = SourceStart(np.array(stepper.state[0]), stepper.params, stepper.step_index)
         self.intervals.request(MapRequest(start, net.gait, probe.target, plan.strategy, plan.window, plan.pulse,
@@ -239,7 +243,10 @@ class SimulationLoop:
         if done > 0:
             self.recording.record_network(self.sim)
             net = self.sim.network
-            self.marks.read_checks(net.switch_time_s, self.recording.network_rows, NETWORK_RATE_HZ)
+            m = self.marks
+            m.read_checks(net.switch_time_s, self.recording.network_rows, NETWORK_RATE_HZ)
+            if m.probe_key is not None:
+                self.probes.update(m.probe_key, early_outcome=m.early, late_outcome=m.late)
         self.timings_s["physics"] += time.perf_counter() - t_start
         self.clock.note_pass(t_start, self.sim.t_s, done)
         return done
@@ -252,7 +259,11 @@ class SimulationLoop:
             raise FloatingPointError(f"network state is not finite at t = {self.sim.t_s:.3f} s: x = {x}")
         self.handover.state = self.recording.record_robot(self.sim)
         if self.marks.note_execution(net.events):
-            self.recording.note_event("execution", self.marks.execute_s)
+            m = self.marks
+            self.recording.note_event("execution", m.execute_s)
+            t, _, f = self.sim.neuron_trace()  # F(x1) at each physics step
+            f_exec = float(f[int(np.argmin(np.abs(t - m.execute_s)))]) if len(t) else None
+            self.probes.update(m.probe_key, execution_time_s=m.execute_s, f_at_execution=f_exec)
 
     # -------------------------------------------------------------- reading
     def _classify(self) -> None:
@@ -267,6 +278,7 @@ class SimulationLoop:
         now = time.perf_counter()
         if self._fall_seen_wall is None:
             self._fall_seen_wall = now
+            self.probes.update(self.marks.probe_key, fell=True)
             self.say(f"the robot fell at t = {self.sim.metrics.fall_time_s:.2f} s"
                      + ("; resetting" if self.auto_reset else "; press reset"))
             self._publish_readout()
@@ -290,6 +302,7 @@ class SimulationLoop:
         progress = self.handover.intervals
         r.intervals = progress.text() if progress is not None else ""
         r.prediction = prediction_text(progress, self.sim.network, self.probe.target)
+        r.probe_rows = self.probes.last()
         return r
 
     def _publish_readout(self) -> None:

@@ -64,6 +64,8 @@ class Readout:
     """Where the live successful intervals stand (app.intervals.MapProgress.text)."""
     prediction: str = ""
     """What the live map predicts for the next command."""
+    probe_rows: tuple = ()
+    """The probe log's last rows (app.probes.ProbeLog.last)."""
     taken_s: float = -math.inf
     """perf_counter time the loop took this snapshot (the view ignores snapshots older than
     its last command when it moves its sliders)."""
@@ -90,6 +92,8 @@ class Marks:
     """The same at LATE_CHECK_S."""
     pulse: PowerPairPulse | None = None
     """The Power Pair pulse the transition runs (None: a Switch)."""
+    probe_key: str | None = None
+    """Its row in the probe log (app.probes)."""
 
     def settling(self) -> bool:
         """The target's parameters are in effect and the late check has not come yet."""

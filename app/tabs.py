@@ -62,6 +62,9 @@ class GaitTab:
     window_lo: viser.GuiNumberHandle
     window_hi: viser.GuiNumberHandle
     use_found: viser.GuiButtonHandle
+    probe_log: viser.GuiMarkdownHandle
+    probe_csv: viser.GuiButtonHandle
+    probe_store: viser.GuiButtonHandle
 
     def strategy_choice(self) -> str:
         return strategy_key(self.strategy.value)
@@ -112,10 +115,14 @@ def build_gait_tab(gui: viser.GuiApi, s: cmd.Settings) -> GaitTab:
         use_found = gui.add_button("Use the interval found live", icon=viser.Icon.TARGET,
                                    hint="the best successful interval of the live map (blue band on the F(x1) plot) "
                                         "as the Wait window, with \"Use edited parameters\" ticked")
+    with gui.add_folder("Probe log", expand_by_default=True):
+        probe_log = gui.add_markdown("No transition commanded from the page yet.")
+        probe_csv = gui.add_button("Download probe log CSV", icon=viser.Icon.FILE_SPREADSHEET)
+        probe_store = gui.add_button("Download probe log as a trial store", icon=viser.Icon.DATABASE)
     with gui.add_folder("Help", expand_by_default=False):
         gui.add_markdown(help_text("gait"))
     return GaitTab(icons, buttons, cancel, strategy, use_edited, pair_target, pulse_inputs, pulse_neurons,
-                   pulse_curve, window_lo, window_hi, use_found)
+                   pulse_curve, window_lo, window_hi, use_found, probe_log, probe_csv, probe_store)
 
 
 def _paper_marks(layer: str, key: str) -> tuple[float, ...]:

@@ -189,3 +189,14 @@ def _first_difference(stored: dict, wanted: dict) -> str:
         if stored.get(name) != wanted.get(name):
             return f"{name} {json.dumps(stored.get(name))} there, {json.dumps(wanted.get(name))} here"
     return "same parameters"
+
+
+def store_text(params: dict, rows: list[dict]) -> str:
+    """A whole store as text (header and rows, as :class:`TrialStore` writes them): for a log
+    kept in memory and downloaded at once (the dashboard's probe log)."""
+    header = {"store": STORE_KIND, "format": STORE_FORMAT, "params": normalised(params), "code": code_version(),
+              "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")}
+    code = header["code"]
+    lines = [json.dumps(header, separators=(",", ":"), allow_nan=False)]
+    lines += [json.dumps(json_ready({**row, "code": code}), separators=(",", ":"), allow_nan=False) for row in rows]
+    return "\n".join(lines) + "\n"

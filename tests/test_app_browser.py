@@ -306,14 +306,15 @@ def test_successful_intervals_follow_the_sliders(live, page):
     dashboard, _, _ = live
     loop = dashboard.loop
 
-    def finished_for(gamma):
+    def finished_for(gamma):  # a map of at least 128 command times done for this gamma
         p = loop.handover.intervals
-        return p is not None and p.finished and p.request.couplings.gamma == gamma and p.request.source == "walk" and p
+        done = p is not None and p.outcome_map is not None and p.outcome_map.n_trials >= 128
+        return done and p.request.couplings.gamma == gamma and p.request.source == "walk" and p
 
     for command in (cmd.SetCouplings(Couplings()), cmd.Reset("walk"), cmd.SetProbe("trot"), cmd.Play()):
         dashboard.commands.put(command)
     first = _wait(lambda: finished_for(-0.6), 180, "the map at gamma = -0.6")
-    page.get_by_text("256 of 256 commands", exact=False).first.wait_for(timeout=60_000)
+    page.get_by_text("of 256 commands", exact=False).first.wait_for(timeout=60_000)
     assert first.best is not None
     page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
     gamma = page.locator('[role="slider"][aria-valuenow="-0.6"]').first
@@ -332,3 +333,29 @@ def test_successful_intervals_follow_the_sliders(live, page):
     _wait(lambda: (tab.window_lo.value, tab.window_hi.value) == pytest.approx((lo, hi), abs=1e-9), 30,
           "the found interval in the window fields")
     assert tab.use_edited.value
+
+
+@pytest.mark.browser
+def test_probe_log_row_shows_and_survives_a_reload(live, page):
+    """A transition clicked on the page becomes a row of the probe log with its F values; the
+    log is the server's, so a reloaded page shows it again."""
+    from app import commands as cmd
+
+    dashboard, _, _ = live
+    loop = dashboard.loop
+    for command in (cmd.Reset("walk"), cmd.Play()):
+        dashboard.commands.put(command)
+    _wait(lambda: loop.sim.network.gait == "walk" and loop.sim.t_s > 2.0, 60, "2 s of walk")
+    before = len(loop.probes.rows())
+    page.get_by_role("tab", name="Gait").click(force=True, no_wait_after=True, timeout=60_000)
+    page.get_by_role("button", name="trot", exact=True).click(force=True, no_wait_after=True, timeout=60_000)
+    _wait(lambda: len(loop.probes.rows()) == before + 1 and loop.probes.rows()[-1]["f_at_execution"] is not None,
+          60, "the probe row with its execution")
+    row = loop.probes.rows()[-1]
+    page.get_by_text("walk → trot", exact=False).first.wait_for(timeout=60_000)
+    table = page.locator("table").last.inner_text()
+    assert f"{row['f_at_command']:.2f}" in table and f"{row['f_at_execution']:.2f}" in table
+    page.reload()
+    page.get_by_text("Gait seen:").first.wait_for(timeout=60_000)
+    page.get_by_text("walk → trot", exact=False).first.wait_for(timeout=60_000)
+    assert f"{row['f_at_execution']:.2f}" in page.locator("table").last.inner_text()

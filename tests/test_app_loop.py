@@ -248,3 +248,41 @@ def test_recorded_f_x1_is_the_networks_exact_value(loop):
     assert f[-1] == loop.sim.network.f_x1
     rows = loop.network_rows.snapshot()
     assert set(np.round(rows[:, 9], 12)) <= set(np.round(f, 12))  # decimated from the trace, not recomputed
+
+
+def test_probe_log_keeps_each_commanded_transition_and_reads_back_as_a_store(loop, tmp_path):
+    """A transition commanded from the page is one probe row: pair, strategy, window, F at
+    command and at execution, execution time, early and late outcome, verdict; its CSV and
+    its store export read back (cpg.store.read_store gives the same rows)."""
+    import csv
+    import io
+
+    from app.probes import ProbeLog
+    from cpg.store import read_store
+
+    loop.clock.speed = 4.0
+    for _ in range(3):
+        loop.advance_for_wall(0.25)
+    loop.commands.put(cmd.Transition("trot"))  # walk -> trot: Wait & Switch, F(x1) in [1.52, 1.70]
+    loop.apply_commands()
+    for _ in range(20):
+        loop.advance_for_wall(0.25)
+        if loop.marks.late is not None:
+            break
+    (row,) = loop.probes.rows()
+    assert (row["source"], row["target"], row["strategy"], row["window"]) == ("walk", "trot", "wait_switch", [1.52, 1.7])
+    assert 0.0 <= row["f_at_command"] <= 2.0 and row["execution_time_s"] >= row["command_time_s"]
+    assert 1.52 - 0.02 <= row["f_at_execution"] <= 1.70 + 0.02  # F at the physics step nearest the execution
+    assert (row["early_outcome"], row["late_outcome"], row["verdict"]) == ("trot", "trot", "success")
+    assert row["couplings"]["gamma"] == -0.6 and not row["fell"]
+    (back,) = list(csv.DictReader(io.StringIO(loop.probes.to_csv())))
+    assert back["key"] == row["key"] and float(back["f_at_execution"]) == row["f_at_execution"]
+    path = tmp_path / "probes.jsonl"
+    path.write_text(loop.probes.to_store(cmd.Settings().to_json()))
+    header, rows, _ = read_store(str(path))
+    assert header["params"]["kind"] == "dashboard probe log" and header["params"]["settings"]["gait"] == "walk"
+    assert {k: {f: v for f, v in r.items() if f != "code"} for k, r in rows.items()} == {row["key"]: row}
+    small = ProbeLog(max_rows=1)
+    for _ in range(2):
+        small.command(loop.sim.network, loop.sim.network.plan, 1.0)
+    assert [r["key"] for r in small.rows()] == ["probe-2"]  # bounded: the oldest goes
