@@ -30,6 +30,8 @@ STAGES = (32, 128, 256)
 """Command times of the coarse map and of its refinements."""
 CHUNK_TRIALS = 16
 """Command times per task: a newer request cancels the tasks not yet started."""
+WORKER_NICENESS = 10
+"""The worker process yields the CPU to the physics thread and the browser (os.nice)."""
 SETTLE_S = 0.5
 """A request waits this long for a newer one (a slider being dragged) before it runs."""
 
@@ -103,7 +105,7 @@ class LiveIntervals:
         self._thread = threading.Thread(target=self._serve, name="cpg8-intervals", daemon=True)
 
     def start(self) -> "LiveIntervals":
-        self._executor = Executor(workers=1).__enter__()
+        self._executor = Executor(workers=1, niceness=WORKER_NICENESS).__enter__()
         self._thread.start()
         return self
 

@@ -58,9 +58,13 @@ class Executor:
     """Runs tasks in local processes, on a Dask cluster, or on a local Dask cluster (see the module).
     ``scheduler`` None takes ``DASK_SCHEDULER_ADDRESS`` if set. Use as a context manager."""
 
-    def __init__(self, workers: int = 2, scheduler: str | None = None, connect_timeout_s: float = CONNECT_TIMEOUT_S):
+    def __init__(self, workers: int = 2, scheduler: str | None = None, connect_timeout_s: float = CONNECT_TIMEOUT_S,
+                 niceness: int = 0):
         if int(workers) != workers or workers < 1:
             raise ValueError(f"workers {workers}: must be a whole number >= 1")
+        self.niceness = int(niceness)
+        """Local processes run this much nicer than this one (the dashboard's map worker
+        yields to the physics thread and the browser)."""
         self.workers = int(workers)
         self.scheduler = scheduler_spec(scheduler if scheduler is not None else os.environ.get(SCHEDULER_ENV))
         self.connect_timeout_s = connect_timeout_s
@@ -70,7 +74,9 @@ class Executor:
 
     def __enter__(self) -> "Executor":
         if self.scheduler is None:
-            self._pool = cf.ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"))
+            self._pool = cf.ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
+                                                initializer=os.nice if self.niceness else None,
+                                                initargs=(self.niceness,) if self.niceness else ())
             return self
         import distributed
 
