@@ -15,7 +15,7 @@ that run over neurons are 0-based (index 0 is neuron 1).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from types import MappingProxyType
 from typing import Mapping
 
@@ -31,6 +31,13 @@ def check_gait(name: str, what: str = "gait") -> str:
     """``name`` if it is a gait of Table "gait parameter", else a one-line ValueError."""
     if name not in GAIT_NAMES:
         raise ValueError(f"{what} {name!r}: allowed are {', '.join(GAIT_NAMES)}")
+    return name
+
+
+def check_choice(name: str, allowed, what: str) -> str:
+    """``name`` if it is one of ``allowed``, else a one-line ValueError naming them all."""
+    if name not in allowed:
+        raise ValueError(f"{what} {name!r}: allowed are {', '.join(allowed)}")
     return name
 
 
@@ -92,6 +99,19 @@ class Couplings:
 
 COUPLING_LIMIT = 2.0
 """Largest |coupling| the tools accept; the paper uses at most 0.6 (and sweeps gamma to -1)."""
+
+BACKWARD_COUPLINGS = replace(Couplings(), gamma=Couplings().delta, delta=Couplings().gamma)
+"""Backward walking: Table "network parameter" with gamma and delta exchanged (gamma = -0.1,
+delta = -0.6), so the knee layer leads and the hip-knee phase reverses (the authors' released
+implementation, example 7; the paper's section "Local symmetry" names gamma/delta as the
+handle on that phase). Everything else is unchanged."""
+NETWORK_SETTINGS: Mapping[str, Couplings] = MappingProxyType({"forward": Couplings(), "backward": BACKWARD_COUPLINGS})
+"""The named coupling settings: the paper's (forward) and gamma/delta exchanged (backward)."""
+
+
+def check_network_setting(name: str) -> Couplings:
+    """The couplings of the setting ``name`` (NETWORK_SETTINGS), else a one-line ValueError."""
+    return NETWORK_SETTINGS[check_choice(name, NETWORK_SETTINGS, "network setting")]
 
 
 @dataclass(frozen=True)
