@@ -47,6 +47,8 @@ from .mappings import (
 )
 from .metrics import MetricsRecorder
 from .snapshots import RobotState, SimSnapshot
+from .steering import Steering, check_turn
+from .terrain import check_terrain
 from .world import Go1World
 
 CHUNK_S = 0.05
@@ -59,7 +61,7 @@ class SimulationBlowUpError(FloatingPointError):
 
 _SNAPSHOT_FIELDS = (
     "network", "_mapper", "mapping", "metrics", "standing", "_step_count", "_targets", "_x_now",
-    "_trace", "error",
+    "_trace", "error", "steering",
 )
 
 
@@ -104,7 +106,8 @@ class Go1Simulation:
     ``gait`` is one of the five gaits or ``"stand"`` (targets held at the standing pose
     while the network runs the walk). ``mapping`` is ``"linear"`` (eq. (eq.mapping)),
     ``"fitted"`` (the mapping-function library) or ``"top_layer"`` (hip neurons and foot
-    trajectories through inverse kinematics).
+    trajectories through inverse kinematics). ``terrain``: one of robots.terrain.TERRAIN_NAMES,
+    built with ``config.seed``.
     """
 
     def __init__(
@@ -113,10 +116,12 @@ class Go1Simulation:
         mapping: str = "linear",
         config: SimConfig = SimConfig(),
         network: LiveNetwork | None = None,
+        terrain: str = "flat",
     ):
         if gait not in GAITS_AND_STAND:
             raise ValueError(f"gait {gait!r}: allowed are {', '.join(GAITS_AND_STAND)}")
         check_mapping(mapping)
+        check_terrain(terrain)
         if not isinstance(config, SimConfig):
             raise ValueError(f"config {config!r}: give a robots.sim.SimConfig")
         self.config = config
@@ -140,10 +145,13 @@ class Go1Simulation:
         trace_len = max(2, int(round(trace_s * self.physics_hz)))
         self._trace = RingBuffer(TRACE_COLUMNS, trace_len)
         self.error: str | None = None
+        self.steering: Steering | None = None
+        """Side ratios scaling the legs' excursion (robots.steering); None: off, targets as mapped."""
         self.torque_log: list | None = None
-        """Set to a list to collect the eight PD torques (N m) of every physics step (bench replay)."""
+        """Set to a list to collect the eight PD torques (N m) of every physics step (bench replay,
+        robots.reflex)."""
         self._client = p.connect(p.DIRECT)
-        self.world = Go1World(self._client, self.physics_dt_s, self.gains)
+        self.world = Go1World(self._client, self.physics_dt_s, self.gains, terrain, self.seed)
         self._robot, self.joint_index = self.world.robot, self.world.joint_index  # the body id, URDF name -> index
         self._max_step = VELOCITY_RAD_PER_S * self.physics_dt_s
         self._reset_robot()
@@ -182,11 +190,24 @@ class Go1Simulation:
             self._mapper = name
             self.mapping = str(name.name)
 
+    def set_steering(self, turn: float | None) -> None:
+        """Steer: turn in [-1, 1], positive to the left (robots.steering.Steering.set_turn), taking
+        effect over its smoothing window; None switches steering off at once."""
+        if turn is None:
+            self.steering = None
+            return
+        turn = check_turn(turn)
+        if self.steering is None:
+            self.steering = Steering(self.physics_dt_s)
+        self.steering.set_turn(turn)
+
     def _chunk_targets(self, xs: np.ndarray, gait: str, first_step: int) -> tuple[np.ndarray, str | None]:
         """Joint targets (k, 8) for the physics steps first_step, first_step + 1, ... whose
         network states are xs (m, 8), and an error message if row k (k < m) was not finite."""
         t_s = (first_step + np.arange(xs.shape[0])) * self.physics_dt_s
         raw, error = mapped_targets(self._mapper, xs, gait, t_s, self.start_ramp_s, self.standing)
+        if self.steering is not None:  # issue 13: each side's excursion scaled by its ratio
+            raw = self.steering.scaled(raw, stand_targets())
         return rate_limited(raw, self._targets, self._max_step), error
 
     def advance(self, span_s: float) -> None:
@@ -270,7 +291,8 @@ class Go1Simulation:
             self.metrics.record(self.t_s, float("nan"), float("nan"), roll, pitch, yaw, pos[0], pos[1])
             self.error = f"t = {self.t_s:.4f} s: simulation blew up (base position {pos}, velocity {vel})"
             raise SimulationBlowUpError(self.error)
-        self.metrics.record(self.t_s, forward_speed, pos[2], roll, pitch, yaw, pos[0], pos[1])
+        height = pos[2] - self.world.ground_height_m(pos[0], pos[1])  # above the terrain (issue 13)
+        self.metrics.record(self.t_s, forward_speed, height, roll, pitch, yaw, pos[0], pos[1])
 
     # ------------------------------------------------------------------ state
     def fallen(self) -> bool:
@@ -319,6 +341,8 @@ class Go1Simulation:
         if gait is not None:
             self.standing = gait == "stand"
         self.network.reset("walk" if gait == "stand" else gait)
+        if self.steering is not None:  # the same input, ramping in again from no steering
+            self.steering.reset()
         self._reset_robot()
 
     def close(self) -> None:

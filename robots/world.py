@@ -1,4 +1,5 @@
-"""The PyBullet world of one Go1: flat ground, the robot from its URDF, its motors and what it reads.
+"""The PyBullet world of one Go1: the ground (flat, or a terrain of robots.terrain on it), the robot
+from its URDF, its motors and what it reads.
 
 :class:`Go1World` builds the world in a PyBullet client it is given (the simulation owns
 the client and steps it): gravity, the time step, deterministic contact pairs, the ground,
@@ -17,6 +18,7 @@ with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
     import pybullet as p
 
 from .assets import go1_urdf_path
+from .terrain import build_terrain, terrain_height_m
 from .constants import (
     ABDUCTION_JOINTS,
     CALF_LENGTH_M,
@@ -32,14 +34,15 @@ from .constants import (
 
 
 class Go1World:
-    """Ground and Go1 in PyBullet client ``client``, stepped by ``physics_dt_s``.
+    """Ground (with ``terrain`` built from ``seed``) and Go1 in PyBullet client ``client``, stepped by ``physics_dt_s``.
 
     ``joint_index`` maps the URDF joint names to PyBullet's indices; ``all_joints``,
     ``driven`` and ``abduction`` are the indices of the 12 revolute joints (JOINTS order),
     of the 8 driven ones (DRIVEN_JOINTS order) and of the 4 hip abductions.
     """
 
-    def __init__(self, client: int, physics_dt_s: float, gains: ControllerGains):
+    def __init__(self, client: int, physics_dt_s: float, gains: ControllerGains, terrain: str = "flat",
+                 seed: int = 0):
         self.client = c = client
         p.resetSimulation(physicsClientId=c)
         p.setGravity(0, 0, -9.81, physicsClientId=c)
@@ -51,6 +54,9 @@ class Go1World:
         plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
         self.ground = p.createMultiBody(0, plane, physicsClientId=c)
         p.changeDynamics(self.ground, -1, lateralFriction=GROUND_FRICTION, physicsClientId=c)
+        self.terrain, self.terrain_seed = terrain, seed
+        self.terrain_bodies = build_terrain(c, terrain, seed)
+        """Bodies of the terrain on the plane (robots.terrain; none for flat ground)."""
         flags = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_MERGE_FIXED_LINKS | p.URDF_IGNORE_VISUAL_SHAPES
         with quiet_fd(1):  # Bullet prints every merged link to the C stdout
             self.robot = p.loadURDF(str(go1_urdf_path()), [0, 0, 0.4], flags=flags, physicsClientId=c)
@@ -97,6 +103,12 @@ class Go1World:
         height = -float(np.min(feet[:, 2])) + FOOT_RADIUS_M + 0.002
         p.resetBasePositionAndOrientation(self.robot, [0, 0, height], [0, 0, 0, 1], physicsClientId=c)
 
+    def ground_height_m(self, x_m: float, y_m: float) -> float:
+        """Height of the ground (the terrain as built) at (x, y); 0.0 on flat ground."""
+        if not self.terrain_bodies:
+            return 0.0
+        return terrain_height_m(self.terrain, x_m, y_m, self.terrain_seed)
+
     def base_pose(self) -> tuple[tuple, tuple]:
         """The trunk's centre of mass (x, y, z) in the world and its orientation (xyzw, PyBullet order)."""
         return p.getBasePositionAndOrientation(self.robot, physicsClientId=self.client)
@@ -122,10 +134,11 @@ class Go1World:
         return feet
 
     def foot_contacts(self) -> np.ndarray:
-        """Whether each lower leg (calf with its foot) touches the ground, from the contact
-        points of the last physics step."""
+        """Whether each lower leg (calf with its foot) touches the ground or the terrain, from the
+        contact points of the last physics step."""
         c = self.client
         return np.array([
-            len(p.getContactPoints(bodyA=self.robot, bodyB=self.ground, linkIndexA=link, physicsClientId=c)) > 0
+            any(len(p.getContactPoints(bodyA=self.robot, bodyB=body, linkIndexA=link, physicsClientId=c)) > 0
+                for body in [self.ground, *self.terrain_bodies])
             for link in self.calf_links
         ])

@@ -1,0 +1,233 @@
+"""Terrains beside the flat ground (issue 13): a slope with an uphill and a downhill part, a
+field of small steps, a rough heightfield. Built from PyBullet's own shapes (heightfield,
+boxes) in the simulation's client, seeded by ``SimConfig.seed``.
+
+The robot starts at the origin facing +x; every terrain leaves the ground flat for
+x < :data:`START_CLEAR_M` and lies on the ground plane (its edges at height 0), so
+:class:`robots.world.Go1World` keeps its plane and adds the terrain's bodies.
+:func:`terrain_height_m` is the height the terrain was built with (the slope's profile,
+for tests and plots); :func:`build_terrain` builds it.
+
+- ``slope``: :data:`SLOPE` -- flat run-up, uphill, plateau, downhill, flat (the authors'
+  reflex demo also alternates slopes and flat boxes; the lengths and angle here are ours).
+- ``steps``: a grid of square blocks, each of a seeded height in [0, STEP_MAX_HEIGHT_M].
+- ``rough``: a heightfield of seeded heights in [0, ROUGH_MAX_HEIGHT_M] on a ROUGH_CELL_M grid.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._quiet import quiet_fd
+
+with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
+    import pybullet as p
+
+from cpg.constants import check_choice
+
+from .constants import GROUND_FRICTION
+
+TERRAIN_NAMES = ("flat", "slope", "steps", "rough")
+START_CLEAR_M = 1.0
+"""Every terrain is flat ground for x below this (the robot stands and starts there)."""
+TERRAIN_HALF_WIDTH_M = 2.0
+"""Terrains span |y| <= this."""
+
+
+def check_terrain(name: str) -> str:
+    """``name`` if it is one of TERRAIN_NAMES, else a one-line ValueError."""
+    return check_choice(name, TERRAIN_NAMES, "terrain")
+
+
+@dataclass(frozen=True)
+class SlopeProfile:
+    """The slope terrain along x: flat until ``start_m``, up at ``angle_deg`` over ``ramp_m``
+    (horizontal), a plateau of ``plateau_m``, down over ``ramp_m``, flat again; each of the four
+    creases rounded over ``blend_m`` (the profile averaged over a window of that width)."""
+
+    start_m: float = 1.5
+    ramp_m: float = 1.5
+    plateau_m: float = 3.0
+    angle_deg: float = 6.5
+    """Our fitted walk climbs 6.5 degrees at 0.2 m/s; at 7.5 it needs 25 s for 2 m, at 10 it stalls."""
+    blend_m: float = 0.6
+    """Sharp, the crest stalls our walk (measured: 13 s for 0.6 m past it)."""
+
+    @property
+    def rise_m(self) -> float:
+        return self.ramp_m * math.tan(math.radians(self.angle_deg))
+
+    @property
+    def parts_m(self) -> dict[str, tuple[float, float]]:
+        """The x range of each part: up, plateau, down."""
+        up_end = self.start_m + self.ramp_m
+        down_start = up_end + self.plateau_m
+        return {"up": (self.start_m, up_end), "plateau": (up_end, down_start),
+                "down": (down_start, down_start + self.ramp_m)}
+
+    @property
+    def span_m(self) -> tuple[float, float]:
+        """The x range where the surface is not flat at 0."""
+        return self.start_m - self.blend_m / 2, self.parts_m["down"][1] + self.blend_m / 2
+
+    def height_m(self, x_m) -> np.ndarray:
+        """Height of the surface at x (array): the piecewise linear profile, a sum of ramps
+        s_k relu(x - x_k) at its four creases, averaged over a window of blend_m (each crease
+        becomes a parabola over blend_m)."""
+        parts = self.parts_m
+        slope = math.tan(math.radians(self.angle_deg))
+        creases = ((parts["up"][0], slope), (parts["up"][1], -slope), (parts["down"][0], -slope),
+                   (parts["down"][1], slope))
+        x = np.asarray(x_m, float)
+        half = self.blend_m / 2
+        height = np.zeros_like(x)
+        for x_k, s_k in creases:
+            u = x - x_k
+            if half > 0:
+                ramp = np.where(u <= -half, 0.0, np.where(u >= half, u, (u + half) ** 2 / (2 * self.blend_m)))
+            else:
+                ramp = np.maximum(u, 0.0)
+            height += s_k * ramp
+        return np.clip(height, 0.0, None)
+
+    def part_at(self, x_m: float) -> str:
+        """"flat", "up", "plateau" or "down" at x."""
+        for name, (lo, hi) in self.parts_m.items():
+            if lo <= x_m < hi:
+                return name
+        return "flat"
+
+
+SLOPE = SlopeProfile()
+SLOPE_CELL_M = 0.05
+"""Heightfield spacing along x of the slope."""
+
+STEP_SIZE_M = 0.3
+"""Side of one block of the step field."""
+STEP_MAX_HEIGHT_M = 0.03
+STEP_FIELD_M = (START_CLEAR_M, 7.0)
+"""x range of the step field."""
+
+ROUGH_CELL_M = 0.1
+ROUGH_MAX_HEIGHT_M = 0.03
+ROUGH_FIELD_M = (START_CLEAR_M, 9.0)
+"""x range of the rough heightfield."""
+
+
+def _grid(x_range_m: tuple[float, float], cell_x_m: float, cell_y_m: float) -> tuple[np.ndarray, np.ndarray]:
+    nx = int(round((x_range_m[1] - x_range_m[0]) / cell_x_m)) + 1
+    ny = int(round(2 * TERRAIN_HALF_WIDTH_M / cell_y_m)) + 1
+    return (x_range_m[0] + cell_x_m * np.arange(nx),
+            -TERRAIN_HALF_WIDTH_M + cell_y_m * np.arange(ny))
+
+
+@functools.lru_cache(maxsize=8)
+def _rough_heights(seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Grid x (nx,), y (ny,) and heights (nx, ny) of the rough field: seeded uniform, 0 at its edges."""
+    x, y = _grid(ROUGH_FIELD_M, ROUGH_CELL_M, ROUGH_CELL_M)
+    heights = np.random.default_rng(seed).uniform(0.0, ROUGH_MAX_HEIGHT_M, (x.size, y.size))
+    heights[[0, -1], :] = 0.0
+    heights[:, [0, -1]] = 0.0
+    for a in (x, y, heights):
+        a.flags.writeable = False
+    return x, y, heights
+
+
+@functools.lru_cache(maxsize=8)
+def _step_heights(seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Block centres x (nx,), y (ny,) and heights (nx, ny) of the step field, seeded uniform."""
+    lo, hi = STEP_FIELD_M
+    nx = int(round((hi - lo) / STEP_SIZE_M))
+    ny = int(round(2 * TERRAIN_HALF_WIDTH_M / STEP_SIZE_M))
+    x = lo + STEP_SIZE_M * (np.arange(nx) + 0.5)
+    y = -TERRAIN_HALF_WIDTH_M + STEP_SIZE_M * (np.arange(ny) + 0.5)
+    heights = np.random.default_rng(seed).uniform(0.0, STEP_MAX_HEIGHT_M, (nx, ny))
+    for a in (x, y, heights):
+        a.flags.writeable = False
+    return x, y, heights
+
+
+def terrain_height_m(name: str, x_m: float, y_m: float, seed: int = 0) -> float:
+    """The height the terrain ``name`` was built with at (x, y): the slope's profile, the step
+    block's top, or the rough field bilinear in its cell (PyBullet's triangles may differ
+    inside a cell by up to the cell's height difference)."""
+    check_terrain(name)
+    if name == "flat" or abs(y_m) > TERRAIN_HALF_WIDTH_M:
+        return 0.0
+    if name == "slope":
+        return float(SLOPE.height_m(x_m))
+    if name == "steps":
+        x, y, heights = _step_heights(seed)
+        i = int(math.floor((x_m - STEP_FIELD_M[0]) / STEP_SIZE_M))
+        j = int(math.floor((y_m + TERRAIN_HALF_WIDTH_M) / STEP_SIZE_M))
+        inside = 0 <= i < x.size and 0 <= j < y.size
+        return float(heights[i, j]) if inside else 0.0
+    x, y, heights = _rough_heights(seed)
+    if not x[0] <= x_m <= x[-1]:
+        return 0.0
+    fx = min((x_m - x[0]) / ROUGH_CELL_M, x.size - 1.000001)
+    fy = min((y_m - y[0]) / ROUGH_CELL_M, y.size - 1.000001)
+    i, j = int(fx), int(fy)
+    u, v = fx - i, fy - j  # bilinear in the cell
+    h = heights
+    return float((1 - u) * (1 - v) * h[i, j] + u * (1 - v) * h[i + 1, j] + (1 - u) * v * h[i, j + 1] + u * v * h[i + 1, j + 1])
+
+
+def _heightfield(client: int, x: np.ndarray, y: np.ndarray, heights: np.ndarray) -> int:
+    """A static heightfield body on grid x (nx,), y (ny,) with heights (nx, ny), in world place.
+
+    PyBullet centres a heightfield on its grid in x and y and on (min + max) / 2 in z, and
+    reads the data as ``data[i + j nx]``, i along x (measured with rayTest)."""
+    nx, ny = heights.shape
+    shape = p.createCollisionShape(
+        p.GEOM_HEIGHTFIELD, meshScale=[float(x[1] - x[0]), float(y[1] - y[0]), 1.0],
+        heightfieldData=heights.T.ravel().tolist(), numHeightfieldRows=nx, numHeightfieldColumns=ny,
+        physicsClientId=client,
+    )
+    centre = [0.5 * (x[0] + x[-1]), 0.5 * (y[0] + y[-1]), 0.5 * (heights.min() + heights.max())]
+    return p.createMultiBody(0, shape, basePosition=centre, physicsClientId=client)
+
+
+MAX_COMPOUND_SHAPES = 16
+"""PyBullet keeps at most this many shapes of one createCollisionShapeArray (measured: the rest are dropped)."""
+
+
+def _step_field(client: int, seed: int) -> list[int]:
+    """Static bodies of boxes (compound shapes of up to MAX_COMPOUND_SHAPES), the blocks of the
+    step field on the ground."""
+    x, y, heights = _step_heights(seed)
+    half = 0.5 * STEP_SIZE_M
+    cells = [(i, j) for i in range(x.size) for j in range(y.size) if heights[i, j] > 1e-4]
+    bodies = []
+    for start in range(0, len(cells), MAX_COMPOUND_SHAPES):
+        group = cells[start:start + MAX_COMPOUND_SHAPES]
+        shape = p.createCollisionShapeArray(
+            [p.GEOM_BOX] * len(group),
+            halfExtents=[[half, half, 0.5 * heights[i, j]] for i, j in group],
+            collisionFramePositions=[[x[i], y[j], 0.5 * heights[i, j]] for i, j in group],
+            physicsClientId=client,
+        )
+        bodies.append(p.createMultiBody(0, shape, basePosition=[0, 0, 0], physicsClientId=client))
+    return bodies
+
+
+def build_terrain(client: int, name: str, seed: int = 0) -> list[int]:
+    """Build terrain ``name`` in PyBullet client ``client``; its body ids (none for flat)."""
+    check_terrain(name)
+    if name == "flat":
+        return []
+    if name == "slope":
+        x, y = _grid(SLOPE.span_m, SLOPE_CELL_M, TERRAIN_HALF_WIDTH_M / 4)
+        heights = np.repeat(SLOPE.height_m(x)[:, None], y.size, axis=1)
+        bodies = [_heightfield(client, x, y, heights)]
+    elif name == "rough":
+        bodies = [_heightfield(client, *_rough_heights(seed))]
+    else:
+        bodies = _step_field(client, seed)
+    for body in bodies:
+        p.changeDynamics(body, -1, lateralFriction=GROUND_FRICTION, physicsClientId=client)
+    return bodies
