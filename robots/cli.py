@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 
 from cpg.argtypes import OneLineParser, number, pair_list
@@ -30,6 +31,36 @@ def add_checks(p) -> None:
                    help=f"late check, s (> --after; default {LATE_CHECK_S:g})")
 
 
+def add_guidance(p) -> None:
+    """The flags of a guided run (robots.guided, issue 13); values are checked by robots.guided.Guidance."""
+    p.add_argument("--terrain", default="flat", help="flat, slope, steps or rough (robots.terrain; default flat)")
+    p.add_argument("--steer", default=None,
+                   help="a constant turn input in [-1, 1] (positive: left), or 'hold' for heading feedback")
+    p.add_argument("--backward", action="store_true",
+                   help="the backward network setting: gamma and delta exchanged (-0.1, -0.6)")
+    p.add_argument("--reflex", nargs="?", const="measured", default=None,
+                   help="the slope reflex switching trot and walk: 'measured' (our thresholds, the default) "
+                        "or 'authors' (uphill 5, downhill -0.5 N m)")
+    p.add_argument("--track", default=None, help="follow a track: figure8 (stops when completed)")
+
+
+def guidance_of(args):
+    """The robots.guided.Guidance of the parsed flags (ValueError with one line on a bad value)."""
+    from .guided import Guidance
+
+    turn, hold = None, False
+    if args.steer is not None:
+        if args.steer == "hold":
+            hold = True
+        else:
+            try:
+                turn = float(args.steer)
+            except ValueError:
+                raise ValueError(f"steer {args.steer!r}: give a number in [-1, 1] or 'hold'") from None
+    return Guidance(turn=turn, hold_heading=hold, network="backward" if args.backward else "forward",
+                    terrain=args.terrain, reflex=args.reflex, track=args.track)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(prog="python -m robots", description="The Go1 in PyBullet driven by the eight neurons.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
@@ -47,6 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--physics-hz", type=number, default=1000.0)
     add_checks(r)
     add_pulse_curve(r)
+    add_guidance(r)
 
     t = sub.add_parser("table", help="Table 6: success rate of the 20 transitions")
     t.add_argument("--trials", type=int, default=100, help="command times per transition, spread over 10-11 s")
@@ -102,8 +134,13 @@ def cmd_run(args) -> int:
             raise ValueError(f"settle {args.settle} s: must be >= 0")
         if not 100 <= args.physics_hz <= 20000:
             raise ValueError(f"physics rate {args.physics_hz} Hz: allowed range is [100, 20000]")
+        guidance = guidance_of(args)
+        if guidance.any and args.source is not None:
+            raise ValueError("--terrain/--steer/--backward/--reflex/--track: give --gait, not --from/--to")
     except ValueError as exc:
         raise _bad(str(exc))
+    if guidance.any:
+        return _run_guided(args, guidance)
     result, samples = run(
         args.gait, args.mapping, args.duration, args.source, args.target, args.command_time,
         settle_s=args.settle, physics_hz=args.physics_hz, keep_samples=bool(args.json), stop_on_fall=False,
@@ -113,6 +150,34 @@ def cmd_run(args) -> int:
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"result": result.as_dict(), "samples": samples}, fh)
+        print(f"wrote {args.json}")
+    return 1 if result.error else 0
+
+
+def _run_guided(args, guidance) -> int:
+    from .guided import run_guided
+
+    try:
+        result, figures, samples = run_guided(
+            args.gait, args.mapping, args.duration, guidance, settle_s=args.settle, stop_on_fall=False,
+            physics_hz=args.physics_hz, keep_samples=bool(args.json))
+    except ValueError as exc:
+        raise _bad(str(exc))
+    _print_summary(result)
+    f = figures
+    print(f"  network         {f.network}   terrain {f.terrain}")
+    print(f"  heading         {f.heading_change_rad:.3f} rad change ({math.degrees(f.heading_change_rad):.1f} deg), "
+          f"final {f.final_heading_rad:.3f} rad")
+    if f.track is not None:
+        done = f"completed at {f.track_time_s:.2f} s" if f.track_completed else f"not completed ({100 * f.track_progress:.0f} %)"
+        print(f"  track           {f.track} {done}")
+        print(f"  path error      mean {f.mean_path_error_m:.3f} m, max {f.max_path_error_m:.3f} m")
+    if f.reflex is not None:
+        switches = ", ".join(f"{s['source']}->{s['target']} at {s['t_s']:.2f} s" for s in f.reflex_switches)
+        print(f"  reflex          {f.reflex}: {switches or 'no switch'}")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"result": result.as_dict(), "guided": f.as_dict(), "samples": samples}, fh)
         print(f"wrote {args.json}")
     return 1 if result.error else 0
 

@@ -1,0 +1,197 @@
+"""Runs with feedback (issue 13): steering, heading hold, the backward network, a terrain, the
+slope reflex and the figure-eight track, in one loop that updates its controllers between steps.
+
+:class:`Guidance` says which features are on (validated, one line per bad value);
+:class:`GuidedLoop` holds a simulation with its controllers and advances it in spans of
+:data:`CONTROL_PERIOD_S`, updating the controllers before each; :func:`run_guided` builds the
+simulation (the network setting, the terrain), runs the loop and returns the run's figures: the :class:`robots.runs.RunResult` of an ordinary run (:func:`robots.runs.summarize`)
+and :class:`GuidedFigures` (heading, path error, the reflex's switches).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+from cpg.constants import check_network_setting
+from cpg.live import LiveNetwork
+
+from .constants import check_mapping
+from .mappings import NonFiniteTargetError
+from .reflex import SlopeReflex, check_reflex
+from .runs import DEFAULT_SETTLE_S, RunResult, check_run_args, summarize
+from .sim import Go1Simulation, SimConfig, SimulationBlowUpError
+from .steering import HeadingHold, check_turn
+from .terrain import check_terrain
+from .track import TrackFollower, check_track, make_track
+
+CONTROL_PERIOD_S = 0.02
+"""The controllers (heading hold, track follower, reflex) are updated this often (50 Hz, the
+authors' visual rate)."""
+
+
+@dataclass(frozen=True)
+class Guidance:
+    """Which features a run has on. Defaults: none (an ordinary run).
+
+    ``turn``: a constant turn input in [-1, 1] (positive: left); ``hold_heading``: heading
+    feedback toward the starting heading; ``network``: "forward" or "backward"
+    (cpg.constants.NETWORK_SETTINGS); ``terrain``: robots.terrain.TERRAIN_NAMES; ``reflex``:
+    None or a setting of robots.reflex.REFLEX_SETTINGS; ``track``: None or "figure8".
+    """
+
+    turn: float | None = None
+    hold_heading: bool = False
+    network: str = "forward"
+    terrain: str = "flat"
+    reflex: str | None = None
+    track: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.turn is not None:
+            check_turn(self.turn)
+        check_network_setting(self.network)
+        check_terrain(self.terrain)
+        if self.reflex is not None:
+            check_reflex(self.reflex)
+        if self.track is not None:
+            check_track(self.track)
+        steering = [name for name, on in (("a turn input", self.turn is not None),
+                                          ("heading hold", self.hold_heading),
+                                          ("a track", self.track is not None)) if on]
+        if len(steering) > 1:
+            raise ValueError(f"steering: give one of a turn input, heading hold or a track, not {' and '.join(steering)}")
+
+    @property
+    def any(self) -> bool:
+        return self != Guidance()
+
+
+@dataclass
+class GuidedFigures:
+    """What a guided run measures beside the ordinary figures."""
+
+    network: str
+    terrain: str
+    turn: float | None
+    heading_change_rad: float
+    """Unwrapped yaw at the end (or the fall) minus at the start."""
+    final_heading_rad: float
+    """The base's yaw at the end, in (-pi, pi]."""
+    hold_heading: bool = False
+    track: str | None = None
+    track_completed: bool | None = None
+    track_progress: float | None = None
+    """Fraction of the track's length covered."""
+    track_time_s: float | None = None
+    """When the track was completed (None if it was not)."""
+    mean_path_error_m: float | None = None
+    max_path_error_m: float | None = None
+    reflex: str | None = None
+    reflex_switches: list = field(default_factory=list)
+    """The gait changes the reflex commanded: t_s, source, target, mean_torque_nm."""
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def check_guided_args(gait: str, mapping: str, duration_s: float, guidance: Guidance) -> None:
+    """One-line ValueErrors for a guided run's arguments."""
+    check_mapping(mapping)
+    check_run_args(gait, mapping, duration_s)
+    if not isinstance(guidance, Guidance):
+        raise ValueError(f"guidance {guidance!r}: give a robots.guided.Guidance")
+    if guidance.reflex is not None and gait == "stand":
+        raise ValueError("reflex: needs a walking gait, not stand")
+
+
+def make_simulation(gait: str, mapping: str, guidance: Guidance, physics_hz: float = 1000.0,
+                    trace_s: float = 4.0) -> Go1Simulation:
+    """The simulation of a guided run: the network setting's couplings and the terrain."""
+    config = SimConfig(physics_hz=physics_hz, trace_s=trace_s)
+    network = LiveNetwork("walk" if gait == "stand" else gait, dt_s=config.cpg_dt_s,
+                          couplings=check_network_setting(guidance.network))
+    return Go1Simulation(gait, mapping, config, network, terrain=guidance.terrain)
+
+
+class GuidedLoop:
+    """A simulation with its controllers (heading hold, track follower, reflex) from ``guidance``:
+    :meth:`advance` steps it in spans of CONTROL_PERIOD_S and updates the controllers before each."""
+
+    def __init__(self, sim: Go1Simulation, guidance: Guidance):
+        self.sim = sim
+        self.guidance = guidance
+        self.hold = HeadingHold() if guidance.hold_heading else None
+        self.follower = TrackFollower(make_track(guidance.track)) if guidance.track is not None else None
+        self.reflex = SlopeReflex(check_reflex(guidance.reflex)) if guidance.reflex is not None else None
+        if guidance.turn is not None:
+            sim.set_steering(guidance.turn)
+        if self.reflex is not None:
+            self.reflex.attach(sim)
+        self.completed_s: float | None = None
+        """When the track was completed (None: not yet, or no track)."""
+
+    def advance(self, span_s: float, stop_on_fall: bool = True) -> None:
+        """Advance by span_s (whole physics steps), stopping early at a fall (if stop_on_fall)
+        or when the track is completed."""
+        sim = self.sim
+        end = sim.step_count + int(round(span_s * sim.physics_hz))
+        tick = max(1, int(round(CONTROL_PERIOD_S * sim.physics_hz)))
+        while sim.step_count < end and self.completed_s is None:
+            for controller in (self.hold, self.follower, self.reflex):
+                if controller is not None:
+                    controller.update(sim)
+            if self.follower is not None and self.follower.completed:
+                self.completed_s = sim.t_s
+                break
+            sim.advance(min(tick, end - sim.step_count) / sim.physics_hz)
+            if stop_on_fall and sim.fallen():
+                break
+
+
+def run_guided(gait: str = "trot", mapping: str = "fitted", duration_s: float = 20.0,
+               guidance: Guidance = Guidance(), settle_s: float = DEFAULT_SETTLE_S, stop_on_fall: bool = True,
+               physics_hz: float = 1000.0, keep_samples: bool = False,
+               ) -> tuple[RunResult, GuidedFigures, dict | None]:
+    """One guided run of ``duration_s`` (a track run stops when the track is completed).
+
+    Returns the ordinary result, the guided figures and (if keep_samples) the metric arrays,
+    with the reflex's signal history and the follower's history added under "reflex" and
+    "track".
+    """
+    check_guided_args(gait, mapping, duration_s, guidance)
+    result = RunResult(gait, mapping, duration_s)
+    sim = make_simulation(gait, mapping, guidance, physics_hz)
+    loop = GuidedLoop(sim, guidance)
+    try:
+        loop.advance(duration_s, stop_on_fall)
+    except (NonFiniteTargetError, SimulationBlowUpError) as exc:
+        result.error = str(exc)
+    result.duration_s = sim.t_s
+    summarize(sim, result, settle_s)
+    yaw = sim.metrics.yaw
+    figures = GuidedFigures(
+        network=guidance.network, terrain=guidance.terrain, turn=guidance.turn,
+        heading_change_rad=float(result.summary["heading_drift_rad"]),
+        final_heading_rad=float(math.remainder(yaw[-1], 2 * math.pi)) if yaw.size else math.nan,
+        hold_heading=guidance.hold_heading, track=guidance.track, reflex=guidance.reflex,
+    )
+    follower, reflex = loop.follower, loop.reflex
+    if follower is not None:
+        figures.track_completed = loop.completed_s is not None
+        figures.track_progress = follower.progress_m / follower.track.length_m
+        figures.track_time_s = loop.completed_s
+        figures.mean_path_error_m = follower.mean_path_error_m
+        figures.max_path_error_m = follower.max_path_error_m
+    if reflex is not None:
+        figures.reflex_switches = [s._asdict() for s in reflex.switches]
+    samples = None
+    if keep_samples:
+        samples = sim.metrics.as_dict()
+        if reflex is not None:
+            samples["reflex"] = {k: v.tolist() for k, v in reflex.signal_history().items()}
+        if follower is not None:
+            rows = follower.history.snapshot()
+            samples["track"] = {name: rows[:, i].tolist() for i, name in enumerate(follower.history.columns)}
+    sim.close()
+    return result, figures, samples
