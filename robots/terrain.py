@@ -6,7 +6,8 @@ The robot starts at the origin facing +x; every terrain leaves the ground flat f
 x < :data:`START_CLEAR_M` and lies on the ground plane (its edges at height 0), so
 :class:`robots.world.Go1World` keeps its plane and adds the terrain's bodies.
 :func:`terrain_height_m` is the height the terrain was built with (the slope's profile,
-for tests and plots); :func:`build_terrain` builds it.
+for tests and plots), :func:`height_grid` the whole terrain as a height map (to draw);
+:func:`build_terrain` builds it.
 
 - ``slope``: :data:`SLOPE` -- flat run-up, uphill, plateau, downhill, flat (the authors'
   reflex demo also alternates slopes and flat boxes; the lengths and angle here are ours).
@@ -175,6 +176,26 @@ def terrain_height_m(name: str, x_m: float, y_m: float, seed: int = 0) -> float:
     u, v = fx - i, fy - j  # bilinear in the cell
     h = heights
     return float((1 - u) * (1 - v) * h[i, j] + u * (1 - v) * h[i + 1, j] + (1 - u) * v * h[i, j + 1] + u * v * h[i + 1, j + 1])
+
+
+def height_grid(name: str, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The terrain as a height map to draw: x (nx,), y (ny,), heights (nx, ny) in m, over the part
+    that is not flat (empty arrays for flat). The slope and the rough field on the grids they were
+    built on; the step field at a tenth of a block, so its edges show."""
+    check_terrain(name)
+    if name == "flat":
+        return np.zeros(0), np.zeros(0), np.zeros((0, 0))
+    if name == "slope":
+        x, y = _grid(SLOPE.span_m, SLOPE_CELL_M, TERRAIN_HALF_WIDTH_M / 4)
+        return x, y, np.repeat(SLOPE.height_m(x)[:, None], y.size, axis=1)
+    if name == "rough":
+        x, y, heights = _rough_heights(seed)
+        return x.copy(), y.copy(), heights.copy()
+    _, _, blocks = _step_heights(seed)
+    sub = 10
+    x = STEP_FIELD_M[0] + STEP_SIZE_M * (np.arange(blocks.shape[0] * sub) + 0.5) / sub
+    y = -TERRAIN_HALF_WIDTH_M + STEP_SIZE_M * (np.arange(blocks.shape[1] * sub) + 0.5) / sub
+    return x, y, np.repeat(np.repeat(blocks, sub, axis=0), sub, axis=1)
 
 
 def _heightfield(client: int, x: np.ndarray, y: np.ndarray, heights: np.ndarray) -> int:

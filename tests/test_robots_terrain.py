@@ -16,7 +16,14 @@ from robots.reflex import (  # noqa: E402
     SlopeReflex,
 )
 from robots.sim import Go1Simulation  # noqa: E402
-from robots.terrain import SLOPE, TERRAIN_NAMES, build_terrain, check_terrain, terrain_height_m  # noqa: E402
+from robots.terrain import (  # noqa: E402
+    SLOPE,
+    TERRAIN_NAMES,
+    build_terrain,
+    check_terrain,
+    height_grid,
+    terrain_height_m,
+)
 
 
 @pytest.mark.parametrize("name, tolerance_m", [("slope", 2e-4), ("steps", 1e-4), ("rough", 0.01)])
@@ -38,6 +45,10 @@ def test_terrain_surface_is_where_it_was_built(name, tolerance_m):
     finally:
         p.disconnect(client)
     assert terrain_height_m(name, 0.5, 0.0, seed=3) == 0.0  # the robot starts on flat ground
+    # The height map to draw agrees with the heights at its own grid points.
+    x, y, z = height_grid(name, seed=3)
+    for i, j in ((3, 2), (x.size // 2, y.size // 3), (x.size - 4, y.size - 2)):
+        assert z[i, j] == pytest.approx(terrain_height_m(name, x[i], y[j], seed=3), abs=1e-9)
     # Seeded: another seed, another field (the slope has no randomness).
     if name != "slope":
         assert terrain_height_m(name, 3.05, 0.35, seed=3) != terrain_height_m(name, 3.05, 0.35, seed=4)
