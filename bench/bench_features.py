@@ -6,8 +6,9 @@ and advanced past its start first; then rounds alternate over all configurations
 the median real-time factor (simulated / wall seconds) and its ratio to the plain run's.
 
 "camera" is the plain run plus an onboard camera frame (``getCameraImage``, TinyRenderer, the
-resolution of ``--camera``) at the follower's rate (50 Hz), over a floor with the figure-eight drawn
-as visual shapes: what following the line with the camera would add.
+resolution of ``--camera``) at the follower's rate (CONTROL_PERIOD_S, 20 Hz; the authors' camera
+ran at 50 Hz), over a floor with the figure-eight drawn as visual shapes: what following the line
+with the camera would add.
 
     python bench/bench_features.py [--seconds 10] [--rounds 5] [--mapping fitted] [--gait trot] [--camera 64x48]
 """

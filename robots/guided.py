@@ -20,14 +20,16 @@ from .constants import check_mapping
 from .mappings import NonFiniteTargetError
 from .reflex import SlopeReflex, check_reflex
 from .runs import DEFAULT_SETTLE_S, RunResult, check_run_args, summarize
-from .sim import Go1Simulation, SimConfig, SimulationBlowUpError
+from .sim import CHUNK_S, Go1Simulation, SimConfig, SimulationBlowUpError
 from .steering import HeadingHold, check_turn
 from .terrain import check_terrain
 from .track import TrackFollower, check_track, make_track
 
-CONTROL_PERIOD_S = 0.02
-"""The controllers (heading hold, track follower, reflex) are updated this often (50 Hz, the
-authors' visual rate)."""
+CONTROL_PERIOD_S = CHUNK_S
+"""The controllers (heading hold, track follower, reflex) are updated this often (20 Hz): the
+simulation's network chunk, so a guided run whose controllers change nothing is bit-identical
+to an ordinary run (spans that split a chunk shift the network's rounding by 1e-15, which the
+contacts amplify within seconds; measured)."""
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ from conftest import require
 
 p = require("pybullet")
 
-from robots.guided import Guidance, run_guided  # noqa: E402
+from robots.guided import Guidance, GuidedLoop, run_guided  # noqa: E402
 from robots.reflex import (  # noqa: E402
     AUTHORS_REFLEX,
     MEASURED_REFLEX,
@@ -65,11 +65,14 @@ def test_slope_profile_and_names():
         check_terrain("moon")
 
 
-def test_flat_terrain_and_no_steering_leave_the_run_as_it_was():
+def test_flat_terrain_and_a_guided_loop_without_features_leave_the_run_as_it_was():
     runs = []
-    for kwargs in ({}, {"terrain": "flat"}):
-        with Go1Simulation("trot", "fitted", **kwargs) as sim:
-            sim.advance(1.5)
+    for guided in (False, True):
+        with Go1Simulation("trot", "fitted", terrain="flat") if guided else Go1Simulation("trot", "fitted") as sim:
+            if guided:  # advanced in control periods, the controllers (none) updated between them
+                GuidedLoop(sim, Guidance(hold_heading=False)).advance(1.5)
+            else:
+                sim.advance(1.5)
             runs.append(np.array(list(sim.world.joint_angles().values()) + list(sim.world.base_pose()[0])))
     assert np.array_equal(runs[0], runs[1])
 

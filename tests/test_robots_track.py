@@ -9,7 +9,7 @@ from conftest import require
 
 require("pybullet")
 
-from robots.guided import Guidance, run_guided  # noqa: E402
+from robots.guided import CONTROL_PERIOD_S, Guidance, run_guided  # noqa: E402
 from robots.cli import main  # noqa: E402
 from test_cli import assert_one_line_exit_2  # noqa: E402
 from test_robots_core import _cli  # noqa: E402  (python -m robots in a subprocess)
@@ -51,7 +51,7 @@ def test_trot_completes_the_figure8_on_the_track():
     # The base went round both loops: up to y = 2R and down to y = -2R.
     y = np.array(samples["base_y_m"])
     assert y.max() > 1.8 * FIGURE8_RADIUS_M and y.min() < -1.8 * FIGURE8_RADIUS_M
-    assert len(samples["track"]["path_error_m"]) > 1000
+    assert len(samples["track"]["path_error_m"]) == pytest.approx(figures.track_time_s / CONTROL_PERIOD_S, abs=1.5)
 
 
 BAD_FLAGS = [
