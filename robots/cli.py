@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 
 from cpg.argtypes import OneLineParser, number, pair_list
@@ -155,7 +154,7 @@ def cmd_run(args) -> int:
 
 
 def _run_guided(args, guidance) -> int:
-    from .guided import run_guided
+    from .guided import figures_lines, run_guided
 
     try:
         result, figures, samples = run_guided(
@@ -164,20 +163,10 @@ def _run_guided(args, guidance) -> int:
     except ValueError as exc:
         raise _bad(str(exc))
     _print_summary(result)
-    f = figures
-    print(f"  network         {f.network}   terrain {f.terrain}")
-    print(f"  heading         {f.heading_change_rad:.3f} rad change ({math.degrees(f.heading_change_rad):.1f} deg), "
-          f"final {f.final_heading_rad:.3f} rad")
-    if f.track is not None:
-        done = f"completed at {f.track_time_s:.2f} s" if f.track_completed else f"not completed ({100 * f.track_progress:.0f} %)"
-        print(f"  track           {f.track} {done}")
-        print(f"  path error      mean {f.mean_path_error_m:.3f} m, max {f.max_path_error_m:.3f} m")
-    if f.reflex is not None:
-        switches = ", ".join(f"{s['source']}->{s['target']} at {s['t_s']:.2f} s" for s in f.reflex_switches)
-        print(f"  reflex          {f.reflex}: {switches or 'no switch'}")
+    print("\n".join(figures_lines(figures)))
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"result": result.as_dict(), "guided": f.as_dict(), "samples": samples}, fh)
+            json.dump({"result": result.as_dict(), "guided": figures.as_dict(), "samples": samples}, fh)
         print(f"wrote {args.json}")
     return 1 if result.error else 0
 

@@ -97,6 +97,21 @@ class GuidedFigures:
         return asdict(self)
 
 
+def figures_lines(f: GuidedFigures) -> list[str]:
+    """The guided figures as the lines ``python -m robots run`` prints under the ordinary ones."""
+    lines = [f"  network         {f.network}   terrain {f.terrain}",
+             f"  heading         {f.heading_change_rad:.3f} rad change ({math.degrees(f.heading_change_rad):.1f} deg), "
+             f"final {f.final_heading_rad:.3f} rad"]
+    if f.track is not None:
+        done = f"completed at {f.track_time_s:.2f} s" if f.track_completed else f"not completed ({100 * f.track_progress:.0f} %)"
+        lines.append(f"  track           {f.track} {done}")
+        lines.append(f"  path error      mean {f.mean_path_error_m:.3f} m, max {f.max_path_error_m:.3f} m")
+    if f.reflex is not None:
+        switches = ", ".join(f"{s['source']}->{s['target']} at {s['t_s']:.2f} s" for s in f.reflex_switches)
+        lines.append(f"  reflex          {f.reflex}: {switches or 'no switch'}")
+    return lines
+
+
 def check_guided_args(gait: str, mapping: str, duration_s: float, guidance: Guidance) -> None:
     """One-line ValueErrors for a guided run's arguments."""
     check_mapping(mapping)
