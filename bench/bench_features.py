@@ -3,7 +3,8 @@
 Every configuration is a :class:`robots.guided.GuidedLoop` (the plain one has no feature on), built
 and advanced past its start first; then rounds alternate over all configurations, each advancing
 ``--seconds / --rounds`` simulated seconds, so all see the same load on a shared machine. Reported:
-the median real-time factor (simulated / wall seconds) and its ratio to the plain run's.
+the median real-time factor over rounds (simulated seconds per wall second, and per second of this
+process's CPU time, which other processes' load disturbs less) and its ratio to the plain run's.
 
 "camera" is the plain run plus an onboard camera frame (``getCameraImage``, TinyRenderer, the
 resolution of ``--camera``) at the follower's rate (CONTROL_PERIOD_S, 20 Hz; the authors' camera
@@ -85,11 +86,11 @@ def main() -> None:
         loops[name].advance(2.0, stop_on_fall=False)  # past the soft start; kernel and library built
     span_s = args.seconds / args.rounds
     tick_s = CONTROL_PERIOD_S
-    factors = {name: [] for name in loops}
+    factors = {name: [] for name in loops}  # per round: (wall, cpu) real-time factors
     frame_ms = []
     for _ in range(args.rounds):
         for name, loop in loops.items():
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             if name == "camera":
                 for _ in range(int(round(span_s / tick_s))):
                     f0 = time.perf_counter()
@@ -98,12 +99,16 @@ def main() -> None:
                     loop.advance(tick_s, stop_on_fall=False)
             else:
                 loop.advance(span_s, stop_on_fall=False)
-            factors[name].append(span_s / (time.perf_counter() - t0))
-    plain = statistics.median(factors["plain"])
+            factors[name].append((span_s / (time.perf_counter() - t0), span_s / (time.process_time() - c0)))
+
+    def medians(name: str) -> tuple[float, float]:
+        return tuple(statistics.median(v[i] for v in factors[name]) for i in (0, 1))
+
+    plain_wall, plain_cpu = medians("plain")
     print(f"{args.gait}, {args.mapping} mapping, 1 kHz physics, {args.rounds} rounds x {span_s:g} s "
           f"(medians; camera {width}x{height} at {1 / tick_s:g} Hz)")
-    print(f"{'configuration':<16} {'x real time':>11} {'/ plain':>8}   notes")
-    for name, values in factors.items():
+    print(f"{'configuration':<16} {'x real time':>11} {'/ plain':>8} {'per CPU s':>10} {'/ plain':>8}   notes")
+    for name in factors:
         loop = loops[name]
         notes = []
         if loop.sim.fallen():
@@ -112,8 +117,8 @@ def main() -> None:
             notes.append(f"track completed at {loop.completed_s:.1f} s")
         if name == "camera":
             notes.append(f"one frame {statistics.median(frame_ms):.2f} ms")
-        f = statistics.median(values)
-        print(f"{name:<16} {f:11.2f} {f / plain:8.2f}   {', '.join(notes)}")
+        wall, cpu = medians(name)
+        print(f"{name:<16} {wall:11.2f} {wall / plain_wall:8.2f} {cpu:10.2f} {cpu / plain_cpu:8.2f}   {', '.join(notes)}")
     for loop in loops.values():
         loop.sim.close()
 

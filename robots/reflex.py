@@ -83,9 +83,11 @@ AUTHORS_REFLEX = ReflexSettings(5.0, -0.5, name="authors")
 """The authors' values (ReflexionConfig, ReflexionProcessor): uphill above 5, downhill below
 -0.5 N m, 500 samples, 20 detections, 0.5 s between switches."""
 MEASURED_REFLEX = ReflexSettings(5.8, 2.8, restart_after_switch_s=4.0, name="measured")
-"""Thresholds between our robot's window means on the 6.5 degree slope with the fitted mapping
-(docs/robots-reproduction.md, "Slope reflex"; medians): flat trot 4.8 and walk 4.0 N m, uphill
-trot 8.0 and walk 7.1, plateau walk 4.3-4.7, downhill trot 2.5."""
+"""Thresholds between our robot's window means on the slope terrain (6.5 degrees) with the fitted
+mapping (docs/robots-reproduction.md, "Slope reflex", ``python docs/measure_feedback.py torques``;
+medians, 5th-95th percentiles): flat trot 4.8-5.0 (up to 5.2) and walk 4.0 (3.2-4.8) N m, uphill
+trot 8.1 and walk 7.0 (6.2-7.3), downhill trot 1.5 (1.4-1.7) and walk 0.8; the window refills
+from 4 s after a switch."""
 REFLEX_SETTINGS: Mapping[str, ReflexSettings] = MappingProxyType({r.name: r for r in (AUTHORS_REFLEX, MEASURED_REFLEX)})
 """The reflex settings by name."""
 

@@ -91,7 +91,7 @@ def test_backward_setting_is_gamma_and_delta_exchanged():
         check_network_setting("sideways")
 
 
-@pytest.mark.parametrize("gait, mapping", [("walk", "linear"), ("trot", "fitted"), ("pronk", "fitted")])
+@pytest.mark.parametrize("gait, mapping", [("walk", "linear"), ("bound", "fitted"), ("pronk", "fitted")])
 def test_backward_network_walks_backward(gait, mapping):
     sim = make_simulation(gait, mapping, Guidance(network="backward"))
     assert sim.network.couplings == BACKWARD_COUPLINGS
