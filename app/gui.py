@@ -10,7 +10,6 @@ by callbacks.
 from __future__ import annotations
 
 import threading
-import time
 
 import viser
 
@@ -21,6 +20,7 @@ from . import commands as cmd
 from .assets import help_text, titlebar
 from .controls import NetworkControls, Sender
 from .debounce import Debouncer
+from .downloads import Downloads
 from .messages import MessageLine
 from .plots import LivePlots
 from .probes import probe_table
@@ -79,6 +79,7 @@ class DashboardView:
         self.plot_panel.set_width(PLOT_PANEL_WIDTH_PX)
         self.network = NetworkControls(self.network_tab, self.sender, self.debounce, self._gui_lock,
                                        s.hip, s.knee, s.couplings, self.last_gait)
+        self.downloads = Downloads(self.sender, lambda: self.export_tab.span.value, self.settings_json)
         self._wire()
         self.fill_pair_defaults()
 
@@ -98,14 +99,15 @@ class DashboardView:
         r.environment.on_update(self._on_lighting)
         r.plot_window.on_update(self._on_plot_window)
         g.use_found.on_click(self._on_use_found)
-        g.probe_csv.on_click(lambda ev: self._download_probes(ev, "csv"))
-        g.probe_store.on_click(lambda ev: self._download_probes(ev, "store"))
+        d = self.downloads
+        g.probe_csv.on_click(lambda ev: d.probes(ev, "csv"))
+        g.probe_store.on_click(lambda ev: d.probes(ev, "store"))
         for handle in (g.strategy, g.use_edited, g.pair_target, g.window_lo, g.window_hi, *g.pulse_inputs.values(),
                        *g.pulse_neurons):
             handle.on_update(lambda e: e.client is not None and self.debounce.call("probe", self.send_probe))
-        e.csv.on_click(lambda ev: self._download_csv(ev, previous=False))
-        e.previous_csv.on_click(lambda ev: self._download_csv(ev, previous=True))
-        e.settings_json.on_click(self._on_export_json)
+        e.csv.on_click(lambda ev: d.run_csv(ev, previous=False))
+        e.previous_csv.on_click(lambda ev: d.run_csv(ev, previous=True))
+        e.settings_json.on_click(d.settings)
         e.upload.on_upload(self._on_upload)
 
     # ------------------------------------------------------------ callbacks
@@ -227,29 +229,6 @@ class DashboardView:
         except ValueError as exc:
             self.say(f"Input rejected: {exc}")
 
-    def _download_csv(self, event, previous: bool) -> None:
-        if event.client is None:
-            return
-        try:
-            text = cmd.ask(self.commands, cmd.ExportRun(self.export_tab.span.value, previous))
-        except (ValueError, TimeoutError) as exc:
-            self.say(f"Cannot export: {exc}")
-            return
-        name = "cpg8-before-reset" if previous else "cpg8-trace"
-        event.client.send_file_download(f"{name}-{time.strftime('%Y%m%d-%H%M%S')}.csv", text.encode(),
-                                        save_immediately=True)
-
-    def _download_probes(self, event, kind: str) -> None:
-        if event.client is None:
-            return
-        try:
-            text = cmd.ask(self.commands, cmd.ExportProbes(kind, self.settings_json()))
-        except (ValueError, TimeoutError) as exc:
-            self.say(f"Cannot export the probe log: {exc}")
-            return
-        name = f"cpg8-probes-{time.strftime('%Y%m%d-%H%M%S')}." + ("csv" if kind == "csv" else "jsonl")
-        event.client.send_file_download(name, text.encode(), save_immediately=True)
-
     def _on_upload(self, event) -> None:
         uploaded = self.export_tab.upload.value
         if uploaded is None:
@@ -309,16 +288,6 @@ class DashboardView:
         """The page's settings with the network's as the last readout reported them."""
         readout = self.last_readout if self.last_readout is not None else Readout()
         return settings_in_force(self.view_settings(), readout).to_json()
-
-    def _on_export_json(self, event) -> None:
-        if event.client is None:
-            return
-        try:
-            text = self.settings_json()
-        except ValueError as exc:
-            self.say(f"Cannot export settings: {exc}")
-            return
-        event.client.send_file_download("cpg8-settings.json", text.encode(), save_immediately=True)
 
     # --------------------------------------------------------- from the loop
     def show_pose(self, state, robot_rows) -> None:

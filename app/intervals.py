@@ -21,7 +21,9 @@ import numpy as np
 
 from cpg.constants import Couplings
 from cpg.executor import Executor
+from cpg.live import LiveNetwork
 from cpg.outcome_maps import OutcomeMap, live_map_tasks, map_from_rows
+from cpg.plans import plan_for
 from cpg.strategies import WAITING_STRATEGIES, PowerPairPulse
 from cpg.transitions import SourceStart, TransitionRun
 from cpg.windows import FInterval, best_window
@@ -168,6 +170,19 @@ class LiveIntervals:
             last = MapProgress(r, n, n, m, ivs, best_window(ivs), finished=n == self.stages[-1],
                                wall_s=time.perf_counter() - t0)
             self.report(last)
+
+
+def map_request(network: LiveNetwork, probe) -> MapRequest | None:
+    """A snapshot of the idle ``network`` and the pair of ``probe`` (app.commands.SetProbe) as
+    a request; None when the probe's target is the gait running (no pair)."""
+    if probe.target == network.gait:
+        return None
+    plan = plan_for(network.gait, probe.target, probe.strategy, probe.pulse, probe.window,
+                    pulse_curve=None if probe.pulse is not None else network.pulse_curve)
+    stepper = network.stepper
+    start = SourceStart(np.array(stepper.state[0]), stepper.params, stepper.step_index)
+    return MapRequest(start, network.gait, probe.target, plan.strategy, plan.window, plan.pulse,
+                      network.pulse_curve, network.couplings, float(network.hip.drive))
 
 
 def prediction_text(progress: MapProgress | None, network, probe_target: str) -> str:

@@ -17,14 +17,12 @@ import numpy as np
 
 from cpg.constants import Couplings
 from cpg.perturbations import HipPerturbations
-from cpg.plans import plan_for
-from cpg.transitions import SourceStart
 from robots.sim import Go1Simulation
 
 from . import commands as cmd
 from .clock import RealTimeClock
 from .handlers import apply
-from .intervals import LiveIntervals, MapProgress, MapRequest, prediction_text
+from .intervals import LiveIntervals, MapProgress, map_request, prediction_text
 from .probes import ProbeLog
 from .publisher import Handover, Publisher, View
 from .readout import CLASSIFY_SPAN_S, Marks, Readout, classify_into, fill_readout, settings_in_force
@@ -161,16 +159,11 @@ class SimulationLoop:
             return
         self.map_wanted = False
         self._mapped_gait = net.gait
-        probe = self.probe
-        if probe.target == net.gait:
+        request = map_request(net, self.probe)
+        if request is None:
             self.handover.intervals = None
-            return
-        plan = plan_for(net.gait, probe.target, probe.strategy, probe.pulse, probe.window,
-                        pulse_curve=None if probe.pulse is not None else net.pulse_curve)
-        stepper = net.stepper
-        start = SourceStart(np.array(stepper.state[0]), stepper.params, stepper.step_index)
-        self.intervals.request(MapRequest(start, net.gait, probe.target, plan.strategy, plan.window, plan.pulse,
-                                          net.pulse_curve, net.couplings, float(net.hip.drive)))
+        else:
+            self.intervals.request(request)
 
     def _intervals_report(self, progress: MapProgress) -> None:
         """The interval worker's thread: hand the progress over (replaced whole)."""

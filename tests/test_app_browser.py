@@ -279,8 +279,15 @@ def test_typing_a_number_applies_the_value_typed_not_each_keystroke(live, page):
     no Enter or blur from viser's fields.)"""
     from app.debounce import SETTLE_S
 
+    from app import commands as cmd
+
     dashboard, _, _ = live
     loop = dashboard.loop
+    # walk, and no automatic reset: a fall's reset would restore Table 4's f^h
+    for command in (cmd.SetAutoReset(False), cmd.Reset("walk"), cmd.Play()):
+        dashboard.commands.put(command)
+    _wait(lambda: loop.sim.network.gait == "walk" and loop.sim.network.hip.drive == 40 and not loop.auto_reset, 30,
+          "walk with Table 4's f^h = 40")
     page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
     field = page.locator("xpath=//label[normalize-space()='fʰ']/ancestor::div[contains(@class,'mantine-Flex-root')][1]"
                          "//input[contains(@class,'NumberInput-input')]").first
@@ -293,6 +300,7 @@ def test_typing_a_number_applies_the_value_typed_not_each_keystroke(live, page):
     assert applied and min(applied) - t_key >= SETTLE_S  # no keystroke applied at once
     time.sleep(1.0)
     assert loop.sim.network.hip.drive == 45.0
+    dashboard.commands.put(cmd.SetAutoReset(True))
 
 
 @pytest.mark.browser
