@@ -32,7 +32,7 @@ STAGES = (32, 128, 256)
 """Command times of the coarse map and of its refinements."""
 CHUNK_TRIALS = 16
 """Command times per task: a newer request cancels the tasks not yet started."""
-WORKER_NICENESS = 10
+WORKER_NICENESS = 5
 """The worker process yields the CPU to the physics thread and the browser (os.nice)."""
 SETTLE_S = 0.5
 """A request waits this long for a newer one (a slider being dragged) before it runs."""

@@ -349,11 +349,16 @@ def test_probe_log_row_shows_and_survives_a_reload(live, page):
     log is the server's, so a reloaded page shows it again."""
     from app import commands as cmd
 
+    from cpg.constants import Couplings
+
     dashboard, _, _ = live
     loop = dashboard.loop
-    for command in (cmd.Reset("walk"), cmd.Play()):
+    # the paper's walk and strategy: earlier tests may have left another gamma or a window in use
+    dashboard.view.gait_tab.use_edited.value = False
+    for command in (cmd.SetCouplings(Couplings()), cmd.Reset("walk"), cmd.Play()):
         dashboard.commands.put(command)
-    _wait(lambda: loop.sim.network.gait == "walk" and loop.sim.t_s > 2.0, 60, "2 s of walk")
+    _wait(lambda: loop.sim.network.gait == "walk" and loop.sim.network.couplings == Couplings()
+          and loop.sim.t_s > 2.0, 60, "2 s of the paper's walk")
     before = len(loop.probes.rows())
     page.get_by_role("tab", name="Gait").click(force=True, no_wait_after=True, timeout=60_000)
     page.get_by_role("button", name="trot", exact=True).click(force=True, no_wait_after=True, timeout=60_000)
