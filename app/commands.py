@@ -246,7 +246,7 @@ class SetMapping:
 
 @dataclass(frozen=True)
 class SetPulseCurve:
-    """Edges of the Power Pair pulses the paper's plans use from now on (cpg.constants.PULSE_CURVES)."""
+    """Edges of the Power Pair pulses the paper's plans use from now on (cpg.strategies.PULSE_CURVES)."""
 
     curve: str
 
@@ -364,7 +364,7 @@ class Settings:
     couplings: Couplings = Couplings()
     strategy: str = PAPER_STRATEGY
     pulse_curve: str = DEFAULT_PULSE_CURVE
-    """Edges of every Power Pair pulse, the paper's and an edited one (cpg.constants.PULSE_CURVES)."""
+    """Edges of every Power Pair pulse, the paper's and an edited one (cpg.strategies.PULSE_CURVES)."""
     pulse: PowerPairPulse | None = None
     """An edited Power Pair pulse (None: the paper's for the pair)."""
     window: tuple[float, float] | None = None

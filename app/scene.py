@@ -1,6 +1,6 @@
 """The 3D scene: the Go1 from its cached URDF, the network cube, foot trails, the ground.
 
-Only wiring of viser objects; poses come from :class:`robots.sim.RobotState`.
+Only wiring of viser objects; poses come from :class:`robots.snapshots.RobotState`.
 """
 
 from __future__ import annotations

@@ -51,7 +51,7 @@ class OutcomeMap:
 
     @property
     def verdicts(self) -> list[str]:
-        """Success / settling / failure of each trial (:func:`cpg.transitions.verdict`)."""
+        """Success / settling / failure of each trial (:func:`cpg.outcomes.verdict`)."""
         late = self.late_outcome or [None] * len(self.outcome)
         return [verdict(e, l, self.target) for e, l in zip(self.outcome, late)]
 

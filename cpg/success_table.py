@@ -55,7 +55,7 @@ class TableEntry:
     """Trials whose late outcome is the target (None without a late check)."""
     late_outcomes: dict[str, int] | None = None
     verdicts: dict[str, int] = field(default_factory=dict)
-    """Success / settling / failure counts (:data:`cpg.transitions.VERDICTS`)."""
+    """Success / settling / failure counts (:data:`cpg.outcomes.VERDICTS`)."""
 
     @property
     def rate(self) -> float:
@@ -172,7 +172,7 @@ def success_table(
     :meth:`FInterval.as_window`). Runs that coincide are run once. Every entry also
     counts the outcome ``late_after_s`` after execution and the trials that settle
     (unstable early, the target late); ``pulse_curve`` sets the Power Pair edges of every
-    pulse (default: the plans', :data:`cpg.constants.DEFAULT_PULSE_CURVE`).
+    pulse (default: the plans', :data:`cpg.strategies.DEFAULT_PULSE_CURVE`).
     The maps run as tasks of ``chunk`` command times through ``runner`` (default: in this
     process), in two rounds: every map but the "found" ones, then those (their windows come
     from the first round).

@@ -126,7 +126,7 @@ def drive_transition(sim: Go1Simulation, target: str, command_time_s: float, lat
     """Advance ``sim`` to ``command_time_s``, command ``target``, and go on until ``late_after_s``
     after the target's parameters take effect (or the wait gives up, or a fall). Spans end on
     the SPAN_S grid, as in :func:`drive`, so a run from a snapshot sees the same spans. ``plan``
-    (a cpg.constants.TransitionPlan) replaces the paper's plan for the pair."""
+    (a cpg.strategies.TransitionPlan) replaces the paper's plan for the pair."""
     # to the command's physics step (the first at or after command_time_s), where drive commands
     # it; driving to command_time_s itself rounds to the nearest step and missed the command
     # when that was the step before (10 + 1/3 s)
