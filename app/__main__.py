@@ -25,6 +25,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--gait", choices=GAIT_NAMES, default=None, help="gait to start in (default walk)")
     parser.add_argument("--mapping", choices=MAPPING_NAMES, default=None, help="joint mapping (default fitted: the mapping-function library, as in the paper)")
     parser.add_argument("--config", type=Path, default=None, help="settings JSON exported by the dashboard")
+    parser.add_argument("--no-live-intervals", dest="live_intervals", action="store_false",
+                        help="do not compute the successful intervals live (a worker process; on 2 cores with a "
+                             "software-rendered browser it competes with the physics and the page)")
     return parser.parse_args(argv)
 
 
@@ -58,7 +61,7 @@ def main(argv=None) -> int:
     from .server import Dashboard
 
     dashboard = Dashboard(settings, host=args.host, port=args.port,
-                          log=lambda line: print(line, file=sys.stderr, flush=True))
+                          log=lambda line: print(line, file=sys.stderr, flush=True), live_intervals=args.live_intervals)
     try:
         try:
             dashboard.start()

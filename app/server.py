@@ -111,8 +111,10 @@ class Dashboard:
     """Start with :meth:`start`, stop with :meth:`stop` (idempotent)."""
 
     def __init__(self, settings: cmd.Settings | None = None, host: str = "127.0.0.1", port: int = 8080,
-                 log=print, cache_dir=None):
+                 log=print, cache_dir=None, live_intervals: bool = True):
         self.settings = (settings or cmd.Settings()).validate()
+        self.live_intervals = bool(live_intervals)
+        """Compute the successful intervals live (app.intervals: a worker process of its own)."""
         self.host = host
         self.port = int(port)
         self.log = log
@@ -151,7 +153,7 @@ class Dashboard:
             if self.server.get_port() != self.port:
                 raise OSError(f"port {self.port} on {self.host} is busy; choose another with --port")
             self.view = DashboardView(self.server, self.commands, self.settings, urdf)
-            self.loop = SimulationLoop(self.settings, self.commands, self.view, live_intervals=True)
+            self.loop = SimulationLoop(self.settings, self.commands, self.view, live_intervals=self.live_intervals)
             self.loop.start()
         except BaseException:
             self.stop()

@@ -60,7 +60,9 @@ def live():
     from app.server import Dashboard, free_port
 
     t_start = time.perf_counter()
-    dashboard = Dashboard(port=free_port(), log=lambda line: None).start()
+    # The live map (a worker process) is off here: on 2 cores beside the physics and a
+    # software-rendered page it would slow every test; test_successful_intervals_... has its own.
+    dashboard = Dashboard(port=free_port(), log=lambda line: None, live_intervals=False).start()
     try:
         with sync_playwright() as pw:
             browser = pw.chromium.launch(executable_path=CHROMIUM, args=list(CHROMIUM_ARGS), headless=True)
@@ -303,15 +305,32 @@ def test_typing_a_number_applies_the_value_typed_not_each_keystroke(live, page):
     dashboard.commands.put(cmd.SetAutoReset(True))
 
 
+@pytest.fixture()
+def mapping_page(live):
+    """A dashboard of its own with the live map on, and a page on it."""
+    from app.server import Dashboard, free_port
+
+    _, browser, _ = live
+    dashboard = Dashboard(port=free_port(), log=lambda line: None).start()
+    page = browser.new_page(viewport={"width": 1400, "height": 900})
+    try:
+        page.goto(dashboard.url)
+        page.get_by_text("Gait seen:").first.wait_for(timeout=60_000)
+        yield dashboard, page
+    finally:
+        page.close()
+        dashboard.stop()
+
+
 @pytest.mark.browser
-def test_successful_intervals_follow_the_sliders(live, page):
+def test_successful_intervals_follow_the_sliders(mapping_page):
     """The live map (app.intervals) for walk -> trot: computed, shown on the page with what
     it was computed for; moving gamma on the page restarts it and the found interval moves;
     one click takes the found interval as the Wait window."""
     from app import commands as cmd
     from cpg.constants import Couplings
 
-    dashboard, _, _ = live
+    dashboard, page = mapping_page
     loop = dashboard.loop
 
     def finished_for(gamma):  # a map of at least 128 command times done for this gamma

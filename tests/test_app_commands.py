@@ -20,11 +20,11 @@ def test_settings_upload_from_the_page():
 
     settings = cmd.Settings(gait="bound", speed=0.5, couplings={**asdict(Couplings()), "delta": -0.2},
                             plot_window_s=6.0, follow_camera=False, mapping="linear").with_gait_defaults("bound")
-    with Dashboard(port=free_port(), log=lambda line: None) as dashboard:
+    with Dashboard(port=free_port(), log=lambda line: None, live_intervals=False) as dashboard:
         view, loop = dashboard.view, dashboard.loop
         view.apply_settings_json(settings.to_json().encode())
         deadline = time.time() + 10
-        while loop.sim.network.couplings.delta != -0.2 and time.time() < deadline:
+        while (loop.sim.network.couplings.delta != -0.2 or loop.clock.speed != 0.5) and time.time() < deadline:
             time.sleep(0.02)
         assert loop.sim.network.gait == "bound" and loop.sim.network.hip == GAITS["bound"].hip
         assert loop.sim.network.couplings.delta == -0.2 and loop.clock.speed == 0.5 and loop.sim.mapping == "linear"
