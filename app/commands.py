@@ -126,8 +126,8 @@ def check_window(value: Any) -> tuple[float, float]:
 
 
 @dataclass(frozen=True)
-class Transition:
-    """Go to ``target`` with a strategy (None: the paper's for the pair) and its parameters."""
+class _PairRequest:
+    """A target with a strategy (None: the paper's for the pair) and its parameters, validated."""
 
     target: str
     strategy: str | None = None
@@ -145,23 +145,14 @@ class Transition:
 
 
 @dataclass(frozen=True)
-class SetProbe:
+class Transition(_PairRequest):
+    """Go to ``target`` with a strategy (None: the paper's for the pair) and its parameters."""
+
+
+@dataclass(frozen=True)
+class SetProbe(_PairRequest):
     """The transition the page is set up for (target, strategy choice, edited pulse and window):
     what the live successful intervals are computed for (app.intervals)."""
-
-    target: str
-    strategy: str | None = None
-    pulse: PowerPairPulse | None = None
-    window: tuple[float, float] | None = None
-
-    def __post_init__(self):
-        _choice("target gait", self.target, GAIT_NAMES)
-        if self.strategy is not None:
-            _choice("strategy", self.strategy, STRATEGY_NAMES)
-        if self.pulse is not None:
-            object.__setattr__(self, "pulse", check_pulse(self.pulse))
-        if self.window is not None:
-            object.__setattr__(self, "window", check_window(self.window))
 
 
 @dataclass(frozen=True)
