@@ -2,21 +2,28 @@
 
 viser renders a markdown handle's content as markdown with HTML, so a settings key such as
 ``![img](http://host/x.png)`` or ``<b>`` would become an image request or bold text on
-every page. :func:`literal` escapes it for CommonMark (a backslash before each ASCII
-punctuation character) and for HTML (``<``, ``>`` and ``&`` as entities).
+every page. :func:`literal` writes each ASCII punctuation character as a numeric
+character reference.
 """
 
 from __future__ import annotations
 
 import string
 
-_HTML = {"&": "&amp;", "<": "&lt;", ">": "&gt;"}
-_ESCAPED = {c: "\\" + c for c in string.punctuation if c not in _HTML}
-"""Every other ASCII punctuation character gets a backslash: CommonMark allows it before any
-of them, and it also breaks GFM's literal autolinks (``http\\://``, ``www\\.``, ``a\\@b``),
-inside which escapes would not be processed."""
+_ESCAPED = {c: f"&#{ord(c)};" for c in string.punctuation}
+"""Every ASCII punctuation character as a numeric character reference: CommonMark decodes it
+to the character itself and never reads it as markup, and GFM's literal autolinks
+(``http://``, ``www.``, ``a@b``), which backslash escapes do not stop, no longer match."""
+
+
+_UNLINKED = (("://", ":\u2060//"), ("www.", "www\u2060."), ("@", "\u2060@"))
+"""viser's page also turns URL-like text into links after markdown: an invisible word joiner
+(U+2060) inside ``://``, ``www.`` and before ``@`` keeps them plain text."""
 
 
 def literal(text: str) -> str:
     """``text`` escaped so a markdown handle shows exactly these characters."""
-    return "".join(_HTML.get(c) or _ESCAPED.get(c, c) for c in str(text).replace("\n", " "))
+    text = str(text).replace("\n", " ")
+    for pattern, unlinked in _UNLINKED:
+        text = text.replace(pattern, unlinked)
+    return "".join(_ESCAPED.get(c, c) for c in text)

@@ -262,10 +262,11 @@ def test_uploaded_text_is_shown_literally_and_fetches_nothing(live, page):
             files=[{"name": "evil.json", "mimeType": "application/json", "buffer": json.dumps({key: 1}).encode()}])
         shown = page.get_by_text("Settings rejected", exact=False).first
         shown.wait_for(timeout=60_000)
-        text = shown.inner_text()
+        text = shown.inner_text().replace("\u2060", "")  # invisible word joiners keep URLs unlinked
         assert f"![img](http://127.0.0.1:{port}/pwned.png)" in text and "<b>bold</b>" in text and "__class__" in text
         message = page.locator("p", has_text="Settings rejected").first
         assert message.locator("img").count() == 0 and message.locator("b, strong em, em").count() == 0
+        assert message.locator("a").count() == 0  # no autolink of the URL either
         assert page.locator(f"img[src*='127.0.0.1:{port}']").count() == 0
         time.sleep(2.0)
         assert hits == []

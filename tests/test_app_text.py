@@ -15,7 +15,7 @@ def _rendered_text(markdown: str) -> str:
 
     out = RENDER.render(markdown)
     assert "<img" not in out and "<b>" not in out and "<strong>" not in out and "<em>" not in out
-    return html.unescape(re.sub(r"<[^>]+>", "", out)).strip()
+    return html.unescape(re.sub(r"<[^>]+>", "", out)).replace("\u2060", "").strip()  # word joiners: invisible
 
 
 def test_markdown_and_html_in_user_text_stay_literal():
