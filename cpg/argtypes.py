@@ -101,3 +101,18 @@ def pair(text: str) -> tuple[str, str]:
 def pair_list(text: str) -> list[tuple[str, str]]:
     """argparse type of a comma list of pairs, ``bound:trot,walk:pace``."""
     return [pair(item) for item in text.split(",") if item.strip()]
+
+
+def seed_list(text: str) -> list[int]:
+    """argparse type of random seeds: ``LO:HI`` (LO, LO+1, ..., HI-1) or ``S1,S2,...``, whole numbers >= 0."""
+    try:
+        if ":" in text:
+            lo, hi = (int(part) for part in text.split(":"))
+            seeds = list(range(lo, hi))
+        else:
+            seeds = [int(part) for part in text.split(",") if part.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"seeds {text!r}: give LO:HI or S1,S2,... of whole numbers") from None
+    if not seeds or min(seeds) < 0:
+        raise argparse.ArgumentTypeError(f"seeds {text!r}: need at least one seed, each >= 0")
+    return seeds

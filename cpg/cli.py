@@ -1,6 +1,6 @@
 """Command line of the CPG library: ``python -m cpg <command>`` (console script ``cpg``).
 
-Commands: simulate, transition, table, windows, classify, symmetry, gamma-sweep, study.
+Commands: simulate, transition, table, windows, classify, symmetry, gamma-sweep, study, perturb.
 Bad input ends with one line naming the value and what is allowed, exit code 2.
 """
 
@@ -18,6 +18,7 @@ from .constants import COUPLING_LIMIT, DEFAULT_DT_S, GAIT_NAMES, MAX_DT_S
 from .files import finite_or_none, read_csv, write_csv, write_json
 from .executor import add_execution_args
 from .reports import describe_gait, format_matrix
+from .perturb_cli import add_perturb_parser
 from .study_cli import add_study_parser
 from .strategies import (
     COMMAND_START_S,
@@ -382,6 +383,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_execution_args(p)
     p.set_defaults(func=cmd_gamma_sweep)
     add_study_parser(sub)
+    add_perturb_parser(sub)
     return parser
 
 

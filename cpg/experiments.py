@@ -56,6 +56,18 @@ class PerturbationRun:
     settings: dict
 
 
+def check_perturbation_settings(end_s: float, noise_interval_s: float, dt_s: float = DEFAULT_DT_S,
+                                schedule: PerturbationSchedule = PERTURBATIONS, analyse_s: float = 3.0) -> float:
+    """The run's settings checked (ValueError, one line naming the value and its range); returns dt."""
+    dt = check_dt(dt_s)
+    last_noise_end = max([schedule.random_time_s] + [e for _, e, _ in schedule.noise])
+    if not (math.isfinite(end_s) and end_s >= last_noise_end + analyse_s):
+        raise ValueError(f"end = {end_s!r} s: must be >= {last_noise_end + analyse_s} s")
+    if not (math.isfinite(noise_interval_s) and noise_interval_s >= dt):
+        raise ValueError(f"noise interval = {noise_interval_s!r} s: allowed range is [dt = {dt:g} s, inf)")
+    return dt
+
+
 def perturbation_test(
     gaits: Sequence[str] = GAIT_NAMES,
     seed: int = 0,
@@ -78,12 +90,7 @@ def perturbation_test(
     before the first perturbation and over the last ``analyse_s`` of the run.
     """
     gaits = [check_gait(g) for g in gaits]
-    dt = check_dt(dt_s)
-    last_noise_end = max([schedule.random_time_s] + [e for _, e, _ in schedule.noise])
-    if not (math.isfinite(end_s) and end_s >= last_noise_end + analyse_s):
-        raise ValueError(f"end = {end_s!r} s: must be >= {last_noise_end + analyse_s} s")
-    if not (math.isfinite(noise_interval_s) and noise_interval_s >= dt):
-        raise ValueError(f"noise interval = {noise_interval_s!r} s: allowed range is [dt, inf)")
+    dt = check_perturbation_settings(end_s, noise_interval_s, dt_s, schedule, analyse_s)
     rng = np.random.default_rng(seed)
     params = stack_params([gait_params(g) for g in gaits])
     args = _kernel.kernel_args(params)
@@ -250,3 +257,46 @@ def sweep_from_rows(rows: list[dict]) -> GammaSweep:
     return GammaSweep(gammas=col("gamma"), lag_5_behind_1=col("lag_5_behind_1"), shift_5=col("shift_5"),
                       stable=col("stable", bool), hip_label=[r["hip_label"] for r in rows],
                       period_s=col("period_s"), settings=settings)
+
+
+@dataclass(frozen=True)
+class PerturbationSeed:
+    """A task (cpg.tasks): the perturbation test of Fig. "5gaits and perturbations"(f) with one
+    seed, all its gaits in one batch (their draws share the seed's generator, so a row depends on
+    the seed and on the gaits of the task, both kept in the row)."""
+
+    seed: int
+    gaits: tuple[str, ...] = tuple(GAIT_NAMES)
+    end_s: float = 25.0
+    noise_interval_s: float = 0.01
+    dt_s: float = DEFAULT_DT_S
+    forks = False
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return tuple(f"perturb|{self.seed}|{g}" for g in self.gaits)
+
+    def run(self) -> list[dict]:
+        run = perturbation_test(self.gaits, self.seed, self.end_s, self.noise_interval_s, self.dt_s)
+        return [{"key": k, **run.settings, "gaits": list(self.gaits), **r.to_dict()}
+                for k, r in zip(self.keys, run.results)]
+
+
+def perturbation_tasks(seeds: Sequence[int], gaits: Sequence[str] = GAIT_NAMES, **settings) -> list[PerturbationSeed]:
+    gaits = tuple(check_gait(g) for g in gaits)
+    return [PerturbationSeed(int(s), gaits, **settings) for s in seeds]
+
+
+def perturbation_summary(rows: list[dict]) -> dict[str, dict]:
+    """Per gait: seeds run, the fraction that kept the rhythm, the largest and the median lag change."""
+    out: dict[str, dict] = {}
+    for gait in dict.fromkeys(r["gait"] for r in rows):
+        mine = [r for r in rows if r["gait"] == gait]
+        change = np.array([math.nan if r["lag_change"] is None else r["lag_change"] for r in mine])
+        finite = change[np.isfinite(change)]
+        out[gait] = {"seeds": len(mine), "kept": sum(bool(r["kept"]) for r in mine),
+                     "kept_fraction": sum(bool(r["kept"]) for r in mine) / len(mine),
+                     "lag_change_median": float(np.median(finite)) if finite.size else None,
+                     "lag_change_max": float(finite.max()) if finite.size else None,
+                     "after_labels": sorted({r["after"] for r in mine})}
+    return out

@@ -137,6 +137,10 @@ BAD = [
     (["classify", "bad.csv"], "bad.csv"),
     (["classify", "short.csv"], "short.csv"),
     (["symmetry", "--gait", "amble"], "amble"),
+    (["perturb", "--seeds=-3:2"], "each >= 0"),
+    (["perturb", "--seeds", "a,b"], "seeds 'a,b'"),
+    (["perturb", "--end", "10"], "end = 10.0 s: must be >= 18.0 s"),
+    (["perturb", "--noise-interval", "1e-5"], "noise interval = 1e-05 s: allowed range is [dt = 0.0001 s, inf)"),
     (["fly"], "fly"),
 ]
 

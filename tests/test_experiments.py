@@ -52,3 +52,31 @@ def test_gamma_sweep_in_chunks_equals_one_batch_bit_for_bit():
     for name in ("gammas", "lag_5_behind_1", "shift_5", "stable", "period_s"):
         assert np.array_equal(getattr(parts, name), getattr(whole, name), equal_nan=True), name
     assert parts.hip_label == whole.hip_label and parts.settings == whole.settings
+
+
+def test_perturbation_seeds_run_as_tasks_give_the_rows_of_the_test_and_survive_the_store(tmp_path, capsys):
+    """`cpg perturb`: one task a seed through the executor; rows equal perturbation_test's, the
+    store redraws the same summary, and the summary counts what the rows say."""
+    from cpg.cli import main
+    from cpg.experiments import perturbation_summary, perturbation_tasks
+    from cpg.store import read_store
+
+    tasks = perturbation_tasks([3, 4], ["bound", "pace"], end_s=18.0)
+    assert [t.keys for t in tasks] == [("perturb|3|bound", "perturb|3|pace"), ("perturb|4|bound", "perturb|4|pace")]
+    direct = perturbation_test(["bound", "pace"], seed=4, end_s=18.0)
+    rows = tasks[1].run()
+    assert [r["lags_after"] for r in rows] == [r.to_dict()["lags_after"] for r in direct.results]
+    store = tmp_path / "p.jsonl"
+    argv = ["perturb", "--seeds", "3,4", "--gaits", "bound", "pace", "--end", "18", "--workers", "2",
+            "--store", str(store)]
+    assert main(argv) == 0
+    ran = capsys.readouterr().out
+    _, by_key, _ = read_store(str(store))
+    stored = list(by_key.values())
+    assert sorted(by_key) == sorted(k for t in tasks for k in t.keys)
+    assert main(["perturb", "--from-store", str(store)]) == 0
+    assert capsys.readouterr().out == ran
+    summary = perturbation_summary([r for t in tasks for r in t.run()])
+    assert summary["bound"]["seeds"] == 2 and summary["bound"]["kept"] == sum(
+        r["kept"] for r in stored if r["gait"] == "bound")
+    assert f"{summary['pace']['kept']:>4}/2" in ran
