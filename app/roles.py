@@ -1,0 +1,151 @@
+"""Presenter and viewers: who may change the simulation from a page.
+
+With control for the presenter only, the server makes a control token and prints the
+presenter's URL, which carries it in the websocket address viser's page connects to
+(``?websocket=ws://HOST:PORT/control/TOKEN``: the page keeps that parameter in its address
+bar, so a reload stays a presenter). A page opened without it is a viewer: it sees everything
+live and moves its own camera, and every control it touches is refused on its page and put
+back. With control for all (the default on loopback), every page is a presenter.
+"""
+
+from __future__ import annotations
+
+import hmac
+import secrets
+import threading
+from dataclasses import dataclass
+from typing import Callable
+
+import viser
+
+CONTROL_PATH = "/control/"
+"""The websocket path of a presenter's page, followed by the token."""
+
+CONTROL_MODES = ("all", "presenter")
+"""Who changes the simulation: every page, or only the page opened with the presenter's URL."""
+
+VIEWER_NOTICE = ("Viewer", "This page follows the presenter: it sees everything live and moves its own "
+                 "camera, but only the presenter's page changes the simulation.")
+REFUSED = "Viewer page: only the presenter's page changes the simulation (its URL carries the control token)."
+
+
+def check_control_mode(mode: str) -> str:
+    if mode not in CONTROL_MODES:
+        raise ValueError(f"control = {mode!r}: allowed are {', '.join(CONTROL_MODES)}")
+    return mode
+
+
+@dataclass(frozen=True)
+class ControlToken:
+    """The token of the presenter's URL (``secrets.token_urlsafe``)."""
+
+    value: str
+
+    @staticmethod
+    def new() -> "ControlToken":
+        return ControlToken(secrets.token_urlsafe(16))
+
+    def websocket_path(self) -> str:
+        return CONTROL_PATH + self.value
+
+    def matches(self, path: str | None) -> bool:
+        """True for the websocket path of a presenter's page (compared in constant time)."""
+        if not path:
+            return False
+        return hmac.compare_digest(path.partition("?")[0].rstrip("/"), self.websocket_path())
+
+
+def presenter_url(page_url: str, token: ControlToken) -> str:
+    """The page URL with the websocket address that carries the token (viser's ``websocket`` parameter)."""
+    ws = page_url.replace("https://", "wss://").replace("http://", "ws://").rstrip("/")
+    return f"{page_url.rstrip('/')}/?websocket={ws}{token.websocket_path()}"
+
+
+def websocket_path(server: viser.ViserServer, client_id: int) -> str | None:
+    """The path a client's websocket was opened on. viser keeps the connection in its infra
+    server (``_live_connections``: no public accessor in viser 1.1); tests/test_app_roles.py
+    fails if that changes."""
+    connection = server._websock_server._live_connections.get(client_id)  # noqa: SLF001
+    return None if connection is None else connection.request.path
+
+
+class Roles:
+    """Which connected pages are presenters. ``mode == "all"``: every page."""
+
+    def __init__(self, server: viser.ViserServer, mode: str = "all", token: ControlToken | None = None):
+        self.mode = check_control_mode(mode)
+        self.token = token or ControlToken.new()
+        self._server = server
+        self._presenters: set[int] = set()
+        self._lock = threading.Lock()
+        server.on_client_connect(self._on_connect)
+        server.on_client_disconnect(self._on_disconnect)
+
+    def _on_connect(self, client: viser.ClientHandle) -> None:
+        presenter = self.mode == "all" or self.token.matches(websocket_path(self._server, client.client_id))
+        with self._lock:
+            if presenter:
+                self._presenters.add(client.client_id)
+        if not presenter:
+            client.add_notification(*VIEWER_NOTICE, with_close_button=False, color="blue")
+
+    def _on_disconnect(self, client: viser.ClientHandle) -> None:
+        with self._lock:
+            self._presenters.discard(client.client_id)
+
+    def may_control(self, client_id: int | None) -> bool:
+        """A change from the server itself (``client_id`` None) or from a presenter's page."""
+        if client_id is None or self.mode == "all":
+            return True
+        with self._lock:
+            return client_id in self._presenters
+
+    def counts(self) -> tuple[int, int]:
+        """(presenters, viewers) connected now."""
+        clients = set(self._server.get_clients())
+        with self._lock:
+            presenters = len(clients & self._presenters) if self.mode == "presenter" else len(clients)
+        return presenters, len(clients) - presenters
+
+
+class Gate:
+    """Registers a control's callback so that a viewer's change is refused: said on the viewer's
+    page and the control put back to the value in force (server-side changes pass)."""
+
+    def __init__(self, roles: Roles):
+        self.roles = roles
+
+    def _refuse(self, event) -> None:
+        if event.client is not None:
+            event.client.add_notification("Refused", REFUSED, auto_close_seconds=4.0, color="red")
+
+    def update(self, handle, callback: Callable) -> None:
+        """``handle.on_update(callback)``, for presenters only; a viewer's value is put back."""
+        in_force = {"value": handle.value}
+
+        def gated(event):
+            if not self.roles.may_control(event.client_id):
+                self._refuse(event)
+                handle.value = in_force["value"]  # a server-side change: passes the gate
+                return None
+            in_force["value"] = handle.value
+            return callback(event)
+
+        handle.on_update(gated)
+
+    def _presenters_only(self, callback: Callable) -> Callable:
+        def gated(event):
+            if not self.roles.may_control(event.client_id):
+                self._refuse(event)
+                return None
+            return callback(event)
+
+        return gated
+
+    def click(self, handle, callback: Callable) -> None:
+        """``handle.on_click(callback)`` (buttons, button groups), for presenters only."""
+        handle.on_click(self._presenters_only(callback))
+
+    def upload(self, handle, callback: Callable) -> None:
+        """``handle.on_upload(callback)``, for presenters only."""
+        handle.on_upload(self._presenters_only(callback))

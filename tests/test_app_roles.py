@@ -1,0 +1,93 @@
+"""app.roles: presenter and viewer pages, on a real viser server with real headless Chromium."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import pytest
+
+from conftest import require
+
+from app.roles import REFUSED, VIEWER_NOTICE, ControlToken, Gate, Roles, check_control_mode, presenter_url
+from app.screenshot import CHROMIUM, CHROMIUM_ARGS
+
+
+def _wait(predicate, timeout_s: float, what: str):
+    deadline = time.time() + timeout_s
+    while time.time() < deadline:
+        if predicate():
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
+
+
+def test_token_url_and_mode_checks():
+    token = ControlToken("abc_DEF-123")
+    assert presenter_url("http://127.0.0.1:8080", token) == \
+        "http://127.0.0.1:8080/?websocket=ws://127.0.0.1:8080/control/abc_DEF-123"
+    assert token.matches("/control/abc_DEF-123") and token.matches("/control/abc_DEF-123/")
+    for path in (None, "", "/", "/control/abc", "/control/abc_DEF-1234", "/x/control/abc_DEF-123"):
+        assert not token.matches(path), path
+    assert ControlToken.new() != ControlToken.new() and len(ControlToken.new().value) >= 16
+    with pytest.raises(ValueError, match="control = 'everyone': allowed are all, presenter"):
+        check_control_mode("everyone")
+
+
+@pytest.mark.browser
+def test_a_viewer_page_is_refused_and_a_presenter_page_is_not(server):
+    require(module="playwright")
+    require(executable=CHROMIUM)
+    from playwright.sync_api import sync_playwright
+
+    roles = Roles(server, mode="presenter")
+    gate = Gate(roles)
+    clicks, values = [], []
+    lock = threading.Lock()
+    button = server.gui.add_button("Pause")
+    slider = server.gui.add_slider("Speed", min=0.0, max=4.0, step=0.5, initial_value=1.0)
+    gate.click(button, lambda e: clicks.append(e.client_id))
+
+    def on_value(e):
+        with lock:
+            values.append((e.client_id, slider.value))
+
+    gate.update(slider, on_value)
+    base = f"http://127.0.0.1:{server.get_port()}"
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=list(CHROMIUM_ARGS), headless=True)
+        try:
+            viewer = browser.new_page()
+            viewer.goto(base)
+            viewer.get_by_text(VIEWER_NOTICE[1]).wait_for(timeout=60_000)
+            presenter = browser.new_page()
+            presenter.goto(presenter_url(base, roles.token))
+            presenter.get_by_role("button", name="Pause").wait_for(timeout=60_000)
+            _wait(lambda: roles.counts() == (1, 1), 30, "one presenter and one viewer")
+            assert presenter.get_by_text(VIEWER_NOTICE[1]).count() == 0
+
+            viewer.get_by_role("button", name="Pause").click(timeout=60_000)
+            viewer.get_by_text(REFUSED).wait_for(timeout=30_000)
+            presenter.get_by_role("button", name="Pause").click(timeout=60_000)
+            _wait(lambda: len(clicks) == 1, 30, "the presenter's click")
+            time.sleep(0.5)  # a refused click would have arrived before the presenter's
+            assert len(clicks) == 1
+
+            viewer.locator('[role="slider"]').first.focus(timeout=60_000)
+            viewer.keyboard.press("End")  # the viewer moves the slider to 4: refused, put back
+            viewer.get_by_text(REFUSED).first.wait_for(timeout=30_000)
+            _wait(lambda: slider.value == 1.0 and viewer.locator('[role="slider"][aria-valuenow="1"]').count() == 1,
+                  30, "the viewer's slider put back to 1")
+            presenter.locator('[role="slider"]').first.focus(timeout=60_000)
+            presenter.keyboard.press("End")
+            _wait(lambda: slider.value == 4.0, 30, "the presenter's value in force")
+            with lock:
+                from_pages = [(cid, v) for cid, v in values if cid is not None]
+                assert from_pages and all(roles.may_control(cid) and v == 4.0 for cid, v in from_pages), values
+
+            presenter.reload()  # the token stays in the address: still a presenter
+            presenter.get_by_role("button", name="Pause").wait_for(timeout=60_000)
+            _wait(lambda: roles.counts() == (1, 1), 30, "the reloaded presenter")
+            assert "websocket=" in presenter.url
+        finally:
+            browser.close()
