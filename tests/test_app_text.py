@@ -27,3 +27,24 @@ def test_markdown_and_html_in_user_text_stay_literal():
 @given(st.text(alphabet=st.characters(min_codepoint=32, max_codepoint=126), max_size=40))
 def test_any_printable_ascii_renders_as_itself(text):
     assert _rendered_text(literal(text)) == text.strip()
+
+
+def test_the_gait_help_explains_omega_and_k_as_the_library_defines_them():
+    """The page's explanation of omega and k (static/help/gait.md) names the legs each moves,
+    as cpg.d4's permutations do with cpg.constants.LEG_OF_PAIR (neurons 1-4)."""
+    import re
+
+    from app.assets import help_text
+    from cpg.constants import LEG_OF_PAIR
+    from cpg.d4 import D4
+
+    text = help_text("gait")
+    legs = re.search(r"\((LH(?: -> \w\w)+)\)", text.replace("\n", " ")).group(1).split(" -> ")
+    omega = D4["omega"]
+    assert legs[0] == legs[-1] and len(legs) == 5
+    for a, b in zip(legs, legs[1:]):
+        assert LEG_OF_PAIR[omega(LEG_OF_PAIR.index(a) + 1) - 1] == b
+    k = D4["k"]
+    for a, b in re.findall(r"(\w\w) with (\w\w)", text):
+        assert LEG_OF_PAIR[k(LEG_OF_PAIR.index(a) + 1) - 1] == b
+    assert "*omega* = (1324)" in text and "*k* = (13)(24)" in text and "Walk: H = Z4(omega), K = 1" in text
