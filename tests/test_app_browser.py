@@ -178,6 +178,12 @@ def test_dashboard_in_chromium(live, page, tmp_path):
     _wait(camera_near_robot, 30, f"the camera within 3 m of the reset robot (it was {far_m:.1f} m out)")
     time.sleep(1.5)  # past the settling time: late camera reports must not pull it away again
     assert camera_near_robot(), (client.camera.position, loop.robot_rows.last(0.0)[-1, 1:3])
+    # Nobody orbited: after the whole walk the orbit is still the start's (the page reports the
+    # new look-at with an older position while it catches up; that must not drift the camera).
+    from app.camera import CAMERA_OFFSET_M
+
+    follow = dashboard.view.scene.camera
+    np.testing.assert_allclose(follow.orbit_of(client.client_id), CAMERA_OFFSET_M, atol=1e-6)
 
 
 @pytest.mark.browser
