@@ -1,18 +1,24 @@
-"""Per-run figures of a Go1 simulation: bounded sample arrays and their summary.
+"""Per-run recordings of a Go1 simulation: bounded sample arrays and their summary, and the
+neuron trace.
 
-Sampled at a fixed period (default 10 ms). The arrays are what the dashboard plots;
-:meth:`MetricsRecorder.summary` gives the figures of Table 5 (mean and std of the
-forward speed after the network has settled) and the fall flag.
+Sampled at a fixed period (default 10 ms), from the base's pose and velocity
+(:meth:`MetricsRecorder.record_base`: forward speed, height above the ground, roll, pitch,
+yaw; a blown-up simulation is recorded and named). The arrays are what the dashboard plots;
+:meth:`MetricsRecorder.summary` gives the figures of Table 5 (mean and std of the forward
+speed after the network has settled) and the fall flag. :class:`NeuronTraceRecorder` keeps
+the last seconds of the neurons, one row per physics step.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from typing import Callable, NamedTuple
 
 import numpy as np
 
 from .constants import FALL_HEIGHT_M, FALL_TILT_RAD
+from .frames import roll_pitch_yaw_xyzw
 from .ring import RingBuffer
 
 FIELDS = (
@@ -97,6 +103,22 @@ class MetricsRecorder:
                            float(fallen)))
         return fallen
 
+    def record_base(self, t_s: float, position_m, velocity_m_per_s, quat_xyzw,
+                    ground_height_m: Callable[[float, float], float]) -> str | None:
+        """Append the sample of the base's pose and velocity (PyBullet, world frame): forward speed
+        along the heading, COM height above the ground below it, roll, pitch, yaw. A non-finite
+        or absurd reading is recorded with NaN speed and height and its message returned."""
+        pos, vel = position_m, velocity_m_per_s
+        roll, pitch, yaw = roll_pitch_yaw_xyzw(quat_xyzw)
+        forward_speed = vel[0] * math.cos(yaw) + vel[1] * math.sin(yaw)
+        values = (*pos, *vel, roll, pitch)
+        if not all(math.isfinite(v) for v in values) or max(abs(v) for v in vel) > 50.0 or abs(pos[2]) > 50.0:
+            self.record(t_s, float("nan"), float("nan"), roll, pitch, yaw, pos[0], pos[1])
+            return f"t = {t_s:.4f} s: simulation blew up (base position {pos}, velocity {vel})"
+        height = pos[2] - ground_height_m(pos[0], pos[1])  # above the terrain (issue 13)
+        self.record(t_s, forward_speed, height, roll, pitch, yaw, pos[0], pos[1])
+        return None
+
     def recent_forward_speed(self, span_s: float) -> float:
         """Mean forward speed (the base velocity along the heading, as the summary's) over the
         samples of the last span_s; NaN before there are two samples."""
@@ -165,3 +187,36 @@ class MetricsRecorder:
             fallen=self.fall_time_s is not None,
             fall_time_s=self.fall_time_s,
         )
+
+
+TRACE_COLUMNS = ("t_s",) + tuple(f"x{i}" for i in range(1, 9)) + ("F_x1",)
+"""The neuron trace: x1..x8 and F(x1) (exact, from the network's vector field) per physics step."""
+
+
+class NeuronTrace(NamedTuple):
+    t_s: np.ndarray
+    """(m,) one sample per physics step."""
+    x: np.ndarray
+    """(m, 8) x_1..x_8."""
+    f_x1: np.ndarray
+    """(m,) F(x1) (Appendix C, eq. Function_neuron1), dx1/dt from the vector field."""
+
+
+class NeuronTraceRecorder:
+    """The last ``length`` physics steps of the neurons (a :class:`robots.ring.RingBuffer`)."""
+
+    def __init__(self, length: int):
+        self._rows = RingBuffer(TRACE_COLUMNS, length)
+
+    def clear(self) -> None:
+        self._rows.clear()
+
+    def push(self, t_now_s: float, physics_dt_s: float, rec: np.ndarray) -> None:
+        """rec (m, 9): x1..x8 and F(x1) at the last m physics steps, the last one at t_now_s."""
+        m = rec.shape[0]
+        t = t_now_s - physics_dt_s * np.arange(m - 1, -1, -1)
+        self._rows.append(np.column_stack([t, rec]))
+
+    def trace(self) -> NeuronTrace:
+        rows = self._rows.snapshot()
+        return NeuronTrace(rows[:, 0], rows[:, 1:9], rows[:, 9])

@@ -14,10 +14,8 @@ simulation (:mod:`robots.snapshots`).
 
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 
@@ -38,15 +36,14 @@ from .constants import (
     ControllerGains,
 )
 from .control import START_RAMP_S, mapped_targets, rate_limited, stand_targets
-from .frames import roll_pitch_yaw_xyzw
-from .ring import RingBuffer
 from .mappings import (
     VELOCITY_RAD_PER_S,
     JointMapping,
     NonFiniteTargetError,
     make_mapping,
 )
-from .metrics import MetricsRecorder
+from . import snapshots
+from .metrics import TRACE_COLUMNS, MetricsRecorder, NeuronTrace, NeuronTraceRecorder  # noqa: F401 (their home: metrics)
 from .snapshots import RobotState, SimSnapshot
 from .steering import Steering, check_turn
 from .terrain import check_terrain
@@ -64,20 +61,6 @@ _SNAPSHOT_FIELDS = (
     "network", "_mapper", "mapping", "metrics", "standing", "_step_count", "_targets", "_x_now",
     "_trace", "error", "steering",
 )
-
-
-TRACE_COLUMNS = ("t_s",) + tuple(f"x{i}" for i in range(1, 9)) + ("F_x1",)
-"""The neuron trace: x1..x8 and F(x1) (exact, from the network's vector field) per physics step."""
-
-
-class NeuronTrace(NamedTuple):
-    t_s: np.ndarray
-    """(m,) one sample per physics step."""
-    x: np.ndarray
-    """(m, 8) x_1..x_8."""
-    f_x1: np.ndarray
-    """(m,) F(x1) (Appendix C, eq. Function_neuron1), dx1/dt from the vector field."""
-"""Columns of the neuron trace: time, then x_1..x_8."""
 
 
 @dataclass(frozen=True)
@@ -154,7 +137,7 @@ class Go1Simulation:
         self._sample_every = max(1, int(round(sample_period_s * self.physics_hz)))
         self._chunk_steps = max(1, int(round(CHUNK_S * self.physics_hz)))
         trace_len = max(2, int(round(trace_s * self.physics_hz)))
-        self._trace = RingBuffer(TRACE_COLUMNS, trace_len)
+        self._trace = NeuronTraceRecorder(trace_len)
         self.error: str | None = None
         self.steering: Steering | None = None
         """Side ratios scaling the legs' excursion (robots.steering); None: off, targets as mapped."""
@@ -255,74 +238,45 @@ class Go1Simulation:
                 self.error = error
                 raise NonFiniteTargetError(error)
             self._x_now = np.array(x_rec[-1], float)
-            self._push_trace(rec)
+            self._trace.push(self.t_s, self.physics_dt_s, rec)
             done += chunk
 
     def _step_physics(self, targets: np.ndarray) -> None:
-        """One physics step per row of targets (k, 8): torque PD on the driven joints (one
-        getJointStates and one setJointMotorControlArray call per step), metrics every
-        ``sample_period_s``."""
+        """One physics step per row of targets (k, 8): the torque PD on the driven joints
+        (robots.world.Go1World.pd_step), metrics every ``sample_period_s``."""
         if targets.shape[0] == 0:
             return
-        c, robot, driven = self._client, self._robot, self.world.driven
-        get_states, set_motors, step = p.getJointStates, p.setJointMotorControlArray, p.stepSimulation
-        torque_control = p.TORQUE_CONTROL
-        kp, kd, effort = float(self.gains.kp_nm_per_rad), float(self.gains.kd_nm_s_per_rad), self.world.effort_nm
+        pd_step, step = self.world.pd_step, self.world.step
+        kp, kd = float(self.gains.kp_nm_per_rad), float(self.gains.kd_nm_s_per_rad)
         every = self._sample_every
         for k, row in enumerate(targets.tolist()):
-            tau = []
-            for s, target, e in zip(get_states(robot, driven, physicsClientId=c), row, effort):
-                v = kp * (target - s[0]) - kd * s[1]  # tau = kp (q* - q) - kd dq/dt, clipped to the effort
-                tau.append(e if v > e else (-e if v < -e else v))
-            set_motors(robot, driven, torque_control, forces=tau, physicsClientId=c)
+            tau = pd_step(row, kp, kd)
             if self.torque_log is not None:
                 self.torque_log.append(tau)
-            step(physicsClientId=c)
+            step()
             self._step_count += 1
             if self._step_count % every == 0:
                 self._targets = targets[k].copy()
                 self._sample()
         self._targets = targets[-1].copy()
 
-    def _push_trace(self, rec: np.ndarray) -> None:
-        """rec (m, 9): x1..x8 and F(x1) at the last m physics steps."""
-        m = rec.shape[0]
-        t = self.t_s - self.physics_dt_s * np.arange(m - 1, -1, -1)
-        self._trace.append(np.column_stack([t, rec]))
-
     def neuron_trace(self) -> NeuronTrace:
         """The last ``trace_s`` seconds of the neurons, one sample per physics step."""
-        rows = self._trace.snapshot()
-        return NeuronTrace(rows[:, 0], rows[:, 1:9], rows[:, 9])
+        return self._trace.trace()
 
     def _sample(self) -> None:
         pos, quat = self.world.base_pose()
-        vel = self.world.base_velocity()
-        roll, pitch, yaw = roll_pitch_yaw_xyzw(quat)
-        forward_speed = vel[0] * math.cos(yaw) + vel[1] * math.sin(yaw)
-        values = (*pos, *vel, roll, pitch)
-        if not all(math.isfinite(v) for v in values) or max(abs(v) for v in vel) > 50.0 or abs(pos[2]) > 50.0:
-            self.metrics.record(self.t_s, float("nan"), float("nan"), roll, pitch, yaw, pos[0], pos[1])
-            self.error = f"t = {self.t_s:.4f} s: simulation blew up (base position {pos}, velocity {vel})"
-            raise SimulationBlowUpError(self.error)
-        height = pos[2] - self.world.ground_height_m(pos[0], pos[1])  # above the terrain (issue 13)
-        self.metrics.record(self.t_s, forward_speed, height, roll, pitch, yaw, pos[0], pos[1])
+        error = self.metrics.record_base(self.t_s, pos, self.world.base_velocity(), quat, self.world.ground_height_m)
+        if error is not None:
+            self.error = error
+            raise SimulationBlowUpError(error)
 
     # ------------------------------------------------------------------ state
     def fallen(self) -> bool:
         return self.metrics.fall_time_s is not None
 
     def state(self) -> RobotState:
-        pos, quat = self.world.base_pose()
-        return RobotState(
-            t_s=self.t_s,
-            base_position_m=np.array(pos),
-            base_quat_xyzw=np.array(quat),
-            joint_angles_rad=self.world.joint_angles(),
-            foot_positions_m=self.world.foot_positions(),
-            foot_contacts=self.world.foot_contacts(),
-            neuron_x=np.asarray(self.network.x, float).copy(),
-        )
+        return self.world.robot_state(self.t_s, self.network.x)
 
     @property
     def joint_targets_rad(self) -> dict[str, float]:
@@ -331,22 +285,15 @@ class Go1Simulation:
 
     def snapshot(self) -> SimSnapshot:
         """Save the whole simulation now; :meth:`restore` goes back to it (as often as wanted)."""
-        state_id = p.saveState(physicsClientId=self._client)
-        fields = {name: copy.deepcopy(getattr(self, name)) for name in _SNAPSHOT_FIELDS}
-        return SimSnapshot(self.t_s, state_id, self._client, fields)
+        return snapshots.save(self._client, self.t_s, self, _SNAPSHOT_FIELDS)
 
     def restore(self, snap: SimSnapshot) -> None:
         """Back to a snapshot of this simulation: the run goes on bit-identically to the original."""
-        if snap.client_id != self._client:
-            raise ValueError("snapshot belongs to another simulation (PyBullet client)")
-        p.restoreState(stateId=snap.bullet_state_id, physicsClientId=self._client)
-        for name, value in snap.fields.items():
-            setattr(self, name, copy.deepcopy(value))
+        snapshots.restore(self._client, snap, self)
 
     def drop(self, snap: SimSnapshot) -> None:
         """Free PyBullet's memory of a snapshot."""
-        if snap.client_id == self._client:
-            p.removeState(snap.bullet_state_id, physicsClientId=self._client)
+        snapshots.drop(self._client, snap)
 
     def reset(self, gait: str | None = None) -> None:
         """Back to t = 0, standing pose, network at its initial state (optionally a new gait)."""

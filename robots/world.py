@@ -4,8 +4,9 @@ from its URDF, its motors and what it reads.
 :class:`Go1World` builds the world in a PyBullet client it is given (the simulation owns
 the client and steps it): gravity, the time step, deterministic contact pairs, the ground,
 the Go1 with its joint indices, torque control on the eight driven joints and hip abduction
-locked at 0 (paper section "Physical simulation"). It places the robot standing and reads
-it: base pose and velocity, joint angles, feet (positions, contacts).
+locked at 0 (paper section "Physical simulation"). It places the robot standing, steps the
+torque PD on the driven joints (:meth:`Go1World.pd_step`) and reads it: base pose and velocity,
+joint angles, feet (positions, contacts), all of it as a :class:`robots.snapshots.RobotState`.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from .constants import (
     LEGS,
     ControllerGains,
 )
+from .snapshots import RobotState
 
 
 class Go1World:
@@ -103,6 +105,20 @@ class Go1World:
         height = -float(np.min(feet[:, 2])) + FOOT_RADIUS_M + 0.002
         p.resetBasePositionAndOrientation(self.robot, [0, 0, height], [0, 0, 0, 1], physicsClientId=c)
 
+    def pd_step(self, targets_rad: list[float], kp_nm_per_rad: float, kd_nm_s_per_rad: float) -> list[float]:
+        """One physics step with the torque PD tracking targets_rad (8, DRIVEN_JOINTS order): one
+        getJointStates and one setJointMotorControlArray call. Returns the eight torques (N m)."""
+        c, robot, driven = self.client, self.robot, self.driven
+        tau = []
+        for s, target, e in zip(p.getJointStates(robot, driven, physicsClientId=c), targets_rad, self.effort_nm):
+            v = kp_nm_per_rad * (target - s[0]) - kd_nm_s_per_rad * s[1]  # tau = kp (q* - q) - kd dq/dt, clipped to the effort
+            tau.append(e if v > e else (-e if v < -e else v))
+        p.setJointMotorControlArray(robot, driven, p.TORQUE_CONTROL, forces=tau, physicsClientId=c)
+        return tau
+
+    def step(self) -> None:
+        p.stepSimulation(physicsClientId=self.client)
+
     def ground_height_m(self, x_m: float, y_m: float) -> float:
         """Height of the ground (the terrain as built) at (x, y); 0.0 on flat ground."""
         if not self.terrain_bodies:
@@ -142,3 +158,16 @@ class Go1World:
                 for body in [self.ground, *self.terrain_bodies])
             for link in self.calf_links
         ])
+
+    def robot_state(self, t_s: float, neuron_x: np.ndarray) -> RobotState:
+        """A reading of the robot now, with the network's state neuron_x (8,) (copied)."""
+        pos, quat = self.base_pose()
+        return RobotState(
+            t_s=t_s,
+            base_position_m=np.array(pos),
+            base_quat_xyzw=np.array(quat),
+            joint_angles_rad=self.joint_angles(),
+            foot_positions_m=self.foot_positions(),
+            foot_contacts=self.foot_contacts(),
+            neuron_x=np.asarray(neuron_x, float).copy(),
+        )
