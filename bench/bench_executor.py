@@ -58,7 +58,7 @@ def main() -> None:
 
     from cpg.outcome_maps import map_plan, map_tasks
     from cpg.transitions import TransitionRun
-    from robots.batch import TrialChecks, command_times, table_tasks
+    from robots.trials import TrialChecks, command_times, table_tasks
 
     net_pairs = [("walk", "pace"), ("bound", "trot"), ("trot", "walk"), ("pronk", "bound")]
     run = TransitionRun(late_after_s=10.0)

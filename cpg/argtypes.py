@@ -1,7 +1,8 @@
 """Argument types for the three command lines (``python -m cpg``, ``python -m robots``,
 ``cpg-dashboard``): each names the value and the allowed range in one line.
 
-Not numerics: argparse helpers only. A transition pair is spelled FROM:TO everywhere
+Not numerics: argparse helpers only, and the flags the command lines share (``--dt``,
+``--pulse-curve``, the early and late checks ``--after``/``--late``). A transition pair is spelled FROM:TO everywhere
 (``bound:trot``; FROM->TO is read as well, but needs quoting in a shell).
 """
 
@@ -10,8 +11,8 @@ from __future__ import annotations
 import argparse
 import math
 
-from .constants import GAIT_NAMES, MAX_DT_S
-from .strategies import TRANSITION_PAIRS
+from .constants import DEFAULT_DT_S, GAIT_NAMES, MAX_DT_S
+from .strategies import DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PULSE_CURVES, TRANSITION_PAIRS
 
 
 class InputError(ValueError):
@@ -36,18 +37,21 @@ def number(text: str) -> float:
     return value
 
 
+def _holds(value, ok: bool, text: str, rule: str):
+    """value if ok, else the one-line error "TEXT: must be RULE"."""
+    if not ok:
+        raise argparse.ArgumentTypeError(f"{text}: must be {rule}")
+    return value
+
+
 def positive(text: str) -> float:
     value = number(text)
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"{text}: must be > 0")
-    return value
+    return _holds(value, value > 0, text, "> 0")
 
 
 def non_negative(text: str) -> float:
     value = number(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"{text}: must be >= 0")
-    return value
+    return _holds(value, value >= 0, text, ">= 0")
 
 
 def _integer(text: str) -> int:
@@ -60,9 +64,7 @@ def _integer(text: str) -> int:
 def count(text: str) -> int:
     """A whole number >= 1."""
     value = _integer(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text}: must be >= 1")
-    return value
+    return _holds(value, value >= 1, text, ">= 1")
 
 
 def dt(text: str) -> float:
@@ -101,3 +103,24 @@ def pair(text: str) -> tuple[str, str]:
 def pair_list(text: str) -> list[tuple[str, str]]:
     """argparse type of a comma list of pairs, ``bound:trot,walk:pace``."""
     return [pair(item) for item in text.split(",") if item.strip()]
+
+
+# ---------------------------------------------------------------------------
+# Flags the command lines share
+
+
+def add_dt(p) -> None:
+    p.add_argument("--dt", type=dt, default=DEFAULT_DT_S, help=f"RK4 step in s, (0, {MAX_DT_S:g}] (default {DEFAULT_DT_S:g})")
+
+
+def add_pulse_curve(p, default: str | None = None, what: str = "shape of the Power Pair edges") -> None:
+    """--pulse-curve, one of cpg.strategies.PULSE_CURVES (``default`` None: each plan's own)."""
+    p.add_argument("--pulse-curve", choices=tuple(PULSE_CURVES), default=default,
+                   help=f"{what} (default {DEFAULT_PULSE_CURVE}: the authors' code; paper_text: Appendix C's text)")
+
+
+def add_checks(p, value=positive, early: str = "early outcome this long after the target takes effect",
+               late: str = "late outcome") -> None:
+    """--after and --late: the early and late checks after the target takes effect, s (type ``value``)."""
+    p.add_argument("--after", type=value, default=EARLY_CHECK_S, help=f"{early}, s (default {EARLY_CHECK_S:g})")
+    p.add_argument("--late", type=value, default=LATE_CHECK_S, help=f"{late}, s (> --after; default {LATE_CHECK_S:g})")

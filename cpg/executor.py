@@ -32,7 +32,7 @@ import sys
 import threading
 from typing import Sequence
 
-from .store import StoreError, TrialStore, json_ready, read_store, stored_params
+from .store import StoreError, TrialStore, json_ready
 
 SCHEDULER_ENV = "DASK_SCHEDULER_ADDRESS"
 LOCAL_CLUSTER = "local-cluster"
@@ -305,80 +305,3 @@ class BatchRunner:
 
 def _without_code(row: dict) -> dict:
     return {k: v for k, v in row.items() if k != "code"}
-
-
-# ---------------------------------------------------------------------------
-# Command-line wiring, shared by python -m cpg and python -m robots
-
-
-def add_execution_args(p, workers_default: int = 2) -> None:
-    """--workers, --scheduler, --store, --resume, --from-store on an argparse (sub)parser."""
-    import argparse
-
-    def workers(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            value = 0
-        if value < 1 or str(value) != text.strip():
-            raise argparse.ArgumentTypeError(f"workers {text}: must be a whole number >= 1")
-        return value
-
-    p.add_argument("--workers", type=workers, default=workers_default,
-                   help=f"local processes, or local-cluster workers (default {workers_default})")
-    p.add_argument("--scheduler", default=None,
-                   help=f"where tasks run: tcp://HOST:PORT of a dask scheduler, or {LOCAL_CLUSTER} "
-                        f"(default: ${SCHEDULER_ENV} if set, else local processes)")
-    p.add_argument("--store", default=None, help="append every finished trial to this JSON-lines store")
-    p.add_argument("--resume", action="store_true", help="with --store: continue that store, run only what it lacks")
-    p.add_argument("--from-store", default=None, metavar="FILE",
-                   help="redraw from this store with its parameters, running nothing")
-
-
-def load_stored_args(args, names: Sequence[str]) -> dict:
-    """--from-store: the store's parameters (StoreError if not a store)."""
-    params = stored_params(args.from_store)
-    missing = [n for n in names if n not in params]
-    if missing:
-        raise StoreError(f"store {args.from_store!r}: made by another command (no parameter {missing[0]})")
-    return params
-
-
-class open_batch:
-    """Context manager giving the :class:`BatchRunner` the command-line args ask for; ``params``
-    are the batch's parameters (the store's header). Checks the flags (ValueError, one line)."""
-
-    def __init__(self, args, params: dict, desc: str):
-        self.args, self.params, self.desc = args, params, desc
-        self.executor = self.store = self.runner = None
-
-    def __enter__(self) -> BatchRunner:
-        a = self.args
-        if a.resume and not a.store:
-            raise ValueError("--resume: needs --store FILE (the store to continue)")
-        if a.from_store and (a.store or a.resume):
-            raise ValueError("--from-store: runs nothing, so --store and --resume are not allowed with it")
-        if a.from_store:
-            _, rows, _ = read_store(a.from_store)
-            self.runner = BatchRunner(None, stored=rows, desc=self.desc, path=a.from_store)
-            return self.runner
-        self.executor = Executor(a.workers, a.scheduler).__enter__()  # an unreachable scheduler: before any file
-        if a.store:
-            try:
-                self.store = TrialStore(a.store, self.params, resume=a.resume)
-            except BaseException:
-                self.executor.__exit__(None, None, None)
-                raise
-            if self.store.stored_code not in (None, self.store.code):
-                print(f"note: store {a.store} was begun by code {self.store.stored_code}, this is {self.store.code}",
-                      file=sys.stderr)
-        self.runner = BatchRunner(self.executor, self.store, desc=self.desc, path=a.store)
-        return self.runner
-
-    def __exit__(self, *exc) -> None:
-        if self.runner is not None:
-            self.runner.close()
-        if self.executor is not None:
-            self.executor.__exit__(*exc)
-        if self.store is not None:
-            self.store.close()

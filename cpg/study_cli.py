@@ -6,25 +6,23 @@ from __future__ import annotations
 import json
 import sys
 
+from .batch_args import BatchArgs, add_grid_arg, end_batch_parser, grid_of, need_pairs, open_batch
 from .constants import DEFAULT_DT_S
-
 from .strategies import COMMAND_START_S, DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PULSE_CURVES
 from .studies import NETWORK_AXES
 
 STUDY_CHUNK = 100
 """Command times per task (as cpg table)."""
-STUDY_ARGS = ("pairs", "grid", "trials", "settle", "after", "late", "dt", "pulse_curve")
+STUDY_ARGS = BatchArgs("cpg study", ("pairs", "grid", "trials", "settle", "after", "late", "dt", "pulse_curve"),
+                       fixed=(("chunk", STUDY_CHUNK),))
 
 
 def add_study_parser(sub) -> None:
     from .argtypes import count, dt, non_negative, pair, positive
-    from .executor import add_execution_args
 
     p = sub.add_parser("study", help="outcome maps over a grid of couplings, pulse, strategy, window x command times")
     p.add_argument("--pairs", type=pair, nargs="+", metavar="FROM:TO", help="transitions (e.g. bound:trot)")
-    p.add_argument("--grid", action="append", default=[], metavar="NAME=LO:HI:N",
-                   help=f"an axis, NAME=LO:HI:N or NAME=V1,V2,... (window: LO-HI,...); NAME one of "
-                        f"{', '.join(NETWORK_AXES)}; repeat for more axes")
+    add_grid_arg(p, NETWORK_AXES)
     p.add_argument("--trials", type=count, default=200, help="command times per pair and grid point (default 200)")
     p.add_argument("--settle", type=non_negative, default=COMMAND_START_S,
                    help=f"source gait settling time before the first command, s (default {COMMAND_START_S:g})")
@@ -33,39 +31,22 @@ def add_study_parser(sub) -> None:
     p.add_argument("--dt", type=dt, default=DEFAULT_DT_S, help=f"RK4 step, s (default {DEFAULT_DT_S:g})")
     p.add_argument("--pulse-curve", choices=tuple(PULSE_CURVES), default=None,
                    help=f"Power Pair edges where the grid sets none (default {DEFAULT_PULSE_CURVE})")
-    p.add_argument("--json", help="JSON file: every grid point's rates, outcome map and F(x1) intervals")
-    add_execution_args(p)
-    p.set_defaults(func=cmd_study)
-
-
-def study_params(args) -> dict:
-    return {"command": "cpg study", "pairs": [list(p) for p in args.pairs], "grid": list(args.grid),
-            "trials": args.trials, "settle": args.settle, "after": args.after, "late": args.late, "dt": args.dt,
-            "pulse_curve": args.pulse_curve, "chunk": STUDY_CHUNK}
+    end_batch_parser(p, cmd_study, "JSON file: every grid point's rates, outcome map and F(x1) intervals")
 
 
 def cmd_study(args) -> int:
-    from .executor import load_stored_args, open_batch
     from .outcome_maps import map_from_rows, map_tasks
     from .outcomes import verdict_counts
     from .plans import command_grid, command_span_s
-    from .store import StoreError
-    from .studies import grid_points, parse_axis, point_couplings, point_label, point_plan, rate_summary
+    from .studies import point_couplings, point_label, point_plan, rate_summary
     from .transitions import TransitionRun
     from .windows import best_window
 
-    if args.from_store:
-        params = load_stored_args(args, STUDY_ARGS)
-        if params.get("command") != "cpg study":
-            raise StoreError(f"store {args.from_store!r}: made by {params.get('command')!r}, not cpg study")
-        for name in STUDY_ARGS:
-            setattr(args, name, params[name])
-        args.pairs = [tuple(p) for p in args.pairs]
-    if not args.pairs:
-        raise ValueError("--pairs: give at least one FROM:TO (e.g. bound:trot)")
+    STUDY_ARGS.load(args)
+    need_pairs(args)
     if not args.late > args.after:
         raise ValueError(f"--late {args.late} s: must be > --after {args.after} s")
-    points = grid_points([parse_axis(g) for g in args.grid])
+    points = grid_of(args)
     setups, tasks = [], []  # every plan and run checked before anything runs
     for pair in args.pairs:
         times = command_grid(args.trials, args.settle, command_span_s(pair[0]))
@@ -76,7 +57,7 @@ def cmd_study(args) -> int:
             part = map_tasks(plan, times, run, args.settle, STUDY_CHUNK, label=point_label(point))
             setups.append((pair, point, plan, run, len(tasks), len(tasks) + len(part)))
             tasks += part
-    with open_batch(args, study_params(args), "study") as runner:
+    with open_batch(args, STUDY_ARGS.params(args), "study") as runner:
         rows = runner(tasks)
     print(f"study: {len(points)} grid point(s) x {len(args.pairs)} pair(s) x {args.trials} command times; "
           f"checks {args.after:g} s (early) and {args.late:g} s (late) after the target takes effect")
@@ -98,7 +79,7 @@ def cmd_study(args) -> int:
                     "intervals": [iv.to_dict() for iv in ivs], "map": m.to_dict(trials=True)})
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"params": study_params(args), "command": "python -m cpg " + " ".join(sys.argv[1:]),
+            json.dump({"params": STUDY_ARGS.params(args), "command": "python -m cpg " + " ".join(sys.argv[1:]),
                        "points": out}, fh, indent=1, default=lambda v: None)
             fh.write("\n")
         print(f"wrote {args.json}")

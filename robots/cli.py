@@ -6,14 +6,14 @@ import argparse
 import json
 import sys
 
+from cpg import argtypes
 from cpg.argtypes import OneLineParser, number, pair_list
-from cpg.executor import add_execution_args
-from cpg.strategies import DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PULSE_CURVES
+from cpg.batch_args import add_execution_args, add_grid_arg
+from cpg.strategies import DEFAULT_PULSE_CURVE
 
+from .batch import STUDY_AXES, cmd_speeds, cmd_study, cmd_table
 from .constants import GAITS_AND_STAND, MAPPING_NAMES
-
-CHUNK_TRIALS = 20
-"""Default trials per table task (robots.batch.CHUNK_TRIALS; not imported, so --help stays light)."""
+from .trials import CHUNK_TRIALS
 
 
 def _bad(message: str) -> "SystemExit":
@@ -22,16 +22,11 @@ def _bad(message: str) -> "SystemExit":
 
 
 def add_pulse_curve(p) -> None:
-    p.add_argument("--pulse-curve", choices=tuple(PULSE_CURVES), default=DEFAULT_PULSE_CURVE,
-                   help=f"edges of the Power Pair pulse (default {DEFAULT_PULSE_CURVE}: the authors' code; "
-                        "paper_text: Appendix C's text)")
+    argtypes.add_pulse_curve(p, DEFAULT_PULSE_CURVE, "edges of the Power Pair pulse")
 
 
 def add_checks(p) -> None:
-    p.add_argument("--after", type=number, default=EARLY_CHECK_S,
-                   help=f"early check: the network's gait this long after the switch, s (default {EARLY_CHECK_S:g})")
-    p.add_argument("--late", type=number, default=LATE_CHECK_S,
-                   help=f"late check, s (> --after; default {LATE_CHECK_S:g})")
+    argtypes.add_checks(p, number, "early check: the network's gait this long after the switch", "late check")
 
 
 def add_guidance(p) -> None:
@@ -95,9 +90,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     st = sub.add_parser("study", help="Table 6's trials over a grid (mapping, pulse edges, strategy, window, pulse)")
     st.add_argument("--pairs", type=pair_list, default=None, help="comma list like bound:trot,walk:pace")
-    st.add_argument("--grid", action="append", default=[], metavar="NAME=LO:HI:N",
-                    help="an axis, NAME=LO:HI:N or NAME=V1,V2,... (window: LO-HI,...); NAME one of mapping, "
-                         "pulse_curve, strategy, window, R_P, T_P, eta_R, eta_F; repeat for more axes")
+    add_grid_arg(st, STUDY_AXES)
     st.add_argument("--trials", type=int, default=20, help="command times per pair and grid point over 10-11 s")
     st.add_argument("--mapping", default="fitted", help=f"one of {', '.join(MAPPING_NAMES)} where the grid sets none")
     add_checks(st)
@@ -195,15 +188,9 @@ def main(argv=None) -> int:
     if args.command == "run":
         return cmd_run(args)
     if args.command == "table":
-        from .batch import cmd_table
-
         return cmd_table(args, _bad)
     if args.command == "study":
-        from .batch import cmd_study
-
         return cmd_study(args, _bad)
     if args.command == "speeds":
-        from .batch import cmd_speeds
-
         return cmd_speeds(args, _bad)
     return 2

@@ -65,6 +65,11 @@ class RunSummary:
         return asdict(self)
 
 
+def _field(name: str) -> property:
+    """A read-only attribute: the samples of field ``name`` in time order (a copy)."""
+    return property(lambda self: self.array(name), doc=f"Samples of {name} in time order (a copy).")
+
+
 class MetricsRecorder:
     """The run's samples in a :class:`robots.ring.RingBuffer` of at most ``capacity`` rows
     (oldest dropped first), with the fall latch and the unwrapped yaw."""
@@ -130,29 +135,12 @@ class MetricsRecorder:
         return self._rows.column(name)
 
     # Short names the dashboard plots.
-    @property
-    def t(self) -> np.ndarray:
-        return self.array("t_s")
-
-    @property
-    def forward_speed(self) -> np.ndarray:
-        return self.array("forward_speed_m_per_s")
-
-    @property
-    def com_height(self) -> np.ndarray:
-        return self.array("com_height_m")
-
-    @property
-    def roll(self) -> np.ndarray:
-        return self.array("roll_rad")
-
-    @property
-    def pitch(self) -> np.ndarray:
-        return self.array("pitch_rad")
-
-    @property
-    def yaw(self) -> np.ndarray:
-        return self.array("yaw_rad")
+    t = _field("t_s")
+    forward_speed = _field("forward_speed_m_per_s")
+    com_height = _field("com_height_m")
+    roll = _field("roll_rad")
+    pitch = _field("pitch_rad")
+    yaw = _field("yaw_rad")
 
     @property
     def fall(self) -> np.ndarray:

@@ -234,7 +234,8 @@ def test_cli_run_prints_and_writes_json(tmp_path):
 
 
 def test_table_command_times_and_layout():
-    from robots.batch import command_times, format_table6, parse_pairs, success_table
+    from robots.batch import format_table6, parse_pairs, success_table
+    from robots.trials import command_times
 
     times = command_times(50)
     assert times[0] == 10.0 and times[-1] < 11.0 and np.allclose(np.diff(times), 0.02)
