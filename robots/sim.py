@@ -5,11 +5,12 @@ every call, so several simulations can live in one process) and one network. The
 network integrates at its own dt (1e-4 s) in chunks of up to 50 ms and is read at every
 physics step (1 ms by default); the mapping turns each chunk's neuron signals into joint
 targets at once (:mod:`robots.control`), and a torque PD loop
-(:class:`robots.constants.ControllerGains`) tracks them, one getJointStates and one
-setJointMotorControlArray call per physics step. The world -- ground, robot, motors, hip
-abduction locked at 0 by PyBullet's POSITION_CONTROL motor -- is :class:`robots.world.Go1World`.
-:meth:`Go1Simulation.snapshot` and :meth:`Go1Simulation.restore` save and restore the whole
-simulation (:mod:`robots.snapshots`).
+(:class:`robots.constants.ControllerGains`, :meth:`robots.world.Go1World.pd_step`) tracks
+them, one getJointStates and one setJointMotorControlArray call per physics step. The world
+-- ground, robot, motors, hip abduction locked at 0 by PyBullet's POSITION_CONTROL motor, and
+what it reads -- is :class:`robots.world.Go1World`; the samples and the neuron trace are
+recorded by :mod:`robots.metrics`. :meth:`Go1Simulation.snapshot` and
+:meth:`Go1Simulation.restore` save and restore the whole simulation (:mod:`robots.snapshots`).
 """
 
 from __future__ import annotations
