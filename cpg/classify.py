@@ -251,15 +251,17 @@ def classify(t_s: np.ndarray, x: np.ndarray, settings: ClassifierSettings = CLAS
     return _classify(t, xs, settings)[0]
 
 
-def _classify(t, xs, settings: ClassifierSettings) -> list[GaitReading]:
-    n_cycles, tolerance, stability = int(settings.n_cycles), float(settings.tolerance), float(settings.stability)
-    min_swing, hysteresis = float(settings.min_swing), float(settings.hysteresis)
-    m, n, _ = xs.shape
+def _window_crossings(t, xs, settings: ClassifierSettings):
+    """Steps 1-3 for xs (m, n, c), column 0 being neuron 1: per trial, whether it has a
+    window (enough cycles and swing in every column) and the upward crossing times of each
+    column inside it (a list of c arrays)."""
+    n_cycles, min_swing, hysteresis = int(settings.n_cycles), float(settings.min_swing), float(settings.hysteresis)
+    m, n, c = xs.shape
     # Pass 1: mid-level of neuron 1 over the second half of the trace (a start-up
     # transient, such as Table "initial state"'s x = 1, would lift a whole-trace level
     # above the later cycles), to locate the analysed window.
     late = xs[m // 2 :]
-    hi, lo = late.max(axis=0), late.min(axis=0)  # (n, 4)
+    hi, lo = late.max(axis=0), late.min(axis=0)  # (n, c)
     level = 0.5 * (hi + lo)
     rearm = level - hysteresis * (hi - lo)
     tr, _, tc = _upward_crossings(t, xs[:, :, :1], level[:, :1], np.zeros(n, dtype=int), rearm[:, :1])
@@ -277,16 +279,35 @@ def _classify(t, xs, settings: ClassifierSettings) -> list[GaitReading]:
     level = 0.5 * (hi + lo)
     swing_ok = np.all((hi - lo) >= min_swing, axis=1) & has_enough
     tr, nr, tc = _upward_crossings(t, xs, level, start, level - hysteresis * (hi - lo))
-    key = tr * 4 + nr
-    bounds = np.searchsorted(key, np.arange(4 * n + 1))
+    key = tr * c + nr
+    bounds = np.searchsorted(key, np.arange(c * n + 1))
+    crossings = [[tc[bounds[c * trial + i]: bounds[c * trial + i + 1]] for i in range(c)] for trial in range(n)]
+    return swing_ok, crossings, level
+
+
+def _classify(t, xs, settings: ClassifierSettings) -> list[GaitReading]:
+    n_cycles, tolerance, stability = int(settings.n_cycles), float(settings.tolerance), float(settings.stability)
+    swing_ok, crossings, _ = _window_crossings(t, xs, settings)
     out = []
-    for trial in range(n):
+    for trial in range(xs.shape[1]):
         if not swing_ok[trial]:
             out.append(_no_rhythm())
             continue
-        c = [tc[bounds[4 * trial + i]: bounds[4 * trial + i + 1]] for i in range(4)]
-        out.append(_read_trial(t, xs[:, trial, :], c, n_cycles, tolerance, stability))
+        out.append(_read_trial(t, xs[:, trial, :], crossings[trial], n_cycles, tolerance, stability))
     return out
+
+
+def _lag_behind(c1: np.ndarray, periods: np.ndarray, ci: np.ndarray):
+    """Step 4 for one neuron: the crossings ``ci`` inside neuron 1's cycles ``c1`` (with their
+    ``periods``) as phases of neuron 1 (cycle index plus fraction), and their circular mean
+    (the lag, cycles in [0, 1)); None when no crossing falls inside."""
+    ci = ci[(ci >= c1[0]) & (ci < c1[-1])]
+    if ci.size == 0:
+        return None
+    j = np.searchsorted(c1, ci, side="right") - 1  # preceding crossing of neuron 1
+    phase = j + (ci - c1[j]) / periods[j]
+    lag = float(circular_mean(phase))
+    return (0.0 if abs(lag - 1.0) < 1e-12 else lag), phase
 
 
 def _read_trial(t, x, crossings, n_cycles, tolerance, stability) -> GaitReading:
@@ -311,23 +332,19 @@ def _read_trial(t, x, crossings, n_cycles, tolerance, stability) -> GaitReading:
     lags = np.empty(3)
     lag_var = 0.0
     for i in range(1, 4):
-        ci = crossings[i]
-        ci = ci[(ci >= c1[0]) & (ci < c1[-1])]
-        if ci.size == 0:  # neuron i never crosses upward inside the window
+        behind = _lag_behind(c1, periods, crossings[i])
+        if behind is None:  # neuron i never crosses upward inside the window
             return _no_rhythm(n_cyc, period_s, period_var, amp_var)
-        j = np.searchsorted(c1, ci, side="right") - 1  # preceding crossing of neuron 1
-        phase = j + (ci - c1[j]) / periods[j]
-        lags[i - 1] = circular_mean(phase)
+        lags[i - 1], phase = behind  # one phase per crossing inside the window
         # A lag near 0 puts crossings of neuron i within rounding of the window's ends,
         # so n_cyc - 1 to n_cyc + 1 of them fall inside; 1:1 locking is judged by the
         # spacing of their phases (one cycle apart), not by their count alone.
-        if ci.size < n_cyc - 1 or ci.size > n_cyc + 1:
+        if phase.size < n_cyc - 1 or phase.size > n_cyc + 1:
             locked = False
-        elif ci.size > 1:
+        elif phase.size > 1:
             lag_var = max(lag_var, float(np.abs(np.diff(phase) - 1.0).max()))
     if not locked or lag_var >= 0.5:
         locked, lag_var = False, math.inf
-    lags = np.where(np.abs(lags - 1.0) < 1e-12, 0.0, lags)
     nearest, dist = nearest_template(lags)
     stable = bool(
         locked
@@ -356,3 +373,43 @@ def _read_trial(t, x, crossings, n_cycles, tolerance, stability) -> GaitReading:
         lag_var,
         part,
     )
+
+
+@dataclass(frozen=True)
+class NeuronPhases:
+    """Every neuron's phase against neuron 1 over the classifier's window (steps 1-4 applied
+    to all columns: the hip columns' lags are :class:`GaitReading`'s)."""
+
+    lags: tuple[float, ...]
+    """Lag of each column behind column 0 (neuron 1: 0), cycles in [0, 1); nan if none."""
+    crossings_s: tuple[np.ndarray, ...]
+    """Upward mid-level crossings of each column inside the window (step 3), seconds."""
+    levels: tuple[float, ...]
+    """Mid-level of each column over the window (step 2)."""
+    period_s: float
+    """Mean period of neuron 1 over the window; nan if no rhythm."""
+
+
+def neuron_phases(t_s: np.ndarray, x: np.ndarray, settings: ClassifierSettings = CLASSIFIER) -> NeuronPhases:
+    """Phases of every column of x (m, k), column 0 being neuron 1 (e.g. neurons 1-8), read
+    as :func:`classify` reads the hip neurons; all nan when the trace has no rhythm."""
+    t = np.asarray(t_s, dtype=float)
+    xs = np.asarray(x, dtype=float)
+    if xs.ndim != 2 or xs.shape[0] != t.size or xs.shape[1] < 1 or t.size < 2:
+        raise ValueError(f"x of shape {xs.shape}: expected (m, k) with m = {t.size} >= 2")
+    if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0) and np.all(np.isfinite(xs))):
+        raise ValueError("t_s and x: must be finite, t_s strictly increasing")
+    k = xs.shape[1]
+    swing_ok, crossings, level = _window_crossings(t, xs[:, None, :], settings)
+    nan = (math.nan,) * k
+    c = crossings[0]
+    c1 = c[0][-(int(settings.n_cycles) + 1):]
+    if not swing_ok[0] or c1.size < 2:
+        return NeuronPhases(nan, tuple(np.asarray(ci) for ci in c), tuple(float(v) for v in level[0]), math.nan)
+    periods = np.diff(c1)
+    lags = [0.0]
+    for ci in c[1:]:
+        behind = _lag_behind(c1, periods, ci)
+        lags.append(math.nan if behind is None else behind[0])
+    return NeuronPhases(tuple(lags), tuple(np.asarray(ci) for ci in c), tuple(float(v) for v in level[0]),
+                        float(periods.mean()))

@@ -11,7 +11,7 @@ from __future__ import annotations
 from types import MappingProxyType
 from typing import Iterable, Mapping
 
-from .constants import D4_GENERATORS
+from .constants import D4_GENERATORS, VERTICAL_PAIRS
 from .groups import Permutation, generate_group
 
 OMEGA = Permutation.from_cycles(D4_GENERATORS["omega"], 4)
@@ -63,3 +63,17 @@ def subgroup_name(elements: Iterable[Permutation]) -> str:
         if group == s:
             return name
     raise ValueError(f"{sorted(str(p) for p in s)}: not a subgroup of D4")
+
+
+def on_both_layers(p: Permutation) -> Permutation:
+    """An element of D4 (hip neurons 1-4) acting on all eight neurons: each knee neuron
+    follows its hip neuron along the vertical pairs (1,5), (2,6), (3,7), (4,8), so omega
+    becomes (1324)(5768) and k becomes (13)(24)(57)(68) (section 2)."""
+    if p.degree != 4:
+        raise ValueError(f"permutation of degree {p.degree}: an element of D4 acts on the 4 hip neurons")
+    knee_of = dict(VERTICAL_PAIRS)
+    images = [0] * 8
+    for hip, knee in VERTICAL_PAIRS:
+        images[hip - 1] = p(hip)
+        images[knee - 1] = knee_of[p(hip)]
+    return Permutation(tuple(images))

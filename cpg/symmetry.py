@@ -202,14 +202,47 @@ class _WaveformCheck:
         self.swing = x[sel].max(axis=0) - x[sel].min(axis=0)
 
     def __call__(self, idx: np.ndarray, theta: float) -> float:
-        tt = self.t[self.mask]
-        worst = 0.0
-        for i in range(4):
-            shifted = np.interp(tt + theta * self.period_s, self.t, self.x[:, i])
-            diff = self.x[self.mask, idx[i]] - shifted
-            rms = float(np.sqrt(np.mean(diff**2))) / max(float(self.swing[i]), 1e-12)
-            worst = max(worst, rms)
-        return worst
+        permuted, shifted = _overlay(self.t, self.x, idx, theta * self.period_s, self.mask)
+        rms = np.sqrt(np.mean((permuted - shifted) ** 2, axis=0)) / np.maximum(self.swing, 1e-12)
+        return float(rms.max())
+
+
+def _overlay(t: np.ndarray, x: np.ndarray, idx: np.ndarray, shift_s: float, mask: np.ndarray):
+    """x_{sigma(i)}(t) and x_i(t + theta T) (columns i) at the samples of ``mask``; ``idx`` is
+    sigma as 0-based indices (idx[i] = sigma(i+1) - 1), shift_s = theta T."""
+    tt = t[mask]
+    shifted = np.stack([np.interp(tt + shift_s, t, x[:, i]) for i in range(x.shape[1])], axis=1)
+    return x[mask][:, idx], shifted
+
+
+@dataclass(frozen=True)
+class ElementOverlay:
+    """Appendix B's relation x_{sigma(i)}(t) = x_i(t + theta T) for one (sigma, theta), side by
+    side on a trace: ``permuted[:, i]`` is x_{sigma(i)}(t), ``shifted[:, i]`` is x_i(t + theta T)."""
+
+    t_s: np.ndarray
+    permuted: np.ndarray
+    shifted: np.ndarray
+    rms_error: np.ndarray
+    """RMS of their difference per neuron i over x_i's swing (what H's waveform check bounds)."""
+
+
+def element_overlay(t_s, x, sigma: Permutation, shift_cycles: float, period_s: float) -> ElementOverlay:
+    """Both sides of (sigma, theta)'s relation on the trace t_s (m,), x (m, n) (column i-1 is
+    neuron i; sigma of degree n), at the samples whose t + theta T is still in the trace."""
+    t, xs = np.asarray(t_s, float), np.asarray(x, float)
+    if xs.ndim != 2 or xs.shape != (t.size, sigma.degree):
+        raise ValueError(f"x of shape {xs.shape}: expected ({t.size}, {sigma.degree}) for a permutation of "
+                         f"degree {sigma.degree}")
+    if not (math.isfinite(shift_cycles) and math.isfinite(period_s) and period_s > 0):
+        raise ValueError(f"shift {shift_cycles!r} cycles, period {period_s!r} s: need finite values, period > 0")
+    shift_s = (shift_cycles % 1.0) * period_s
+    mask = t + shift_s <= t[-1]
+    permuted, shifted = _overlay(t, xs, sigma.as_index(), shift_s, mask)
+    swing = xs.max(axis=0) - xs.min(axis=0)
+    rms = np.sqrt(np.mean((permuted - shifted) ** 2, axis=0)) / np.maximum(swing, 1e-12) if mask.any() \
+        else np.full(xs.shape[1], np.nan)
+    return ElementOverlay(t[mask], permuted, shifted, rms)
 
 
 def spatiotemporal_symmetries(
