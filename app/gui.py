@@ -295,7 +295,7 @@ class DashboardView:
 
     def show_plots(self, feed) -> None:
         self.last_intervals = feed.intervals
-        self.plots.show(feed, self.plot_window_s)
+        self.plots.show(feed, self.plot_window_s, self.last_readout.probe_rows if self.last_readout else ())
 
     def show_readout(self, r: Readout) -> None:
         """Readout text, message and (when they changed) the sliders, from a snapshot."""

@@ -28,6 +28,8 @@ from cpg.strategies import WAITING_STRATEGIES, PowerPairPulse
 from cpg.transitions import SourceStart, TransitionRun
 from cpg.windows import FInterval, best_window
 
+from .probes import network_settings, params_hash
+
 STAGES = (32, 128, 256)
 """Command times of the coarse map and of its refinements."""
 CHUNK_TRIALS = 16
@@ -53,11 +55,14 @@ class MapRequest:
     couplings: Couplings
     hip_drive: float
     """f^h of neuron 1 in force (with the couplings: what the page says it computed for)."""
+    params_hash: str = ""
+    """app.probes.params_hash of the network's parameters: the probes run with these."""
 
     def describe(self) -> str:
         c = self.couplings
         return (f"{self.source} -> {self.target}, {self.strategy}, f^h {self.hip_drive:g}, alpha {c.alpha:g}, "
-                f"beta {c.beta:g}, gamma {c.gamma:g}, delta {c.delta:g}, pulse edges {self.pulse_curve}")
+                f"beta {c.beta:g}, gamma {c.gamma:g}, delta {c.delta:g}, pulse edges {self.pulse_curve}"
+                + (f", parameters #{self.params_hash}" if self.params_hash else ""))
 
 
 @dataclass(frozen=True)
@@ -182,7 +187,8 @@ def map_request(network: LiveNetwork, probe) -> MapRequest | None:
     stepper = network.stepper
     start = SourceStart(np.array(stepper.state[0]), stepper.params, stepper.step_index)
     return MapRequest(start, network.gait, probe.target, plan.strategy, plan.window, plan.pulse,
-                      network.pulse_curve, network.couplings, float(network.hip.drive))
+                      network.pulse_curve, network.couplings, float(network.hip.drive),
+                      params_hash(network_settings(network)))
 
 
 def prediction_text(progress: MapProgress | None, network, probe_target: str) -> str:

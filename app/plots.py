@@ -11,6 +11,7 @@ from cpg.constants import LEG_OF_PAIR
 from cpg.pulse import pulse_envelope
 
 from .layout import FOOTFALL_ROWS, LEG_COLOURS
+from .strip_plot import StripPlot
 
 PLOT_POINTS = 240
 """Points per plotted series: the rolling window is decimated to about one point per
@@ -107,6 +108,7 @@ class LivePlots:
             scales={"x": {"time": False}, "y": {"auto": False, "range": (0.0, 2.0)}},
             title="F(x1) and the successful interval", aspect=3.0, padding=PLOT_PADDING_PX,
         )
+        self.strip = StripPlot(gui)
         self.plot_phase = gui.add_uplot(
             (np.array([0.0, 1.0]), z),
             ({"label": "x1"}, _series("x5 vs x1", "#8c564b", points={"show": False})),
@@ -124,11 +126,12 @@ class LivePlots:
             title="footfalls, rows LF RF LH RH (raised: stance)", aspect=3.0, padding=PLOT_PADDING_PX,
         )
 
-    def show(self, feed, window_s: float) -> None:
+    def show(self, feed, window_s: float, probe_rows=()) -> None:
         """The last ``window_s`` of the recordings (``feed``: app.publisher.PlotFeed). The F(x1)
         plot: the band while a transition waits for its window, the best successful interval
         found live (blue band) and the window the next command would wait for (dashed), a
-        full-height mark at each command, execution and perturbation, and the pulse's shape."""
+        full-height mark at each command, execution and perturbation, and the pulse's shape. The
+        strip plot: the live map and the ``probe_rows`` (app.probes) of its pair at F(x1) now."""
         network_rows, robot_rows, marks, events = feed.network_rows, feed.robot_rows, feed.marks, feed.events
         rows = _decimate(network_rows.last(window_s))
         if len(rows) < 2:
@@ -145,6 +148,7 @@ class LivePlots:
         self.plot_f.data = (t, _finite(rows[:, 9]), np.full_like(t, hi), np.full_like(t, lo),
                             np.full_like(t, f_hi), np.full_like(t, f_lo), np.full_like(t, w_hi), np.full_like(t, w_lo),
                             *mark_series(t, events), pulse_series(t, marks))
+        self.strip.show(feed.intervals, probe_rows, float(rows[-1, 9]))
         # x1 against x5: uPlot needs no sorting when the x scale has a fixed range.
         phase = network_rows.last(min(window_s, 1.5))
         phase = _decimate(phase, PHASE_POINTS)

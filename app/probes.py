@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import collections
 import csv
+import hashlib
 import io
 import json
 import threading
@@ -19,10 +20,28 @@ MAX_PROBES = 500
 PROBE_COLUMNS = (
     "key", "wall_time", "command_time_s", "source", "target", "strategy", "pulse", "pulse_curve", "window",
     "f_at_command", "execution_time_s", "f_at_execution", "early_outcome", "late_outcome", "verdict", "fell",
-    "hip", "knee", "couplings",
+    "params_hash", "hip", "knee", "couplings", "network_pulse_curve",
 )
 """A row's fields; pulse, window, hip, knee and couplings are JSON in the CSV."""
+HASH_HEX_DIGITS = 12
+
+
+def network_settings(network) -> dict:
+    """The parameters of ``network`` (cpg.live.LiveNetwork) a probe row keeps: the MLR layers
+    (eq. driving signals), the couplings (Table "network parameter") and the pulse edges."""
+    return {"hip": asdict(network.hip), "knee": asdict(network.knee), "couplings": asdict(network.couplings),
+            "network_pulse_curve": network.pulse_curve}
+
+
+def params_hash(settings: dict) -> str:
+    """A short key of :func:`network_settings` (sha256 of its canonical JSON): rows, and the live
+    map's request, with equal hashes ran with equal network parameters; the row keeps the values."""
+    text = json.dumps(json_ready(settings), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:HASH_HEX_DIGITS]
 SHOWN_ROWS = 5
+"""Rows of the page's table."""
+PAGE_ROWS = 200
+"""Rows the page gets (the table shows the last SHOWN_ROWS, the strip plot all of its pair)."""
 
 
 class ProbeLog:
@@ -36,6 +55,7 @@ class ProbeLog:
 
     def command(self, network, plan, f_at_command: float) -> str:
         """A transition commanded now on ``network`` (cpg.live.LiveNetwork) with ``plan``: its row."""
+        settings = network_settings(network)
         with self._lock:
             self._count += 1
             key = f"probe-{self._count}"
@@ -46,8 +66,7 @@ class ProbeLog:
                 "pulse_curve": None if plan.pulse is None else plan.pulse.curve,
                 "window": None if plan.window is None else list(plan.window), "f_at_command": f_at_command,
                 "execution_time_s": None, "f_at_execution": None, "early_outcome": None, "late_outcome": None,
-                "verdict": None, "fell": False, "hip": asdict(network.hip), "knee": asdict(network.knee),
-                "couplings": asdict(network.couplings),
+                "verdict": None, "fell": False, "params_hash": params_hash(settings), **settings,
             })
             while len(self._rows) > self.max_rows:
                 self._rows.popitem(last=False)
@@ -67,7 +86,7 @@ class ProbeLog:
         with self._lock:
             return [dict(r) for r in self._rows.values()]
 
-    def last(self, n: int = SHOWN_ROWS) -> tuple[dict, ...]:
+    def last(self, n: int = PAGE_ROWS) -> tuple[dict, ...]:
         with self._lock:
             return tuple(dict(r) for r in list(self._rows.values())[-n:])
 
@@ -91,6 +110,7 @@ def probe_table(rows: tuple[dict, ...]) -> str:
         return "No transition commanded from the page yet."
     def num(v, fmt):
         return "-" if v is None else format(v, fmt)
+    rows = rows[-SHOWN_ROWS:]
     lines = ["| t (s) | pair | strategy | F cmd | F exec | at 4 s | at 10 s |", "|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {num(r['command_time_s'], '.2f')} | {r['source']} → {r['target']} | {r['strategy']} | "

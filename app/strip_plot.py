@@ -1,0 +1,151 @@
+"""The strip plot beside F(x1) (issue 11): the live map's outcome against F(x1) at the command,
+one row per outcome, coloured by outcome (as Fig. "difficulties-in-transitions" (e)-(h)); the
+current F(x1) as a vertical line moving along it; each probe of the log (app.probes) for the
+map's pair and parameters as a ringed dot, green where it came out as the map predicted.
+
+uPlot in viser takes one shared x array: each series has a value at every x, and a point of
+another series sits off the plot (``OFF``), where uPlot clips it. Points-only series have a
+transparent line; the legend is a markdown line below (a transparent series has no swatch).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import viser
+
+from cpg.constants import GAIT_NAMES
+from cpg.classify import NO_RHYTHM, UNSTABLE
+
+from .intervals import MapProgress, predicted_outcome
+
+INVALID = "invalid rhythm"
+ROWS = (*GAIT_NAMES, INVALID, UNSTABLE, NO_RHYTHM)
+"""The strip's rows, top to bottom: the classifier's labels, partitions such as "(123)(4)"
+together as the paper's "invalid rhythm"."""
+ROW_COLOURS = {"walk": "#1f77b4", "trot": "#2ca02c", "pace": "#ff7f0e", "bound": "#9467bd", "pronk": "#8c564b",
+               INVALID: "#d62728", UNSTABLE: "#7f7f7f", NO_RHYTHM: "#bcbd22"}
+PROBE_COLOURS = {"as predicted": "#00a050", "not as predicted": "#e0007a"}
+NOW_COLOUR = "#333333"
+OFF = -10.0
+"""y of a point that is not there (below the plot's fixed y range)."""
+TOP = 20.0
+"""y of the current-F line's top end (above the range)."""
+F_RANGE = (0.0, 2.0)
+"""F(x1) lies in [0, 2] (eq. Function_neuron1)."""
+MIN_PUSH_S = 0.2
+"""The strip is pushed at most 5 times a second when only the current F(x1) moved."""
+
+
+def row_of(label: str | None) -> int | None:
+    """The strip row (0 at the top) of a classifier label; None for no label (pending, no data)."""
+    if label is None:
+        return None
+    if label.startswith("("):
+        return ROWS.index(INVALID)
+    return ROWS.index(label) if label in ROWS else None
+
+
+def _y(row: int) -> float:
+    return float(len(ROWS) - 1 - row)
+
+
+def pair_probes(rows, progress: MapProgress | None) -> list[dict]:
+    """The probe rows (app.probes) the map speaks for: its pair, strategy and parameters."""
+    if progress is None:
+        return []
+    r = progress.request
+    return [p for p in rows if (p["source"], p["target"], p["strategy"]) == (r.source, r.target, r.strategy)
+            and p.get("params_hash") == r.params_hash]
+
+
+def probe_points(rows, progress: MapProgress | None) -> list[tuple[float, int, bool]]:
+    """(F, strip row, as predicted) of each probe with an early outcome: F at the execution
+    (where the switch or pulse began: the map's F for a strategy without a wait)."""
+    out = []
+    for p in pair_probes(rows, progress):
+        f = p["f_at_execution"] if p["f_at_execution"] is not None else p["f_at_command"]
+        row = row_of(p["early_outcome"])
+        if f is None or row is None:
+            continue
+        out.append((float(f), row, predicted_outcome(progress, float(f)) == p["early_outcome"]))
+    return out
+
+
+def strip_data(progress: MapProgress | None, points, f_now: float) -> tuple[np.ndarray, ...]:
+    """x (F), then one y per series of :func:`strip_series`: rows, two probe kinds, the line now."""
+    m = progress.outcome_map if progress is not None else None
+    f_map = np.asarray(m.f_at_command, float) if m is not None else np.zeros(0)
+    labels = list(m.outcome) if m is not None else []
+    rows = [row_of(lab) for lab in labels]
+    keep = [k for k in range(f_map.size) if np.isfinite(f_map[k]) and rows[k] is not None]
+    now = float(np.clip(f_now, *F_RANGE)) if np.isfinite(f_now) else None
+    xs = ([now] * 3 if now is not None else []) + [float(f_map[k]) for k in keep] + [p[0] for p in points]
+    n_now = 3 if now is not None else 0
+    series = np.full((len(ROWS) + 3, len(xs)), OFF)
+    if n_now:
+        series[-1, :3] = (OFF, TOP, OFF)  # a vertical line at F now
+    for j, k in enumerate(keep):
+        series[rows[k], n_now + j] = _y(rows[k])
+    for j, (_, row, agreed) in enumerate(points):
+        series[len(ROWS) + (0 if agreed else 1), n_now + len(keep) + j] = _y(row)
+    x = np.asarray(xs, float)
+    order = np.argsort(x, kind="stable")
+    if x.size < 2:  # uPlot needs two points: both off the plot
+        return (np.array(F_RANGE, np.float32),) + tuple(np.full(2, OFF, np.float32) for _ in range(len(ROWS) + 3))
+    return (x[order].astype(np.float32),) + tuple(s[order].astype(np.float32) for s in series)
+
+
+def _points(label: str, colour: str, size: float, ring: str | None = None) -> dict:
+    return {"label": label, "stroke": "rgba(0,0,0,0)", "width": 1,
+            "points": {"show": True, "size": size, "fill": colour, "stroke": ring or colour, "width": 2 if ring else 1}}
+
+
+def strip_series() -> tuple[dict, ...]:
+    return ({"label": "F(x1) at the command"},
+            *(_points(row, ROW_COLOURS[row], 5) for row in ROWS),
+            *(_points(f"probe, {kind}", colour, 11, "#000000") for kind, colour in PROBE_COLOURS.items()),
+            {"label": "F(x1) now", "stroke": NOW_COLOUR, "width": 1.5, "points": {"show": False}})
+
+
+def legend_markdown(progress: MapProgress | None) -> str:
+    """The colours, and how many of the map's trials read each label (the exact labels)."""
+    swatches = " ".join(f'<span style="color:{ROW_COLOURS[r]}">●</span> {r}' for r in ROWS)
+    probes = " ".join(f'<span style="color:{c}">⬤</span> probe {k}' for k, c in PROBE_COLOURS.items())
+    m = progress.outcome_map if progress is not None else None
+    counts = ", ".join(f"{label} {n}" for label, n in m.counts().items()) if m is not None else "no map yet"
+    return f"<small>{swatches} {probes} │ now: F(x1) line<br>map outcomes (4 s after the switch): {counts}</small>"
+
+
+class StripPlot:
+    """The uPlot handle and its legend, added to the current GUI container."""
+
+    def __init__(self, gui: viser.GuiApi):
+        self.plot = gui.add_uplot(
+            strip_data(None, [], float("nan")), strip_series(),
+            scales={"x": {"time": False, "auto": False, "range": F_RANGE},
+                    "y": {"auto": False, "range": (-0.6, len(ROWS) - 0.4)}},
+            axes=({}, {"splits": [_y(k) for k in range(len(ROWS))], "values": list(ROWS), "size": 96}),
+            legend={"show": False}, title="outcome against F(x1) at the command (live map, probes)",
+            aspect=1.8, padding=(12, 24, 0, 0),
+        )
+        self.legend = gui.add_markdown(legend_markdown(None))
+        self.points: list[tuple[float, int, bool]] = []
+        """The probe dots last pushed (F, row, as predicted): the published values."""
+        self._pushed: tuple | None = None
+        self._pushed_s = -np.inf
+
+    def show(self, progress: MapProgress | None, probe_rows, f_now: float) -> None:
+        points = probe_points(probe_rows, progress)
+        key = (id(progress.outcome_map) if progress is not None else None, tuple(points))
+        now_s = time.perf_counter()
+        if key == self._pushed and now_s - self._pushed_s < MIN_PUSH_S:
+            return
+        if key != self._pushed:
+            text = legend_markdown(progress)
+            if text != self.legend.content:
+                self.legend.content = text
+        self.plot.data = strip_data(progress, points, f_now)
+        self.points = points
+        self._pushed, self._pushed_s = key, now_s
