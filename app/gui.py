@@ -13,16 +13,14 @@ import threading
 
 import viser
 
-from cpg.strategies import PULSE_STRATEGIES, WAITING_STRATEGIES
-from cpg.plans import plan_for
-
 from . import commands as cmd
-from .assets import help_text, titlebar
+from .assets import titlebar
 from .controls import NetworkControls, Sender
 from .debounce import Debouncer
 from .downloads import Downloads
 from .messages import MessageLine
-from .plots import LivePlots
+from .gait_controls import GaitControls
+from .plot_panel import PlotPanel
 from .probes import probe_table
 from .readout import Readout, readout_markdown, settings_in_force
 from .scene import SceneView
@@ -38,7 +36,6 @@ from .tabs import (
 
 MAX_SETTINGS_BYTES = 65_536
 """Largest settings JSON the page may upload (an exported one is about 1 kB)."""
-PLOT_PANEL_WIDTH_PX = 380
 
 
 class DashboardView:
@@ -70,25 +67,18 @@ class DashboardView:
             self.run_tab = build_run_tab(gui, s)
         with tabs.add_tab("Export", viser.Icon.DOWNLOAD):
             self.export_tab = build_export_tab(gui, s)
-        self.plot_panel = gui.add_panel()  # a panel of their own, docked left of the scene
-        with self.plot_panel.add_tab("Live plots", viser.Icon.CHART_LINE):
-            self.plots = LivePlots(server)
-            with gui.add_folder("Help", expand_by_default=False):
-                gui.add_markdown(help_text("plots"))
-        self.plot_panel.dock_left()
-        self.plot_panel.set_width(PLOT_PANEL_WIDTH_PX)
+        self.panel = PlotPanel(server, self.scene.network, self.run_tab.plot_window)
+        self.plots = self.panel.plots
         self.network = NetworkControls(self.network_tab, self.sender, self.debounce, self._gui_lock,
                                        s.hip, s.knee, s.couplings, self.last_gait)
+        self.gait = GaitControls(self.gait_tab, self.sender, self.debounce, self._gui_lock, self.last_gait,
+                                 lambda: self.last_intervals)
         self.downloads = Downloads(self.sender, lambda: self.export_tab.span.value, self.settings_json)
         self._wire()
-        self.fill_pair_defaults()
+        self.gait.fill_pair_defaults()
 
     def _wire(self) -> None:
         g, r, e = self.gait_tab, self.run_tab, self.export_tab
-        g.buttons.on_click(self._on_gait)
-        g.cancel.on_click(lambda _: self._put(cmd.CancelTransition))
-        g.pair_target.on_update(lambda _: self.fill_pair_defaults(force=True))
-        g.pulse_curve.on_update(lambda _: self._put(lambda: cmd.SetPulseCurve(g.pulse_curve.value)))
         r.run_buttons.on_click(self._on_run)
         r.speed.on_update(self._on_speed)
         r.mapping.on_update(self._from_page(lambda: cmd.SetMapping(mapping_key(r.mapping.value))))
@@ -98,13 +88,9 @@ class DashboardView:
         r.shadows.on_update(self._on_lighting)
         r.environment.on_update(self._on_lighting)
         r.plot_window.on_update(self._on_plot_window)
-        g.use_found.on_click(self._on_use_found)
         d = self.downloads
         g.probe_csv.on_click(lambda ev: d.probes(ev, "csv"))
         g.probe_store.on_click(lambda ev: d.probes(ev, "store"))
-        for handle in (g.strategy, g.use_edited, g.pair_target, g.window_lo, g.window_hi, *g.pulse_inputs.values(),
-                       *g.pulse_neurons):
-            handle.on_update(lambda e: e.client is not None and self.debounce.call("probe", self.send_probe))
         e.csv.on_click(lambda ev: d.run_csv(ev, previous=False))
         e.previous_csv.on_click(lambda ev: d.run_csv(ev, previous=True))
         e.settings_json.on_click(d.settings)
@@ -126,80 +112,9 @@ class DashboardView:
                 self._put(command_factory)
         return callback
 
-    def _on_gait(self, event) -> None:
-        """A target button: the pulse and window fields always show the pair that runs."""
-        target, g = event.target.value, self.gait_tab
-        if target != g.pair_target.value:
-            if g.use_edited.value:
-                self.say(f"Input rejected: the edited parameters are for {self.last_gait()} -> {g.pair_target.value}, "
-                         f"not -> {target}; choose it under \"Parameters for target\" or untick \"Use edited parameters\"")
-                return
-            if target in g.pair_target.options:
-                g.pair_target.value = target  # fills the fields with Appendix C's values for the pair
-        self._put(lambda: self.transition_command(target))
-
-    def send_probe(self) -> None:
-        """Tell the loop which transition the page is set up for (the live intervals' pair)."""
-        target = self.gait_tab.pair_target.value
-
-        def probe() -> cmd.SetProbe:
-            if target == self.last_gait():
-                return cmd.SetProbe(target)
-            t = self.transition_command(target)
-            return cmd.SetProbe(t.target, t.strategy, t.pulse, t.window)
-
-        self._put(probe)
-
-    def _on_use_found(self, event) -> None:
-        found = self.last_intervals.best if self.last_intervals is not None else None
-        if found is None:
-            self.say("no successful interval found live yet")
-            return
-        g = self.gait_tab
-        with self._gui_lock:
-            g.show_window(found.as_window())
-            g.use_edited.value = True
-        if g.strategy_choice() in ("switch", "power_pair"):  # a window needs a Wait strategy
-            g.strategy.value = STRATEGY_TEXT["wait_" + g.strategy_choice()]
-        self.send_probe()
-        lo, hi = found.as_window()
-        self.say(f"Wait window set to the interval found live: [{lo:.3f}, {hi:.3f}]")
-
-    def transition_command(self, target: str) -> cmd.Transition:
-        """What a click on ``target`` commands: the strategy chosen, with the edited pulse and
-        window when "Use edited parameters" is ticked."""
-        choice = self.gait_tab.strategy_choice()
-        strategy = None if choice == cmd.PAPER_STRATEGY else choice
-        if not self.gait_tab.use_edited.value:
-            return cmd.Transition(target, strategy)
-        if strategy is None:
-            current = self.last_gait()
-            strategy = plan_for(current, target).strategy if current != target else None
-        pulse = self.gait_tab.edited_pulse() if strategy in PULSE_STRATEGIES else None
-        window = self.gait_tab.edited_window() if strategy in WAITING_STRATEGIES else None
-        return cmd.Transition(target, strategy, pulse, window)
-
     def last_gait(self) -> str:
         """The gait in effect, from the last readout the loop published (never the loop's objects)."""
         return self.last_readout.gait if self.last_readout is not None else self.settings.gait
-
-    def fill_pair_defaults(self, force: bool = False) -> None:
-        """Fill pulse and window fields with Appendix C's values for (current gait, chosen target).
-
-        Not while "Use edited parameters" is ticked (the user's values stay), unless
-        ``force`` (the user chose another pair for the fields).
-        """
-        g = self.gait_tab
-        with self._gui_lock:  # an uploaded settings file may be ticking "Use edited" now
-            source, target = self.last_gait(), g.pair_target.value
-            if source == target or (g.use_edited.value and not force):
-                return
-            try:
-                pp = plan_for(source, target, "wait_power_pair", window=plan_for(source, target).window or (0.0, 2.0))
-            except ValueError:
-                return
-            g.show_pulse(pp.pulse)
-            g.show_window(pp.window)
 
     def _on_speed(self, event) -> None:
         if event.client is not None:
@@ -295,7 +210,7 @@ class DashboardView:
 
     def show_plots(self, feed) -> None:
         self.last_intervals = feed.intervals
-        self.plots.show(feed, self.plot_window_s, self.last_readout.probe_rows if self.last_readout else ())
+        self.panel.show(feed, self.plot_window_s, self.last_readout)
 
     def show_readout(self, r: Readout) -> None:
         """Readout text, message and (when they changed) the sliders, from a snapshot."""
@@ -307,6 +222,7 @@ class DashboardView:
         table = probe_table(r.probe_rows)
         if table != self.gait_tab.probe_log.content:
             self.gait_tab.probe_log.content = table
+        self.panel.show_readout(r)
         # Sliders follow the network (a transition changes the MLR parameters).
         if self.network.follow(r):
-            self.fill_pair_defaults()
+            self.gait.fill_pair_defaults()

@@ -80,3 +80,23 @@ def potential_colour(x: float, low: float = 0.0, high: float = 1.6) -> tuple[int
     """Colour of a neuron for membrane potential x: dark blue at low, bright yellow at high."""
     u = float(np.clip((x - low) / (high - low), 0.0, 1.0)) if np.isfinite(x) else 0.0
     return (int(40 + 215 * u), int(40 + 190 * u), int(120 - 90 * u))
+
+
+MAPPING_COLOUR = (150, 60, 200)
+"""The arrows i -> sigma(i) of a chosen symmetry element on the cube."""
+
+
+def mapping_arrows(images, size_m: float = 0.25, lift_m: float = 0.02) -> np.ndarray:
+    """Arrow segments (n, 2, 3) from neuron i to sigma(i) on the cube, for the neurons that move
+    (``images[i - 1]`` = sigma(i), 1-based), lifted a little off the coupling arrows and each to
+    its right, so the two arrows of a swap (i j) lie side by side."""
+    pos = neuron_positions(size_m)
+    segs = []
+    for i, j in enumerate(images, start=1):
+        if i != j:
+            p, q = pos[i - 1], pos[j - 1]
+            d = q - p
+            right = np.cross(d, (0.0, 0.0, 1.0))
+            shift = 0.012 * right / max(np.linalg.norm(right), 1e-9) + (0.0, 0.0, lift_m)
+            segs.append([p + 0.2 * d + shift, q - 0.2 * d + shift])
+    return np.array(segs, dtype=float).reshape(-1, 2, 3)

@@ -11,6 +11,7 @@ from cpg.constants import LEG_OF_PAIR
 from cpg.pulse import pulse_envelope
 
 from .layout import FOOTFALL_ROWS, LEG_COLOURS
+from .lanes import LanesPlot
 from .strip_plot import StripPlot
 
 PLOT_POINTS = 240
@@ -79,6 +80,7 @@ class LivePlots:
         gui = self.server.gui
         z = np.zeros(2)
         t = np.array([0.0, 1.0])
+        self.lanes = LanesPlot(gui)
         self.plot_hip = gui.add_uplot(
             (t,) + (z,) * 4,
             ({"label": "t (s)"},) + tuple(_series(f"x{i + 1}", COLOURS[i]) for i in range(4)),
@@ -126,19 +128,29 @@ class LivePlots:
             title="footfalls, rows LF RF LH RH (raised: stance)", aspect=3.0, padding=PLOT_PADDING_PX,
         )
 
-    def show(self, feed, window_s: float, probe_rows=()) -> None:
+    def set_lanes(self, on: bool) -> None:
+        """Stacked lanes (app.lanes) in place of the hip and knee plots."""
+        self.lanes.set_visible(on)
+        self.plot_hip.visible = self.plot_knee.visible = not on
+
+    def show(self, feed, window_s: float, probe_rows=(), phases=None, overlay=None) -> None:
         """The last ``window_s`` of the recordings (``feed``: app.publisher.PlotFeed). The F(x1)
         plot: the band while a transition waits for its window, the best successful interval
         found live (blue band) and the window the next command would wait for (dashed), a
         full-height mark at each command, execution and perturbation, and the pulse's shape. The
-        strip plot: the live map and the ``probe_rows`` (app.probes) of its pair at F(x1) now."""
+        strip plot: the live map and the ``probe_rows`` (app.probes) of its pair at F(x1) now. The
+        lanes, when shown, instead of the hip and knee plots: ``phases``
+        (cpg.classify.NeuronPhases) and the chosen element's ``overlay`` (app.lanes.Overlay)."""
         network_rows, robot_rows, marks, events = feed.network_rows, feed.robot_rows, feed.marks, feed.events
         rows = _decimate(network_rows.last(window_s))
         if len(rows) < 2:
             return
         t = rows[:, 0].astype(np.float32)
-        self.plot_hip.data = (t,) + tuple(_finite(rows[:, 1 + i]) for i in range(4))
-        self.plot_knee.data = (t,) + tuple(_finite(rows[:, 5 + i]) for i in range(4))
+        if self.lanes.visible:
+            self.lanes.show(network_rows.last(window_s), rows, phases, overlay)
+        else:
+            self.plot_hip.data = (t,) + tuple(_finite(rows[:, 1 + i]) for i in range(4))
+            self.plot_knee.data = (t,) + tuple(_finite(rows[:, 5 + i]) for i in range(4))
         waiting = marks.window is not None and marks.execute_s is None
         lo, hi = marks.window if waiting else (0.0, 0.0)
         found = feed.intervals.best if feed.intervals is not None else None

@@ -17,7 +17,9 @@ from robots.frames import xyzw_to_wxyz
 from .camera import FollowCamera
 from .layout import (
     COUPLING_COLOURS,
+    MAPPING_COLOUR,
     coupling_arrows,
+    mapping_arrows,
     neuron_label,
     neuron_positions,
     potential_colour,
@@ -144,6 +146,19 @@ class NetworkView:
                                position=(0.0, 0.0, size_m + 0.09), font_screen_scale=0.7,
                                anchor="bottom-center")
         self._last = np.full(8, np.nan)
+        self.server, self.root, self.size_m = server, root, size_m
+        self.mapping = None
+        """The arrows i -> sigma(i) of the symmetry element chosen on the page (None: none)."""
+
+    def show_mapping(self, images) -> None:
+        """Arrows from each neuron to its image (``images[i - 1]`` = sigma(i)); None removes them."""
+        if self.mapping is not None:
+            self.mapping.remove()
+            self.mapping = None
+        segs = mapping_arrows(images, self.size_m) if images is not None else np.zeros((0, 2, 3))
+        if len(segs):
+            self.mapping = self.server.scene.add_arrows(f"{self.root}/sigma", segs, MAPPING_COLOUR, shaft_radius=0.003,
+                                                        head_radius=0.012, head_length=0.03)
 
     def colours_and_scales(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Colour (8, 3) uint8 and scale (8,) of the spheres for potentials x (8,)."""

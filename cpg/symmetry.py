@@ -99,6 +99,19 @@ def symmetries_from_lags(lags, tolerance: float = 0.05) -> SymmetryReport:
     return _report(_lags_array(lags), tolerance, None)
 
 
+def element_shift(lags, sigma: Permutation) -> tuple[float, float]:
+    """The phase shift theta (cycles in [0, 1)) that fits (sigma, theta) best to the pattern whose
+    neurons 2-4 lag neuron 1 by ``lags``, and the largest circular error of the relation
+    phi_{sigma(i)} - phi_i = theta over i (with x_i(t) = x_1(t + phi_i), phi_i = -lag_i)."""
+    phi = np.concatenate([[0.0], -_lags_array(lags)]) % 1.0  # neuron i at index i-1
+    d = phi[sigma.as_index()] - phi  # theta candidates, one per neuron
+    theta = float(np.angle(np.exp(2j * np.pi * d).mean()) / (2 * np.pi)) % 1.0
+    err = float(np.abs(circular_difference(d - theta)).max())
+    if abs(circular_difference(theta)) < 1e-9:
+        theta = 0.0
+    return theta, err
+
+
 def _lags_array(lags) -> np.ndarray:
     arr = np.asarray(lags, dtype=float)
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
@@ -109,18 +122,13 @@ def _lags_array(lags) -> np.ndarray:
 def _report(lags: np.ndarray, tolerance: float, waveform) -> SymmetryReport:
     if not 0.0 < tolerance < 0.25:
         raise ValueError(f"tolerance = {tolerance}: allowed range is (0, 0.25) cycle")
-    phi = np.concatenate([[0.0], -lags]) % 1.0  # x_i(t) = x_1(t + phi_i), neuron i at index i-1
     elements = []
     for name in D4_NAMES:
         p = D4[name]
         idx = p.as_index()
-        d = phi[idx] - phi  # theta candidates, one per neuron
-        theta = float(np.angle(np.exp(2j * np.pi * d).mean()) / (2 * np.pi)) % 1.0
-        err = float(np.abs(circular_difference(d - theta)).max())
+        theta, err = element_shift(lags, p)
         if err > tolerance:
             continue
-        if abs(circular_difference(theta)) < 1e-9:
-            theta = 0.0
         w_err = math.nan if waveform is None else waveform(idx, theta)
         if waveform is not None and w_err > waveform.tolerance:
             continue

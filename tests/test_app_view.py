@@ -92,7 +92,7 @@ def test_page_messages_stay_until_replaced_or_old_and_bad_choices_are_rejected(u
         commands = cmd.Commands()
         view = DashboardView(server, commands, cmd.Settings(), urdf)
         view.gait_tab.strategy.value = "jump"
-        view._put(lambda: view.transition_command("trot"))  # what a click on "trot" does
+        view._put(lambda: view.gait.transition_command("trot"))  # what a click on "trot" does
         assert literal("Input rejected: strategy = 'jump'") in view.message.handle.content and len(commands) == 0
         view.show_readout(Readout())  # the loop's readout, no message of its own
         assert literal("strategy = 'jump'") in view.message.handle.content
@@ -106,9 +106,9 @@ def test_page_messages_stay_until_replaced_or_old_and_bad_choices_are_rejected(u
         # Edited pulse values stay while "Use edited parameters" is ticked.
         view.gait_tab.use_edited.value = True
         view.gait_tab.pulse_inputs["gain_ratio"].value = 3.3
-        view.fill_pair_defaults()
+        view.gait.fill_pair_defaults()
         assert view.gait_tab.pulse_inputs["gain_ratio"].value == 3.3
-        view.fill_pair_defaults(force=True)  # another pair chosen for the fields
+        view.gait.fill_pair_defaults(force=True)  # another pair chosen for the fields
         assert view.gait_tab.pulse_inputs["gain_ratio"].value != 3.3
     finally:
         server.stop()
