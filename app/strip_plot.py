@@ -17,6 +17,7 @@ import viser
 
 from cpg.constants import GAIT_NAMES
 from cpg.classify import NO_RHYTHM, UNSTABLE
+from cpg.strategies import EARLY_CHECK_S
 
 from .intervals import MapProgress, predicted_outcome
 
@@ -114,8 +115,25 @@ def legend_markdown(progress: MapProgress | None) -> str:
     swatches = " ".join(f'<span style="color:{ROW_COLOURS[r]}">●</span> {r}' for r in ROWS)
     probes = " ".join(f'<span style="color:{c}">⬤</span> probe {k}' for k, c in PROBE_COLOURS.items())
     m = progress.outcome_map if progress is not None else None
-    counts = ", ".join(f"{label} {n}" for label, n in m.counts().items()) if m is not None else "no map yet"
-    return f"<small>{swatches} {probes} │ now: F(x1) line<br>map outcomes (4 s after the switch): {counts}</small>"
+    if m is None:
+        return f"<small>{swatches} {probes} │ now: F(x1) line<br>no map yet</small>"
+    r = progress.request
+    counts = ", ".join(f"{label} {n}" for label, n in m.counts().items())
+    return (f"<small>{swatches} {probes} │ now: F(x1) line<br>map of {r.source} → {r.target}, {r.strategy}, "
+            f"parameters #{r.params_hash}, {m.n_trials} commands, outcome {EARLY_CHECK_S:g} s after the switch: {counts}</small>")
+
+
+KEPT_MAPS = 8
+"""Finished maps the strip keeps, by pair, strategy and parameters: after a probe the network
+runs the target, the live map is of another pair, and the probe's own map still shows."""
+
+
+def map_key(request) -> tuple:
+    return request.source, request.target, request.strategy, request.params_hash
+
+
+def probe_key(row: dict) -> tuple:
+    return row["source"], row["target"], row["strategy"], row.get("params_hash")
 
 
 class StripPlot:
@@ -135,8 +153,24 @@ class StripPlot:
         """The probe dots last pushed (F, row, as predicted): the published values."""
         self._pushed: tuple | None = None
         self._pushed_s = -np.inf
+        self.maps: dict[tuple, MapProgress] = {}
+        """The last KEPT_MAPS maps computed, by :func:`map_key`."""
+        self.shown: MapProgress | None = None
+        """The map last drawn (the live one, or the last probe's)."""
+
+    def choose(self, progress: MapProgress | None, probe_rows) -> MapProgress | None:
+        """The live map once it has one, else the map of the newest probe's pair (if kept)."""
+        if progress is not None and progress.outcome_map is not None:
+            key = map_key(progress.request)
+            self.maps.pop(key, None)
+            self.maps[key] = progress
+            while len(self.maps) > KEPT_MAPS:
+                self.maps.pop(next(iter(self.maps)))
+            return progress
+        return self.maps.get(probe_key(probe_rows[-1])) if probe_rows else None
 
     def show(self, progress: MapProgress | None, probe_rows, f_now: float) -> None:
+        progress = self.choose(progress, probe_rows)
         points = probe_points(probe_rows, progress)
         key = (id(progress.outcome_map) if progress is not None else None, tuple(points))
         now_s = time.perf_counter()
@@ -147,5 +181,5 @@ class StripPlot:
             if text != self.legend.content:
                 self.legend.content = text
         self.plot.data = strip_data(progress, points, f_now)
-        self.points = points
+        self.points, self.shown = points, progress
         self._pushed, self._pushed_s = key, now_s
