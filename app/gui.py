@@ -222,7 +222,6 @@ class DashboardView:
         table = probe_table(r.probe_rows)
         if table != self.gait_tab.probe_log.content:
             self.gait_tab.probe_log.content = table
-        self.panel.show_readout(r)
         # Sliders follow the network (a transition changes the MLR parameters).
         if self.network.follow(r):
             self.gait.fill_pair_defaults()

@@ -61,7 +61,4 @@ class PlotPanel:
         gait = readout.gait if readout is not None else "walk"
         phases = self.symmetry.read_phases(feed.network_rows, gait)
         self.plots.show(feed, window_s, readout.probe_rows if readout is not None else (), phases,
-                        self.symmetry.chosen(readout))
-
-    def show_readout(self, readout: Readout) -> None:
-        self.symmetry.show_card(readout)
+                        self.symmetry.chosen())

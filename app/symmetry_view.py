@@ -4,8 +4,8 @@ of an element (sigma, theta) to show on the cube and in the lanes (app.lanes).
 The wheel: the eight neurons as hands at their measured phase behind neuron 1
 (cpg.classify.neuron_phases; 0 at the top, clockwise), hip neurons on the outer ring, knee
 neurons on the inner, the gait's template lags of Table "subgroup" as ghost marks on the hip
-ring. The card: the measured H, K and H/K (cpg.symmetry from the classifier's lags, as the
-readout) beside Table "subgroup"'s row, each element of D4 as a permutation with the phase
+ring. The card: the measured H, K and H/K (cpg.symmetry from the trace: lags and waveforms, as
+``python -m cpg symmetry``) beside Table "subgroup"'s row, each element of D4 as a permutation with the phase
 shift it carries in each. Everything shown is numbers and the library's names (no user text).
 """
 
@@ -19,11 +19,11 @@ import viser
 from cpg.classify import NeuronPhases, neuron_phases
 from cpg.constants import GAIT_SYMMETRIES
 from cpg.d4 import D4, D4_NAMES, on_both_layers
-from cpg.symmetry import SymmetryReport, element_shift, shift_name, symmetries_from_lags
+from cpg.symmetry import SymmetryReport, element_shift, shift_name, spatiotemporal_symmetries, symmetries_from_lags
 
 from .lanes import Overlay
 from .layout import LEG_COLOURS
-from .readout import CLASSIFY_SPAN_S, Readout, greek, lag_text
+from .readout import CLASSIFY_SPAN_S, greek, lag_text
 
 WHEEL_PX = 320
 HIP_RADIUS, KNEE_RADIUS = 0.74, 0.46
@@ -90,29 +90,31 @@ def _shift_cell(report: SymmetryReport | None, name: str) -> str:
     return "not in H"
 
 
-def symmetry_card(readout: Readout | None) -> tuple[str, SymmetryReport | None, SymmetryReport | None]:
-    """The card's markdown, the measured report (None without a stable rhythm) and the paper's
-    (Table "subgroup" for the gait in force)."""
-    if readout is None:
-        return "waiting for the first reading", None, None
-    row = GAIT_SYMMETRIES[readout.gait]
+def symmetry_card(gait: str, measured: SymmetryReport | None) -> str:
+    """The card's markdown: ``measured`` (None without a stable rhythm) beside Table "subgroup"'s
+    row for ``gait``, and each element of D4 with the shift it carries in each."""
+    row = GAIT_SYMMETRIES[gait]
     paper = symmetries_from_lags(row.lags)
-    measured = None
-    if readout.symmetry != "-" and len(readout.lags) == 3 and all(math.isfinite(v) for v in readout.lags):
-        measured = symmetries_from_lags(readout.lags)  # as the readout's Symmetry line
-    lags = ", ".join(lag_text(v) for v in readout.lags) if measured is not None else "-"
-
-    def names(report):
-        return "-" if report is None else greek(f"H = {report.H_name}, K = {report.K_name}, H/K = {report.H_over_K_short}")
-
-    lines = [f"**Measured** (lags of x2, x3, x4: {lags}): {names(measured)}  ",
-             f"**Paper**, Table \"subgroup\" for {readout.gait}: "
-             f"{greek(f'H = {row.H}, K = {row.K}, H/K = {row.H_over_K}')}", "",
-             "| element | permutation | θ measured | θ paper |", "|---|---|---|---|"]
+    lags = ", ".join(lag_text(v) for v in measured.lags) if measured is not None else "-"
+    names = "-" if measured is None else greek(
+        f"H = {measured.H_name}, K = {measured.K_name}, H/K = {measured.H_over_K_short}")
+    lines = [f"**Measured** (lags of x2, x3, x4: {lags}; lags and waveforms): {names}  ",
+             f"**Paper**, Table \"subgroup\" for {gait}: {greek(f'H = {row.H}, K = {row.K}, H/K = {row.H_over_K}')}",
+             "", "| element | permutation | θ measured | θ paper |", "|---|---|---|---|"]
     for name in D4_NAMES:
         lines.append(f"| {greek(name)} | {D4[name].cycles()} | {_shift_cell(measured, name)} | "
                      f"{_shift_cell(paper, name)} |")
-    return "\n".join(lines), measured, paper
+    return "\n".join(lines)
+
+
+def measured_symmetry(rows) -> SymmetryReport | None:
+    """H, K, H/K of the hip neurons in ``rows`` (t, x1..x8, ...) as ``python -m cpg symmetry``
+    measures them (lags and waveforms, cpg.symmetry.spatiotemporal_symmetries); None when the
+    rhythm is not stable."""
+    try:
+        return spatiotemporal_symmetries(rows[:, 0], rows[:, 1:5])
+    except ValueError:
+        return None
 
 
 class SymmetryView:
@@ -123,7 +125,7 @@ class SymmetryView:
         self.element = gui.add_dropdown("Show element", tuple(ELEMENT_CHOICES), initial_value=NO_ELEMENT,
                                         hint="on the cube: each neuron's arrow to its image; in the stacked lanes "
                                              "(Live plots): x_σ(i)(t) over x_i(t + θT)")
-        self.card = gui.add_markdown(symmetry_card(None)[0])
+        self.card = gui.add_markdown("waiting for the first reading")
         self.hands: tuple[float, ...] = (math.nan,) * 8
         """The lags the wheel's hands last showed (neurons 1-8 behind neuron 1, cycles)."""
         self.measured: SymmetryReport | None = None
@@ -132,7 +134,7 @@ class SymmetryView:
         self._read_s = -math.inf
 
     def read_phases(self, network_rows, gait: str) -> NeuronPhases | None:
-        """Every neuron's phase (at most every PHASES_EVERY_S) and the wheel drawn from it."""
+        """Every neuron's phase and the symmetry (at most every PHASES_EVERY_S): wheel and card."""
         now = time.perf_counter()
         if now - self._read_s < PHASES_EVERY_S:
             return self.phases
@@ -145,21 +147,18 @@ class SymmetryView:
         svg = phase_wheel_svg(self.hands, GAIT_SYMMETRIES[gait].lags, gait)
         if svg != self.wheel.content:
             self.wheel.content = svg
-        return self.phases
-
-    def show_card(self, readout: Readout) -> None:
-        text, self.measured, _ = symmetry_card(readout)
+        self.measured = measured_symmetry(rows)
+        text = symmetry_card(gait, self.measured)
         if text != self.card.content:
             self.card.content = text
+        return self.phases
 
-    def chosen(self, readout: Readout | None) -> Overlay | None:
-        """The element chosen, on both layers, with the shift the measured lags give it (the
+    def chosen(self) -> Overlay | None:
+        """The element chosen, on both layers, with the shift the measured hip lags give it (the
         measured H's own shift when it is in H; the best fit otherwise: where it breaks)."""
         name = ELEMENT_CHOICES.get(self.element.value)
-        if name is None:
-            return None
-        lags = readout.lags if readout is not None and len(readout.lags) == 3 else ()
-        if not lags or not all(math.isfinite(v) for v in lags):
+        lags = self.phases.lags[1:4] if self.phases is not None else ()
+        if name is None or not lags or not all(math.isfinite(v) for v in lags):
             return None
         theta, _ = element_shift(lags, D4[name])
         return Overlay(f"{greek(name)}({shift_name(theta)})", on_both_layers(D4[name]), theta)
