@@ -2,6 +2,11 @@
 plot update rates, command latency, fast joint update against ViserUrdf.update_cfg.
 
     python bench/bench_app.py [--seconds 20] [--browser] [--mapping fitted] [--memory 600]
+    python bench/bench_app.py --live-map 3
+
+--live-map N: the issue 11 number, a 128-command live map of walk -> trot after a gamma step
+on the page's slider (one browser attached): the time to the finished map and the shown RTF
+meanwhile, beside a baseline of the same steps with the live map off, in the same run.
 
 With --browser a headless Chromium (Debian's /usr/bin/chromium) is attached while the
 rates are measured, as in the issue's "one browser attached". --memory N runs the
@@ -140,6 +145,83 @@ def rss_mb() -> float:
     return float("nan")
 
 
+def _gamma_page(dashboard, chromium):
+    """A page on ``dashboard`` with the robot drawn and the Network tab's gamma slider (the
+    paper's -0.6) focused for keyboard steps."""
+    page = chromium.new_page(viewport={"width": 1400, "height": 900})
+    page.add_init_script(RECORD_SENDS_JS)
+    page.goto(dashboard.url)
+    page.get_by_text("Gait seen:").first.wait_for(timeout=120_000)
+    page.locator("canvas").first.wait_for(timeout=120_000)
+    page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
+    slider = page.locator('[role="slider"][aria-valuenow="-0.6"]').first
+    slider.focus(timeout=60_000)
+    return page, slider
+
+
+MAP_COMMANDS = 128
+"""The issue's number: a 128-command map for walk -> trot within 5 s of a slider change, the
+shown real-time factor at or above 0.98 meanwhile."""
+
+
+def bench_live_map(changes: int, mapping: str = "fitted") -> None:
+    """A gamma step on the page's slider, then the time until the live map of walk -> trot has
+    MAP_COMMANDS command times for the new gamma, and the shown RTF (every 0.25 s) meanwhile;
+    the same slider steps with the live map off as the baseline, in the same run, one browser
+    attached to each dashboard in turn."""
+    from playwright.sync_api import sync_playwright
+
+    from app import commands as cmd
+    from app.screenshot import CHROMIUM, CHROMIUM_ARGS
+    from app.server import Dashboard, free_port
+
+    results = {}
+    with sync_playwright() as pw:
+        chromium = pw.chromium.launch(executable_path=CHROMIUM, args=list(CHROMIUM_ARGS), headless=True)
+        try:
+            for live in (True, False):
+                dashboard = Dashboard(cmd.Settings(mapping=mapping), port=free_port(), log=lambda line: None,
+                                      live_intervals=live).start()
+                try:
+                    loop = dashboard.loop
+                    page, slider = _gamma_page(dashboard, chromium)
+                    dashboard.commands.put(cmd.SetProbe("trot"))
+                    page.get_by_text("Gait seen: walk").first.wait_for(timeout=120_000)
+                    times, rtfs = [], []
+                    window_s = 12.0  # the baseline's sampling span after a change (live: until the map is done)
+                    for k in range(changes):
+                        gamma_before = loop.sim.network.couplings.gamma
+                        page.keyboard.press("ArrowRight" if k % 2 == 0 else "ArrowLeft")
+                        t0 = time.perf_counter()
+                        while time.perf_counter() - t0 < 120.0:
+                            time.sleep(0.25)
+                            rtfs.append(loop.rtf())
+                            gamma = loop.sim.network.couplings.gamma
+                            p = loop.handover.intervals
+                            if live and p is not None and p.outcome_map is not None and gamma != gamma_before \
+                                    and p.request.couplings.gamma == gamma and p.outcome_map.n_trials >= MAP_COMMANDS:
+                                times.append(time.perf_counter() - t0)
+                                break
+                            if not live and time.perf_counter() - t0 >= window_s:
+                                break
+                        else:
+                            times.append(float("nan"))
+                    results[live] = (np.array(times), np.array([r for r in rtfs if np.isfinite(r)]))
+                    page.close()
+                finally:
+                    dashboard.stop()
+        finally:
+            chromium.close()
+    (times, rtf_live), (_, rtf_base) = results[True], results[False]
+    print(f"live map, walk -> trot, {MAP_COMMANDS} commands after a gamma step on the page (one browser, "
+          f"mapping {mapping}, {changes} steps):")
+    print(f"  slider step -> finished {MAP_COMMANDS}-command map: median {np.nanmedian(times):.2f} s, "
+          f"max {np.nanmax(times):.2f} s (each: {', '.join(f'{t:.2f}' for t in times)})")
+    print(f"  shown RTF meanwhile: min {rtf_live.min():.3f}, median {np.median(rtf_live):.3f}; "
+          f"baseline, live map off, same steps: min {rtf_base.min():.3f}, median {np.median(rtf_base):.3f}; "
+          f"ratio of medians {np.median(rtf_live) / np.median(rtf_base):.3f}")
+
+
 def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: bool = False) -> None:
     from app import commands as cmd
     from app.server import Dashboard, free_port
@@ -157,16 +239,8 @@ def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: b
             from app.screenshot import CHROMIUM, CHROMIUM_ARGS
 
             chromium = pw.chromium.launch(executable_path=CHROMIUM, args=list(CHROMIUM_ARGS), headless=True)
-            page = chromium.new_page(viewport={"width": 1400, "height": 900})
-            page.add_init_script(RECORD_SENDS_JS)
-            page.goto(dashboard.url)
-            page.get_by_text("Gait seen:").first.wait_for(timeout=120_000)
-            page.locator("canvas").first.wait_for(timeout=120_000)
+            page, gamma_slider = _gamma_page(dashboard, chromium)
             page_s = time.perf_counter() - t0
-            # The gamma slider (paper value -0.6) of the Network tab, focused for keyboard steps.
-            page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
-            gamma_slider = page.locator('[role="slider"][aria-valuenow="-0.6"]').first
-            gamma_slider.focus(timeout=60_000)
         loop = dashboard.loop
         time.sleep(2.0)
         f0, p0, s0, w0 = loop.publisher.pose_pushes, loop.publisher.plot_pushes, loop.sim.t_s, time.perf_counter()
@@ -274,11 +348,15 @@ def main() -> None:
     parser.add_argument("--memory", type=float, default=None, help="only the memory run, this many seconds")
     parser.add_argument("--live-only", action="store_true", help="skip the cache and joint benchmarks")
     parser.add_argument("--load", type=int, default=0, help="processes spinning on the CPU during the run")
+    parser.add_argument("--live-map", type=int, default=None, metavar="N",
+                        help="only the live map benchmark: N gamma steps with the map on, then off (baseline)")
     args = parser.parse_args()
     if not 0 <= args.load <= 8:
         parser.error(f"--load {args.load}: allowed range is [0, 8]")
     if not 2.0 <= args.seconds <= 3600.0:
         parser.error(f"--seconds {args.seconds}: allowed range is [2, 3600]")
+    if args.live_map is not None and not 1 <= args.live_map <= 20:
+        parser.error(f"--live-map {args.live_map}: allowed range is [1, 20]")
     if args.memory is not None and not 10.0 <= args.memory <= 3600.0:
         parser.error(f"--memory {args.memory}: allowed range is [10, 3600]")
     os.environ.setdefault("PYTHONWARNINGS", "ignore")
@@ -294,6 +372,9 @@ def main() -> None:
 
 
 def run(args) -> None:
+    if args.live_map is not None:
+        bench_live_map(args.live_map, mapping=args.mapping)
+        return
     if args.memory is not None:
         bench_live(args.memory, browser=args.browser, mapping=args.mapping, memory=True)
         return
