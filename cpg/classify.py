@@ -173,22 +173,25 @@ def partition_label(lags, tolerance: float = LAG_TOLERANCE) -> str:
     return "".join("(" + "".join(str(n) for n in members) + ")" for members in ordered)
 
 
-def _check_inputs(t_s, x, batch: bool):
+def _check_inputs(t_s, x, batch: bool, columns: int | None = 4):
+    """t (m,) and x as (m, n_trials, c): the first ``columns`` of x (None: all; at least 1)."""
     t = np.asarray(t_s, dtype=float)
     xs = np.asarray(x, dtype=float)
     want = 3 if batch else 2
-    shape = "(m, n_trials, k>=4)" if batch else "(m, k>=4)"
+    least = columns or 1
+    shape = f"(m, n_trials, k>={least})" if batch else f"(m, k>={least})"
     if t.ndim != 1 or t.size < 2:
         raise ValueError(f"t_s of shape {t.shape}: expected (m,) with m >= 2")
-    if xs.ndim != want or xs.shape[0] != t.size or xs.shape[-1] < 4:
+    if xs.ndim != want or xs.shape[0] != t.size or xs.shape[-1] < least:
         raise ValueError(f"x of shape {xs.shape}: expected {shape} with m = {t.size}")
     if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0)):
         raise ValueError("t_s: must be finite and strictly increasing")
-    if not np.all(np.isfinite(xs[..., :4])):
-        raise ValueError("x: hip neurons 1-4 contain non-finite values")
+    xs = xs[..., :columns]
+    if not np.all(np.isfinite(xs)):
+        raise ValueError("x: hip neurons 1-4 contain non-finite values" if columns == 4 else "x: must be finite")
     if not batch:
         xs = xs[:, None, :]
-    return t, np.ascontiguousarray(xs[..., :4])
+    return t, np.ascontiguousarray(xs)
 
 
 def _upward_crossings(
@@ -393,14 +396,9 @@ class NeuronPhases:
 def neuron_phases(t_s: np.ndarray, x: np.ndarray, settings: ClassifierSettings = CLASSIFIER) -> NeuronPhases:
     """Phases of every column of x (m, k), column 0 being neuron 1 (e.g. neurons 1-8), read
     as :func:`classify` reads the hip neurons; all nan when the trace has no rhythm."""
-    t = np.asarray(t_s, dtype=float)
-    xs = np.asarray(x, dtype=float)
-    if xs.ndim != 2 or xs.shape[0] != t.size or xs.shape[1] < 1 or t.size < 2:
-        raise ValueError(f"x of shape {xs.shape}: expected (m, k) with m = {t.size} >= 2")
-    if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0) and np.all(np.isfinite(xs))):
-        raise ValueError("t_s and x: must be finite, t_s strictly increasing")
-    k = xs.shape[1]
-    swing_ok, crossings, level = _window_crossings(t, xs[:, None, :], settings)
+    t, xs = _check_inputs(t_s, x, False, columns=None)
+    k = xs.shape[2]
+    swing_ok, crossings, level = _window_crossings(t, xs, settings)
     nan = (math.nan,) * k
     c = crossings[0]
     c1 = c[0][-(int(settings.n_cycles) + 1):]
