@@ -10,17 +10,29 @@ from __future__ import annotations
 
 import collections
 import json
-import math
 import threading
 import time
 from concurrent.futures import Future, TimeoutError as FutureTimeout
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
-from cpg.constants import GAIT_NAMES, GAITS, HIP_NEURONS, LAYER_LIMITS, Couplings, LayerDrive
-from cpg.strategies import DEFAULT_PULSE_CURVE, PULSE_CURVES, PULSE_LIMITS, STRATEGY_NAMES, PowerPairPulse
+from cpg.constants import GAIT_NAMES, GAITS, Couplings, LayerDrive
+from cpg.strategies import DEFAULT_PULSE_CURVE, PULSE_CURVES, STRATEGY_NAMES, PowerPairPulse
 from cpg.perturbations import PERTURBATION_KINDS
 from robots.constants import MAPPING_NAMES
+
+from .checks import (  # noqa: F401 - the validators, re-exported for the tabs and the view
+    COUPLING_FIELDS,
+    COUPLING_RANGE,
+    LAYER_FIELDS,
+    check_couplings,
+    check_layer,
+    check_pulse,
+    check_window,
+    choice as _choice,
+    flag as _flag,
+    number as _number,
+)
 
 MAPPING_LABELS = {"linear": "linear", "fitted": "fitted library", "top_layer": "top layer + IK"}
 """The page's names of the joint mappings of robots.sim (robots.constants.MAPPING_NAMES)."""
@@ -28,97 +40,11 @@ assert set(MAPPING_LABELS) == set(MAPPING_NAMES)
 PAPER_STRATEGY = "paper"
 """Strategy choice meaning "the paper's strategy for this pair" (S.1-S.4, Appendix C)."""
 STRATEGY_CHOICES = (PAPER_STRATEGY,) + STRATEGY_NAMES
-COUPLING_RANGE = (-1.0, 1.0)
-"""The couplings alpha..delta the page accepts, the span of its sliders (the paper's values,
-the gamma sweep and the backward walk lie inside; the library accepts up to
-cpg.constants.COUPLING_LIMIT)."""
 SPEED_LIMITS = (0.25, 4.0)
 """Simulation speed relative to real time."""
 PLOT_WINDOW_LIMITS_S = (1.0, 20.0)
 EXPORT_LIMITS_S = (1.0, 120.0)
 STEP_LIMITS_S = (0.001, 1.0)
-LAYER_FIELDS = tuple(f.name for f in fields(LayerDrive))
-COUPLING_FIELDS = tuple(f.name for f in fields(Couplings))
-
-
-def _shown(value: Any) -> str:
-    """``value`` as an error message quotes it: its repr, cut to 60 characters."""
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _number(name: str, value: Any, low: float, high: float) -> float:
-    """value as a finite float in [low, high], else one line naming it and the range."""
-    if isinstance(value, bool):
-        raise ValueError(f"{name} = {_shown(value)}: allowed range is [{low}, {high}]")
-    try:
-        number = float(value)
-    except (TypeError, ValueError, OverflowError):  # OverflowError: an integer of 400 digits
-        raise ValueError(f"{name} = {_shown(value)}: allowed range is [{low}, {high}]") from None
-    if not math.isfinite(number) or not low <= number <= high:
-        raise ValueError(f"{name} = {_shown(value)}: allowed range is [{low}, {high}]")
-    return number
-
-
-def _choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or value not in allowed:
-        raise ValueError(f"{name} = {_shown(value)}: allowed are {', '.join(allowed)}")
-    return value
-
-
-def _flag(name: str, value: Any) -> bool:
-    if not isinstance(value, bool):
-        raise ValueError(f"{name} = {_shown(value)}: allowed are true, false")
-    return value
-
-
-def check_layer(name: str, value: Any) -> LayerDrive:
-    """A LayerDrive from a LayerDrive or a mapping of its four fields, each range-checked."""
-    if isinstance(value, LayerDrive):
-        value = asdict(value)
-    if not isinstance(value, dict) or set(value) != set(LAYER_FIELDS):
-        raise ValueError(f"{name} = {_shown(value)}: give {', '.join(LAYER_FIELDS)}")
-    return LayerDrive(**{k: _number(f"{name}.{k}", value[k], *LAYER_LIMITS[k]) for k in LAYER_FIELDS})
-
-
-def check_couplings(value: Any) -> Couplings:
-    if isinstance(value, Couplings):
-        value = asdict(value)
-    if not isinstance(value, dict) or set(value) != set(COUPLING_FIELDS):
-        raise ValueError(f"couplings = {_shown(value)}: give {', '.join(COUPLING_FIELDS)}")
-    return Couplings(
-        **{k: _number(k, value[k], *COUPLING_RANGE) for k in COUPLING_FIELDS}
-    )
-
-
-def check_pulse(value: Any) -> PowerPairPulse:
-    """A PowerPairPulse from a pulse or a mapping of its fields ("curve" optional: the default)."""
-    if isinstance(value, PowerPairPulse):
-        value = asdict(value)
-    keys = tuple(PULSE_LIMITS) + ("neurons",)
-    if not isinstance(value, dict) or not set(keys) <= set(value) <= set(keys) | {"curve"}:
-        raise ValueError(f"pulse = {_shown(value)}: give {', '.join(keys)} (and optionally curve)")
-    curve = _choice("pulse.curve", value.get("curve", DEFAULT_PULSE_CURVE), tuple(PULSE_CURVES))
-    neurons = value["neurons"]
-    if (
-        not isinstance(neurons, (list, tuple))
-        or not neurons
-        or any(isinstance(n, bool) or not isinstance(n, int) or n not in HIP_NEURONS for n in neurons)
-        or len(set(neurons)) != len(neurons)
-    ):
-        raise ValueError(f"pulse.neurons = {_shown(neurons)}: allowed are distinct hip neurons 1-4")
-    shape = {k: _number(f"pulse.{k}", value[k], *PULSE_LIMITS[k]) for k in PULSE_LIMITS}
-    return PowerPairPulse(**shape, neurons=tuple(sorted(neurons)), curve=curve)
-
-
-def check_window(value: Any) -> tuple[float, float]:
-    if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise ValueError(f"window = {_shown(value)}: give [low, high] with 0 <= low <= high <= 2")
-    low = _number("window low", value[0], 0.0, 2.0)
-    high = _number("window high", value[1], 0.0, 2.0)
-    if low > high:
-        raise ValueError(f"window = {_shown(value)}: need 0 <= low <= high <= 2")
-    return (low, high)
 
 
 # ---------------------------------------------------------------------------
