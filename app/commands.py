@@ -21,6 +21,7 @@ from cpg.strategies import DEFAULT_PULSE_CURVE, PULSE_CURVES, STRATEGY_NAMES, Po
 from cpg.perturbations import PERTURBATION_KINDS
 from robots.constants import MAPPING_NAMES
 
+from .feature_commands import FEATURE_COMMANDS
 from .checks import (  # noqa: F401 - the validators, re-exported for the tabs and the view
     COUPLING_FIELDS,
     COUPLING_RANGE,
@@ -228,7 +229,8 @@ def ask(commands: "Commands", question):
 COMMAND_TYPES = (
     Transition, SetProbe, CancelTransition, SetLayers, SetCouplings, Play, Pause, Step, Reset, SetSpeed, Perturb,
     SetMapping, SetAutoReset, SetPulseCurve, ExportRun, ExportProbes,
-)
+) + FEATURE_COMMANDS
+"""What Commands.put admits: these and issue 13's (app.feature_commands)."""
 
 
 class Commands:
@@ -336,6 +338,16 @@ class Settings:
         if unknown:
             raise ValueError(f"settings: unknown key {unknown[0]!r}: allowed are {', '.join(sorted(known))}")
         return cls(**data).validate()
+
+    def apply_to_network(self, net) -> None:
+        """Set these settings on a cpg.live.LiveNetwork running their gait: the MLR parameters
+        (unless they are the gait's Table 4 column), the couplings (unless the paper's), the pulse curve."""
+        default = self.with_gait_defaults(self.gait)
+        if (self.hip, self.knee) != (default.hip, default.knee):
+            net.set_layers(hip=self.hip, knee=self.knee)
+        if self.couplings != Couplings():
+            net.set_couplings(self.couplings)
+        net.pulse_curve = self.pulse_curve
 
     def with_gait_defaults(self, gait: str) -> "Settings":
         """Settings with the MLR parameters of ``gait`` from Table "gait parameter"."""

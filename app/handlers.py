@@ -8,10 +8,12 @@ import functools
 from typing import TYPE_CHECKING
 
 from cpg.plans import plan_for
-from cpg.strategies import PULSE_STRATEGIES
+from robots.reflex import ReflexSwitch
 
 from . import commands as cmd
-from .readout import Marks
+from . import feature_commands as fc
+from .features import rebuilt_world
+from .transition_log import f_at
 
 if TYPE_CHECKING:  # types only: the loop imports this module
     from .loop import SimulationLoop
@@ -35,12 +37,22 @@ def _(c: cmd.Transition, loop: SimulationLoop) -> None:
     # an edited pulse keeps its own edges; the paper's takes the network's (app: "pulse edges")
     plan = plan_for(source, c.target, c.strategy, c.pulse, c.window,
                     pulse_curve=None if c.pulse is not None else net.pulse_curve)
-    key = loop.probes.command(net, plan, net.f_x1)
+    loop.transitions.commanded(net, plan, net.t_s, net.f_x1)
     net.command(c.target, plan)
-    pulse = plan.pulse if plan.strategy in PULSE_STRATEGIES else None
-    loop.handover.marks = Marks(command_s=net.t_s, window=plan.window, target=c.target, pulse=pulse, probe_key=key)
-    loop.recording.note_event("command", net.t_s)
     loop.readout.gait_command = c.target
+
+
+def reflex_switched(switch: ReflexSwitch, loop: SimulationLoop) -> None:
+    """The slope reflex commanded a gait (robots.reflex, through LiveNetwork.command during the
+    last chunk): its probe row and marks, as a command from the page has (origin "reflex")."""
+    net = loop.sim.network
+    plan = net.plan
+    if plan is None or plan.target != switch.target:  # pragma: no cover - the reflex commands a plan
+        return
+    loop.transitions.commanded(net, plan, switch.t_s, f_at(loop.sim, switch.t_s), origin="reflex")
+    loop.readout.gait_command = switch.target
+    loop.say(f"reflex: {switch.source} -> {switch.target} at t = {switch.t_s:.2f} s "
+             f"(mean thigh torque {switch.mean_torque_nm:.2f} N m)")
 
 
 @apply.register(cmd.SetProbe)
@@ -137,3 +149,44 @@ def _(c: cmd.ExportRun, loop: SimulationLoop) -> None:
         c.reply.set_result(loop.recording.export_csv(c.span_s, c.previous))
     except ValueError as exc:
         c.reply.set_exception(exc)
+
+
+# ------------------------------------------------------------------ issue 13's features (app.features)
+
+
+@apply.register(fc.SetTurn)
+def _(c: fc.SetTurn, loop: SimulationLoop) -> None:
+    loop.features.set_turn(c.turn)
+    g = loop.features.guided
+    if g.follower is not None or g.hold is not None:
+        loop.say(f"turn {c.turn:+.2f} kept for later: the {'track follower' if g.follower else 'heading hold'} steers now")
+
+
+@apply.register(fc.SetHeadingHold)
+def _(c: fc.SetHeadingHold, loop: SimulationLoop) -> None:
+    loop.features.set_hold(c.enabled)
+
+
+@apply.register(fc.SetTerrain)
+def _(c: fc.SetTerrain, loop: SimulationLoop) -> None:
+    """A new world (PyBullet client) on the terrain, with the same network and mapping; the run starts over."""
+    loop.sim = rebuilt_world(loop.sim, c.terrain)
+    loop.after_reset()
+    loop.readout.gait_command = loop.sim.network.gait
+    loop.say(f"terrain: {c.terrain}; the run starts over")
+
+
+@apply.register(fc.SetReflex)
+def _(c: fc.SetReflex, loop: SimulationLoop) -> None:
+    loop.features.set_reflex(c.setting)
+    reflex = loop.features.guided.reflex
+    if reflex is not None and loop.sim.network.gait not in (reflex.flat_gait, reflex.slope_gait):
+        loop.say(f"reflex on: it switches between trot (flat) and walk (slope); the robot is in {loop.sim.network.gait}")
+
+
+@apply.register(fc.SetTrack)
+def _(c: fc.SetTrack, loop: SimulationLoop) -> None:
+    """Track following on (the run starts over at the track's start) or off."""
+    loop.features.set_track(c.track)
+    if c.track is not None:
+        apply(cmd.Reset(), loop)

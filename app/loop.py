@@ -11,22 +11,23 @@ from __future__ import annotations
 import collections
 import threading
 import time
-import traceback
 
 import numpy as np
 
-from cpg.constants import Couplings
 from cpg.perturbations import HipPerturbations
 from robots.sim import Go1Simulation
 
 from . import commands as cmd
 from .clock import RealTimeClock
-from .handlers import apply
+from .features import Features
+from .handlers import apply, reflex_switched
 from .intervals import LiveIntervals, MapProgress, map_request, prediction_text
 from .probes import ProbeLog
+from .messages import error_text
 from .publisher import Handover, Publisher, View
 from .readout import CLASSIFY_SPAN_S, Marks, Readout, classify_into, fill_readout, settings_in_force
 from .record import NETWORK_RATE_HZ, ROBOT_EVERY_S, RunRecording
+from .transition_log import TransitionLog
 
 READOUT_EVERY_S = 0.25
 CLASSIFY_EVERY_S = 0.5
@@ -62,7 +63,10 @@ class SimulationLoop:
         self._thread: threading.Thread | None = None
         self.perturbations = HipPerturbations(seed=0)
         self.probes = ProbeLog()
-        """The transitions commanded from the page (app.probes), kept across resets."""
+        """The transitions commanded from the page or the reflex (app.probes), kept across resets."""
+        self.transitions = TransitionLog(self.probes, self.handover, self.recording)
+        self.features = Features(self.sim, self.say)
+        """Steering, heading hold, terrain, reflex, track (app.features, issue 13)."""
         self.intervals = LiveIntervals(self._intervals_report) if live_intervals else None
         """The live successful intervals' worker (app.intervals; None: not computed)."""
         self.probe = cmd.SetProbe("trot")
@@ -71,7 +75,7 @@ class SimulationLoop:
         """The network or the probe changed: a new map is asked for once the network is idle."""
         self._mapped_gait: str | None = None
         self._fall_seen_wall: float | None = None
-        self._apply_initial()
+        self.settings.apply_to_network(self.sim.network)
 
     @property
     def marks(self) -> Marks:
@@ -85,16 +89,6 @@ class SimulationLoop:
     @property
     def robot_rows(self):
         return self.recording.robot_rows
-
-    def _apply_initial(self) -> None:
-        s = self.settings
-        net = self.sim.network
-        default = self.settings.with_gait_defaults(s.gait)
-        if (s.hip, s.knee) != (default.hip, default.knee):
-            net.set_layers(hip=s.hip, knee=s.knee)
-        if s.couplings != Couplings():
-            net.set_couplings(s.couplings)
-        net.pulse_curve = s.pulse_curve
 
     # --------------------------------------------------------------- thread
     def start(self) -> None:
@@ -175,12 +169,7 @@ class SimulationLoop:
         self.readout.message_s = time.perf_counter()
 
     def _recover(self, exc: Exception) -> None:
-        kind = type(exc).__name__
-        where = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
-        text = f"{kind}: {exc}"
-        if where is not None:
-            text += f" ({where.filename.rsplit('/', 1)[-1]}:{where.lineno})"
-        message = f"error at t = {self.sim.t_s:.2f} s, robot reset: {text}"
+        message = f"error at t = {self.sim.t_s:.2f} s, robot reset: {error_text(exc)}"
         try:
             self.sim.reset(self.sim.network.gait)
         except Exception as inner:  # pragma: no cover - a broken reset: stop advancing
@@ -210,6 +199,7 @@ class SimulationLoop:
         self.recording.start_over()
         self.perturbations.clear()
         self.handover.marks = Marks()
+        self.features.restart(self.sim)
         self.map_wanted = True  # a new run from Table "initial state"
         self._fall_seen_wall = None
         self.clock.restart()
@@ -235,28 +225,21 @@ class SimulationLoop:
                     self.apply_commands()
         if done > 0:
             self.recording.record_network(self.sim)
-            net = self.sim.network
-            m = self.marks
-            m.read_checks(net.switch_time_s, self.recording.network_rows, NETWORK_RATE_HZ)
-            if m.probe_key is not None:
-                self.probes.update(m.probe_key, early_outcome=m.early, late_outcome=m.late)
+            self.transitions.batch_done(self.sim.network, NETWORK_RATE_HZ)
         self.timings_s["physics"] += time.perf_counter() - t_start
         self.clock.note_pass(t_start, self.sim.t_s, done)
         return done
 
     def _advance_chunk(self) -> None:
         net = self.sim.network
-        self.perturbations.advance(net, self.sim.advance, CHUNK_S)
+        self.perturbations.advance(net, self.features.advance, CHUNK_S)  # with the features' controllers
         x = np.asarray(net.x, float)
         if not np.all(np.isfinite(x)):
             raise FloatingPointError(f"network state is not finite at t = {self.sim.t_s:.3f} s: x = {x}")
         self.handover.state = self.recording.record_robot(self.sim)
-        if self.marks.note_execution(net.events):
-            m = self.marks
-            self.recording.note_event("execution", m.execute_s)
-            t, _, f = self.sim.neuron_trace()  # F(x1) at each physics step
-            f_exec = float(f[int(np.argmin(np.abs(t - m.execute_s)))]) if len(t) else None
-            self.probes.update(m.probe_key, execution_time_s=m.execute_s, f_at_execution=f_exec)
+        for switch in self.features.take_switches():
+            reflex_switched(switch, self)
+        self.transitions.chunk_done(self.sim)
 
     # -------------------------------------------------------------- reading
     def _classify(self) -> None:
@@ -271,7 +254,7 @@ class SimulationLoop:
         now = time.perf_counter()
         if self._fall_seen_wall is None:
             self._fall_seen_wall = now
-            self.probes.update(self.marks.probe_key, fell=True)
+            self.transitions.fell()
             self.say(f"the robot fell at t = {self.sim.metrics.fall_time_s:.2f} s"
                      + ("; resetting" if self.auto_reset else "; press reset"))
             self._publish_readout()
@@ -296,6 +279,8 @@ class SimulationLoop:
         r.intervals = progress.text() if progress is not None else ""
         r.prediction = prediction_text(progress, self.sim.network, self.probe.target)
         r.probe_rows = self.probes.last()
+        r.features = self.features.readout()
+        self.handover.reflex = self.features.reflex_feed()
         return r
 
     def _publish_readout(self) -> None:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 import threading
 import time
+import traceback
 
 import viser
 
@@ -40,3 +41,12 @@ class MessageLine:
             content = f"**{literal(text)}**" if text else " "
             if content != self.handle.content:
                 self.handle.content = content
+
+
+def error_text(exc: BaseException) -> str:
+    """An exception as one line for the message line: its type, its text and where it was raised."""
+    text = f"{type(exc).__name__}: {exc}"
+    where = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
+    if where is not None:
+        text += f" ({where.filename.rsplit('/', 1)[-1]}:{where.lineno})"
+    return text

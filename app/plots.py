@@ -38,7 +38,7 @@ def _finite(a: np.ndarray, fill: float = 0.0) -> np.ndarray:
     return np.where(np.isfinite(a), a, fill).astype(np.float32)
 
 
-MARK_COLOURS = {"command": "#9467bd", "execution": "#ff7f0e", "perturbation": "#17becf"}
+MARK_COLOURS = {"command": "#9467bd", "execution": "#ff7f0e", "perturbation": "#17becf", "reflex": "#e377c2"}
 """One series per app.record.EVENT_KINDS on the F(x1) plot."""
 F_TOP = 2.0
 """F(x1) lies in [0, 2]: marks and the pulse's peak reach the top of the plot."""

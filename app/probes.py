@@ -1,6 +1,6 @@
-"""The probe log (issue 11): every transition commanded from the page, one row each, kept on
-the server (a reload or a second page sees the same log), bounded, exported as CSV and as a
-trial store (cpg.store's format, so the batch tools read it back)."""
+"""The probe log (issue 11): every transition commanded from the page or by the slope reflex
+(issue 13), one row each, kept on the server (a reload or a second page sees the same log),
+bounded, exported as CSV and as a trial store (cpg.store's format, so the batch tools read it back)."""
 
 from __future__ import annotations
 
@@ -16,8 +16,10 @@ from cpg.outcomes import verdict
 from cpg.store import json_ready, store_text
 
 MAX_PROBES = 500
+ORIGINS = ("page", "reflex")
+"""Who commanded a transition: the page's buttons or the slope reflex (app.features, issue 13)."""
 PROBE_COLUMNS = (
-    "key", "wall_time", "command_time_s", "source", "target", "strategy", "pulse", "pulse_curve", "window",
+    "key", "origin", "wall_time", "command_time_s", "source", "target", "strategy", "pulse", "pulse_curve", "window",
     "f_at_command", "execution_time_s", "f_at_execution", "early_outcome", "late_outcome", "verdict", "fell",
     "hip", "knee", "couplings",
 )
@@ -34,14 +36,19 @@ class ProbeLog:
         self._lock = threading.Lock()
         self._count = 0
 
-    def command(self, network, plan, f_at_command: float) -> str:
-        """A transition commanded now on ``network`` (cpg.live.LiveNetwork) with ``plan``: its row."""
+    def command(self, network, plan, f_at_command: float, origin: str = "page",
+                command_time_s: float | None = None) -> str:
+        """A transition commanded on ``network`` (cpg.live.LiveNetwork) with ``plan`` by ``origin``
+        (ORIGINS) at ``command_time_s`` (None: now): its row."""
+        if origin not in ORIGINS:
+            raise ValueError(f"probe origin {origin!r}: allowed are {', '.join(ORIGINS)}")
         with self._lock:
             self._count += 1
             key = f"probe-{self._count}"
             pulse = None if plan.pulse is None else {**asdict(plan.pulse), "neurons": list(plan.pulse.neurons)}
             self._rows[key] = json_ready({
-                "key": key, "wall_time": time.strftime("%Y-%m-%d %H:%M:%S"), "command_time_s": network.t_s,
+                "key": key, "origin": origin, "wall_time": time.strftime("%Y-%m-%d %H:%M:%S"),
+                "command_time_s": network.t_s if command_time_s is None else command_time_s,
                 "source": plan.source, "target": plan.target, "strategy": plan.strategy, "pulse": pulse,
                 "pulse_curve": None if plan.pulse is None else plan.pulse.curve,
                 "window": None if plan.window is None else list(plan.window), "f_at_command": f_at_command,
@@ -91,9 +98,12 @@ def probe_table(rows: tuple[dict, ...]) -> str:
         return "No transition commanded from the page yet."
     def num(v, fmt):
         return "-" if v is None else format(v, fmt)
+
+    def by_reflex(r):
+        return " (reflex)" if r.get("origin") == "reflex" else ""
     lines = ["| t (s) | pair | strategy | F cmd | F exec | at 4 s | at 10 s |", "|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {num(r['command_time_s'], '.2f')} | {r['source']} → {r['target']} | {r['strategy']} | "
+        lines.append(f"| {num(r['command_time_s'], '.2f')} | {r['source']} → {r['target']}{by_reflex(r)} | {r['strategy']} | "
                      f"{num(r['f_at_command'], '.2f')} | {num(r['f_at_execution'], '.2f')} | "
                      f"{r['early_outcome'] or '…'} | {(r['late_outcome'] or '…') + (' (fell)' if r['fell'] else '')} |")
     return "\n".join(lines)

@@ -13,6 +13,7 @@ import time
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Callable, Protocol
 
+from .features import ReflexFeed
 from .intervals import MapProgress
 from .readout import Marks, Readout
 from .record import RunRecording
@@ -48,6 +49,8 @@ class PlotFeed:
     """app.record.RunRecording.events of this run."""
     intervals: MapProgress | None
     """The live successful intervals (app.intervals), if computed."""
+    reflex: ReflexFeed | None = None
+    """The slope reflex's signals (app.features), when it is on."""
 
 
 @dataclass
@@ -59,6 +62,7 @@ class Handover:
     readout: Readout | None = None
     marks: Marks = field(default_factory=Marks)
     intervals: MapProgress | None = None
+    reflex: ReflexFeed | None = None
     readout_ready: threading.Event = field(default_factory=threading.Event)
 
     def hand_readout(self, readout: Readout) -> None:
@@ -118,7 +122,7 @@ class Publisher:
                     newest = h.recording.network_rows.newest_t()
                     if newest is not None and (newest != plotted_t or h.intervals is not plotted_intervals):
                         self.view.show_plots(PlotFeed(h.recording.network_rows, h.recording.robot_rows, h.marks,
-                                                      list(h.recording.events), h.intervals))
+                                                      list(h.recording.events), h.intervals, h.reflex))
                         plotted_t, plotted_intervals = newest, h.intervals
                         self.plot_pushes += 1
                         self._timed("plots", now)

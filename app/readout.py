@@ -16,6 +16,7 @@ from cpg.strategies import CHECK_SPAN_S, DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LAT
 from cpg.outcomes import label_at, verdict
 
 from .commands import MAPPING_LABELS, Settings
+from .features import FeatureReadout
 from .text import literal
 
 if TYPE_CHECKING:  # types only
@@ -66,6 +67,8 @@ class Readout:
     """What the live map predicts for the next command."""
     probe_rows: tuple = ()
     """The probe log's last rows (app.probes.ProbeLog.last)."""
+    features: FeatureReadout = FeatureReadout()
+    """Steering, terrain, reflex, track (app.features, issue 13)."""
     taken_s: float = -math.inf
     """perf_counter time the loop took this snapshot (the view ignores snapshots older than
     its last command when it moves its sliders)."""

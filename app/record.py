@@ -65,7 +65,7 @@ ROBOT_COLUMNS = (
     + tuple(f"contact_{leg}" for leg in LEG_OF_PAIR)
 )
 """Feet and contacts by the paper's leg names, in the order of neuron pairs (1,5)..(4,8)."""
-EVENT_KINDS = ("command", "execution", "perturbation")
+EVENT_KINDS = ("command", "execution", "perturbation", "reflex")
 """Marks of the CSV export: 1 in the row of the first sample at or after the event, else 0."""
 MAX_EVENTS = 1000
 SPEED_WINDOW_S = 0.5
@@ -114,7 +114,7 @@ class RunRecording:
             self._last_net_t = float(t[-1])
 
     def note_event(self, kind: str, t_s: float) -> None:
-        """A command, an execution or a perturbation at simulated time t_s (for plots and export)."""
+        """A command, an execution, a perturbation or a reflex switch at simulated time t_s (plots, export)."""
         if kind not in EVENT_KINDS:
             raise ValueError(f"event {kind!r}: allowed are {', '.join(EVENT_KINDS)}")
         self.events.append((kind, float(t_s)))

@@ -150,18 +150,21 @@ class GuidedLoop:
 
     def advance(self, span_s: float, stop_on_fall: bool = True) -> None:
         """Advance by span_s (whole physics steps), stopping early at a fall (if stop_on_fall)
-        or when the track is completed."""
+        or when the track is completed. The controllers are updated at every multiple of
+        CONTROL_PERIOD_S (in physics steps), however the spans are cut (the dashboard's are 10 ms)."""
         sim = self.sim
         end = sim.step_count + int(round(span_s * sim.physics_hz))
         tick = max(1, int(round(CONTROL_PERIOD_S * sim.physics_hz)))
         while sim.step_count < end and self.completed_s is None:
-            for controller in (self.hold, self.follower, self.reflex):
-                if controller is not None:
-                    controller.update(sim)
-            if self.follower is not None and self.follower.completed:
-                self.completed_s = sim.t_s
-                break
-            sim.advance(min(tick, end - sim.step_count) / sim.physics_hz)
+            if sim.step_count % tick == 0:
+                for controller in (self.hold, self.follower, self.reflex):
+                    if controller is not None:
+                        controller.update(sim)
+                if self.follower is not None and self.follower.completed:
+                    self.completed_s = sim.t_s
+                    break
+            next_tick = (sim.step_count // tick + 1) * tick
+            sim.advance((min(next_tick, end) - sim.step_count) / sim.physics_hz)
             if stop_on_fall and sim.fallen():
                 break
 

@@ -1,0 +1,76 @@
+"""The page's commands for issue 13's features: steering, heading hold, the terrain, the slope
+reflex and the figure-eight track. Validated here like every command (app.checks); the loop's
+handlers (app.handlers) apply them through :class:`app.features.Features`. Walking backward
+needs no command of its own: it is the named coupling setting ``backward``
+(cpg.constants.NETWORK_SETTINGS), sent as the sliders' :class:`app.commands.SetCouplings`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from robots.reflex import REFLEX_SETTINGS
+from robots.steering import TURN_LIMIT
+from robots.terrain import TERRAIN_NAMES
+from robots.track import TRACK_NAMES
+
+from .checks import choice, flag, number
+
+TURN_RANGE = (-TURN_LIMIT, TURN_LIMIT)
+"""The turn input the page accepts (robots.steering: positive turns left)."""
+
+
+@dataclass(frozen=True)
+class SetTurn:
+    """The turn input (robots.steering.Steering.set_turn), in effect when neither heading hold
+    nor the track follower steers."""
+
+    turn: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "turn", number("turn", self.turn, *TURN_RANGE))
+
+
+@dataclass(frozen=True)
+class SetHeadingHold:
+    """Heading feedback on (toward the heading when it is switched on) or off."""
+
+    enabled: bool
+
+    def __post_init__(self):
+        flag("heading hold", self.enabled)
+
+
+@dataclass(frozen=True)
+class SetTerrain:
+    """Rebuild the world on ``terrain`` (robots.terrain.TERRAIN_NAMES); the run starts over."""
+
+    terrain: str
+
+    def __post_init__(self):
+        choice("terrain", self.terrain, TERRAIN_NAMES)
+
+
+@dataclass(frozen=True)
+class SetReflex:
+    """The slope reflex with the named settings (robots.reflex.REFLEX_SETTINGS), or off (None)."""
+
+    setting: str | None
+
+    def __post_init__(self):
+        if self.setting is not None:
+            choice("reflex", self.setting, tuple(REFLEX_SETTINGS))
+
+
+@dataclass(frozen=True)
+class SetTrack:
+    """Follow the named track (robots.track.TRACK_NAMES) from where the robot stands, or stop (None)."""
+
+    track: str | None
+
+    def __post_init__(self):
+        if self.track is not None:
+            choice("track", self.track, TRACK_NAMES)
+
+
+FEATURE_COMMANDS = (SetTurn, SetHeadingHold, SetTerrain, SetReflex, SetTrack)
