@@ -12,7 +12,7 @@ from viser.theme import TitlebarConfig, TitlebarImage
 from cpg.constants import GAIT_NAMES, GAIT_SYMMETRIES
 
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
-HELP_PAGES = ("gait", "network", "run", "plots", "export")
+HELP_PAGES = ("gait", "network", "run", "plots", "export", "drive")
 
 
 def help_text(name: str) -> str:

@@ -9,7 +9,7 @@ import threading
 import time
 from typing import Callable
 
-from cpg.constants import GAITS, Couplings, LayerDrive
+from cpg.constants import GAITS, Couplings, LayerDrive, check_network_setting
 
 from . import commands as cmd
 from .debounce import Debouncer
@@ -98,6 +98,13 @@ class NetworkControls:
         self.show(GAITS[gait].hip, GAITS[gait].knee, Couplings())
         self.sender.put(lambda: cmd.SetLayers(GAITS[gait].hip, GAITS[gait].knee))
         self.sender.put(lambda: cmd.SetCouplings(Couplings()))
+
+    def apply_setting(self, name: str) -> None:
+        """A named coupling setting (cpg.constants.NETWORK_SETTINGS: forward, backward) as the
+        sliders' own command; the sliders show it at once."""
+        couplings = check_network_setting(name)
+        self.show(self.shown[0], self.shown[1], couplings)
+        self.sender.put(lambda: cmd.SetCouplings(couplings))
 
     def show(self, hip: LayerDrive, knee: LayerDrive, couplings: Couplings) -> None:
         with self._gui_lock:

@@ -21,11 +21,14 @@ from .assets import help_text, titlebar
 from .controls import NetworkControls, Sender
 from .debounce import Debouncer
 from .downloads import Downloads
+from .drive import DriveControls, build_drive_tab
 from .messages import MessageLine
 from .plots import LivePlots
 from .probes import probe_table
+from .reflex_plot import ReflexPlot
 from .readout import Readout, readout_markdown, settings_in_force
 from .scene import SceneView
+from .terrain_view import TerrainView
 from .tabs import (
     PERTURB_BUTTONS,
     STRATEGY_TEXT,
@@ -68,17 +71,22 @@ class DashboardView:
             self.network_tab = build_network_tab(gui, s)
         with tabs.add_tab("Run", viser.Icon.PLAYER_PLAY):
             self.run_tab = build_run_tab(gui, s)
+        with tabs.add_tab("Drive", viser.Icon.STEERING_WHEEL):
+            drive_tab = build_drive_tab(gui)  # issue 13 (app.drive)
         with tabs.add_tab("Export", viser.Icon.DOWNLOAD):
             self.export_tab = build_export_tab(gui, s)
         self.plot_panel = gui.add_panel()  # a panel of their own, docked left of the scene
         with self.plot_panel.add_tab("Live plots", viser.Icon.CHART_LINE):
             self.plots = LivePlots(server)
+            self.reflex_plot = ReflexPlot(server)
             with gui.add_folder("Help", expand_by_default=False):
                 gui.add_markdown(help_text("plots"))
         self.plot_panel.dock_left()
         self.plot_panel.set_width(PLOT_PANEL_WIDTH_PX)
         self.network = NetworkControls(self.network_tab, self.sender, self.debounce, self._gui_lock,
                                        s.hip, s.knee, s.couplings, self.last_gait)
+        self.drive = DriveControls(gui, drive_tab, self.sender, self.network, TerrainView(server), self.scene.network,
+                                   self._gui_lock)
         self.downloads = Downloads(self.sender, lambda: self.export_tab.span.value, self.settings_json)
         self._wire()
         self.fill_pair_defaults()
@@ -296,6 +304,7 @@ class DashboardView:
     def show_plots(self, feed) -> None:
         self.last_intervals = feed.intervals
         self.plots.show(feed, self.plot_window_s)
+        self.reflex_plot.show(feed, self.plot_window_s)
 
     def show_readout(self, r: Readout) -> None:
         """Readout text, message and (when they changed) the sliders, from a snapshot."""
@@ -307,6 +316,7 @@ class DashboardView:
         table = probe_table(r.probe_rows)
         if table != self.gait_tab.probe_log.content:
             self.gait_tab.probe_log.content = table
+        self.drive.follow(r)
         # Sliders follow the network (a transition changes the MLR parameters).
         if self.network.follow(r):
             self.fill_pair_defaults()

@@ -24,6 +24,7 @@ from .layout import (
 )
 
 ROBOT_ROOT = "/go1"
+COUPLING_SYMBOLS = {"alpha": "α", "beta": "β", "gamma": "γ", "delta": "δ"}
 NETWORK_OFFSET_M = np.array([0.0, 0.0, 0.5])
 """Where the network cube floats relative to the robot's base (x, y) and the ground (z):
 above the robot, so any camera orbit and any heading of the robot show both."""
@@ -128,14 +129,16 @@ class NetworkView:
                 position=p + 0.04 * outward + np.array([0.0, 0.0, 0.045 if top else -0.045]),
                 font_screen_scale=0.7, anchor="bottom-center" if top else "top-center",
             )
+        self.coupling_labels: dict[str, viser.LabelHandle] = {}
+        self._shown_couplings = None
         for name, segs in coupling_arrows(size_m).items():
             server.scene.add_arrows(
                 f"{root}/{name}", segs, COUPLING_COLOURS[name],
                 shaft_radius=0.004, head_radius=0.011, head_length=0.025,
             )
             mid = segs[0].mean(axis=0)
-            server.scene.add_label(
-                f"{root}/{name}_label", {"alpha": "α", "beta": "β", "gamma": "γ", "delta": "δ"}[name],
+            self.coupling_labels[name] = server.scene.add_label(
+                f"{root}/{name}_label", COUPLING_SYMBOLS[name],
                 position=mid + np.array([0.0, 0.0, 0.02]), font_screen_scale=0.8,
                 # gamma and delta run side by side: their labels face away from each other
                 anchor={"gamma": "center-left", "delta": "center-right"}.get(name, "center-center"),
@@ -144,6 +147,15 @@ class NetworkView:
                                position=(0.0, 0.0, size_m + 0.09), font_screen_scale=0.7,
                                anchor="bottom-center")
         self._last = np.full(8, np.nan)
+
+    def show_couplings(self, couplings) -> None:
+        """Each coupling's label with its value (cpg.constants.Couplings): walking backward shows
+        gamma and delta exchanged (issue 13)."""
+        if couplings is None or couplings == self._shown_couplings:
+            return
+        self._shown_couplings = couplings
+        for name, label in self.coupling_labels.items():
+            label.text = f"{COUPLING_SYMBOLS[name]} {getattr(couplings, name):+.2f}".replace("-", "−")
 
     def colours_and_scales(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Colour (8, 3) uint8 and scale (8,) of the spheres for potentials x (8,)."""
