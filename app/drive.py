@@ -7,10 +7,14 @@ sliders' SetCouplings, so the gamma and delta sliders move), and :meth:`DriveCon
 shows what the loop's readout says is in force: the widgets, the status line, the terrain and
 the track in the scene, the couplings on the network cube.
 
+The steering slider reads as a wheel: its right end steers right. Its value is therefore minus
+the turn input of robots.steering (positive: left), which the command and the status line carry.
+
 Arrow keys: viser (1.1) receives key presses only as hotkeys of its command palette
-(``gui.add_command(hotkey=...)``); left and right step the turn input by TURN_KEY_STEP, up sets
-it to 0. viser's own camera controls also react to the arrow keys (they orbit the camera), so a
-press steers and turns the view; the palette (Ctrl+K) lists the three commands.
+(``gui.add_command(hotkey=...)``); left and right step the steering by TURN_KEY_STEP, up sets
+it straight. A focused slider takes the same keys in the same direction (so the steps add);
+viser's camera controls also orbit the view on the arrow keys, and a focused tab list changes
+tab. The palette (Ctrl+K) lists the three commands.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ from robots.terrain import TERRAIN_NAMES
 
 from . import feature_commands as fc
 from .assets import help_text
+from .checks import number
 from .controls import NetworkControls, Sender
 from .readout import Readout
 from .scene import NetworkView
@@ -38,9 +43,18 @@ TRACK_NAME = "figure8"
 TURN_STEP = 0.05
 TURN_KEY_STEP = 0.25
 """One arrow-key press changes the turn input by this."""
-ARROW_KEYS = {"arrowleft": ("Steer left", TURN_KEY_STEP), "arrowright": ("Steer right", -TURN_KEY_STEP),
+ARROW_KEYS = {"arrowleft": ("Steer left", -TURN_KEY_STEP), "arrowright": ("Steer right", TURN_KEY_STEP),
               "arrowup": ("Steer straight", None)}
-"""Hotkey -> (command palette label, turn step; None: turn 0)."""
+"""Hotkey -> (command palette label, step of the steering slider (minus the turn input); None: straight)."""
+
+
+def turn_of_steering(value) -> float:
+    """The turn input (positive: left) of the steering slider's value (positive: right), checked."""
+    return -number("steering", value, *fc.TURN_RANGE)
+
+
+WIDGETS = ("turn", "hold", "backward", "terrain", "reflex", "track")
+"""The DriveTab fields that show a value in force."""
 
 
 @dataclass
@@ -56,9 +70,10 @@ class DriveTab:
 
 def build_drive_tab(gui: viser.GuiApi) -> DriveTab:
     lo, hi = fc.TURN_RANGE
-    turn = gui.add_slider("Turn (+ left)", min=lo, max=hi, step=TURN_STEP, initial_value=0.0,
-                          marks=((lo, "right"), (0.0, "0"), (hi, "left")),
-                          hint="robots.steering: shortens the inner side's stride; arrow keys left/right step it, up: 0")
+    turn = gui.add_slider("Steering", min=lo, max=hi, step=TURN_STEP, initial_value=0.0,
+                          marks=((lo, "left"), (0.0, "straight"), (hi, "right")),
+                          hint="minus the turn input of robots.steering (shortens the inner side's stride); "
+                               "arrow keys: left, right, up straight")
     hold = gui.add_checkbox("Hold heading", False, hint="steer back to the heading the robot had when ticked")
     backward = gui.add_checkbox("Walk backward (γ ↔ δ)", False,
                                 hint="the named coupling setting 'backward': gamma and delta exchanged (Network tab)")
@@ -88,7 +103,12 @@ def status_markdown(r: Readout) -> str:
 
 
 class DriveControls:
-    """The Drive tab's callbacks (commands out) and what it shows from the loop's readouts."""
+    """The Drive tab's callbacks (commands out) and what it shows from the loop's readouts.
+
+    A widget the page changed and whose command is not sent yet keeps the page's value: each
+    widget's value last shown by the server or sent by the page is kept (``shown``), and a
+    readout moves only the widgets that still show it (viser sets a widget's value before its
+    callback runs in a thread of its own, so a readout can come in between)."""
 
     def __init__(self, gui: viser.GuiApi, tab: DriveTab, sender: Sender, network: NetworkControls,
                  scene: TerrainView, cube: NetworkView, gui_lock: threading.Lock):
@@ -99,40 +119,49 @@ class DriveControls:
         self.cube = cube
         self._gui_lock = gui_lock
         self.in_force: Readout | None = None
+        self.shown = {name: getattr(tab, name).value for name in WIDGETS}
         tab.turn.on_update(lambda e: e.client is not None and self.send_turn())
-        tab.hold.on_update(lambda e: e.client is not None and self.send(lambda: fc.SetHeadingHold(tab.hold.value)))
+        tab.hold.on_update(lambda e: e.client is not None and self.send("hold", lambda v: fc.SetHeadingHold(v)))
         tab.backward.on_update(lambda e: e.client is not None and self.send_backward())
-        tab.terrain.on_update(lambda e: e.client is not None and self.send(lambda: fc.SetTerrain(tab.terrain.value)))
+        tab.terrain.on_update(lambda e: e.client is not None and self.send("terrain", lambda v: fc.SetTerrain(v)))
         tab.reflex.on_update(lambda e: e.client is not None and self.send(
-            lambda: fc.SetReflex(None if tab.reflex.value == REFLEX_OFF else tab.reflex.value)))
+            "reflex", lambda v: fc.SetReflex(None if v == REFLEX_OFF else v)))
         tab.track.on_update(lambda e: e.client is not None and self.send(
-            lambda: fc.SetTrack(TRACK_NAME if tab.track.value else None)))
+            "track", lambda v: fc.SetTrack(TRACK_NAME if v else None)))
         for key, (label, step) in ARROW_KEYS.items():
             command = gui.add_command(label, description="turn input of the Drive tab", hotkey=key)
             command.on_trigger(lambda _, step=step: self.steer_by(step))
 
-    def send(self, command_factory) -> bool:
-        """Put a command; a rejected one is said on the message line and the widgets show the values in force."""
-        if self.sender.put(command_factory):
+    def send(self, name: str, command_of) -> bool:
+        """Put ``command_of(value)`` for the widget ``name``'s value; a rejected one is said on the
+        message line and the widgets show the values in force."""
+        value = getattr(self.tab, name).value
+        if self.sender.put(lambda: command_of(value)):
+            self.shown[name] = value
             return True
         if self.in_force is not None:
-            self._show(self.in_force)
+            self._show(self.in_force, force=True)
         return False
 
     def send_turn(self) -> bool:
-        return self.send(lambda: fc.SetTurn(self.tab.turn.value))
+        return self.send("turn", lambda v: fc.SetTurn(turn_of_steering(v)))
 
     def steer_by(self, step: float | None) -> None:
-        """An arrow key: the turn input stepped (clipped to its range), or 0."""
+        """An arrow key: the steering slider stepped (clipped to its range), or straight."""
         lo, hi = fc.TURN_RANGE
-        turn = 0.0 if step is None else min(hi, max(lo, float(self.tab.turn.value) + step))
+        try:
+            steering = 0.0 if step is None else min(hi, max(lo, -turn_of_steering(self.tab.turn.value) + step))
+        except ValueError:  # a bad value on the slider: from straight
+            steering = 0.0
         with self._gui_lock:
-            self.tab.turn.value = turn
+            self.tab.turn.value = steering
         self.send_turn()
 
     def send_backward(self) -> None:
         """The named coupling setting through the Network sliders' command (the sliders move)."""
-        self.network.apply_setting("backward" if self.tab.backward.value else "forward")
+        backward = bool(self.tab.backward.value)
+        self.shown["backward"] = backward
+        self.network.apply_setting("backward" if backward else "forward")
 
     def follow(self, r: Readout) -> None:
         """Show the readout's features and couplings unless the page has commands on the way."""
@@ -145,12 +174,16 @@ class DriveControls:
         if r.taken_s > self.sender.last_put_s and len(self.sender.commands) == 0:
             self._show(r)
 
-    def _show(self, r: Readout) -> None:
-        f, t = r.features, self.tab
-        values = ((t.turn, f.turn), (t.hold, f.hold_heading), (t.terrain, f.terrain),
-                  (t.reflex, f.reflex or REFLEX_OFF), (t.track, f.track is not None),
-                  (t.backward, r.couplings == NETWORK_SETTINGS["backward"]))
+    def _show(self, r: Readout, force: bool = False) -> None:
+        """The widgets at the readout's values; without ``force``, not those the page changed since."""
+        f = r.features
+        values = {"turn": -f.turn + 0.0, "hold": f.hold_heading, "backward": r.couplings == NETWORK_SETTINGS["backward"],
+                  "terrain": f.terrain, "reflex": f.reflex or REFLEX_OFF, "track": f.track is not None}
         with self._gui_lock:
-            for handle, value in values:
+            for name, value in values.items():
+                handle = getattr(self.tab, name)
+                if not force and handle.value != self.shown[name]:
+                    continue  # the page's change, its command on the way
                 if handle.value != value:
                     handle.value = value
+                self.shown[name] = value

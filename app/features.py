@@ -31,7 +31,7 @@ class FeatureReadout:
     hold_heading: bool = False
     track: str | None = None
     steering: str = "off"
-    """What steers now: "off", "turn 0.50", "heading hold", "track follower"."""
+    """What steers now: "off", "turn +0.50 (left)", "heading hold", "track follower"."""
     terrain: str = "flat"
     terrain_seed: int = 0
     """The seed the terrain was built with (robots.terrain, SimConfig.seed)."""
@@ -146,9 +146,7 @@ class Features:
             self.laps += 1
             self.say(f"{self.track} lap {self.laps} completed in {g.completed_s - self._lap_start_s:.1f} s, "
                      f"mean path error {follower.mean_path_error_m:.3f} m (max {follower.max_path_error_m:.3f} m)")
-            laps = self.laps
             self._new_follower()
-            self.laps = laps
             rest = end - sim.step_count
             if rest > 0:
                 g.advance(rest / sim.physics_hz, stop_on_fall=False)
@@ -170,7 +168,8 @@ class Features:
         elif g.hold is not None:
             steering = "heading hold"
         else:
-            steering = f"turn {self.turn:+.2f}" if sim.steering is not None else "off"
+            side = "left" if self.turn > 0 else "right" if self.turn < 0 else "straight"
+            steering = f"turn {self.turn:+.2f} ({side})" if sim.steering is not None else "off"
         follower = g.follower
         return FeatureReadout(
             turn=self.turn, hold_heading=self.hold_heading, track=self.track, steering=steering,

@@ -392,3 +392,116 @@ def test_probe_log_row_shows_and_survives_a_reload(live, page):
     page.get_by_text("Gait seen:").first.wait_for(timeout=60_000)
     page.get_by_text("walk → trot", exact=False).first.wait_for(timeout=60_000)
     assert f"{row['f_at_execution']:.2f}" in page.locator("table").last.inner_text()
+
+
+def _labelled(page, label: str, inner: str):
+    """The widget ``inner`` (an xpath step) beside the label ``label`` in viser's GUI."""
+    return page.locator(f"xpath=//label[normalize-space()='{label}']/ancestor::div[contains(@class,'mantine-Flex-root')]"
+                        f"[1]//{inner}").first
+
+
+def _choose(page, label: str, option: str) -> None:
+    """Pick ``option`` in viser's dropdown ``label`` (a Mantine combobox) as a user does."""
+    _labelled(page, label, "input[@role='combobox']").click(force=True, timeout=60_000)
+    page.get_by_role("option", name=option, exact=True).click(force=True, no_wait_after=True, timeout=60_000)
+
+
+@pytest.mark.browser
+def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches(live, page):
+    """Issue 13 on the page: the steering slider turns the robot (heading from the loop's
+    snapshots), the arrow keys step it, backward moves the gamma/delta sliders and the cube's
+    labels, a terrain is built and drawn, the reflex's switches reach the probe log and the
+    F(x1) plot, the track is drawn, and a bad value is one line with the old value kept."""
+    import math
+
+    from app import commands as cmd
+    from app import feature_commands as fc
+    from app.plots import MARK_COLOURS
+    from cpg.constants import NETWORK_SETTINGS, Couplings
+    from robots.frames import roll_pitch_yaw_xyzw
+
+    dashboard, _, _ = live
+    loop, view = dashboard.loop, dashboard.view
+    dashboard.view.gait_tab.use_edited.value = False
+    for command in (cmd.SetCouplings(Couplings()), cmd.SetMapping("fitted"), cmd.Reset("trot"), cmd.Play(),
+                    cmd.SetSpeed(1.0)):
+        dashboard.commands.put(command)
+    _wait(lambda: loop.sim.network.gait == "trot" and loop.sim.t_s > 1.5, 60, "1.5 s of the fitted trot")
+    page.get_by_role("tab", name="Run").click(force=True, no_wait_after=True, timeout=60_000)
+    _labelled(page, "Plot window (s)", "*[@role='slider']").focus(timeout=60_000)
+    page.keyboard.press("End")  # 20 s of plots: the reflex's switch stays in the F(x1) plot's window
+    _wait(lambda: view.plot_window_s == 20.0, 30, "a plot window of 20 s")
+    page.get_by_role("tab", name="Drive").click(force=True, no_wait_after=True, timeout=60_000)
+
+    def yaw() -> float:
+        return roll_pitch_yaw_xyzw(loop.handover.state.base_quat_xyzw)[2]
+
+    # The slider, full left (its Home end: the turn input +1): the heading grows by 20 degrees.
+    steering = _labelled(page, "Steering", "*[@role='slider']")
+    steering.focus(timeout=60_000)
+    page.keyboard.press("Home")
+    _wait(lambda: loop.features.turn == 1.0, 30, "turn +1 in the loop")
+    yaw0 = yaw()
+    _wait(lambda: math.degrees(math.remainder(yaw() - yaw0, 2 * math.pi)) > 20.0, 90, "a left turn of 20 degrees")
+    # Arrow keys (viser's hotkeys), with nothing focused: up is straight, right steers right by 0.25.
+    page.evaluate("() => document.activeElement && document.activeElement.blur()")
+    page.keyboard.press("ArrowUp")
+    _wait(lambda: loop.features.turn == 0.0, 30, "straight after the up arrow")
+    page.keyboard.press("ArrowRight")
+    _wait(lambda: loop.features.turn == -0.25, 30, "turn -0.25 after the right arrow")
+    page.locator('[role="slider"][aria-valuenow="0.25"]').first.wait_for(timeout=60_000)
+
+    # Backward: the named setting through the sliders' command; the gamma and delta sliders and the cube show it.
+    page.get_by_role("checkbox", name="Walk backward (γ ↔ δ)").check(timeout=60_000)
+    _wait(lambda: loop.sim.network.couplings == NETWORK_SETTINGS["backward"], 30, "the backward couplings")
+    assert [n for _, _, n in list(loop.applied_log)[-3:]].count("SetCouplings") >= 1
+    _wait(lambda: view.scene.network.coupling_labels["gamma"].text == "γ \u22120.10", 30, "the cube's gamma label")
+    page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
+    _labelled(page, "gamma", "*[@role='slider'][@aria-valuenow='-0.1']").wait_for(timeout=60_000)
+    _labelled(page, "delta", "*[@role='slider'][@aria-valuenow='-0.6']").wait_for(timeout=60_000)
+    page.get_by_role("tab", name="Drive").click(force=True, no_wait_after=True, timeout=60_000)
+    page.get_by_role("checkbox", name="Walk backward (γ ↔ δ)").uncheck(timeout=60_000)
+    _wait(lambda: loop.sim.network.couplings == NETWORK_SETTINGS["forward"], 30, "forward again")
+
+    # The slope with heading hold and the measured reflex: a new world, drawn; the reflex's switch
+    # is a probe row ("(reflex)" in the page's table) and a mark on the F(x1) plot.
+    before = len(loop.probes.rows())
+    old_sim = loop.sim
+    page.evaluate("() => document.activeElement && document.activeElement.blur()")
+    page.keyboard.press("ArrowUp")
+    _wait(lambda: loop.features.turn == 0.0, 30, "straight again")
+    page.get_by_role("checkbox", name="Hold heading").check(timeout=60_000)
+    _choose(page, "Slope reflex", "measured")
+    _choose(page, "Terrain", "slope")
+    _wait(lambda: loop.sim is not old_sim and loop.sim.world.terrain == "slope", 120,
+          f"the world on the slope (applied {[n for _, _, n in list(loop.applied_log)[-4:]]})")
+    _wait(lambda: view.drive.scene._mesh is not None, 30, "the terrain mesh in the scene")
+    _wait(lambda: loop.features.reflex_setting == "measured" and loop.features.hold_heading, 30, "reflex and hold on")
+    _wait(lambda: any(r["origin"] == "reflex" for r in loop.probes.rows()[before:]), 120, "a switch by the reflex")
+    row = next(r for r in loop.probes.rows()[before:] if r["origin"] == "reflex")
+    assert (row["source"], row["target"]) == ("trot", "walk") and not loop.sim.fallen()
+    _wait(lambda: view.reflex_plot.handle.data[0].size > 100, 30, "the reflex's signals plotted")
+    marks = 8 + tuple(MARK_COLOURS).index("reflex")  # after t, F and six band lines
+    _wait(lambda: view.plots.plot_f.data[marks].max() > 0, 30, "the switch marked at the top of the F(x1) plot")
+    page.get_by_role("tab", name="Gait").click(force=True, no_wait_after=True, timeout=60_000)
+    page.get_by_text("trot → walk (reflex)", exact=False).first.wait_for(timeout=60_000)
+
+    # The track: following starts over at its start and the figure-eight is drawn.
+    page.get_by_role("tab", name="Drive").click(force=True, no_wait_after=True, timeout=60_000)
+    page.get_by_role("checkbox", name="Follow the figure-eight").check(timeout=60_000)
+    _wait(lambda: loop.features.track == "figure8" and view.drive.scene._track is not None, 30,
+          f"the track drawn ({list(loop.applied_log)[-4:]}, {view.drive.tab.track.value})")
+    page.get_by_text("Steering: track follower", exact=False).first.wait_for(timeout=60_000)
+
+    # A bad value (as a client could send): one line on the page's message line, the old value in force.
+    view.drive.tab.turn.value = 5.0
+    assert not view.drive.send_turn()
+    page.get_by_text("Input rejected: steering = 5.0: allowed range is [-1.0, 1.0]", exact=False).first.wait_for(
+        timeout=60_000)
+    assert view.drive.tab.turn.value == 0.0 and loop.features.turn == 0.0
+
+    for command in (fc.SetTrack(None), fc.SetReflex(None), fc.SetHeadingHold(False), fc.SetTerrain("flat")):
+        dashboard.commands.put(command)
+    _wait(lambda: loop.sim.world.terrain == "flat" and loop.features.guided.reflex is None, 60, "back on flat ground")
+    view.run_tab.plot_window.value = view.plot_window_s = 4.0
+    assert loop.alive

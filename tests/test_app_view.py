@@ -135,17 +135,18 @@ def test_lags_are_printed_in_zero_to_one_cycles():
 
 
 def test_f_plot_marks_events_and_draws_the_pulse_shape():
-    """Command, execution and perturbation marks at their samples, at the plot's top; the
+    """Command, execution, perturbation and reflex-switch marks at their samples, at the plot's top; the
     pulse's shape from the marks' pulse and execution time; nothing outside the window."""
     from app.plots import F_TOP, MARK_COLOURS, mark_series, pulse_series
     from app.readout import Marks
     from cpg.plans import plan_for
 
     t = np.arange(0.0, 2.0, 0.002).astype(np.float32)
-    marks = mark_series(t, [("command", 0.5), ("execution", 0.71), ("perturbation", 1.2), ("command", 9.0)])
+    marks = mark_series(t, [("command", 0.5), ("execution", 0.71), ("perturbation", 1.2), ("reflex", 1.5),
+                            ("command", 9.0)])
     kinds = tuple(MARK_COLOURS)
-    assert [np.flatnonzero(m).tolist() for m in marks] == [[250], [355], [600]]
-    assert all(m.max() == F_TOP for m in marks) and kinds == ("command", "execution", "perturbation")
+    assert [np.flatnonzero(m).tolist() for m in marks] == [[250], [355], [600], [750]]
+    assert all(m.max() == F_TOP for m in marks) and kinds == ("command", "execution", "perturbation", "reflex")
     pulse = plan_for("bound", "trot").pulse
     shape = pulse_series(t, Marks(command_s=0.5, execute_s=0.7, pulse=pulse))
     inside = (t >= 0.7) & (t < 0.7 + pulse.duration_s)
