@@ -47,7 +47,8 @@ def reflex_switched(switch: ReflexSwitch, loop: SimulationLoop) -> None:
     last chunk): its probe row and marks, as a command from the page has (origin "reflex")."""
     net = loop.sim.network
     plan = net.plan
-    if plan is None or plan.target != switch.target:  # pragma: no cover - the reflex commands a plan
+    if plan is None or plan.target != switch.target:  # held during a pulse (LiveNetwork plans it later): no row
+        loop.say(f"reflex: {switch.source} -> {switch.target} at t = {switch.t_s:.2f} s, held until the pulse ends")
         return
     loop.transitions.commanded(net, plan, switch.t_s, f_at(loop.sim, switch.t_s), origin="reflex")
     loop.readout.gait_command = switch.target
