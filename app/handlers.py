@@ -182,7 +182,8 @@ def _(c: fc.SetReflex, loop: SimulationLoop) -> None:
     loop.features.set_reflex(c.setting)
     reflex = loop.features.guided.reflex
     if reflex is not None and loop.sim.network.gait not in (reflex.flat_gait, reflex.slope_gait):
-        loop.say(f"reflex on: it switches between trot (flat) and walk (slope); the robot is in {loop.sim.network.gait}")
+        loop.say(f"reflex on: it switches between {reflex.flat_gait} (flat) and {reflex.slope_gait} (slope); "
+                 f"the network runs {loop.sim.network.gait}")
 
 
 @apply.register(fc.SetTrack)

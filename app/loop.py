@@ -22,8 +22,8 @@ from .clock import RealTimeClock
 from .features import Features
 from .handlers import apply, reflex_switched
 from .intervals import LiveIntervals, MapProgress, map_request, prediction_text
-from .probes import ProbeLog
 from .messages import error_text
+from .probes import ProbeLog
 from .publisher import Handover, Publisher, View
 from .readout import CLASSIFY_SPAN_S, Marks, Readout, classify_into, fill_readout, settings_in_force
 from .record import NETWORK_RATE_HZ, ROBOT_EVERY_S, RunRecording
