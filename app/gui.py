@@ -18,12 +18,14 @@ from .assets import titlebar
 from .controls import NetworkControls, Sender
 from .debounce import Debouncer
 from .downloads import Downloads
+from .drive import DriveControls, build_drive_tab
 from .messages import MessageLine
 from .gait_controls import GaitControls
 from .plot_panel import PlotPanel
 from .probes import probe_table
 from .readout import Readout, readout_markdown, settings_in_force
 from .scene import SceneView
+from .terrain_view import TerrainView
 from .tabs import (
     PERTURB_BUTTONS,
     STRATEGY_TEXT,
@@ -65,6 +67,8 @@ class DashboardView:
             self.network_tab = build_network_tab(gui, s)
         with tabs.add_tab("Run", viser.Icon.PLAYER_PLAY):
             self.run_tab = build_run_tab(gui, s)
+        with tabs.add_tab("Drive", viser.Icon.STEERING_WHEEL):
+            drive_tab = build_drive_tab(gui)  # issue 13 (app.drive)
         with tabs.add_tab("Export", viser.Icon.DOWNLOAD):
             self.export_tab = build_export_tab(gui, s)
         self.panel = PlotPanel(server, self.scene.network, self.run_tab.plot_window)
@@ -73,6 +77,8 @@ class DashboardView:
                                        s.hip, s.knee, s.couplings, self.last_gait)
         self.gait = GaitControls(self.gait_tab, self.sender, self.debounce, self._gui_lock, self.last_gait,
                                  lambda: self.last_intervals)
+        self.drive = DriveControls(gui, drive_tab, self.sender, self.network, TerrainView(server), self.scene.network,
+                                   self._gui_lock)
         self.downloads = Downloads(self.sender, lambda: self.export_tab.span.value, self.settings_json)
         self._wire()
         self.gait.fill_pair_defaults()
@@ -222,6 +228,7 @@ class DashboardView:
         table = probe_table(r.probe_rows)
         if table != self.gait_tab.probe_log.content:
             self.gait_tab.probe_log.content = table
+        self.drive.follow(r)
         # Sliders follow the network (a transition changes the MLR parameters).
         if self.network.follow(r):
             self.gait.fill_pair_defaults()

@@ -12,6 +12,7 @@ from .lanes import LANES_WINDOW_S
 from .plots import LivePlots
 from .publisher import PlotFeed
 from .readout import Readout
+from .reflex_plot import ReflexPlot
 from .scene import NetworkView
 from .symmetry_view import SymmetryView
 
@@ -32,6 +33,7 @@ class PlotPanel:
                 "Stacked lanes", False, hint=f"each neuron in its own lane, {LANES_WINDOW_S:g} s window: "
                                              "crossings marked, lags printed, a symmetry element overlaid")
             self.plots = LivePlots(server)
+            self.reflex_plot = ReflexPlot(server)  # issue 13: the slope reflex's torque and detections
             with gui.add_folder("Help", expand_by_default=False):
                 gui.add_markdown(help_text("plots"))
         with self.panel.add_tab("Symmetry", viser.Icon.ROTATE_360):
@@ -62,3 +64,4 @@ class PlotPanel:
         phases = self.symmetry.read_phases(feed.network_rows, gait)
         self.plots.show(feed, window_s, readout.probe_rows if readout is not None else (), phases,
                         self.symmetry.chosen())
+        self.reflex_plot.show(feed, window_s)
