@@ -45,6 +45,6 @@ def test_the_gait_help_explains_omega_and_k_as_the_library_defines_them():
     for a, b in zip(legs, legs[1:]):
         assert LEG_OF_PAIR[omega(LEG_OF_PAIR.index(a) + 1) - 1] == b
     k = D4["k"]
-    for a, b in re.findall(r"(\w\w) with (\w\w)", text):
+    for a, b in re.findall(r"\b([LR][HF]) with ([LR][HF])\b", text):
         assert LEG_OF_PAIR[k(LEG_OF_PAIR.index(a) + 1) - 1] == b
     assert "*omega* = (1324)" in text and "*k* = (13)(24)" in text and "Walk: H = Z4(omega), K = 1" in text
