@@ -196,8 +196,10 @@ class MapChunk:
 def trial_inputs(plan, run: TransitionRun, settle_s: float, label: str = "") -> dict:
     """Every input of a network trial but its command time, JSON-ready (a store row's inputs)."""
     pulse = None if plan.pulse is None else {**asdict(plan.pulse), "neurons": list(plan.pulse.neurons)}
+    gaits = {f"{side}_gait": asdict(g) for side, g in (("source", run.source_gait), ("target", run.target_gait))
+             if g is not None}  # only where a study sets them: rows of the table's gaits keep their fields
     return {
-        "label": label, "source": plan.source, "target": plan.target, "strategy": plan.strategy,
+        **gaits, "label": label, "source": plan.source, "target": plan.target, "strategy": plan.strategy,
         "window": None if plan.window is None else list(plan.window), "pulse": pulse,
         "pulse_curve": None if plan.pulse is None else plan.pulse.curve,
         "dt_s": run.dt_s, "after_s": run.after_s, "late_after_s": run.late_after_s,

@@ -39,6 +39,7 @@ from .constants import (
     GAITS,
     HIP_NEURONS,
     Couplings,
+    GaitParams,
     check_gait,
 )
 from .strategies import (
@@ -196,6 +197,8 @@ def transition_phases(
     clock_restart: bool = True,
     source_clock_origin_s: float | np.ndarray = 0.0,
     source_params: NetworkParams | None = None,
+    source_gait: GaitParams | None = None,
+    target_gait: GaitParams | None = None,
 ) -> list[Phase]:
     """The parameter phases of a transition executed at execution_time_s (one value per trial).
 
@@ -205,7 +208,8 @@ def transition_phases(
     effect (origin = switch time) unless clock_restart is False (then it keeps the
     absolute clock of the source run). ``source_params`` are the parameters in effect
     before the execution (default: the source gait's of Table "gait parameter"; a live
-    network passes its own, edited ones). This is the one schedule: the batched runners
+    network passes its own, edited ones). ``source_gait`` and ``target_gait`` replace the two
+    gaits' MLR settings of Table "gait parameter" (None: the table's). This is the one schedule: the batched runners
     and :class:`cpg.live.LiveNetwork` both execute it.
     """
     t_exec = np.atleast_1d(np.asarray(execution_time_s, float))
@@ -217,15 +221,15 @@ def transition_phases(
         pulse = plan.pulse
         switch_s = pulse_steps(pulse, dt_s) * dt_s
         if source_params is None:
-            src = gait_params(plan.source, n, couplings, clock_origin_s=absolute_origin)
+            src = gait_params(source_gait or plan.source, n, couplings, clock_origin_s=absolute_origin)
         else:
             if source_params.n_trials != n:
                 raise ValueError(f"source_params have {source_params.n_trials} trials, execution times {n}")
             src = source_params.with_(clock_origin_s=absolute_origin)
-        src = with_pulse(src, pulse, 0.0, switch_s, gait_params(plan.target, n, couplings).drive)
+        src = with_pulse(src, pulse, 0.0, switch_s, gait_params(target_gait or plan.target, n, couplings).drive)
         phases.append(Phase(0.0, switch_s, src, "pulse"))
     origin = np.full(n, switch_s) if clock_restart else absolute_origin
-    target = gait_params(plan.target, n, couplings, clock_origin_s=origin)
+    target = gait_params(target_gait or plan.target, n, couplings, clock_origin_s=origin)
     phases.append(Phase(switch_s, None, target, "target", restarts_clock=bool(clock_restart)))
     return phases
 

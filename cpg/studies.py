@@ -5,7 +5,9 @@ the tasks' rows; the command lines (:mod:`cpg.study_cli`, ``robots study``) run 
 A grid is a list of axes ``NAME=LO:HI:N`` (N evenly spaced values, ends included) or
 ``NAME=V1,V2,...``; a grid point is one value per axis. Axes: the couplings of Table
 "network parameter" (alpha, beta, gamma, delta), the Power Pair's [R_P, T_P, eta_R, eta_F]
-(Appendix C), the strategy (S.1-S.4), the Wait window of F(x1) (``LO-HI``), the pulse edges.
+(Appendix C), the strategy (S.1-S.4), the Wait window of F(x1) (``LO-HI``), the pulse edges,
+and the MLR parameters of each layer of the source or the target gait (eq. (driving signals),
+Table "gait parameter"): ``target_f_h`` is the target's f^h, ``source_k2_k`` the source's k_2^k.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .constants import COUPLING_LIMIT, Couplings
+from .constants import COUPLING_LIMIT, GAITS, LAYER_LIMITS, Couplings, GaitParams, check_gait
 
 from .strategies import PULSE_CURVES, STRATEGY_NAMES, TransitionPlan
 from .plans import plan_for
@@ -26,7 +28,13 @@ COUPLING_AXES = ("alpha", "beta", "gamma", "delta")
 PULSE_AXES = {"R_P": "gain_ratio", "T_P": "duration_s", "eta_R": "rise_fraction", "eta_F": "fall_fraction"}
 """Grid names of the pulse (the paper's symbols) and the PowerPairPulse fields they set."""
 CHOICE_AXES = {"strategy": STRATEGY_NAMES, "pulse_curve": tuple(PULSE_CURVES)}
-NETWORK_AXES = (*COUPLING_AXES, *PULSE_AXES, "strategy", "window", "pulse_curve")
+MLR_FIELDS = {"a": "rate_per_s", "f": "drive", "k1": "sine_gain", "k2": "sine_rad_per_s"}
+"""The paper's MLR symbols (a, f, k_1, k_2 of eq. (driving signals)) and the LayerDrive fields."""
+MLR_AXES = {f"{side}_{sym}_{layer}": (side, "hip" if layer == "h" else "knee", field)
+            for side in ("source", "target") for layer in ("h", "k") for sym, field in MLR_FIELDS.items()}
+"""Grid names of the MLR parameters per gait and layer, e.g. ``target_f_h`` (the target's f^h):
+(which gait, which layer, the LayerDrive field)."""
+NETWORK_AXES = (*COUPLING_AXES, *PULSE_AXES, "strategy", "window", "pulse_curve", *MLR_AXES)
 MAX_AXIS_VALUES = 10_000
 
 
@@ -79,6 +87,11 @@ def parse_axis(text: str, allowed: Sequence[str] = NETWORK_AXES, choices: dict |
         bad = [v for v in values if abs(v) > COUPLING_LIMIT]
         if bad:
             raise ValueError(f"grid {name} = {bad[0]:g}: allowed range is [{-COUPLING_LIMIT:g}, {COUPLING_LIMIT:g}]")
+    if name in MLR_AXES:
+        lo, hi = LAYER_LIMITS[MLR_AXES[name][2]]
+        bad = [v for v in values if not lo <= v <= hi]
+        if bad:
+            raise ValueError(f"grid {name} = {bad[0]:g}: allowed range is [{lo:g}, {hi:g}]")
     return GridAxis(name, values)
 
 
@@ -119,6 +132,22 @@ def point_plan(source: str, target: str, point: dict, pulse_curve: str | None = 
 def point_couplings(point: dict, base: Couplings = Couplings()) -> Couplings:
     """The couplings at a grid point (Table "network parameter" where the point sets none)."""
     return replace(base, **{k: float(v) for k, v in point.items() if k in COUPLING_AXES})
+
+
+def point_gaits(source: str, target: str, point: dict) -> dict[str, GaitParams | None]:
+    """The source's and the target's MLR settings at a grid point, as TransitionRun's
+    ``source_gait`` and ``target_gait`` (None where the point sets no MLR axis of that gait:
+    Table "gait parameter")."""
+    out: dict[str, GaitParams | None] = {}
+    for side, name in (("source", source), ("target", target)):
+        edits = [(MLR_AXES[k], v) for k, v in point.items() if k in MLR_AXES and MLR_AXES[k][0] == side]
+        gait = None
+        if edits:
+            gait = GAITS[check_gait(name)]
+            for (_, layer, field), value in edits:
+                gait = replace(gait, **{layer: replace(getattr(gait, layer), **{field: float(value)})})
+        out[f"{side}_gait"] = gait
+    return out
 
 
 def rate_summary(success: np.ndarray, late_success: np.ndarray | None, verdicts: dict) -> dict:

@@ -38,7 +38,7 @@ def cmd_study(args) -> int:
     from .outcome_maps import map_from_rows, map_tasks
     from .outcomes import verdict_counts
     from .plans import command_grid, command_span_s
-    from .studies import point_couplings, point_label, point_plan, rate_summary
+    from .studies import point_couplings, point_gaits, point_label, point_plan, rate_summary
     from .transitions import TransitionRun
     from .windows import best_window
 
@@ -53,7 +53,7 @@ def cmd_study(args) -> int:
         for point in points:
             plan = point_plan(*pair, point, args.pulse_curve)
             run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late,
-                                couplings=point_couplings(point))
+                                couplings=point_couplings(point), **point_gaits(*pair, point))
             part = map_tasks(plan, times, run, args.settle, STUDY_CHUNK, label=point_label(point))
             setups.append((pair, point, plan, run, len(tasks), len(tasks) + len(part)))
             tasks += part

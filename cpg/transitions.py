@@ -16,7 +16,7 @@ import numpy as np
 
 from . import _kernel
 from .classify import classify_batch
-from .constants import DEFAULT_DT_S, Couplings, initial_state
+from .constants import DEFAULT_DT_S, Couplings, GaitParams, initial_state
 from .integrate import check_dt, check_record_every, integrate
 from .network import NetworkParams, batch_state, gait_params
 from .outcomes import NEVER_REACHED, verdict
@@ -144,11 +144,12 @@ def _source_states(
     couplings: Couplings,
     max_wait_steps: int,
     start: SourceStart | None = None,
+    source_gait: GaitParams | None = None,
 ):
     """Run the source gait once from Table "initial state" (or from ``start``); return per
     trial the execution step, the state there, F at command and F at execution (-1 / NaN
     where never reached)."""
-    params = gait_params(plan.source, 1, couplings) if start is None else start.params
+    params = gait_params(source_gait or plan.source, 1, couplings) if start is None else start.params
     first_step = 0 if start is None else int(start.step)
     if command_steps.min() < first_step:
         raise ValueError(f"command time {command_steps.min() * dt_s:.4f} s: before the start at {first_step * dt_s:.4f} s")
@@ -214,6 +215,10 @@ class TransitionRun:
     """Each check classifies the x of this span before it."""
     max_wait_cycles: float = DEFAULT_MAX_WAIT_CYCLES
     """A Wait strategy gives up after this many paper periods of the source gait."""
+    source_gait: GaitParams | None = None
+    """The source's MLR setting (None: its column of Table "gait parameter")."""
+    target_gait: GaitParams | None = None
+    """The target's MLR setting (None: its column of Table "gait parameter")."""
 
     def __post_init__(self) -> None:
         check_dt(self.dt_s)
@@ -228,6 +233,9 @@ class TransitionRun:
             raise ValueError(f"max_wait_cycles = {self.max_wait_cycles!r}: must be a finite number >= 0")
         if not isinstance(self.couplings, Couplings):
             raise ValueError(f"couplings {self.couplings!r}: give a cpg.constants.Couplings")
+        for name in ("source_gait", "target_gait"):
+            if getattr(self, name) is not None and not isinstance(getattr(self, name), GaitParams):
+                raise ValueError(f"{name} {getattr(self, name)!r}: give a cpg.constants.GaitParams or None")
 
 
 def run_transitions(
@@ -263,7 +271,8 @@ def run_transitions(
     record_every = check_record_every(record_every)
     command_steps = _command_steps(cmd_t, dt)
     max_wait_steps = _max_wait_steps(source, max_wait_cycles, dt)
-    exec_steps, states, f_cmd, f_exec = _source_states(plan, command_steps, dt, couplings, max_wait_steps, start)
+    exec_steps, states, f_cmd, f_exec = _source_states(plan, command_steps, dt, couplings, max_wait_steps, start,
+                                                       run.source_gait)
     n = cmd_t.size
     reached = exec_steps >= 0
     exec_t = np.where(reached, exec_steps * dt, np.nan)
@@ -274,11 +283,13 @@ def run_transitions(
     idx = np.flatnonzero(reached)
     if idx.size:
         if start is None:
-            phases = transition_phases(plan, exec_t[idx], dt, couplings, clock_restart)
+            phases = transition_phases(plan, exec_t[idx], dt, couplings, clock_restart,
+                                       source_gait=run.source_gait, target_gait=run.target_gait)
         else:  # the pulse starts from the live f^h and the source's clock carries on through it
             phases = transition_phases(plan, exec_t[idx], dt, couplings, clock_restart,
                                        source_clock_origin_s=start.params.clock_origin_s[0],
-                                       source_params=start.params.take(np.zeros(idx.size, dtype=int)))
+                                       source_params=start.params.take(np.zeros(idx.size, dtype=int)),
+                                       target_gait=run.target_gait)
         s = states[idx].copy()
         step = 0
         for phase in phases[:-1]:
