@@ -12,8 +12,10 @@ the older one. Wiring only: the map is cpg's.
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import threading
 import time
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -117,12 +119,14 @@ class LiveIntervals:
         return self
 
     def stop(self, timeout_s: float = 10.0) -> None:
+        """End now: a map in progress is dropped and its worker process terminated (a chunk may
+        take minutes on a loaded machine; stopping the server does not wait for it)."""
         self._stop.set()
         self._wake.set()
-        self._thread.join(timeout_s)
         if self._executor is not None:
-            self._executor.__exit__(None, None, None)
-            self._executor = None
+            self._executor.abort()
+        self._thread.join(timeout_s)
+        self._executor = None
 
     def request(self, request: MapRequest) -> None:
         """Compute for ``request`` from now on; what is left of the previous one is dropped."""
@@ -165,7 +169,13 @@ class LiveIntervals:
                     for f in futures[k:]:
                         f.cancel()
                     return
-                for row in future.result():
+                try:
+                    chunk_rows = future.result()
+                except (cf.CancelledError, BrokenProcessPool):
+                    if not self._current(job.generation):  # stopped: the worker was terminated
+                        return
+                    raise
+                for row in chunk_rows:
                     rows[row["command_time_s"]] = row
                 self.report(MapProgress(r, min(len(rows), n), n, last.outcome_map if last else None,
                                         last.intervals if last else (), last.best if last else None,

@@ -131,7 +131,26 @@ class Executor:
             self._cluster.close()
             self._cluster = None
 
+    def abort(self, timeout_s: float = 5.0) -> None:
+        """Stop now, without waiting for running tasks: queued ones are cancelled and the local
+        processes terminated (a Dask client is closed; the cluster's tasks are its own). The
+        dashboard's map worker ends this way when the server stops mid-map."""
+        if self._client is None and self._pool is not None:
+            # ProcessPoolExecutor has no public way to stop running work before Python 3.14
+            # (terminate_workers); its process table is private.
+            processes = list(self._pool._processes.values())  # noqa: SLF001
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            for process in processes:
+                process.terminate()
+            for process in processes:
+                process.join(timeout_s)
+            self._pool = None
+        else:
+            self.__exit__(None, None, None)
+
     def __exit__(self, *exc) -> None:
+        if self._client is None and self._pool is None:
+            return
         if self._client is None:
             if self._pool is not None:
                 self._pool.shutdown(wait=exc[0] is None, cancel_futures=True)

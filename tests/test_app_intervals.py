@@ -73,3 +73,35 @@ def test_the_workers_map_is_cpgs_map_and_a_newer_request_replaces_the_older():
     assert prediction_text(final, net, "pace") == ""  # a map of another pair says nothing
     assert "gamma -0.6" in final.text() and "32 of 32 commands" in final.text()
     assert newer.couplings == Couplings()
+
+
+def test_stopping_mid_map_ends_at_once_and_kills_the_worker():
+    """A server stopped while the worker is in the middle of a long chunk does not wait for it:
+    stop() returns within seconds, the worker process is gone and no further report arrives."""
+    net = LiveNetwork("walk")
+    net.advance(3.0, record_every=1000)
+    reports = []
+
+    def report(p):
+        reports.append(p)
+
+    worker = LiveIntervals(report, stages=(2048,)).start()  # one stage of many chunks: minutes of work
+    try:
+        worker.request(_request(net, "trot", "wait_switch"))
+        deadline = time.time() + 60
+        while time.time() < deadline and not multiprocessing.active_children():
+            time.sleep(0.05)
+        pids = {p.pid for p in multiprocessing.active_children()}
+        assert pids, "the worker process never started"
+        time.sleep(2.0)  # inside the first chunks
+    finally:
+        t0 = time.perf_counter()
+        worker.stop()
+        stop_s = time.perf_counter() - t0
+    assert stop_s < 8.0, f"stop took {stop_s:.1f} s"
+    assert not any(p.finished for p in reports)
+    time.sleep(0.5)
+    assert not pids & {p.pid for p in multiprocessing.active_children()}
+    n = len(reports)
+    time.sleep(1.0)
+    assert len(reports) == n and not any(p.error for p in reports)
