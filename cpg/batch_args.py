@@ -129,10 +129,12 @@ def grid_of(args, axes: Sequence[str] | None = None, choices: dict | None = None
 
 class open_batch:
     """Context manager giving the :class:`BatchRunner` the command-line args ask for; ``params``
-    are the batch's parameters (the store's header). Checks the flags (ValueError, one line)."""
+    are the batch's parameters (the store's header). Checks the flags (ValueError, one line).
+    ``partial``: with ``--from-store``, the trials the store has so far are enough (a run still
+    going on, or stopped before its end); without, a missing trial is an error."""
 
-    def __init__(self, args, params: dict, desc: str):
-        self.args, self.params, self.desc = args, params, desc
+    def __init__(self, args, params: dict, desc: str, partial: bool = False):
+        self.args, self.params, self.desc, self.partial = args, params, desc, bool(partial)
         self.executor = self.store = self.runner = None
 
     def __enter__(self) -> BatchRunner:
@@ -141,9 +143,11 @@ class open_batch:
             raise ValueError("--resume: needs --store FILE (the store to continue)")
         if a.from_store and (a.store or a.resume):
             raise ValueError("--from-store: runs nothing, so --store and --resume are not allowed with it")
+        if self.partial and not a.from_store:
+            raise ValueError("--partial: reads a store as far as it goes, so it needs --from-store FILE")
         if a.from_store:
             _, rows, _ = read_store(a.from_store)
-            self.runner = BatchRunner(None, stored=rows, desc=self.desc, path=a.from_store)
+            self.runner = BatchRunner(None, stored=rows, desc=self.desc, path=a.from_store, partial=self.partial)
             return self.runner
         self.executor = Executor(a.workers, a.scheduler).__enter__()  # an unreachable scheduler: before any file
         if a.store:

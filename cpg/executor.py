@@ -256,7 +256,8 @@ class BatchRunner:
     not run again (their stored rows are returned); the others go through the executor, and
     each finished task's rows are appended to the store at once. A tqdm bar on stderr counts
     trials with the remaining time. With ``executor`` None only the store is read
-    (``--from-store``): a missing trial is a StoreError naming how many lack.
+    (``--from-store``): a missing trial is a StoreError naming how many lack, unless ``partial``
+    (then each task gives the rows the store has, and :attr:`missing` counts the others).
 
     A task that raises on its worker (or whose worker died) gives ``task.failed_rows(message)``
     if it has that method (not stored, so ``--resume`` runs it again); otherwise the error is
@@ -264,8 +265,10 @@ class BatchRunner:
     """
 
     def __init__(self, executor: Executor | None, store: TrialStore | None = None, stored: dict | None = None,
-                 desc: str = "trials", path: str | None = None):
+                 desc: str = "trials", path: str | None = None, partial: bool = False):
         self.executor, self.store, self.desc, self.path = executor, store, desc, path
+        self.partial = bool(partial) and executor is None
+        self.missing = 0  # trials the store lacks (partial reading)
         self.stored = stored if stored is not None else (store.rows if store is not None else {})
         self.ran = 0  # trials run (not from the store)
         self._bar = None
@@ -281,6 +284,11 @@ class BatchRunner:
             else:
                 todo.append(i)
         if self.executor is None:
+            if self.partial:
+                for i in todo:
+                    out[i] = [_without_code(self.stored[k]) for k in tasks[i].keys if k in self.stored]
+                    self.missing += sum(k not in self.stored for k in tasks[i].keys)
+                return out  # type: ignore[return-value]
             if todo:
                 missing = sum(sum(k not in self.stored for k in tasks[i].keys) for i in todo)
                 total = sum(len(t.keys) for t in tasks)

@@ -88,9 +88,10 @@ def cmd_table(args, bad) -> int:
         pairs = args.pairs or list(TRANSITION_PAIRS)
         times = command_times(args.trials)
         t0 = time.perf_counter()
-        with open_batch(args, TABLE_ARGS.params(args, pairs=pairs), "transitions") as runner:
+        with open_batch(args, TABLE_ARGS.params(args, pairs=pairs), "transitions", partial=args.partial) as runner:
             trials = run_table(table_tasks(pairs, times, checks, args.chunk), runner)
             where = "read from the store" if runner.executor is None else runner.executor.describe()
+            missing = runner.missing
     except ValueError as exc:
         raise bad(str(exc))
     wall_s = time.perf_counter() - t0
@@ -103,6 +104,12 @@ def cmd_table(args, bad) -> int:
     if settling:
         print("settling (unstable early, the target late): "
               + ", ".join(f"{s}->{t} {n}" for (s, t), n in sorted(settling.items())))
+    if missing:
+        counts = {}
+        for t in judged:
+            counts[(t["source"], t["target"])] = counts.get((t["source"], t["target"]), 0) + 1
+        print(f"partial: {len(trials)} of {len(trials) + missing} trials in the store; per pair "
+              + ", ".join(f"{s}->{t} {counts.get((s, t), 0)}" for s, t in pairs))
     print(f"{len(trials)} trials ({args.trials} command times per pair over {TABLE6_COMMAND_WINDOW_S[0]:g}-"
           f"{TABLE6_COMMAND_WINDOW_S[1]:g} s, each until {checks.late_after_s:g} s after its switch, mapping "
           f"{checks.mapping}, {checks.pulse_curve} pulse edges) in {wall_s:.0f} s, {where}")

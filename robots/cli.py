@@ -86,6 +86,8 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--pairs", type=pair_list, default=None, help="comma list like bound:trot,walk:pace (default all 20)")
     t.add_argument("--json", help="write every trial to this file")
     t.add_argument("--chunk", type=int, default=CHUNK_TRIALS, help=f"trials per task (default {CHUNK_TRIALS})")
+    t.add_argument("--partial", action="store_true",
+                   help="with --from-store: the table of the trials the store has so far (a run not finished)")
     add_execution_args(t)
 
     st = sub.add_parser("study", help="Table 6's trials over a grid (mapping, pulse edges, strategy, window, pulse)")

@@ -125,6 +125,13 @@ def test_sigkill_then_resume_gives_the_uninterrupted_rows(name, local_runs, tmp_
     assert all(full[k] == row for k, row in partial.items())
     with open(killed, "ab") as fh:  # as if the crash had torn the row being written
         fh.write(b'{"key":"torn|row","sour')
+    if name == "robots":  # the store so far: a table of what it has, or one line naming what lacks
+        so_far = _cli("-m", "robots", "table", "--from-store", str(killed), "--partial").stdout
+        assert f"partial: {len(partial)} of {len(full)} trials in the store; per pair " in so_far
+        assert sum(int(part.rsplit(" ", 1)[1]) for part in so_far.split("per pair ")[1].splitlines()[0].split(", ")) \
+            == len(partial)
+        _one_line_error(_cli("-m", "robots", "table", "--from-store", str(killed), check=False),
+                        f"lacks {len(full) - len(partial)} of the {len(full)} trials")
     resumed = _cli(*cmd, "--workers", "2", "--store", str(killed), "--resume")
     assert _rows(killed) == full
     if name == "cpg":  # the same table, and the same again from the store alone
@@ -157,6 +164,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path):
     for cmd in (["-m", "cpg", "table"], ["-m", "robots", "table"]):
         _one_line_error(_cli(*cmd, "--from-store", str(text), check=False), "not a trial store")
     _one_line_error(_cli(*CPG_TABLE, "--resume", check=False), "--resume", "--store")
+    _one_line_error(_cli(*ROBOT_TABLE, "--partial", check=False), "--partial", "needs --from-store FILE")
     for grid, words in (("mapping=spline", ("mapping='spline'", "fitted")), ("R_P=2", ("R_P", "has no pulse")),
                         ("gamma=-0.5", ("'gamma=-0.5'", "NAME=LO:HI:N"))):
         _one_line_error(_cli("-m", "robots", "study", "--pairs", "trot:walk", "--grid", grid, check=False), *words)
