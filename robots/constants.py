@@ -134,6 +134,14 @@ MAPPING_NAMES = ("linear", "fitted", "top_layer")
 """Neuron-to-joint mappings (robots.mappings): eq. (eq.mapping), the fitted library, the top layer with IK."""
 
 
+STEERING_SIDE: Mapping[str, int] = MappingProxyType({"linear": -1, "fitted": 1, "top_layer": 1})
+"""Which side's excursion a left turn shortens, per mapping: 1 the left side, -1 the right.
+Measured (docs/robots-reproduction.md, "Steering"): shortening the left side turns the fitted
+and top-layer trots left (+191 and +216 degrees in 10 s at turn 1) but the linear trot right
+(-217 degrees): its stride pushes on the other part of the swing. So a turn input means the
+same direction with every mapping."""
+
+
 def check_mapping(name: str) -> str:
     """``name`` if it is one of MAPPING_NAMES, else a one-line ValueError naming the allowed ones."""
     if name not in MAPPING_NAMES:

@@ -32,6 +32,7 @@ from .constants import (
     DEFAULT_GAINS,
     DRIVEN_JOINTS,
     MAPPING_NAMES,
+    STEERING_SIDE,
     check_mapping,
     GAITS_AND_STAND,
     ControllerGains,
@@ -174,7 +175,15 @@ class Go1Simulation:
         return self._step_count
 
     def set_mapping(self, name) -> None:
-        """Switch the mapping: a name of MAPPING_NAMES, or a :class:`robots.mappings.JointMapping`."""
+        """Switch the mapping: a name of MAPPING_NAMES, or a :class:`robots.mappings.JointMapping`.
+        A turn in force keeps its direction (the sides swap where STEERING_SIDE differs)."""
+        side_before = STEERING_SIDE.get(self.mapping, 1)
+        self._set_mapper(name)
+        if self.steering is not None and STEERING_SIDE.get(self.mapping, 1) != side_before:
+            left, right = self.steering.commanded_ratios
+            self.steering.set_ratios(right, left)
+
+    def _set_mapper(self, name) -> None:
         if isinstance(name, str):
             self._mapper = make_mapping(check_mapping(name))
             self.mapping = name
@@ -186,15 +195,16 @@ class Go1Simulation:
             self.mapping = str(name.name)
 
     def set_steering(self, turn: float | None) -> None:
-        """Steer: turn in [-1, 1], positive to the left (robots.steering.Steering.set_turn), taking
-        effect over its smoothing window; None switches steering off at once."""
+        """Steer: turn in [-1, 1], positive to the left (robots.steering.Steering.set_turn, on the
+        side robots.constants.STEERING_SIDE names for the mapping), taking effect over its
+        smoothing window; None switches steering off at once."""
         if turn is None:
             self.steering = None
             return
         turn = check_turn(turn)
         if self.steering is None:
             self.steering = Steering(self.physics_dt_s)
-        self.steering.set_turn(turn)
+        self.steering.set_turn(turn * STEERING_SIDE.get(self.mapping, 1))
 
     def _chunk_targets(self, xs: np.ndarray, gait: str, first_step: int) -> tuple[np.ndarray, str | None]:
         """Joint targets (k, 8) for the physics steps first_step, first_step + 1, ... whose

@@ -57,6 +57,22 @@ def test_bad_turn_is_one_line(bad):
     assert "\n" not in str(info.value)
 
 
+def test_a_turn_keeps_its_direction_when_the_mapping_changes():
+    from robots.sim import Go1Simulation
+
+    sim = Go1Simulation(gait="trot", mapping="fitted")
+    try:
+        sim.set_steering(1.0)
+        fitted = sim.steering.commanded_ratios
+        assert fitted == pytest.approx(side_ratios(1.0))  # left side shorter
+        sim.set_mapping("linear")
+        assert sim.steering.commanded_ratios == pytest.approx(fitted[::-1])
+        sim.set_mapping("top_layer")
+        assert sim.steering.commanded_ratios == pytest.approx(fitted)
+    finally:
+        sim.close()
+
+
 def test_heading_hold_turns_toward_the_target_across_pi():
     hold = HeadingHold(target_yaw_rad=math.pi - 0.05, gain_per_rad=4.0)
     assert hold.turn_for(math.pi - 0.1) == pytest.approx(0.2)  # right of the target: turn left
@@ -65,10 +81,11 @@ def test_heading_hold_turns_toward_the_target_across_pi():
     assert hold.turn_for(-math.pi + 1.0) == -1.0  # saturated
 
 
-@pytest.mark.parametrize("turn", [1.0, -1.0])
-def test_turn_input_turns_the_trot_left_and_right(turn):
-    # Issue 13: at least 45 degrees in 10 s without a fall; the fitted trot does it in 6 s.
-    result, figures, _ = run_guided("trot", "fitted", 6.0, Guidance(turn=turn))
+@pytest.mark.parametrize("turn, mapping", [(1.0, "fitted"), (-1.0, "fitted"), (1.0, "linear")])
+def test_turn_input_turns_the_trot_left_and_right(turn, mapping):
+    # Issue 13: at least 45 degrees in 10 s without a fall; the fitted trot does it in 6 s. A left
+    # turn is a left turn with the linear mapping too (robots.constants.STEERING_SIDE).
+    result, figures, _ = run_guided("trot", mapping, 6.0, Guidance(turn=turn))
     assert not result.summary["fallen"]
     assert math.copysign(1.0, figures.heading_change_rad) == turn
     assert abs(math.degrees(figures.heading_change_rad)) >= 45.0
