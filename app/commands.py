@@ -21,6 +21,7 @@ from cpg.strategies import DEFAULT_PULSE_CURVE, PULSE_CURVES, STRATEGY_NAMES, Po
 from cpg.perturbations import PERTURBATION_KINDS
 from robots.constants import MAPPING_NAMES
 
+from . import feature_commands as fc
 from .feature_commands import FEATURE_COMMANDS
 from .checks import (  # noqa: F401 - the validators, re-exported for the tabs and the view
     COUPLING_FIELDS,
@@ -298,6 +299,15 @@ class Settings:
     """Image-based lighting from viser's environment map ("warehouse"): about halves the
     frame rate under software WebGL (docs/app-performance.md), so off by default; the
     default directional lights light the scene either way."""
+    terrain: str = "flat"
+    """The ground (robots.terrain.TERRAIN_NAMES), issue 13's Drive tab like the four below."""
+    turn: float = 0.0
+    """The turn input (robots.steering; positive: left), in effect when nothing else steers."""
+    heading_hold: bool = False
+    reflex: str | None = None
+    """The slope reflex's settings (robots.reflex.REFLEX_SETTINGS); None: off."""
+    track: str | None = None
+    """The track followed (robots.track.TRACK_NAMES); None: none."""
 
     def validate(self) -> "Settings":
         """A checked copy; raises ValueError with one line naming the bad value."""
@@ -318,7 +328,28 @@ class Settings:
             auto_reset=_flag("auto_reset", self.auto_reset),
             shadows=_flag("shadows", self.shadows),
             environment_light=_flag("environment_light", self.environment_light),
+            terrain=fc.SetTerrain(self.terrain).terrain, turn=fc.SetTurn(self.turn).turn,
+            heading_hold=fc.SetHeadingHold(self.heading_hold).enabled, reflex=fc.SetReflex(self.reflex).setting,
+            track=fc.SetTrack(self.track).track,
         )
+
+    def feature_commands(self, now: "Settings | None" = None) -> tuple:
+        """The commands that put this Drive tab's settings in force where they differ from those
+        in force ``now`` (None: a fresh run's, flat ground and everything off); the terrain first
+        (a new world)."""
+        now = now or Settings()
+        out = []
+        if self.terrain != now.terrain:
+            out.append(fc.SetTerrain(self.terrain))
+        if self.reflex != now.reflex:
+            out.append(fc.SetReflex(self.reflex))
+        if self.track != now.track:
+            out.append(fc.SetTrack(self.track))
+        if self.heading_hold != now.heading_hold:
+            out.append(fc.SetHeadingHold(self.heading_hold))
+        if self.turn != now.turn:
+            out.append(fc.SetTurn(self.turn))
+        return tuple(out)
 
     def to_json(self) -> str:
         return json.dumps(asdict(self.validate()), indent=2, sort_keys=True)

@@ -170,9 +170,10 @@ class DashboardView:
         except UnicodeDecodeError:
             raise ValueError("settings file: not UTF-8 text") from None
         s = cmd.Settings.from_json(text)
+        in_force = settings_in_force(self.view_settings(), self.last_readout or Readout())
         self.sender.put_all((cmd.Reset(s.gait), cmd.SetLayers(s.hip, s.knee), cmd.SetCouplings(s.couplings),
                              cmd.SetSpeed(s.speed), cmd.SetMapping(s.mapping), cmd.SetAutoReset(s.auto_reset),
-                             cmd.SetPulseCurve(s.pulse_curve)))
+                             cmd.SetPulseCurve(s.pulse_curve), *s.feature_commands(in_force)))
         g, r = self.gait_tab, self.run_tab
         with self._gui_lock:
             g.strategy.value = STRATEGY_TEXT[s.strategy]

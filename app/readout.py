@@ -203,8 +203,11 @@ def settings_in_force(base: Settings, r: Readout) -> Settings:
     """``base`` (the page's view settings) with what the readout says the network uses."""
     if r.hip is None:  # no readout from the loop yet: the settings it started from
         return base.validate()
+    f = r.features
     return replace(base, gait=r.gait, mapping=r.mapping, speed=r.speed, hip=r.hip, knee=r.knee,
-                   couplings=r.couplings, auto_reset=r.auto_reset, pulse_curve=r.pulse_curve).validate()
+                   couplings=r.couplings, auto_reset=r.auto_reset, pulse_curve=r.pulse_curve,
+                   terrain=f.terrain, turn=f.turn, heading_hold=f.hold_heading, reflex=f.reflex,
+                   track=f.track).validate()
 
 
 def symmetry_text(reading) -> str:

@@ -154,6 +154,8 @@ class Dashboard:
                 raise OSError(f"port {self.port} on {self.host} is busy; choose another with --port")
             self.view = DashboardView(self.server, self.commands, self.settings, urdf)
             self.loop = SimulationLoop(self.settings, self.commands, self.view, live_intervals=self.live_intervals)
+            for command in self.settings.feature_commands():  # the Drive tab's settings (--config)
+                self.commands.put(command)
             self.loop.start()
         except BaseException:
             self.stop()

@@ -19,7 +19,8 @@ def test_settings_upload_from_the_page():
     from app.server import Dashboard, free_port
 
     settings = cmd.Settings(gait="bound", speed=0.5, couplings={**asdict(Couplings()), "delta": -0.2},
-                            plot_window_s=6.0, follow_camera=False, mapping="linear").with_gait_defaults("bound")
+                            plot_window_s=6.0, follow_camera=False, mapping="linear", terrain="slope",
+                            reflex="measured", turn=0.5).with_gait_defaults("bound")
     with Dashboard(port=free_port(), log=lambda line: None, live_intervals=False) as dashboard:
         view, loop = dashboard.view, dashboard.loop
         view.apply_settings_json(settings.to_json().encode())
@@ -33,6 +34,16 @@ def test_settings_upload_from_the_page():
         while (view.last_readout is None or view.last_readout.couplings.delta != -0.2) and time.time() < deadline:
             time.sleep(0.02)
         assert cmd.Settings.from_json(view.settings_json()).couplings.delta == -0.2
+        # The Drive tab's settings (issue 13) come with it and go back out in the download.
+        while loop.sim.world.terrain != "slope" and time.time() < deadline + 20:
+            time.sleep(0.05)
+        f = loop.features
+        assert loop.sim.world.terrain == "slope" and f.reflex_setting == "measured" and f.turn == 0.5
+        while (view.last_readout is None or view.last_readout.features.terrain != "slope") and time.time() < deadline + 30:
+            time.sleep(0.05)
+        out = cmd.Settings.from_json(view.settings_json())
+        assert (out.terrain, out.reflex, out.turn, out.heading_hold, out.track) == ("slope", "measured", 0.5, False, None)
+        assert out.feature_commands(out) == ()  # uploading it again changes nothing of the Drive tab
         for content, needle in ((b"{not json", "not valid JSON"), (b'{"speed": 40}', "speed = 40"),
                                 (b"\xff\xfe", "not UTF-8"), (b" " * 70_000, "at most 65536"),
                                 (b'{"speed": 1' + b"0" * 400 + b"}", "speed = 1000"),
@@ -46,6 +57,25 @@ def test_settings_upload_from_the_page():
             time.sleep(0.05)
         assert loop.publisher.pose_pushes > 0 and loop.publisher.plot_pushes > 0 and loop.publisher.readout_pushes > 0
         assert "display error" not in loop.readout.message and loop.alive
+
+
+def test_drive_settings_of_a_config_are_in_force_from_the_start():
+    """--config with the Drive tab's settings: the dashboard starts on that terrain with that turn."""
+    from app.server import Dashboard, free_port
+
+    settings = cmd.Settings(terrain="steps", turn=-0.25, heading_hold=True)
+    assert [type(c).__name__ for c in settings.feature_commands()] == ["SetTerrain", "SetHeadingHold", "SetTurn"]
+    with Dashboard(settings, port=free_port(), log=lambda line: None, live_intervals=False) as dashboard:
+        loop = dashboard.loop
+        deadline = time.time() + 30
+        while loop.sim.world.terrain != "steps" and time.time() < deadline:
+            time.sleep(0.05)
+        assert loop.sim.world.terrain == "steps"
+        assert loop.features.turn == -0.25 and loop.features.hold_heading
+    for bad, needle in (({"terrain": "moon"}, "terrain = 'moon': allowed are flat"), ({"turn": 2}, "turn = 2"),
+                        ({"reflex": "x"}, "reflex = 'x'"), ({"track": "circle"}, "track = 'circle'")):
+        with pytest.raises(ValueError, match=needle):
+            cmd.Settings(**bad).validate()
 
 
 def test_ring_buffer_is_bounded():
