@@ -60,7 +60,11 @@ def rebuilt_world(sim: Go1Simulation, terrain: str) -> Go1Simulation:
     start (network reset to its gait); ``sim`` is closed. A failure leaves ``sim`` as it was."""
     gait = "stand" if sim.standing else sim.network.gait
     new = Go1Simulation(gait, sim.mapping, sim.config, sim.network, terrain=terrain)
-    new.reset(gait)
+    try:
+        new.reset(gait)
+    except BaseException:
+        new.close()  # no PyBullet client left behind
+        raise
     sim.close()
     return new
 
@@ -91,9 +95,9 @@ class Features:
     def restart(self, sim: Go1Simulation) -> None:
         """Fresh controllers on ``sim`` at its start (after a reset or a new world), the same switches."""
         self.guided = GuidedLoop(sim, Guidance())
-        self.set_hold(self.hold_heading)
         self.set_reflex(self.reflex_setting)
         self._new_follower()
+        self.set_hold(self.hold_heading)
         self.laps = 0
 
     def set_turn(self, turn: float) -> None:
@@ -101,14 +105,18 @@ class Features:
         self._steer()
 
     def set_hold(self, enabled: bool) -> None:
-        """Heading hold toward the heading at its first update (now)."""
+        """Heading hold toward the heading at its first update (now). While a track is followed
+        the follower steers and the hold waits (robots.guided.Guidance: one steering source)."""
         self.hold_heading = bool(enabled)
-        self.guided.hold = HeadingHold() if enabled else None
+        self.guided.hold = HeadingHold() if enabled and self.track is None else None
         self._steer()
 
     def set_track(self, track: str | None) -> None:
+        """Follow ``track`` (the heading hold waits meanwhile) or stop; a waiting hold then holds
+        the heading the robot has when the track is left, not the one it had before."""
         self.track = track
         self._new_follower()
+        self.set_hold(self.hold_heading)
 
     def set_reflex(self, setting: str | None) -> None:
         """The reflex with these settings, reading the torques from the next step; None: off."""

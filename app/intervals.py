@@ -163,7 +163,15 @@ class LiveIntervals:
         for n in self.stages:
             plan, settle_s, tasks = live_map_tasks(r.start, r.source, r.target, r.strategy, n, self.run, r.pulse,
                                                    r.pulse_curve, CHUNK_TRIALS, skip_times_s=tuple(rows))
-            futures = [self._executor.submit(task) for task in tasks]
+            executor = self._executor
+            if executor is None or not self._current(job.generation):
+                return
+            try:
+                futures = [executor.submit(task) for task in tasks]
+            except RuntimeError:  # the pool was shut down under us: stopping
+                if not self._current(job.generation):
+                    return
+                raise
             for k, future in enumerate(futures):
                 if not self._current(job.generation):
                     for f in futures[k:]:
@@ -216,14 +224,8 @@ def prediction_text(progress: MapProgress | None, network, probe_target: str) ->
 
 
 def predicted_outcome(progress: MapProgress | None, f_x1: float) -> str | None:
-    """The map's outcome for a command executed at F(x1) = f_x1: the label of the trial whose
-    F at its command is nearest (None without a map)."""
-    if progress is None or progress.outcome_map is None or not np.isfinite(f_x1):
+    """The map's outcome for a command executed at F(x1) = f_x1 (cpg.outcome_maps.OutcomeMap.outcome_at;
+    None without a map)."""
+    if progress is None or progress.outcome_map is None:
         return None
-    m = progress.outcome_map
-    f = np.asarray(m.f_at_command, float)
-    ok = np.isfinite(f)
-    if not ok.any():
-        return None
-    k = int(np.flatnonzero(ok)[np.argmin(np.abs(f[ok] - f_x1))])
-    return m.outcome[k]
+    return progress.outcome_map.outcome_at(f_x1)

@@ -172,12 +172,15 @@ class SimulationLoop:
         message = f"error at t = {self.sim.t_s:.2f} s, robot reset: {error_text(exc)}"
         try:
             self.sim.reset(self.sim.network.gait)
-        except Exception as inner:  # pragma: no cover - a broken reset: stop advancing
+            self.after_reset()
+        except Exception as inner:  # a broken reset: stop advancing, keep the thread
             self.clock.pause()
-            message += f"; reset failed ({inner}); paused"
+            message += f"; reset failed ({error_text(inner)}); paused"
         self.say(message)
-        self.after_reset()
-        self._publish_readout()
+        try:
+            self._publish_readout()
+        except Exception:  # the next readout will tell; the simulation thread lives on
+            pass
 
     # ------------------------------------------------------------- commands
     def apply_commands(self) -> int:
@@ -186,8 +189,10 @@ class SimulationLoop:
         for put_time, command in items:
             try:
                 apply(command, self)
-            except ValueError as exc:
+            except ValueError as exc:  # a refused command: its one line
                 self.say(str(exc))
+            except Exception as exc:  # a command that broke (e.g. PyBullet building a terrain):
+                self.say(f"{type(command).__name__} failed: {error_text(exc)}")  # the rest still applies
             self.applied_log.append((put_time, time.perf_counter(), type(command).__name__))
             self.applied += 1
         if items:

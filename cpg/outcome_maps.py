@@ -20,7 +20,7 @@ from .strategies import (
     PAPER_TRANSITIONS,
 )
 from .integrate import Progress
-from .windows import FInterval, best_window, successful_intervals
+from .windows import F_RANGE, FInterval, best_window, successful_intervals
 from .outcomes import verdict, verdict_counts
 from .plans import command_grid, command_span_s, plan_for
 from .tasks import Runner, finite_or_none, none_to_nan, run_serially
@@ -75,6 +75,17 @@ class OutcomeMap:
 
     def intervals(self, **kwargs) -> list[FInterval]:
         return successful_intervals(self.f_at_command, self.success, **kwargs)
+
+    def outcome_at(self, f_x1: float) -> str | None:
+        """The outcome of the trial whose F(x1) at its command is nearest ``f_x1``, on the circle
+        F = 2 = 0 (the map's prediction for a command executed there); None without a trial."""
+        f = np.asarray(self.f_at_command, float)
+        ok = np.isfinite(f)
+        if not ok.any() or not math.isfinite(f_x1):
+            return None
+        d = np.abs(f[ok] - f_x1) % F_RANGE
+        k = int(np.flatnonzero(ok)[np.argmin(np.minimum(d, F_RANGE - d))])
+        return self.outcome[k]
 
     def to_dict(self, trials: bool = False) -> dict:
         d = {

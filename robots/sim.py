@@ -177,11 +177,9 @@ class Go1Simulation:
     def set_mapping(self, name) -> None:
         """Switch the mapping: a name of MAPPING_NAMES, or a :class:`robots.mappings.JointMapping`.
         A turn in force keeps its direction (the sides swap where STEERING_SIDE differs)."""
-        side_before = STEERING_SIDE.get(self.mapping, 1)
         self._set_mapper(name)
-        if self.steering is not None and STEERING_SIDE.get(self.mapping, 1) != side_before:
-            left, right = self.steering.commanded_ratios
-            self.steering.set_ratios(right, left)
+        if self.steering is not None:
+            self.steering.set_side(self._steering_side())
 
     def _set_mapper(self, name) -> None:
         if isinstance(name, str):
@@ -203,8 +201,12 @@ class Go1Simulation:
             return
         turn = check_turn(turn)
         if self.steering is None:
-            self.steering = Steering(self.physics_dt_s)
-        self.steering.set_turn(turn * STEERING_SIDE.get(self.mapping, 1))
+            self.steering = Steering(self.physics_dt_s, side=self._steering_side())
+        self.steering.set_turn(turn)
+
+    def _steering_side(self) -> int:
+        """STEERING_SIDE of the mapping; a custom JointMapping steers as the fitted one does."""
+        return STEERING_SIDE.get(self.mapping, STEERING_SIDE["fitted"])
 
     def _chunk_targets(self, xs: np.ndarray, gait: str, first_step: int) -> tuple[np.ndarray, str | None]:
         """Joint targets (k, 8) for the physics steps first_step, first_step + 1, ... whose

@@ -64,14 +64,21 @@ def side_ratios(turn: float) -> tuple[float, float]:
     return (inner, outer) if turn >= 0 else (outer, inner)
 
 
+def _check_side(side: int) -> int:
+    if side not in (1, -1):
+        raise ValueError(f"steering side {side!r}: allowed are 1 (left turn shortens the left side) or -1")
+    return int(side)
+
+
 class Steering:
     """The side ratios of a turn input, clipped and smoothed over a window of physics steps.
 
     ``physics_dt_s``: the step the window counts in. The window starts full of 1.0 (no
-    steering), so switching steering on ramps in over ``window_s``.
+    steering), so switching steering on ramps in over ``window_s``. ``side``: 1 if a left turn
+    shortens the left side, -1 if the right (robots.constants.STEERING_SIDE of the mapping).
     """
 
-    def __init__(self, physics_dt_s: float, window_s: float = SMOOTHING_WINDOW_S):
+    def __init__(self, physics_dt_s: float, window_s: float = SMOOTHING_WINDOW_S, side: int = 1):
         if not (math.isfinite(physics_dt_s) and physics_dt_s > 0):
             raise ValueError(f"physics step {physics_dt_s!r} s: must be a finite number > 0")
         if not (math.isfinite(window_s) and window_s >= physics_dt_s):
@@ -82,6 +89,7 @@ class Steering:
         self._command = (1.0, 1.0)
         self.turn: float | None = 0.0
         """The turn input in effect (None after :meth:`set_ratios`)."""
+        self.side = _check_side(side)
 
     def reset(self) -> None:
         """The window back to no steering (ratios 1); the command stays."""
@@ -90,8 +98,20 @@ class Steering:
 
     def set_turn(self, turn: float) -> None:
         """A turn input in [-1, 1], positive to the left; it takes effect over the window."""
-        self.set_ratios(*side_ratios(turn))
+        left, right = side_ratios(turn)
+        self.set_ratios(*((left, right) if self.side == 1 else (right, left)))
         self.turn = float(turn)
+
+    def set_side(self, side: int) -> None:
+        """Another mapping's side (STEERING_SIDE): a turn in force keeps its direction; where the
+        side changes the window starts over (no moment of turning the wrong way)."""
+        side = _check_side(side)
+        if side == self.side:
+            return
+        self.side = side
+        if self.turn is not None:
+            self.set_turn(self.turn)
+        self.reset()
 
     def set_ratios(self, left: float, right: float) -> None:
         """The two side ratios directly (clipped to RATIO_RANGE)."""

@@ -108,6 +108,22 @@ def test_heading_hold_overrides_the_slider_and_says_so(trot_loop):
     assert loop.features.guided.hold is None and loop.sim.steering.turn == 1.0
 
 
+def test_a_track_suspends_the_heading_hold_which_then_holds_the_new_heading(trot_loop):
+    """One steering source at a time (robots.guided.Guidance): with the hold on, following the
+    track puts the hold aside; leaving the track, the hold holds the heading of that moment."""
+    loop = trot_loop
+    put(loop, fc.SetHeadingHold(True), fc.SetTrack("figure8"))
+    g = loop.features.guided
+    assert g.follower is not None and g.hold is None and loop.features.hold_heading
+    assert loop._update_readout().features.steering == "track follower"
+    run(loop, 3.0)
+    put(loop, fc.SetTrack(None))
+    assert loop.features.guided.follower is None and loop.features.guided.hold is not None
+    yaw_left = yaw_of(loop)
+    run(loop, 3.0)
+    assert abs(math.remainder(yaw_of(loop) - yaw_left, 2 * math.pi)) < math.radians(10.0)
+
+
 def test_backward_moves_the_base_backward():
     """The named setting "backward" through the sliders' command (SetCouplings): the linear walk
     goes backward (measured -1.17 m/s over 10 s; docs/robots-reproduction.md)."""

@@ -20,3 +20,16 @@ def test_real_map_walk_to_trot_switch_finds_the_paper_window():
     assert hits, ivs
     assert abs(hits[0].low - paper_lo) < 0.08 and abs(hits[0].high - paper_hi) < 0.08
     assert hits[0].success_fraction >= 0.9
+
+
+def test_outcome_at_reads_the_nearest_command_on_the_circle_of_f():
+    """F(x1) = 2 is F = 0: a command at F = 1.98 is nearest the trial at F = 0.01, not 1.5."""
+    import numpy as np
+
+    from cpg.outcome_maps import OutcomeMap
+
+    f = np.array([0.01, 0.9, 1.5, np.nan])
+    m = OutcomeMap("walk", "trot", "switch", None, np.arange(4.0), np.arange(4.0), f, f,
+                   ["trot", "pace", "bound", "never"], None, np.array([True, False, False, False]), 8.0, 4.0)
+    assert m.outcome_at(1.98) == "trot" and m.outcome_at(1.6) == "bound" and m.outcome_at(0.8) == "pace"
+    assert m.outcome_at(float("nan")) is None

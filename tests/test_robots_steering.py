@@ -65,10 +65,14 @@ def test_a_turn_keeps_its_direction_when_the_mapping_changes():
         sim.set_steering(1.0)
         fitted = sim.steering.commanded_ratios
         assert fitted == pytest.approx(side_ratios(1.0))  # left side shorter
+        sim.steering.advance(1000)
         sim.set_mapping("linear")
-        assert sim.steering.commanded_ratios == pytest.approx(fitted[::-1])
+        assert sim.steering.commanded_ratios == pytest.approx(fitted[::-1]) and sim.steering.turn == 1.0
+        assert sim.steering.ratios == pytest.approx((1.0, 1.0))  # the window starts over, no wrong-way moment
         sim.set_mapping("top_layer")
-        assert sim.steering.commanded_ratios == pytest.approx(fitted)
+        assert sim.steering.commanded_ratios == pytest.approx(fitted) and sim.steering.turn == 1.0
+        with pytest.raises(ValueError, match="steering side 0: allowed are 1"):
+            sim.steering.set_side(0)
     finally:
         sim.close()
 
