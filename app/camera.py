@@ -9,6 +9,11 @@ from collections import deque
 import numpy as np
 import viser
 
+# A page that closed since get_clients(): its camera is not moved, and viser's warning about it
+# is not news (installed once here: warnings.catch_warnings on the publisher thread is not
+# thread-safe, it swaps the process's filter list).
+warnings.filterwarnings("ignore", message="Queued a .* on a closed connection")
+
 CAMERA_TARGET_M = np.array([0.0, 0.0, 0.4])
 """Camera look-at relative to the robot's base (x, y) and the ground (z): between the
 robot and the network cube above it (app.scene.NETWORK_OFFSET_M)."""
@@ -133,9 +138,7 @@ class FollowCamera:
             norm = np.linalg.norm(right)
             shift = right / norm * CAMERA_SHIFT_FRACTION * np.linalg.norm(offset) if norm > 1e-9 else np.zeros(3)
             look = target + shift
-            with client.atomic(), warnings.catch_warnings():
-                # a page that closed since get_clients(): nothing to move, nothing to say
-                warnings.filterwarnings("ignore", message="Queued a .* on a closed connection")
+            with client.atomic():
                 camera.position = look + offset
                 camera.look_at = look
             follow["target"] = target.copy()

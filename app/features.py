@@ -123,8 +123,9 @@ class Features:
         self.reflex_setting = setting
         sim = self.sim
         if setting is None:
+            if self.guided.reflex is not None:
+                self.guided.reflex.detach(sim)
             self.guided.reflex = None
-            sim.torque_log = None
         else:
             self.guided.reflex = SlopeReflex(check_reflex(setting))
             self.guided.reflex.attach(sim)
@@ -164,9 +165,9 @@ class Features:
         reflex = self.guided.reflex
         if reflex is None:
             return []
-        new = reflex.switches[self._switches_taken:]
-        self._switches_taken = len(reflex.switches)
-        return new
+        fresh = min(reflex.switch_count - self._switches_taken, len(reflex.switches))
+        self._switches_taken = reflex.switch_count
+        return list(reflex.switches)[len(reflex.switches) - fresh:]
 
     # ------------------------------------------------------------- reading
     def readout(self) -> FeatureReadout:
@@ -183,7 +184,7 @@ class Features:
             turn=self.turn, hold_heading=self.hold_heading, track=self.track, steering=steering,
             terrain=sim.world.terrain, terrain_seed=sim.world.terrain_seed, reflex=self.reflex_setting,
             reflex_gait=g.reflex.detected_gait if g.reflex is not None else None,
-            reflex_switches=len(g.reflex.switches) if g.reflex is not None else 0,
+            reflex_switches=g.reflex.switch_count if g.reflex is not None else 0,
             track_progress=follower.progress_m / follower.track.length_m if follower is not None else math.nan,
             mean_path_error_m=follower.mean_path_error_m if follower is not None else math.nan, laps=self.laps,
         )

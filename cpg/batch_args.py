@@ -17,10 +17,8 @@ import sys
 from dataclasses import dataclass
 from typing import Sequence
 
-import numpy as np
-
 from .executor import LOCAL_CLUSTER, SCHEDULER_ENV, BatchRunner, Executor
-from .store import StoreError, TrialStore, read_store, stored_params
+from .store import StoreError, TrialStore, json_ready, read_store, stored_params
 
 
 def add_execution_args(p, workers_default: int = 2) -> None:
@@ -62,15 +60,6 @@ def check_count(name: str, value: int) -> int:
     return value
 
 
-def _json_ready(value):
-    """A parameter as it reads back from JSON: tuples and arrays become lists."""
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, (list, tuple)):
-        return [_json_ready(v) for v in value]
-    return value
-
-
 @dataclass(frozen=True)
 class BatchArgs:
     """The parameters of one batch command that a store keeps: ``command`` (its name, e.g.
@@ -86,7 +75,7 @@ class BatchArgs:
         a default stands for) and the fixed items."""
         out: dict = {"command": self.command}
         for name in self.names:
-            out[name] = _json_ready(values[name] if name in values else getattr(args, name))
+            out[name] = json_ready(values[name] if name in values else getattr(args, name))
         out.update(self.fixed)
         return out
 

@@ -12,7 +12,6 @@ import time
 
 import numpy as np
 
-from cpg.argtypes import parse_pair
 from cpg.batch_args import BatchArgs, check_count, grid_of, need_pairs, open_batch
 from cpg.constants import GAIT_NAMES
 from cpg.outcomes import SETTLING
@@ -21,13 +20,6 @@ from cpg.studies import PULSE_AXES
 
 from .constants import PAPER_SPEED_M_PER_S, PAPER_SUCCESS_PERCENT, TABLE6_COMMAND_WINDOW_S, check_mapping
 from .trials import TRIAL_FIELDS, SpeedTask, TrialChecks, command_times, run_table, table_tasks
-
-
-def parse_pairs(text: str | None) -> list[tuple[str, str]]:
-    """Pairs from a comma list of FROM:TO (cpg.argtypes.parse_pair); all 20 for None."""
-    if text is None:
-        return list(TRANSITION_PAIRS)
-    return [parse_pair(item) for item in text.split(",")]
 
 
 def success_table(trials: list[dict], judge=lambda t: bool(t["success"])) -> dict[tuple[str, str], float]:

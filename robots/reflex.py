@@ -25,6 +25,7 @@ thresholds measured on our slope and refills its window from 4 s after a switch 
 
 from __future__ import annotations
 
+import collections
 import math
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -114,6 +115,8 @@ class ReflexSwitch(NamedTuple):
     mean_torque_nm: float
 
 
+MAX_SWITCHES_KEPT = 1000
+"""How many of its gait changes a reflex keeps (SlopeReflex.switches)."""
 SIGNAL_COLUMNS = ("t_s", "torque_sum_nm", "mean_torque_nm", "uphill", "downhill", "slope_detected")
 """The reflex's signal history, one row per torque sample (uphill, downhill: the rounded units;
 slope_detected: their exclusive-or; NaN while the window fills)."""
@@ -134,7 +137,10 @@ class SlopeReflex:
         self.settings = settings
         self.flat_gait, self.slope_gait = check_gait(flat_gait), check_gait(slope_gait)
         self.signals = RingBuffer(SIGNAL_COLUMNS, max(2, int(history_s * REFLEX_SAMPLE_HZ)))
-        self.switches: list[ReflexSwitch] = []
+        self.switches: collections.deque[ReflexSwitch] = collections.deque(maxlen=MAX_SWITCHES_KEPT)
+        """The last MAX_SWITCHES_KEPT gait changes commanded (a dashboard may run for days)."""
+        self.switch_count = 0
+        """Every gait change commanded since this reflex was made."""
         self._window = np.zeros(0)
         self._detected: str | None = None  # the gait the counter last settled on
         self._detected_mean_nm = math.nan
@@ -168,6 +174,11 @@ class SlopeReflex:
         self._detected = sim.network.gait  # the authors start from the gait running
         self._seen_switch_s = sim.network.switch_time_s
         sim.torque_log = []
+
+    def detach(self, sim) -> None:
+        """Stop collecting the simulation's torques (what :meth:`attach` started)."""
+        sim.torque_log = None
+        self._every = None
 
     def detect(self, mean_torque_nm: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The two rounded units and their exclusive-or (slope detected) for window means (m,)."""
@@ -238,6 +249,7 @@ class SlopeReflex:
         self._last_command_s = sim.t_s
         if wanted != source:  # else the command only cancelled a pending transition away from it
             self.switches.append(ReflexSwitch(sim.t_s, source, wanted, self._detected_mean_nm))
+            self.switch_count += 1
         return wanted
 
     def signal_history(self) -> dict[str, np.ndarray]:

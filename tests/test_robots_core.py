@@ -234,14 +234,17 @@ def test_cli_run_prints_and_writes_json(tmp_path):
 
 
 def test_table_command_times_and_layout():
-    from robots.batch import format_table6, parse_pairs, success_table
+    import argparse
+
+    from cpg.argtypes import pair_list
+    from robots.batch import format_table6, success_table
     from robots.trials import command_times
 
     times = command_times(50)
     assert times[0] == 10.0 and times[-1] < 11.0 and np.allclose(np.diff(times), 0.02)
-    assert len(parse_pairs(None)) == 20
-    with pytest.raises(ValueError, match="transition pair 'walk:walk'"):
-        parse_pairs("walk:walk")
+    assert pair_list("bound:trot,walk:pace") == [("bound", "trot"), ("walk", "pace")]
+    with pytest.raises(argparse.ArgumentTypeError, match="walk:walk"):
+        pair_list("walk:walk")
     ours = success_table([
         {"source": "bound", "target": "trot", "success": True},
         {"source": "bound", "target": "trot", "success": False},

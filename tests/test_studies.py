@@ -53,5 +53,10 @@ def test_the_tables_own_values_as_an_mlr_point_give_the_tables_runs_bit_for_bit(
     moved = run_transitions("walk", "trot", times, run=TransitionRun(
         after_s=1.0, **point_gaits("walk", "trot", {"source_f_h": 60.0})))
     assert not np.array_equal(moved.f_at_command, base.f_at_command)  # the source ran otherwise
+    base4 = run_transitions("walk", "trot", times)
+    target = run_transitions("walk", "trot", times, run=TransitionRun(
+        **point_gaits("walk", "trot", {"target_f_h": 60.0})))
+    np.testing.assert_array_equal(target.f_at_command, base4.f_at_command)  # the same source run ...
+    assert base4.outcome == ["trot"] * 4 and target.outcome == ["no rhythm"] * 4  # ... another target
     with pytest.raises(ValueError, match="source_gait 'walk': give a cpg.constants.GaitParams or None"):
         TransitionRun(source_gait="walk")

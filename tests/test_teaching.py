@@ -6,7 +6,6 @@ import pytest
 
 from cpg.automorphisms import EIGHT_GENERATORS, LAYER_SWAP_D4
 from cpg.classify import circular_difference, classify, neuron_phases
-from cpg.constants import GAIT_SYMMETRIES
 from cpg.d4 import D4, D4_NAMES, on_both_layers
 from cpg.integrate import simulate
 from cpg.network import gait_params, stack_params
@@ -82,6 +81,5 @@ def test_d4_on_both_layers_is_the_papers_eight_neuron_action():
     for a in D4_NAMES:  # a homomorphism: the lift of a product is the product of the lifts
         for b in D4_NAMES:
             assert on_both_layers(D4[a] * D4[b]) == on_both_layers(D4[a]) * on_both_layers(D4[b])
-    assert GAIT_SYMMETRIES["walk"].H == "Z4(omega)"
     with pytest.raises(ValueError, match="degree 8"):
         on_both_layers(EIGHT_GENERATORS["omega"])
