@@ -60,8 +60,7 @@ class PlotPanel:
             self.set_lanes(True)  # the overlay is drawn in the lanes
 
     def show(self, feed: PlotFeed, window_s: float, readout: Readout | None) -> None:
-        gait = readout.gait if readout is not None else "walk"
-        phases = self.symmetry.read_phases(feed.network_rows, gait)
+        phases = self.symmetry.show(readout) if readout is not None else None
         self.plots.show(feed, window_s, readout.probe_rows if readout is not None else (), phases,
                         self.symmetry.chosen())
         self.reflex_plot.show(feed, window_s)

@@ -10,8 +10,9 @@ import math
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
-from cpg.classify import classify
+from cpg.classify import NeuronPhases, classify, neuron_phases
 from cpg.constants import Couplings, LayerDrive
+from cpg.symmetry import SymmetryReport, spatiotemporal_symmetries
 from cpg.strategies import CHECK_SPAN_S, DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PowerPairPulse
 from cpg.outcomes import label_at, verdict
 
@@ -46,6 +47,10 @@ class Readout:
     lags: tuple = ()
     period_s: float = float("nan")
     symmetry: str = "-"
+    phases: NeuronPhases | None = None
+    """Every neuron's phase behind neuron 1 (the phase wheel, the lanes), read with the gait."""
+    measured: SymmetryReport | None = None
+    """H, K, H/K of the hip neurons from lags and waveforms (None: no stable rhythm)."""
     transition: str = "idle"
     forward_speed_m_per_s: float = float("nan")
     height_m: float = float("nan")
@@ -164,7 +169,19 @@ def classify_into(r: Readout, rows, settling: bool = False) -> None:
     r.reading = "settling" if settling and not reading.stable else reading.label
     r.lags = tuple(float(v) for v in reading.lags)
     r.period_s = float(reading.period_s)
-    r.symmetry = symmetry_text(reading)
+    r.phases = neuron_phases(rows[:, 0], rows[:, 1:9])
+    r.measured = measured_symmetry(rows) if reading.stable else None
+    r.symmetry = symmetry_text(r.measured)
+
+
+def measured_symmetry(rows) -> SymmetryReport | None:
+    """H, K, H/K of the hip neurons in ``rows`` (t, x1..x8, ...) as ``python -m cpg symmetry``
+    measures them (lags and waveforms, cpg.symmetry.spatiotemporal_symmetries); None when the
+    rhythm is not stable."""
+    try:
+        return spatiotemporal_symmetries(rows[:, 0], rows[:, 1:5])
+    except ValueError:
+        return None
 
 
 def transition_text(network, marks: Marks, reading: str) -> str:
@@ -210,16 +227,10 @@ def settings_in_force(base: Settings, r: Readout) -> Settings:
                    track=f.track).validate()
 
 
-def symmetry_text(reading) -> str:
-    """H, K and H/K of the measured rhythm (cpg.symmetry from its phase lags); '-' if unstable."""
-    from cpg.symmetry import symmetries_from_lags
-
-    if not reading.stable:
-        return "-"
-    try:
-        # the library's tolerance (0.05 cycle), so the page and `python -m cpg symmetry` agree
-        report = symmetries_from_lags(reading.lags)
-    except ValueError:
+def symmetry_text(report: SymmetryReport | None) -> str:
+    """H, K and H/K of the measured rhythm (measured_symmetry: lags and waveforms, as the
+    Symmetry tab's card and ``python -m cpg symmetry``); '-' without a stable rhythm."""
+    if report is None:
         return "-"
     return greek(f"H = {report.H_name}, K = {report.K_name}, H/K = {report.H_over_K_short}")
 

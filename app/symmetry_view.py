@@ -12,24 +12,21 @@ shift it carries in each. Everything shown is numbers and the library's names (n
 from __future__ import annotations
 
 import math
-import time
 
 import viser
 
-from cpg.classify import NeuronPhases, neuron_phases
+from cpg.classify import NeuronPhases
 from cpg.constants import GAIT_SYMMETRIES
 from cpg.d4 import D4, D4_NAMES, on_both_layers
-from cpg.symmetry import SymmetryReport, element_shift, shift_name, spatiotemporal_symmetries, symmetries_from_lags
+from cpg.symmetry import SymmetryReport, element_shift, shift_name, symmetries_from_lags
 
 from .lanes import Overlay
 from .layout import LEG_COLOURS
-from .readout import CLASSIFY_SPAN_S, greek, lag_text
+from .readout import Readout, greek, lag_text
 
 WHEEL_PX = 320
 HIP_RADIUS, KNEE_RADIUS = 0.74, 0.46
 """Ring radii as fractions of the wheel's half width."""
-PHASES_EVERY_S = 0.2
-"""The wheel and the lanes' crossings are read at most five times a second."""
 NO_ELEMENT = "none"
 ELEMENT_CHOICES = {NO_ELEMENT: None, **{greek(n): n for n in D4_NAMES}}
 """The dropdown's text -> cpg.d4 name."""
@@ -107,16 +104,6 @@ def symmetry_card(gait: str, measured: SymmetryReport | None) -> str:
     return "\n".join(lines)
 
 
-def measured_symmetry(rows) -> SymmetryReport | None:
-    """H, K, H/K of the hip neurons in ``rows`` (t, x1..x8, ...) as ``python -m cpg symmetry``
-    measures them (lags and waveforms, cpg.symmetry.spatiotemporal_symmetries); None when the
-    rhythm is not stable."""
-    try:
-        return spatiotemporal_symmetries(rows[:, 0], rows[:, 1:5])
-    except ValueError:
-        return None
-
-
 class SymmetryView:
     """The Symmetry tab's handles; what it last showed is kept as published values."""
 
@@ -131,24 +118,19 @@ class SymmetryView:
         self.measured: SymmetryReport | None = None
         """The measured report the card last showed."""
         self.phases: NeuronPhases | None = None
-        self._read_s = -math.inf
 
-    def read_phases(self, network_rows, gait: str) -> NeuronPhases | None:
-        """Every neuron's phase and the symmetry (at most every PHASES_EVERY_S): wheel and card."""
-        now = time.perf_counter()
-        if now - self._read_s < PHASES_EVERY_S:
+    def show(self, readout: Readout) -> NeuronPhases | None:
+        """Wheel and card from the loop's last reading (app.readout.classify_into: the phases and
+        the measured symmetry are computed there, with the gait); the phases for the lanes."""
+        if readout.phases is self.phases and readout.measured is self.measured:
             return self.phases
-        self._read_s = now
-        rows = network_rows.last(CLASSIFY_SPAN_S)  # as the readout's classifier reads
-        if len(rows) < 50:
-            return self.phases
-        self.phases = neuron_phases(rows[:, 0], rows[:, 1:9])
-        self.hands = tuple(self.phases.lags)
-        svg = phase_wheel_svg(self.hands, GAIT_SYMMETRIES[gait].lags, gait)
+        self.phases, self.measured = readout.phases, readout.measured
+        if self.phases is not None:
+            self.hands = tuple(self.phases.lags)
+        svg = phase_wheel_svg(self.hands, GAIT_SYMMETRIES[readout.gait].lags, readout.gait)
         if svg != self.wheel.content:
             self.wheel.content = svg
-        self.measured = measured_symmetry(rows)
-        text = symmetry_card(gait, self.measured)
+        text = symmetry_card(readout.gait, self.measured)
         if text != self.card.content:
             self.card.content = text
         return self.phases

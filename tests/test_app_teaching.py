@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 import re
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -20,7 +19,12 @@ from app.probes import ProbeLog, network_settings, params_hash
 
 
 def _progress(f, outcomes, target="trot", params="abc"):
-    m = SimpleNamespace(f_at_command=np.array(f, float), outcome=list(outcomes), counts=lambda: {}, n_trials=len(f))
+    from cpg.outcome_maps import OutcomeMap
+
+    f = np.array(f, float)
+    times = np.arange(f.size, dtype=float)
+    m = OutcomeMap("walk", target, "wait_switch", (1.52, 1.7), times, times, f, f, list(outcomes), None,
+                   np.array([o == target for o in outcomes]), 8.0, 4.0)
     request = MapRequest(None, "walk", target, "wait_switch", (1.52, 1.7), None, "authors", Couplings(), 40.0, params)
     return MapProgress(request, len(f), len(f), m)
 
@@ -96,7 +100,8 @@ def test_symmetry_card_for_walk_and_for_the_measured_trot():
     from cpg.integrate import simulate
     from cpg.network import gait_params, stack_params
 
-    from app.symmetry_view import measured_symmetry, symmetry_card
+    from app.readout import measured_symmetry
+    from app.symmetry_view import symmetry_card
 
     run = simulate(stack_params([gait_params(g) for g in ("walk", "trot")]), 10.0, 1e-4, record_every=20)
     tail = run.t_s >= 7.5

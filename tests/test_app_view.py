@@ -114,16 +114,26 @@ def test_page_messages_stay_until_replaced_or_old_and_bad_choices_are_rejected(u
         server.stop()
 
 
-def test_symmetry_readout_uses_the_papers_symbols():
-    """The page's H/K line (cpg.symmetry from the measured lags) in the paper's notation."""
-    from types import SimpleNamespace
+def test_symmetry_readout_uses_the_papers_symbols_and_the_cards_measurement():
+    """The page's H/K line in the paper's notation, from the same measurement as the Symmetry
+    tab's card and `python -m cpg symmetry` (lags and waveforms): one answer on the page. The
+    trot of these couplings keeps only Z2(omega^2) (its lags alone read D2(k, omega^2))."""
+    import numpy as np
 
     from cpg.constants import GAIT_SYMMETRIES
-    from app.readout import symmetry_text
+    from cpg.integrate import simulate
+    from cpg.network import gait_params
+    from cpg.symmetry import symmetries_from_lags
+    from app.readout import Readout, classify_into, symmetry_text
 
-    trot = SimpleNamespace(stable=True, lags=GAIT_SYMMETRIES["trot"].lags)
-    assert symmetry_text(trot) == "H = D₂(k, ω²), K = Z₂(k), H/K = Z₂(ω²)"
-    assert symmetry_text(SimpleNamespace(stable=False, lags=GAIT_SYMMETRIES["trot"].lags)) == "-"
+    run = simulate(gait_params("trot"), 12.0, record_every=20)
+    tail = run.t_s > run.t_s[-1] - 2.5
+    r = Readout()
+    classify_into(r, np.column_stack([run.t_s[tail], run.x[tail, 0, :]]))
+    assert r.reading == "trot" and r.measured is not None and r.phases is not None
+    assert r.symmetry == symmetry_text(r.measured) == "H = Z₂(ω²), K = 1, H/K = Z₂(ω²)"
+    assert symmetries_from_lags(GAIT_SYMMETRIES["trot"].lags).H_name == "D2(k, omega^2)"
+    assert symmetry_text(None) == "-"
 
 
 def test_lags_are_printed_in_zero_to_one_cycles():
