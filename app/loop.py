@@ -47,7 +47,7 @@ class SimulationLoop:
         self.settings = settings.validate()
         self.commands = commands
         s = self.settings
-        self.sim = sim if sim is not None else Go1Simulation(gait=s.gait, mapping=s.mapping)
+        self.sim = sim if sim is not None else Go1Simulation(gait=s.gait, mapping=s.mapping, terrain=s.terrain)
         self.clock = RealTimeClock(s.speed, CHUNK_S)
         self.recording = RunRecording()
         self.readout = Readout(mapping=s.mapping, speed=s.speed, gait_command=s.gait)

@@ -154,7 +154,8 @@ class Dashboard:
                 raise OSError(f"port {self.port} on {self.host} is busy; choose another with --port")
             self.view = DashboardView(self.server, self.commands, self.settings, urdf)
             self.loop = SimulationLoop(self.settings, self.commands, self.view, live_intervals=self.live_intervals)
-            for command in self.settings.feature_commands():  # the Drive tab's settings (--config)
+            built = cmd.Settings(terrain=self.settings.terrain)  # the loop built the world on its terrain
+            for command in self.settings.feature_commands(built):  # the rest of the Drive tab's (--config)
                 self.commands.put(command)
             self.loop.start()
         except BaseException:

@@ -5,8 +5,6 @@ Run by the simulation thread only."""
 
 from __future__ import annotations
 
-import numpy as np
-
 from cpg.live import LiveNetwork
 from cpg.strategies import PULSE_STRATEGIES, TransitionPlan
 from robots.sim import Go1Simulation
@@ -57,5 +55,4 @@ class TransitionLog:
 
 def f_at(sim: Go1Simulation, t_s: float) -> float | None:
     """F(x1) at the physics step nearest t_s in the simulation's neuron trace (None: no trace)."""
-    t, _, f = sim.neuron_trace()
-    return float(f[int(np.argmin(np.abs(t - t_s)))]) if len(t) else None
+    return sim.neuron_trace().f_at(t_s)

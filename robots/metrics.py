@@ -189,6 +189,12 @@ class NeuronTrace(NamedTuple):
     f_x1: np.ndarray
     """(m,) F(x1) (Appendix C, eq. Function_neuron1), dx1/dt from the vector field."""
 
+    def f_at(self, t_s: float) -> float | None:
+        """F(x1) at the physics step nearest t_s (None: an empty trace)."""
+        if not len(self.t_s):
+            return None
+        return float(self.f_x1[int(np.argmin(np.abs(self.t_s - t_s)))])
+
 
 class NeuronTraceRecorder:
     """The last ``length`` physics steps of the neurons (a :class:`robots.ring.RingBuffer`)."""
