@@ -18,7 +18,7 @@ import viser
 
 from cpg.classify import NeuronPhases
 from cpg.groups import Permutation
-from cpg.symmetry import ElementOverlay, element_overlay
+from cpg.symmetry import WAVEFORM_TOLERANCE, ElementOverlay, element_overlay
 
 from .layout import LEG_COLOURS
 from .readout import lag_text
@@ -89,9 +89,9 @@ def lags_markdown(phases: NeuronPhases | None, overlay: Overlay | None, result: 
         text = "lag to neuron 1 (cycles): " + " · ".join(
             f"x{i + 1} {lag_text(v) if np.isfinite(v) else '-'}" for i, v in enumerate(phases.lags))
     if overlay is not None and result is not None and result.rms_error.size:
-        worst = float(np.nanmax(result.rms_error))
         text += (f"<br>dashed: x_σ(i)(t) of {overlay.label} over x_i(t + θT); largest RMS difference "
-                 f"{worst:.2f} of a swing ({'holds' if worst < 0.1 else 'breaks'} at 0.1)")
+                 f"{result.worst_rms:.2f} of a swing ({'holds' if result.holds() else 'breaks'} at "
+                 f"{WAVEFORM_TOLERANCE:g})")
     return f"<small>{text}</small>"
 
 
@@ -125,8 +125,8 @@ class LanesPlot:
         result = None
         shift_s = 0.0
         if overlay is not None and phases is not None and np.isfinite(phases.period_s) and len(rows) > 2:
-            shift_s = (overlay.shift_cycles % 1.0) * phases.period_s
             result = element_overlay(rows[:, 0], rows[:, 1:9], overlay.sigma, overlay.shift_cycles, phases.period_s)
+            shift_s = result.shift_s
         if result is not None and result.t_s.size >= 2:  # only where both sides exist: no dangling ends
             inside = (t >= result.t_s[0] + shift_s) & (t <= result.t_s[-1] + shift_s)
             shown, t = shown[inside], t[inside]

@@ -223,6 +223,11 @@ def _overlay(t: np.ndarray, x: np.ndarray, idx: np.ndarray, shift_s: float, mask
     return x[mask][:, idx], shifted
 
 
+WAVEFORM_TOLERANCE = 0.1
+"""A relation x_sigma(i)(t) = x_i(t + theta T) holds on a trace when the RMS of the difference is
+at most this fraction of each neuron's swing (with the lags within 0.05 cycle)."""
+
+
 @dataclass(frozen=True)
 class ElementOverlay:
     """Appendix B's relation x_{sigma(i)}(t) = x_i(t + theta T) for one (sigma, theta), side by
@@ -233,6 +238,17 @@ class ElementOverlay:
     shifted: np.ndarray
     rms_error: np.ndarray
     """RMS of their difference per neuron i over x_i's swing (what H's waveform check bounds)."""
+    shift_s: float = 0.0
+    """theta T, the time shift of the right-hand side, s."""
+
+    @property
+    def worst_rms(self) -> float:
+        return float(np.nanmax(self.rms_error)) if self.rms_error.size and np.isfinite(self.rms_error).any() \
+            else math.nan
+
+    def holds(self, waveform_tolerance: float = WAVEFORM_TOLERANCE) -> bool:
+        """The relation holds on the trace as :func:`spatiotemporal_symmetries` checks it."""
+        return bool(self.worst_rms <= waveform_tolerance)
 
 
 def element_overlay(t_s, x, sigma: Permutation, shift_cycles: float, period_s: float) -> ElementOverlay:
@@ -250,14 +266,14 @@ def element_overlay(t_s, x, sigma: Permutation, shift_cycles: float, period_s: f
     swing = xs.max(axis=0) - xs.min(axis=0)
     rms = np.sqrt(np.mean((permuted - shifted) ** 2, axis=0)) / np.maximum(swing, 1e-12) if mask.any() \
         else np.full(xs.shape[1], np.nan)
-    return ElementOverlay(t[mask], permuted, shifted, rms)
+    return ElementOverlay(t[mask], permuted, shifted, rms, shift_s)
 
 
 def spatiotemporal_symmetries(
     t_s: np.ndarray,
     x_hip: np.ndarray,
     tolerance: float = 0.05,
-    waveform_tolerance: float | None = 0.1,
+    waveform_tolerance: float | None = WAVEFORM_TOLERANCE,
     n_cycles: int = 6,
 ) -> SymmetryReport:
     """H, K and H/K of a trace of the hip neurons: t_s (m,), x_hip (m, 4) (columns = neurons 1-4).
