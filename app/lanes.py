@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
-from cpg.classify import NeuronPhases
+from cpg.phases import NeuronPhases
 from cpg.groups import Permutation
 from cpg.symmetry import WAVEFORM_TOLERANCE, ElementOverlay, element_overlay
 

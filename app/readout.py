@@ -10,7 +10,8 @@ import math
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
-from cpg.classify import NeuronPhases, classify, neuron_phases
+from cpg.classify import classify
+from cpg.phases import NeuronPhases, neuron_phases
 from cpg.constants import Couplings, LayerDrive
 from cpg.symmetry import SymmetryReport, spatiotemporal_symmetries
 from cpg.strategies import CHECK_SPAN_S, DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PowerPairPulse

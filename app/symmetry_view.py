@@ -15,7 +15,7 @@ import math
 
 import viser
 
-from cpg.classify import NeuronPhases
+from cpg.phases import NeuronPhases
 from cpg.constants import GAIT_SYMMETRIES
 from cpg.d4 import D4, D4_NAMES, on_both_layers
 from cpg.symmetry import SymmetryReport, element_shift, shift_name, symmetries_from_lags

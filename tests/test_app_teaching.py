@@ -144,7 +144,7 @@ def test_cube_arrows_go_from_each_neuron_to_its_image():
 
 def test_lanes_mark_crossings_in_their_lane_and_overlay_the_element():
     from app.lanes import LANE_FILL, N_LANES, OFF, lane_values
-    from cpg.classify import neuron_phases
+    from cpg.phases import neuron_phases
     from cpg.symmetry import element_overlay
 
     period, lags = 0.25, np.array([0.0, 0.5, 0.75, 0.25, 0.1, 0.6, 0.85, 0.35])  # walk's pattern on both rings

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from cpg.automorphisms import EIGHT_GENERATORS, LAYER_SWAP_D4
-from cpg.classify import circular_difference, classify, neuron_phases
+from cpg.classify import circular_difference, classify
+from cpg.phases import neuron_phases
 from cpg.d4 import D4, D4_NAMES, on_both_layers
 from cpg.integrate import simulate
 from cpg.network import gait_params, stack_params
