@@ -122,9 +122,9 @@ def add_grid_arg(p, axes: Sequence[str]) -> None:
 
 def grid_of(args, axes: Sequence[str] | None = None, choices: dict | None = None) -> list[dict]:
     """The grid points of ``--grid`` (cpg.studies.grid_points; ValueError on a bad axis)."""
-    from .studies import NETWORK_AXES, grid_points, parse_axis
+    from .studies import NETWORK_AXES, grid_points, parse_grid
 
-    return grid_points([parse_axis(g, NETWORK_AXES if axes is None else axes, choices) for g in args.grid])
+    return grid_points(parse_grid(args.grid, NETWORK_AXES if axes is None else axes, choices))
 
 
 class open_batch:

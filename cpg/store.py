@@ -72,17 +72,25 @@ def read_store(path: str) -> tuple[dict, dict[str, dict], int]:
         raise StoreError(f"store {path!r}: does not exist") from None
     except IsADirectoryError:
         raise StoreError(f"store {path!r}: is a directory, need a file") from None
-    lines = data.split(b"\n")
+    return parse_store(data, path)
+
+
+def parse_store(data: bytes, name: str) -> tuple[dict, dict[str, dict], int]:
+    """:func:`read_store` of a store's bytes (a file's, or an upload's), ``name`` naming it in
+    the StoreError (one line) when they are not a store."""
+    lines = bytes(data).split(b"\n")
     header_line = lines[0]
-    not_store = f"file {path!r}: not a trial store (its first line is not a {STORE_KIND} header)"
+    not_store = f"file {name!r}: not a trial store (its first line is not a {STORE_KIND} header)"
     try:
         header = json.loads(header_line)
-    except (ValueError, UnicodeDecodeError):
+    except (ValueError, UnicodeDecodeError, RecursionError):
         raise StoreError(not_store) from None
     if not isinstance(header, dict) or header.get("store") != STORE_KIND or len(lines) < 2:
         raise StoreError(not_store)
     if header.get("format") != STORE_FORMAT:
-        raise StoreError(f"store {path!r}: format {header.get('format')!r}, this code reads format {STORE_FORMAT}")
+        raise StoreError(f"store {name!r}: format {header.get('format')!r}, this code reads format {STORE_FORMAT}")
+    if not isinstance(header.get("params"), dict):
+        raise StoreError(f"store {name!r}: its header holds no parameters")
     rows: dict[str, dict] = {}
     good = len(header_line) + 1
     complete = lines[1:-1]  # the last piece has no newline after it: empty, or a torn line
@@ -90,10 +98,12 @@ def read_store(path: str) -> tuple[dict, dict[str, dict], int]:
         try:
             row = json.loads(line)
             key = row["key"]
-        except (ValueError, UnicodeDecodeError, KeyError, TypeError):
+            if not isinstance(key, str):
+                raise TypeError
+        except (ValueError, UnicodeDecodeError, KeyError, TypeError, RecursionError):
             if n == len(lines) - 1 and lines[-1] == b"":  # last line, newline written, text torn: ignore
                 break
-            raise StoreError(f"store {path!r} line {n}: not a trial row (JSON with a key)") from None
+            raise StoreError(f"store {name!r} line {n}: not a trial row (JSON with a key)") from None
         rows[key] = row
         good += len(line) + 1
     return header, rows, good

@@ -82,6 +82,11 @@ def parse_axis(text: str, allowed: Sequence[str] = NETWORK_AXES, choices: dict |
     return GridAxis(name, values)
 
 
+def parse_grid(texts: Sequence[str], allowed: Sequence[str] = NETWORK_AXES, choices: dict | None = None) -> list[GridAxis]:
+    """The axes of a grid, one :func:`parse_axis` each (``--grid`` given several times)."""
+    return [parse_axis(t, allowed, choices) for t in texts]
+
+
 def grid_points(axes: Sequence[GridAxis]) -> list[dict]:
     """Every combination of the axes' values (the first axis slowest); one empty point without axes."""
     names = [a.name for a in axes]

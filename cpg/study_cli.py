@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import sys
 
-from .batch_args import BatchArgs, add_grid_arg, end_batch_parser, grid_of, need_pairs, open_batch
+from .batch_args import BatchArgs, add_grid_arg, end_batch_parser, need_pairs, open_batch
 from .constants import DEFAULT_DT_S
 from .strategies import COMMAND_START_S, DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PULSE_CURVES
 from .studies import NETWORK_AXES
@@ -35,52 +35,28 @@ def add_study_parser(sub) -> None:
 
 
 def cmd_study(args) -> int:
-    from .outcome_maps import map_from_rows, map_tasks
-    from .outcomes import verdict_counts
-    from .plans import command_grid, command_span_s
-    from .studies import point_couplings, point_label, point_plan, rate_summary
-    from .transitions import TransitionRun
-    from .windows import best_window
+    from .study_results import interval_text, study_results, study_setups
 
     STUDY_ARGS.load(args)
     need_pairs(args)
     if not args.late > args.after:
         raise ValueError(f"--late {args.late} s: must be > --after {args.after} s")
-    points = grid_of(args)
-    setups, tasks = [], []  # every plan and run checked before anything runs
-    for pair in args.pairs:
-        times = command_grid(args.trials, args.settle, command_span_s(pair[0]))
-        for point in points:
-            plan = point_plan(*pair, point, args.pulse_curve)
-            run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late,
-                                couplings=point_couplings(point))
-            part = map_tasks(plan, times, run, args.settle, STUDY_CHUNK, label=point_label(point))
-            setups.append((pair, point, plan, run, len(tasks), len(tasks) + len(part)))
-            tasks += part
-    with open_batch(args, STUDY_ARGS.params(args), "study") as runner:
-        rows = runner(tasks)
-    print(f"study: {len(points)} grid point(s) x {len(args.pairs)} pair(s) x {args.trials} command times; "
-          f"checks {args.after:g} s (early) and {args.late:g} s (late) after the target takes effect")
+    params = STUDY_ARGS.params(args)
+    setups = study_setups(params)  # every plan and run checked before anything runs
+    with open_batch(args, params, "study") as runner:
+        rows = runner([task for s in setups for task in s.tasks])
+    results = study_results(setups, {r["key"]: r for part in rows for r in part})
+    print(f"study: {len(setups) // len(args.pairs)} grid point(s) x {len(args.pairs)} pair(s) x {args.trials} command "
+          f"times; checks {args.after:g} s (early) and {args.late:g} s (late) after the target takes effect")
     print(f"{'pair':<13} {'grid point':<34} {'early %':>8} {'late %':>7} {'settling':>8}  best F(x1) interval")
-    out = []
-    for pair, point, plan, run, a, b in setups:
-        m = map_from_rows(plan, [r for part in rows[a:b] for r in part], args.settle, run)
-        ivs = m.intervals()
-        best = best_window(ivs)
-        summary = rate_summary(m.success, m.late_success, verdict_counts(m.verdicts))
-        iv = "-" if best is None else f"[{best.low:.3f}, {best.high:.3f}]{' wraps' if best.wraps else ''} " \
-                                      f"{100 * best.success_fraction:.0f}%"
-        print(f"{pair[0] + '->' + pair[1]:<13} {point_label(point):<34} {100 * summary['early_rate']:8.1f} "
-              f"{100 * summary['late_rate']:7.1f} {summary['verdicts'].get('settling', 0):8d}  {iv}")
-        out.append({"pair": list(pair), "point": {k: list(v) if isinstance(v, tuple) else v for k, v in point.items()},
-                    "label": point_label(point), **summary, "strategy": plan.strategy,
-                    "window": list(plan.window) if plan.window else None,
-                    "best_interval": None if best is None else best.to_dict(),
-                    "intervals": [iv.to_dict() for iv in ivs], "map": m.to_dict(trials=True)})
+    for p in results:
+        r = p.rates
+        print(f"{p.pair_text:<13} {p.label:<34} {100 * r['early_rate']:8.1f} {100 * r['late_rate']:7.1f} "
+              f"{r['verdicts'].get('settling', 0):8d}  {interval_text(p.best)}")
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"params": STUDY_ARGS.params(args), "command": "python -m cpg " + " ".join(sys.argv[1:]),
-                       "points": out}, fh, indent=1, default=lambda v: None)
+            json.dump({"params": params, "command": "python -m cpg " + " ".join(sys.argv[1:]),
+                       "points": [p.to_dict() for p in results]}, fh, indent=1, default=lambda v: None)
             fh.write("\n")
         print(f"wrote {args.json}")
     return 0
