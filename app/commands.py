@@ -19,6 +19,7 @@ from typing import Any
 from cpg.constants import GAIT_NAMES, GAITS, Couplings, LayerDrive
 from cpg.strategies import DEFAULT_PULSE_CURVE, PULSE_CURVES, STRATEGY_NAMES, PowerPairPulse
 from cpg.perturbations import PERTURBATION_KINDS
+from cpg.study_results import StudyPoint
 from robots.constants import MAPPING_NAMES
 
 from .feature_commands import FEATURE_COMMANDS
@@ -180,6 +181,22 @@ class SetAutoReset:
         _flag("auto reset on fall", self.enabled)
 
 
+@dataclass(frozen=True)
+class ShowStudy:
+    """A grid point of a study store loaded on the page (app.study_view) drawn in place of the
+    live map: its outcome map on the strip plot, its best interval as the F(x1) plot's band;
+    ``point`` None: the live map again. ``name`` is the store's file name (as uploaded)."""
+
+    name: str = ""
+    point: StudyPoint | None = None
+
+    def __post_init__(self):
+        if self.point is not None and not isinstance(self.point, StudyPoint):
+            raise ValueError(f"study point {type(self.point).__name__}: allowed is a cpg.study_results.StudyPoint")
+        if not isinstance(self.name, str):
+            raise ValueError(f"study name {self.name!r}: allowed is text")
+
+
 # A question to the loop: answered in the physics thread, on ``reply`` (a Future the page's
 # callback waits on), so the view never reads the loop's objects.
 
@@ -228,7 +245,7 @@ def ask(commands: "Commands", question):
 
 COMMAND_TYPES = (
     Transition, SetProbe, CancelTransition, SetLayers, SetCouplings, Play, Pause, Step, Reset, SetSpeed, Perturb,
-    SetMapping, SetAutoReset, SetPulseCurve, ExportRun, ExportProbes,
+    SetMapping, SetAutoReset, SetPulseCurve, ShowStudy, ExportRun, ExportProbes,
 ) + FEATURE_COMMANDS
 """What Commands.put admits: these and issue 13's (app.feature_commands)."""
 

@@ -25,6 +25,7 @@ from .plot_panel import PlotPanel
 from .probes import probe_table
 from .readout import Readout, readout_markdown, settings_in_force
 from .scene import SceneView
+from .study_view import StudyView
 from .terrain_view import TerrainView
 from .tabs import (
     PERTURB_BUTTONS,
@@ -63,6 +64,7 @@ class DashboardView:
         tabs = gui.add_tab_group()
         with tabs.add_tab("Gait", viser.Icon.WALK):
             self.gait_tab = build_gait_tab(gui, s)
+            self.study = StudyView(gui, self.sender, lambda: (self.last_gait(), self.gait_tab.pair_target.value))
         with tabs.add_tab("Network", viser.Icon.TOPOLOGY_STAR_3):
             self.network_tab = build_network_tab(gui, s)
         with tabs.add_tab("Run", viser.Icon.PLAYER_PLAY):
@@ -229,6 +231,7 @@ class DashboardView:
         if table != self.gait_tab.probe_log.content:
             self.gait_tab.probe_log.content = table
         self.drive.follow(r)
+        self.study.follow((r.gait, self.gait_tab.pair_target.value))
         # Sliders follow the network (a transition changes the MLR parameters).
         if self.network.follow(r):
             self.gait.fill_pair_defaults()

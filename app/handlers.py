@@ -136,6 +136,12 @@ def _(c: cmd.SetPulseCurve, loop: SimulationLoop) -> None:
     loop.map_wanted = True
 
 
+@apply.register(cmd.ShowStudy)
+def _(c: cmd.ShowStudy, loop: SimulationLoop) -> None:
+    """Handed to the publisher as the live map is (app.publisher.Handover), drawn by app.plots."""
+    loop.handover.study = c if c.point is not None else None
+
+
 @apply.register(cmd.ExportProbes)
 def _(c: cmd.ExportProbes, loop: SimulationLoop) -> None:
     try:

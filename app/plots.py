@@ -136,9 +136,9 @@ class LivePlots:
     def show(self, feed, window_s: float, probe_rows=(), phases=None, overlay=None) -> None:
         """The last ``window_s`` of the recordings (``feed``: app.publisher.PlotFeed). The F(x1)
         plot: the band while a transition waits for its window, the best successful interval
-        found live (blue band) and the window the next command would wait for (dashed), a
+        found live (blue band; a loaded study's point's, ``feed.study``, in its place) and the window the next command would wait for (dashed), a
         full-height mark at each command, execution and perturbation, and the pulse's shape. The
-        strip plot: the live map and the ``probe_rows`` (app.probes) of its pair at F(x1) now. The
+        strip plot: the live map (or the study's point) and the ``probe_rows`` (app.probes) of its pair at F(x1) now. The
         lanes, when shown, instead of the hip and knee plots: ``phases``
         (cpg.classify.NeuronPhases) and the chosen element's ``overlay`` (app.lanes.Overlay)."""
         network_rows, robot_rows, marks, events = feed.network_rows, feed.robot_rows, feed.marks, feed.events
@@ -153,14 +153,15 @@ class LivePlots:
             self.plot_knee.data = (t,) + tuple(_finite(rows[:, 5 + i]) for i in range(4))
         waiting = marks.window is not None and marks.execute_s is None
         lo, hi = marks.window if waiting else (0.0, 0.0)
-        found = feed.intervals.best if feed.intervals is not None else None
+        study = feed.study  # a loaded study's point: its best interval is the band (app.study_view)
+        found = study.point.best if study is not None else feed.intervals.best if feed.intervals is not None else None
         f_lo, f_hi = found.as_window() if found is not None else (0.0, 0.0)
         window = feed.intervals.request.window if feed.intervals is not None else None
         w_lo, w_hi = window if window is not None else (0.0, 0.0)
         self.plot_f.data = (t, _finite(rows[:, 9]), np.full_like(t, hi), np.full_like(t, lo),
                             np.full_like(t, f_hi), np.full_like(t, f_lo), np.full_like(t, w_hi), np.full_like(t, w_lo),
                             *mark_series(t, events), pulse_series(t, marks))
-        self.strip.show(feed.intervals, probe_rows, float(rows[-1, 9]))
+        self.strip.show(feed.intervals, probe_rows, float(rows[-1, 9]), study)
         # x1 against x5: uPlot needs no sorting when the x scale has a fixed range.
         phase = network_rows.last(min(window_s, 1.5))
         phase = _decimate(phase, PHASE_POINTS)

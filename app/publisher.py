@@ -13,6 +13,7 @@ import time
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Callable, Protocol
 
+from .commands import ShowStudy
 from .features import ReflexFeed
 from .intervals import MapProgress
 from .readout import Marks, Readout
@@ -51,6 +52,8 @@ class PlotFeed:
     """The live successful intervals (app.intervals), if computed."""
     reflex: ReflexFeed | None = None
     """The slope reflex's signals (app.features), when it is on."""
+    study: ShowStudy | None = None
+    """A point of a study store loaded on the page (app.study_view), drawn in place of the live map."""
 
 
 @dataclass
@@ -63,6 +66,7 @@ class Handover:
     marks: Marks = field(default_factory=Marks)
     intervals: MapProgress | None = None
     reflex: ReflexFeed | None = None
+    study: ShowStudy | None = None
     readout_ready: threading.Event = field(default_factory=threading.Event)
 
     def hand_readout(self, readout: Readout) -> None:
@@ -104,7 +108,7 @@ class Publisher:
         h = self.handover
         next_pose = next_plot = time.perf_counter()
         pushed_state = None
-        plotted_t = plotted_intervals = None
+        plotted_t = plotted_intervals = plotted_study = None
         while not self._stop.is_set():
             now = time.perf_counter()
             try:
@@ -120,10 +124,12 @@ class Publisher:
                 if now >= next_plot:
                     next_plot = max(next_plot + PLOT_EVERY_S, now - PLOT_EVERY_S)
                     newest = h.recording.network_rows.newest_t()
-                    if newest is not None and (newest != plotted_t or h.intervals is not plotted_intervals):
+                    study = h.study
+                    if newest is not None and (newest != plotted_t or h.intervals is not plotted_intervals
+                                               or study is not plotted_study):
                         self.view.show_plots(PlotFeed(h.recording.network_rows, h.recording.robot_rows, h.marks,
-                                                      list(h.recording.events), h.intervals, h.reflex))
-                        plotted_t, plotted_intervals = newest, h.intervals
+                                                      list(h.recording.events), h.intervals, h.reflex, study))
+                        plotted_t, plotted_intervals, plotted_study = newest, h.intervals, study
                         self.plot_pushes += 1
                         self._timed("plots", now)
                 if h.readout_ready.is_set():

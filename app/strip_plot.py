@@ -1,7 +1,8 @@
 """The strip plot beside F(x1) (issue 11): the live map's outcome against F(x1) at the command,
 one row per outcome, coloured by outcome (as Fig. "difficulties-in-transitions" (e)-(h)); the
 current F(x1) as a vertical line moving along it; each probe of the log (app.probes) for the
-map's pair and parameters as a ringed dot, green where it came out as the map predicted.
+map's pair and parameters as a ringed dot, green where it came out as the map predicted. A
+point of a study store loaded on the page (app.study_view) is drawn in the live map's place.
 
 uPlot in viser takes one shared x array: each series has a value at every x, and a point of
 another series sits off the plot (``OFF``), where uPlot clips it. Points-only series have a
@@ -17,9 +18,12 @@ import viser
 
 from cpg.constants import GAIT_NAMES
 from cpg.classify import NO_RHYTHM, UNSTABLE
+from cpg.outcome_maps import OutcomeMap
 from cpg.strategies import EARLY_CHECK_S
 
+from .commands import ShowStudy
 from .intervals import MapProgress, predicted_outcome
+from .text import literal
 
 INVALID = "invalid rhythm"
 ROWS = (*GAIT_NAMES, INVALID, UNSTABLE, NO_RHYTHM)
@@ -74,9 +78,9 @@ def probe_points(rows, progress: MapProgress | None) -> list[tuple[float, int, b
     return out
 
 
-def strip_data(progress: MapProgress | None, points, f_now: float) -> tuple[np.ndarray, ...]:
-    """x (F), then one y per series of :func:`strip_series`: rows, two probe kinds, the line now."""
-    m = progress.outcome_map if progress is not None else None
+def strip_data(m: OutcomeMap | None, points, f_now: float) -> tuple[np.ndarray, ...]:
+    """x (F), then one y per series of :func:`strip_series`: the map ``m``'s trials on their rows,
+    the probe ``points`` (two kinds), the line at F now."""
     f_map = np.asarray(m.f_at_command, float) if m is not None else np.zeros(0)
     labels = list(m.outcome) if m is not None else []
     rows = [row_of(lab) for lab in labels]
@@ -123,6 +127,20 @@ def legend_markdown(progress: MapProgress | None) -> str:
             f"parameters #{r.params_hash}, {m.n_trials} commands, outcome {EARLY_CHECK_S:g} s after the switch: {counts}</small>")
 
 
+def study_legend(study: ShowStudy) -> str:
+    """The colours, and what the strip and the F(x1) plot's band show: a point of the study store
+    loaded on the page (its pair and grid point, literally: they come from the file)."""
+    swatches = " ".join(f'<span style="color:{ROW_COLOURS[r]}">●</span> {r}' for r in ROWS)
+    p = study.point
+    m = p.outcome_map
+    counts = ", ".join(f"{literal(label)} {n}" for label, n in m.counts().items())
+    band = "none" if p.best is None else f"[{p.best.low:.3f}, {p.best.high:.3f}]"
+    return (f"<small>{swatches} │ now: F(x1) line<br>map of the loaded study {literal(study.name)}: "
+            f"{p.pair[0]} → {p.pair[1]} at {literal(p.label)}, {m.n_trials} commands, outcome {m.after_s:g} s after "
+            f"the target takes effect: {counts}; the blue band on the F(x1) plot is this study's best interval "
+            f"{band}</small>")
+
+
 KEPT_MAPS = 8
 """Finished maps the strip keeps, by pair, strategy and parameters: after a probe the network
 runs the target, the live map is of another pair, and the probe's own map still shows."""
@@ -157,6 +175,8 @@ class StripPlot:
         """The last KEPT_MAPS maps computed, by :func:`map_key`."""
         self.shown: MapProgress | None = None
         """The map last drawn (the live one, or the last probe's)."""
+        self.study: ShowStudy | None = None
+        """The loaded study's point last drawn in its place (None: the live map is drawn)."""
 
     def choose(self, progress: MapProgress | None, probe_rows) -> MapProgress | None:
         """The live map once it has one, else the map of the newest probe's pair (if kept)."""
@@ -169,17 +189,25 @@ class StripPlot:
             return progress
         return self.maps.get(probe_key(probe_rows[-1])) if probe_rows else None
 
-    def show(self, progress: MapProgress | None, probe_rows, f_now: float) -> None:
-        progress = self.choose(progress, probe_rows)
-        points = probe_points(probe_rows, progress)
-        key = (id(progress.outcome_map) if progress is not None else None, tuple(points))
+    def show(self, progress: MapProgress | None, probe_rows, f_now: float, study: ShowStudy | None = None) -> None:
+        """The live map (or the newest probe's) with its probes; a loaded ``study``'s point instead
+        when one is chosen (no probes: they ran with the page's parameters, not the study's)."""
+        if study is not None:
+            m, points = study.point.outcome_map, []
+        else:
+            progress = self.choose(progress, probe_rows)
+            points = probe_points(probe_rows, progress)
+            m = progress.outcome_map if progress is not None else None
+        key = (id(m), id(study), tuple(points))
         now_s = time.perf_counter()
         if key == self._pushed and now_s - self._pushed_s < MIN_PUSH_S:
             return
         if key != self._pushed:
-            text = legend_markdown(progress)
+            text = legend_markdown(progress) if study is None else study_legend(study)
             if text != self.legend.content:
                 self.legend.content = text
-        self.plot.data = strip_data(progress, points, f_now)
-        self.points, self.shown = points, progress
+        self.plot.data = strip_data(m, points, f_now)
+        self.points, self.study = points, study
+        if study is None:
+            self.shown = progress
         self._pushed, self._pushed_s = key, now_s

@@ -39,7 +39,7 @@ def test_strip_data_puts_each_trial_on_its_outcomes_row_and_the_probe_by_its_pre
                "f_at_command": 1.0, "f_at_execution": 1.0, "early_outcome": None}]  # pending
     points = probe_points(probes, progress)
     assert points == [(1.58, ROWS.index("trot"), True), (0.25, ROWS.index("trot"), False)]  # map: pace at 0.2
-    x, *series = strip_data(progress, points, 1.1)
+    x, *series = strip_data(progress.outcome_map, points, 1.1)
     assert len(series) == len(ROWS) + 3 and np.all(np.diff(x) >= 0)
     y_of = {r: float(len(ROWS) - 1 - k) for k, r in enumerate(ROWS)}
     for row, f in (("pace", 0.2), (INVALID, 0.9), ("trot", 1.6)):
