@@ -264,7 +264,7 @@ def test_uploaded_text_is_shown_literally_and_fetches_nothing(live, page):
     try:
         key = f"![img](http://127.0.0.1:{port}/pwned.png) <b>bold</b> __class__"
         page.get_by_role("tab", name="Export").click(force=True, no_wait_after=True, timeout=60_000)
-        page.locator("input[type=file]").first.set_input_files(
+        page.locator("xpath=//button[normalize-space()='Load settings JSON']/preceding-sibling::input[@type='file']").set_input_files(
             files=[{"name": "evil.json", "mimeType": "application/json", "buffer": json.dumps({key: 1}).encode()}])
         shown = page.get_by_text("Settings rejected", exact=False).first
         shown.wait_for(timeout=60_000)
