@@ -36,9 +36,10 @@ LIVE_CHOICE = "none: the live map"
 NO_STUDY = "No study loaded. `python -m cpg study ... --store FILE` writes one."
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class LoadedStudy:
-    """A study store read from the page: its file name and its grid points, summed up."""
+    """A study store read from the page: its file name and its grid points, summed up (compared
+    by identity: one upload, one study)."""
 
     name: str
     points: tuple[StudyPoint, ...]
@@ -134,7 +135,7 @@ class StudyView:
             self.sender.say(f"Study store rejected: {exc}")
             return
         with self._lock:
-            self.study = study
+            self.study, self.index = study, None
             self.choice.options = study.choices()
             self.choice.value = study.choices()[1]
         self._show(0)
@@ -154,16 +155,18 @@ class StudyView:
         study = self.study
         point = study.points[index] if study is not None and index is not None else None
         if self.sender.put(lambda: cmd.ShowStudy(study.name if point is not None else "", point)):
-            self.index = index
+            with self._lock:
+                self.index = index
             self.follow(self.page_pair())
 
     def follow(self, page_pair: tuple[str, str]) -> None:
         """The table and the note for the page's pair now (it changes with the gait and target)."""
         with self._lock:
             study, index = self.study, self.index
-            if (study, index, page_pair) == self._followed:
+            followed = (study, index, tuple(page_pair))  # the study by identity (eq=False)
+            if followed == self._followed:
                 return
-            self._followed = (study, index, page_pair)
+            self._followed = followed
             note = shown_text(study, index, page_pair)
             table = NO_STUDY if study is None else study_table(study, page_pair)
             if note != self.note.content:

@@ -42,11 +42,12 @@ class StudySetup:
         return tuple(k for task in self.tasks for k in task.keys)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class StudyPoint:
     """A pair at a grid point, summed up: ``rates`` (cpg.studies.rate_summary: n_trials,
     early_rate, late_rate, verdicts), the successful intervals of F(x1) at the command and the
-    best of them (cpg.windows), and the outcome map they come from."""
+    best of them (cpg.windows), and the outcome map they come from (its arrays: compared by
+    identity)."""
 
     pair: tuple[str, str]
     point: dict

@@ -81,3 +81,10 @@ def test_a_study_store_uploaded_is_listed_and_its_points_drawn(live, page, tmp_p
     assert message.inner_text().replace("\u2060", "").strip() == (
         "Study store rejected: file 'notes.txt': not a trial store (its first line is not a cpg8-trials header)")
     assert "Traceback" not in page.content() and table.is_visible()
+
+    # a second store replaces the first: its name in the table, its first point drawn
+    _upload(page, "again.jsonl", store.read_bytes())
+    page.get_by_text("Study again.jsonl", exact=False).first.wait_for(timeout=60_000)
+    _wait(lambda: strip.study is not None and strip.study.name == "again.jsonl"
+          and strip.study.point.label == first.label, 60, "the second store's first point on the strip")
+    assert len(page.locator("table", has_text="best F(x1) interval").first.locator("tr").all()) == 1 + len(points)
