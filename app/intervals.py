@@ -12,8 +12,10 @@ the older one. Wiring only: the map is cpg's.
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import threading
 import time
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -117,12 +119,14 @@ class LiveIntervals:
         return self
 
     def stop(self, timeout_s: float = 10.0) -> None:
+        """End now: a map in progress is dropped and its worker process terminated (a chunk may
+        take minutes on a loaded machine; stopping the server does not wait for it)."""
         self._stop.set()
         self._wake.set()
-        self._thread.join(timeout_s)
         if self._executor is not None:
-            self._executor.__exit__(None, None, None)
-            self._executor = None
+            self._executor.abort()
+        self._thread.join(timeout_s)
+        self._executor = None
 
     def request(self, request: MapRequest) -> None:
         """Compute for ``request`` from now on; what is left of the previous one is dropped."""
@@ -159,13 +163,27 @@ class LiveIntervals:
         for n in self.stages:
             plan, settle_s, tasks = live_map_tasks(r.start, r.source, r.target, r.strategy, n, self.run, r.pulse,
                                                    r.pulse_curve, CHUNK_TRIALS, skip_times_s=tuple(rows))
-            futures = [self._executor.submit(task) for task in tasks]
+            executor = self._executor
+            if executor is None or not self._current(job.generation):
+                return
+            try:
+                futures = [executor.submit(task) for task in tasks]
+            except RuntimeError:  # the pool was shut down under us: stopping
+                if not self._current(job.generation):
+                    return
+                raise
             for k, future in enumerate(futures):
                 if not self._current(job.generation):
                     for f in futures[k:]:
                         f.cancel()
                     return
-                for row in future.result():
+                try:
+                    chunk_rows = future.result()
+                except (cf.CancelledError, BrokenProcessPool):
+                    if not self._current(job.generation):  # stopped: the worker was terminated
+                        return
+                    raise
+                for row in chunk_rows:
                     rows[row["command_time_s"]] = row
                 self.report(MapProgress(r, min(len(rows), n), n, last.outcome_map if last else None,
                                         last.intervals if last else (), last.best if last else None,
@@ -206,14 +224,8 @@ def prediction_text(progress: MapProgress | None, network, probe_target: str) ->
 
 
 def predicted_outcome(progress: MapProgress | None, f_x1: float) -> str | None:
-    """The map's outcome for a command executed at F(x1) = f_x1: the label of the trial whose
-    F at its command is nearest (None without a map)."""
-    if progress is None or progress.outcome_map is None or not np.isfinite(f_x1):
+    """The map's outcome for a command executed at F(x1) = f_x1 (cpg.outcome_maps.OutcomeMap.outcome_at;
+    None without a map)."""
+    if progress is None or progress.outcome_map is None:
         return None
-    m = progress.outcome_map
-    f = np.asarray(m.f_at_command, float)
-    ok = np.isfinite(f)
-    if not ok.any():
-        return None
-    k = int(np.flatnonzero(ok)[np.argmin(np.abs(f[ok] - f_x1))])
-    return m.outcome[k]
+    return progress.outcome_map.outcome_at(f_x1)

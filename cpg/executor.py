@@ -131,7 +131,26 @@ class Executor:
             self._cluster.close()
             self._cluster = None
 
+    def abort(self, timeout_s: float = 5.0) -> None:
+        """Stop now, without waiting for running tasks: queued ones are cancelled and the local
+        processes terminated (a Dask client is closed; the cluster's tasks are its own). The
+        dashboard's map worker ends this way when the server stops mid-map."""
+        if self._client is None and self._pool is not None:
+            # ProcessPoolExecutor has no public way to stop running work before Python 3.14
+            # (terminate_workers); its process table is private.
+            processes = list(self._pool._processes.values())  # noqa: SLF001
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            for process in processes:
+                process.terminate()
+            for process in processes:
+                process.join(timeout_s)
+            self._pool = None
+        else:
+            self.__exit__(None, None, None)
+
     def __exit__(self, *exc) -> None:
+        if self._client is None and self._pool is None:
+            return
         if self._client is None:
             if self._pool is not None:
                 self._pool.shutdown(wait=exc[0] is None, cancel_futures=True)
@@ -237,7 +256,8 @@ class BatchRunner:
     not run again (their stored rows are returned); the others go through the executor, and
     each finished task's rows are appended to the store at once. A tqdm bar on stderr counts
     trials with the remaining time. With ``executor`` None only the store is read
-    (``--from-store``): a missing trial is a StoreError naming how many lack.
+    (``--from-store``): a missing trial is a StoreError naming how many lack, unless ``partial``
+    (then each task gives the rows the store has, and :attr:`missing` counts the others).
 
     A task that raises on its worker (or whose worker died) gives ``task.failed_rows(message)``
     if it has that method (not stored, so ``--resume`` runs it again); otherwise the error is
@@ -245,8 +265,10 @@ class BatchRunner:
     """
 
     def __init__(self, executor: Executor | None, store: TrialStore | None = None, stored: dict | None = None,
-                 desc: str = "trials", path: str | None = None):
+                 desc: str = "trials", path: str | None = None, partial: bool = False):
         self.executor, self.store, self.desc, self.path = executor, store, desc, path
+        self.partial = bool(partial) and executor is None
+        self.missing = 0  # trials the store lacks (partial reading)
         self.stored = stored if stored is not None else (store.rows if store is not None else {})
         self.ran = 0  # trials run (not from the store)
         self._bar = None
@@ -262,6 +284,11 @@ class BatchRunner:
             else:
                 todo.append(i)
         if self.executor is None:
+            if self.partial:
+                for i in todo:
+                    out[i] = [_without_code(self.stored[k]) for k in tasks[i].keys if k in self.stored]
+                    self.missing += sum(k not in self.stored for k in tasks[i].keys)
+                return out  # type: ignore[return-value]
             if todo:
                 missing = sum(sum(k not in self.stored for k in tasks[i].keys) for i in todo)
                 total = sum(len(t.keys) for t in tasks)

@@ -20,7 +20,7 @@ from .strategies import (
     PAPER_TRANSITIONS,
 )
 from .integrate import Progress
-from .windows import FInterval, best_window, successful_intervals
+from .windows import F_RANGE, FInterval, best_window, successful_intervals
 from .outcomes import verdict, verdict_counts
 from .plans import command_grid, command_span_s, plan_for
 from .tasks import Runner, finite_or_none, none_to_nan, run_serially
@@ -75,6 +75,17 @@ class OutcomeMap:
 
     def intervals(self, **kwargs) -> list[FInterval]:
         return successful_intervals(self.f_at_command, self.success, **kwargs)
+
+    def outcome_at(self, f_x1: float) -> str | None:
+        """The outcome of the trial whose F(x1) at its command is nearest ``f_x1``, on the circle
+        F = 2 = 0 (the map's prediction for a command executed there); None without a trial."""
+        f = np.asarray(self.f_at_command, float)
+        ok = np.isfinite(f)
+        if not ok.any() or not math.isfinite(f_x1):
+            return None
+        d = np.abs(f[ok] - f_x1) % F_RANGE
+        k = int(np.flatnonzero(ok)[np.argmin(np.minimum(d, F_RANGE - d))])
+        return self.outcome[k]
 
     def to_dict(self, trials: bool = False) -> dict:
         d = {
@@ -196,8 +207,10 @@ class MapChunk:
 def trial_inputs(plan, run: TransitionRun, settle_s: float, label: str = "") -> dict:
     """Every input of a network trial but its command time, JSON-ready (a store row's inputs)."""
     pulse = None if plan.pulse is None else {**asdict(plan.pulse), "neurons": list(plan.pulse.neurons)}
+    gaits = {f"{side}_gait": asdict(g) for side, g in (("source", run.source_gait), ("target", run.target_gait))
+             if g is not None}  # only where a study sets them: rows of the table's gaits keep their fields
     return {
-        "label": label, "source": plan.source, "target": plan.target, "strategy": plan.strategy,
+        **gaits, "label": label, "source": plan.source, "target": plan.target, "strategy": plan.strategy,
         "window": None if plan.window is None else list(plan.window), "pulse": pulse,
         "pulse_curve": None if plan.pulse is None else plan.pulse.curve,
         "dt_s": run.dt_s, "after_s": run.after_s, "late_after_s": run.late_after_s,

@@ -18,7 +18,7 @@ from .outcome_maps import MapChunk, OutcomeMap, map_from_rows, map_tasks
 from .outcomes import verdict_counts
 from .plans import command_grid, command_span_s
 from .strategies import TransitionPlan
-from .studies import grid_points, parse_grid, point_couplings, point_label, point_plan, rate_summary
+from .studies import grid_points, parse_grid, point_couplings, point_gaits, point_label, point_plan, rate_summary
 from .transitions import TransitionRun
 from .windows import FInterval, best_window
 
@@ -94,7 +94,7 @@ def study_setups(params: dict, max_trials: int | None = None) -> list[StudySetup
         for point in points:
             plan = point_plan(source, target, point, params["pulse_curve"])
             run = TransitionRun(dt_s=params["dt"], after_s=params["after"], late_after_s=params["late"],
-                                couplings=point_couplings(point))
+                                couplings=point_couplings(point), **point_gaits(source, target, point))
             tasks = map_tasks(plan, times, run, params["settle"], params["chunk"], label=point_label(point))
             out.append(StudySetup((source, target), point, plan, run, params["settle"], tuple(tasks)))
     return out
