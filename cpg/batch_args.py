@@ -8,7 +8,6 @@
   parameters;
 * :func:`add_grid_arg` and :func:`grid_of`: ``--grid NAME=LO:HI:N`` of the studies (cpg.studies),
   :func:`need_pairs`: their ``--pairs``;
-* :func:`check_count`: a whole number >= 1 given to a command.
 """
 
 from __future__ import annotations
@@ -23,18 +22,9 @@ from .store import StoreError, TrialStore, json_ready, read_store, stored_params
 
 def add_execution_args(p, workers_default: int = 2) -> None:
     """--workers, --scheduler, --store, --resume, --from-store on an argparse (sub)parser."""
-    import argparse
+    from .argtypes import count
 
-    def workers(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            value = 0
-        if value < 1 or str(value) != text.strip():
-            raise argparse.ArgumentTypeError(f"workers {text}: must be a whole number >= 1")
-        return value
-
-    p.add_argument("--workers", type=workers, default=workers_default,
+    p.add_argument("--workers", type=count, default=workers_default,
                    help=f"local processes, or local-cluster workers (default {workers_default})")
     p.add_argument("--scheduler", default=None,
                    help=f"where tasks run: tcp://HOST:PORT of a dask scheduler, or {LOCAL_CLUSTER} "
@@ -51,13 +41,6 @@ def end_batch_parser(p, func, json_help: str | None = None) -> None:
     p.add_argument("--json", help=json_help)
     add_execution_args(p)
     p.set_defaults(func=func)
-
-
-def check_count(name: str, value: int) -> int:
-    """value, a whole number >= 1 (ValueError naming it otherwise)."""
-    if value < 1:
-        raise ValueError(f"{name} {value}: must be >= 1")
-    return value
 
 
 @dataclass(frozen=True)

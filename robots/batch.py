@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from cpg.batch_args import BatchArgs, check_count, grid_of, need_pairs, open_batch
+from cpg.batch_args import BatchArgs, grid_of, need_pairs, open_batch
 from cpg.constants import GAIT_NAMES
 from cpg.outcomes import SETTLING
 from cpg.strategies import TRANSITION_PAIRS
@@ -74,8 +74,6 @@ TABLE_ARGS = BatchArgs("robots table", ("trials", "pairs", "mapping", "after", "
 def cmd_table(args, bad) -> int:
     try:
         TABLE_ARGS.load(args)
-        check_count("trials", args.trials)  # (--workers is checked by its argument type)
-        check_count("chunk", args.chunk)
         checks = TrialChecks(args.mapping, args.pulse_curve, args.after, args.late)
         pairs = args.pairs or list(TRANSITION_PAIRS)
         times = command_times(args.trials)
@@ -135,26 +133,22 @@ def format_table5(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+SPEEDS_ARGS = BatchArgs("robots speeds", ("mappings", "duration", "settle"))
+
+
 def cmd_speeds(args, bad) -> int:
     try:
+        SPEEDS_ARGS.load(args)
         mappings = [m.strip() for m in args.mappings.split(",")]
         for m in mappings:
             check_mapping(m)
-        check_count("workers", args.workers)
         if not args.duration > 0:
             raise ValueError(f"duration {args.duration} s: must be > 0")
         if not 0 <= args.settle < args.duration:
             raise ValueError(f"settle {args.settle} s: allowed range is [0, {args.duration})")
-    except ValueError as exc:
-        raise bad(str(exc))
-    from cpg.executor import Executor, BatchRunner
-
-    tasks = [SpeedTask(g, m, args.duration, args.settle) for m in mappings for g in GAIT_NAMES]
-    try:
-        with Executor(args.workers, args.scheduler) as executor:
-            runner = BatchRunner(executor, desc="gaits")
+        tasks = [SpeedTask(g, m, args.duration, args.settle) for m in mappings for g in GAIT_NAMES]
+        with open_batch(args, SPEEDS_ARGS.params(args), "gaits") as runner:
             rows = [{k: v for k, v in r.items() if k != "key"} for part in runner(tasks) for r in part]
-            runner.close()
     except ValueError as exc:
         raise bad(str(exc))
     print(format_table5(rows))
@@ -179,8 +173,6 @@ def cmd_study(args, bad) -> int:
     try:
         STUDY_ARGS.load(args)
         need_pairs(args)
-        if args.trials < 1 or args.chunk < 1:
-            raise ValueError(f"trials {args.trials}, chunk {args.chunk}: both must be >= 1")
         points = grid_of(args, STUDY_AXES, {"mapping": MAPPING_NAMES})
         times = command_times(args.trials)
         tasks, labels = [], []

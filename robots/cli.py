@@ -7,7 +7,7 @@ import json
 import sys
 
 from cpg import argtypes
-from cpg.argtypes import OneLineParser, number, pair_list
+from cpg.argtypes import OneLineParser, count, number, pair_list
 from cpg.batch_args import add_execution_args, add_grid_arg
 from cpg.strategies import DEFAULT_PULSE_CURVE
 
@@ -79,13 +79,13 @@ def build_parser() -> argparse.ArgumentParser:
     add_guidance(r)
 
     t = sub.add_parser("table", help="Table 6: success rate of the 20 transitions")
-    t.add_argument("--trials", type=int, default=100, help="command times per transition, spread over 10-11 s")
+    t.add_argument("--trials", type=count, default=100, help="command times per transition, spread over 10-11 s")
     t.add_argument("--mapping", default="linear", help=f"one of {', '.join(MAPPING_NAMES)}")
     add_checks(t)
     add_pulse_curve(t)
     t.add_argument("--pairs", type=pair_list, default=None, help="comma list like bound:trot,walk:pace (default all 20)")
     t.add_argument("--json", help="write every trial to this file")
-    t.add_argument("--chunk", type=int, default=CHUNK_TRIALS, help=f"trials per task (default {CHUNK_TRIALS})")
+    t.add_argument("--chunk", type=count, default=CHUNK_TRIALS, help=f"trials per task (default {CHUNK_TRIALS})")
     t.add_argument("--partial", action="store_true",
                    help="with --from-store: the table of the trials the store has so far (a run not finished)")
     add_execution_args(t)
@@ -93,11 +93,11 @@ def build_parser() -> argparse.ArgumentParser:
     st = sub.add_parser("study", help="Table 6's trials over a grid (mapping, pulse edges, strategy, window, pulse)")
     st.add_argument("--pairs", type=pair_list, default=None, help="comma list like bound:trot,walk:pace")
     add_grid_arg(st, STUDY_AXES)
-    st.add_argument("--trials", type=int, default=20, help="command times per pair and grid point over 10-11 s")
+    st.add_argument("--trials", type=count, default=20, help="command times per pair and grid point over 10-11 s")
     st.add_argument("--mapping", default="fitted", help=f"one of {', '.join(MAPPING_NAMES)} where the grid sets none")
     add_checks(st)
     add_pulse_curve(st)
-    st.add_argument("--chunk", type=int, default=CHUNK_TRIALS, help=f"trials per task (default {CHUNK_TRIALS})")
+    st.add_argument("--chunk", type=count, default=CHUNK_TRIALS, help=f"trials per task (default {CHUNK_TRIALS})")
     st.add_argument("--json", help="write every grid point's rates and every trial to this file")
     add_execution_args(st)
 
@@ -105,9 +105,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--duration", type=number, default=20.0)
     s.add_argument("--settle", type=number, default=3.0)
     s.add_argument("--mappings", default=",".join(MAPPING_NAMES), help="comma list of mappings")
-    s.add_argument("--workers", type=int, default=2)
-    s.add_argument("--scheduler", default=None, help="as in table: tcp://HOST:PORT or local-cluster")
     s.add_argument("--json", help="write the figures to this file")
+    add_execution_args(s)
     return parser
 
 

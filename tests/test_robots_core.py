@@ -208,8 +208,11 @@ def _cli(*args):
         (["run", "--from", "walk", "--to", "walk", "--command-time", "1"], "transition walk -> walk"),
         (["run", "--from", "walk", "--to", "canter", "--command-time", "1"], "gait 'canter'"),
         (["run", "--from", "bound", "--to", "trot", "--command-time", "30", "--duration", "20"], "command time 30.0"),
-        (["table", "--workers", "0"], "workers 0"),
-        (["table", "--trials", "0"], "trials 0"),
+        (["table", "--workers", "0"], "--workers: 0: must be >= 1"),
+        (["table", "--trials", "0"], "--trials: 0: must be >= 1"),
+        (["study", "--chunk", "0"], "--chunk: 0: must be >= 1"),
+        (["speeds", "--workers", "0"], "--workers: 0: must be >= 1"),
+        (["speeds", "--resume"], "--resume: needs --store FILE"),
         (["speeds", "--mappings", "linear,bogus"], "mapping 'bogus'"),
     ],
 )
@@ -293,3 +296,16 @@ def test_sim_config_names_the_bad_value(kwargs, needle):
 
     with pytest.raises(ValueError, match=re.escape(needle)):
         SimConfig(**kwargs)
+
+
+def test_speeds_go_through_the_store_and_redraw_from_it(tmp_path):
+    """robots speeds (Table 5) through the one batch layer: --store, then --from-store prints the
+    same table without running anything."""
+    store = tmp_path / "speeds.jsonl"
+    ran = _cli("speeds", "--mappings", "linear", "--duration", "1.5", "--settle", "0.5", "--workers", "1",
+               "--store", str(store))
+    assert ran.returncode == 0, ran.stderr
+    assert ran.stdout.count("linear ") == 5  # the five gaits
+    again = _cli("speeds", "--from-store", str(store))
+    assert again.returncode == 0, again.stderr
+    assert again.stdout == ran.stdout
