@@ -7,8 +7,7 @@ import json
 import sys
 
 from .batch_args import BatchArgs, add_grid_arg, end_batch_parser, need_pairs, open_batch
-from .constants import DEFAULT_DT_S
-from .strategies import COMMAND_START_S, DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PULSE_CURVES
+from .strategies import COMMAND_START_S
 from .studies import NETWORK_AXES
 
 STUDY_CHUNK = 100
@@ -18,7 +17,7 @@ STUDY_ARGS = BatchArgs("cpg study", ("pairs", "grid", "trials", "settle", "after
 
 
 def add_study_parser(sub) -> None:
-    from .argtypes import count, dt, non_negative, pair, positive
+    from .argtypes import add_checks, add_dt, add_pulse_curve, count, non_negative, pair
 
     p = sub.add_parser("study", help="outcome maps over a grid of couplings, pulse, strategy, window x command times")
     p.add_argument("--pairs", type=pair, nargs="+", metavar="FROM:TO", help="transitions (e.g. bound:trot)")
@@ -26,11 +25,9 @@ def add_study_parser(sub) -> None:
     p.add_argument("--trials", type=count, default=200, help="command times per pair and grid point (default 200)")
     p.add_argument("--settle", type=non_negative, default=COMMAND_START_S,
                    help=f"source gait settling time before the first command, s (default {COMMAND_START_S:g})")
-    p.add_argument("--after", type=positive, default=EARLY_CHECK_S, help=f"early check, s (default {EARLY_CHECK_S:g})")
-    p.add_argument("--late", type=positive, default=LATE_CHECK_S, help=f"late check, s (default {LATE_CHECK_S:g})")
-    p.add_argument("--dt", type=dt, default=DEFAULT_DT_S, help=f"RK4 step, s (default {DEFAULT_DT_S:g})")
-    p.add_argument("--pulse-curve", choices=tuple(PULSE_CURVES), default=None,
-                   help=f"Power Pair edges where the grid sets none (default {DEFAULT_PULSE_CURVE})")
+    add_checks(p)
+    add_dt(p)
+    add_pulse_curve(p, what="Power Pair edges where the grid sets none")
     end_batch_parser(p, cmd_study, "JSON file: every grid point's rates, outcome map and F(x1) intervals")
 
 
