@@ -14,7 +14,7 @@ import threading
 import time
 from concurrent.futures import Future, TimeoutError as FutureTimeout
 from dataclasses import asdict, dataclass, field, fields, replace
-from typing import Any
+from typing import Any, TYPE_CHECKING
 
 from cpg.constants import GAIT_NAMES, GAITS, Couplings, LayerDrive
 from cpg.strategies import DEFAULT_PULSE_CURVE, PULSE_CURVES, STRATEGY_NAMES, PowerPairPulse
@@ -36,6 +36,9 @@ from .checks import (  # noqa: F401 - the validators, re-exported for the tabs a
     flag as _flag,
     number as _number,
 )
+
+if TYPE_CHECKING:
+    from cpg.live import LiveNetwork
 
 MAPPING_LABELS = {"linear": "linear", "fitted": "fitted library", "top_layer": "top layer + IK"}
 """The page's names of the joint mappings of robots.sim (robots.constants.MAPPING_NAMES)."""
@@ -387,7 +390,7 @@ class Settings:
             raise ValueError(f"settings: unknown key {unknown[0]!r}: allowed are {', '.join(sorted(known))}")
         return cls(**data).validate()
 
-    def apply_to_network(self, net) -> None:
+    def apply_to_network(self, net: "LiveNetwork") -> None:
         """Set these settings on a cpg.live.LiveNetwork running their gait: the MLR parameters
         (unless they are the gait's Table 4 column), the couplings (unless the paper's), the pulse curve."""
         default = self.with_gait_defaults(self.gait)

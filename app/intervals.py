@@ -17,7 +17,7 @@ import threading
 import time
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, TYPE_CHECKING
 
 import numpy as np
 
@@ -31,6 +31,9 @@ from cpg.transitions import SourceStart, TransitionRun
 from cpg.windows import FInterval, best_window
 
 from .probes import network_settings, params_hash
+
+if TYPE_CHECKING:
+    from .commands import SetProbe
 
 STAGES = (32, 128, 256)
 """Command times of the coarse map and of its refinements."""
@@ -195,7 +198,7 @@ class LiveIntervals:
             self.report(last)
 
 
-def map_request(network: LiveNetwork, probe) -> MapRequest | None:
+def map_request(network: LiveNetwork, probe: "SetProbe") -> MapRequest | None:
     """A snapshot of the idle ``network`` and the pair of ``probe`` (app.commands.SetProbe) as
     a request; None when the probe's target is the gait running (no pair)."""
     if probe.target == network.gait:
@@ -209,7 +212,7 @@ def map_request(network: LiveNetwork, probe) -> MapRequest | None:
                       params_hash(network_settings(network)))
 
 
-def prediction_text(progress: MapProgress | None, network, probe_target: str) -> str:
+def prediction_text(progress: MapProgress | None, network: LiveNetwork, probe_target: str) -> str:
     """What the map says of the next command to ``probe_target``: it executes at F(x1) now
     (Switch, Power Pair) or where F enters the Wait window, and the map's outcome there."""
     if progress is None or progress.outcome_map is None or probe_target != progress.request.target:

@@ -13,6 +13,8 @@ import threading
 import time
 from dataclasses import asdict
 
+from cpg.live import LiveNetwork
+from cpg.strategies import TransitionPlan
 from cpg.outcomes import verdict
 from cpg.store import json_ready, store_text
 
@@ -28,7 +30,7 @@ PROBE_COLUMNS = (
 HASH_HEX_DIGITS = 12
 
 
-def network_settings(network) -> dict:
+def network_settings(network: LiveNetwork) -> dict:
     """The parameters of ``network`` (cpg.live.LiveNetwork) a probe row keeps: the MLR layers
     (eq. driving signals), the couplings (Table "network parameter") and the pulse edges."""
     return {"hip": asdict(network.hip), "knee": asdict(network.knee), "couplings": asdict(network.couplings),
@@ -57,7 +59,7 @@ class ProbeLog:
         self._lock = threading.Lock()
         self._count = 0
 
-    def command(self, network, plan, f_at_command: float, origin: str = "page",
+    def command(self, network: LiveNetwork, plan: TransitionPlan, f_at_command: float, origin: str = "page",
                 command_time_s: float | None = None) -> str:
         """A transition commanded on ``network`` (cpg.live.LiveNetwork) with ``plan`` by ``origin``
         (ORIGINS) at ``command_time_s`` (None: now): its row."""

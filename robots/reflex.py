@@ -29,13 +29,16 @@ import collections
 import math
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Mapping, NamedTuple
+from typing import Mapping, NamedTuple, TYPE_CHECKING
 
 import numpy as np
 
 from cpg.constants import check_choice, check_gait
 
 from .ring import RingBuffer
+
+if TYPE_CHECKING:
+    from .sim import Go1Simulation
 
 REFLEX_SAMPLE_HZ = 500.0
 """Torque samples per second (the authors' control rate)."""
@@ -158,7 +161,7 @@ class SlopeReflex:
         one ``agreeing_detections`` samples agreed on (None before :meth:`attach`)."""
         return self._detected
 
-    def attach(self, sim) -> None:
+    def attach(self, sim: "Go1Simulation") -> None:
         """Start collecting the simulation's torques (``sim.torque_log``) from its next step, with
         an empty window and counter (call it again after ``sim.reset``; the switches and the
         signal history are kept)."""
@@ -175,7 +178,7 @@ class SlopeReflex:
         self._seen_switch_s = sim.network.switch_time_s
         sim.torque_log = []
 
-    def detach(self, sim) -> None:
+    def detach(self, sim: "Go1Simulation") -> None:
         """Stop collecting the simulation's torques (what :meth:`attach` started)."""
         sim.torque_log = None
         self._every = None
@@ -187,7 +190,7 @@ class SlopeReflex:
         downhill = np.round(sigmoid(r.downhill_nm - mean_torque_nm)).astype(bool)
         return uphill, downhill, uphill ^ downhill
 
-    def update(self, sim) -> str | None:
+    def update(self, sim: "Go1Simulation") -> str | None:
         """Read the torques logged since the last call; the gait commanded now, or None."""
         if self._every is None or sim.torque_log is None:
             self.attach(sim)
@@ -234,7 +237,7 @@ class SlopeReflex:
                 self._detected, self._count, self._pending = gait, 0, None
                 self._detected_mean_nm = float(mean[k])
 
-    def _command(self, sim) -> str | None:
+    def _command(self, sim: "Go1Simulation") -> str | None:
         """Command the detected gait if the network is neither in it nor heading for it, unless
         the last command was less than ``refractory_s`` ago (then at a later update)."""
         network = sim.network

@@ -22,12 +22,16 @@ heading feedback: a proportional turn input toward a target heading, read from t
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from cpg.constants import LEG_OF_PAIR
 
 from .frames import roll_pitch_yaw_xyzw
+
+if TYPE_CHECKING:
+    from .sim import Go1Simulation
 
 INNER_RATIO_SPAN = 0.6
 """The inner side's ratio falls by this per unit of |turn| (turn 1: 0.4)."""
@@ -189,7 +193,7 @@ class HeadingHold:
         error = self.target_yaw_rad - self.yaw_rad
         return max(-TURN_LIMIT, min(TURN_LIMIT, self.gain_per_rad * error))
 
-    def update(self, sim) -> float:
+    def update(self, sim: "Go1Simulation") -> float:
         """Read the heading of ``sim`` (a Go1Simulation), set its steering, return the turn input."""
         _, quat = sim.world.base_pose()
         turn = self.turn_for(roll_pitch_yaw_xyzw(quat)[2])

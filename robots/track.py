@@ -17,6 +17,7 @@ the track; the track is completed when the progress reaches its length.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 import numpy as np
 
 from cpg.constants import check_choice
@@ -24,6 +25,9 @@ from cpg.constants import check_choice
 from .frames import roll_pitch_yaw_xyzw
 from .ring import RingBuffer
 from .steering import TURN_LIMIT
+
+if TYPE_CHECKING:
+    from .sim import Go1Simulation
 
 TRACK_NAMES = ("figure8",)
 FIGURE8_RADIUS_M = 1.5
@@ -124,7 +128,7 @@ class TrackFollower:
         heading_error = math.remainder(bearing - yaw_rad, 2 * math.pi)
         return max(-TURN_LIMIT, min(TURN_LIMIT, self.gain_per_rad * heading_error)), error
 
-    def update(self, sim) -> float:
+    def update(self, sim: "Go1Simulation") -> float:
         """Read the base pose of ``sim``, set its steering, record the path error; the turn input."""
         pos, quat = sim.world.base_pose()
         xy = np.array(pos[:2])
