@@ -353,10 +353,12 @@ def test_successful_intervals_follow_the_sliders(mapping_page):
     page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
     gamma = page.locator('[role="slider"][aria-valuenow="-0.6"]').first
     gamma.focus(timeout=60_000)
-    for _ in range(30):  # -0.6 -> -0.3 in steps of 0.01
-        page.keyboard.press("ArrowRight")
-    second = _wait(lambda: finished_for(-0.3), 180, "the map at gamma = -0.3")
-    page.get_by_text("gamma -0.3", exact=False).first.wait_for(timeout=60_000)
+    # -0.6 -> -0.8 in steps of 0.01: walk -> trot keeps a found interval there (measured from live
+    # walks at 6 and 9.3 s: 53-56 of 128 commands reach trot), not towards -0.3 (0-2 of 128)
+    for _ in range(20):
+        page.keyboard.press("ArrowLeft")
+    second = _wait(lambda: finished_for(-0.8), 180, "the map at gamma = -0.8")
+    page.get_by_text("gamma -0.8", exact=False).first.wait_for(timeout=60_000)
     assert second.best is not None and second.best != first.best
     page.get_by_role("tab", name="Gait").click(force=True, no_wait_after=True, timeout=60_000)
     page.get_by_text("Wait interval of F(x1)").first.click(force=True, no_wait_after=True, timeout=60_000)
