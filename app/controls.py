@@ -15,6 +15,7 @@ from . import commands as cmd
 from .debounce import Debouncer
 from .messages import MessageLine
 from .readout import Readout
+from .roles import Gate
 from .tabs import NetworkTab
 
 
@@ -50,9 +51,10 @@ class Sender:
 
 class NetworkControls:
     """MLR and coupling sliders: debounced commands, the values in force shown again after
-    a rejected one, and the network's values shown when a transition changes them."""
+    a rejected one, and the network's values shown when a transition changes them. Every
+    slider and the paper-values button go through ``gate`` (app.roles: presenters only)."""
 
-    def __init__(self, tab: NetworkTab, sender: Sender, debounce: Debouncer, gui_lock: threading.Lock,
+    def __init__(self, tab: NetworkTab, sender: Sender, gate: Gate, debounce: Debouncer, gui_lock: threading.Lock,
                  hip: LayerDrive, knee: LayerDrive, couplings: Couplings, last_gait: Callable[[], str]):
         self.tab = tab
         self.sender = sender
@@ -62,10 +64,10 @@ class NetworkControls:
         """What the sliders show and the network was last told (hip, knee, couplings)."""
         self._last_gait = last_gait
         for slider in [h for layer in tab.layer_sliders.values() for h in layer.values()]:
-            slider.on_update(lambda e: e.client is not None and debounce.call("layers", self._apply_layers))
+            gate.update(slider, lambda e: e.client is not None and debounce.call("layers", self._apply_layers))
         for slider in tab.coupling_sliders.values():
-            slider.on_update(lambda e: e.client is not None and debounce.call("couplings", self._apply_couplings))
-        tab.paper_values.on_click(self._on_paper_values)
+            gate.update(slider, lambda e: e.client is not None and debounce.call("couplings", self._apply_couplings))
+        gate.click(tab.paper_values, self._on_paper_values)
 
     def _rejected(self, exc: ValueError) -> None:
         self.sender.say(f"Input rejected: {exc}")

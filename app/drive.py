@@ -15,6 +15,9 @@ Arrow keys: viser (1.1) receives key presses only as hotkeys of its command pale
 it straight. A focused slider takes the same keys in the same direction (so the steps add);
 viser's camera controls also orbit the view on the arrow keys, and a focused tab list changes
 tab. The palette (Ctrl+K) lists the three commands.
+
+Every widget of the tab and the three commands go through the Gate (app.roles: presenters
+only); on a viewer's page the arrow keys still orbit its own camera.
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ from .assets import help_text
 from .checks import number
 from .controls import NetworkControls, Sender
 from .readout import Readout
+from .roles import Gate
 from .scene import NetworkView
 from .terrain_view import TerrainView
 
@@ -110,7 +114,7 @@ class DriveControls:
     readout moves only the widgets that still show it (viser sets a widget's value before its
     callback runs in a thread of its own, so a readout can come in between)."""
 
-    def __init__(self, gui: viser.GuiApi, tab: DriveTab, sender: Sender, network: NetworkControls,
+    def __init__(self, gui: viser.GuiApi, tab: DriveTab, sender: Sender, gate: Gate, network: NetworkControls,
                  scene: TerrainView, cube: NetworkView, gui_lock: threading.Lock):
         self.tab = tab
         self.sender = sender
@@ -120,17 +124,17 @@ class DriveControls:
         self._gui_lock = gui_lock
         self.in_force: Readout | None = None
         self.shown = {name: getattr(tab, name).value for name in WIDGETS}
-        tab.turn.on_update(lambda e: e.client is not None and self.send_turn())
-        tab.hold.on_update(lambda e: e.client is not None and self.send("hold", lambda v: fc.SetHeadingHold(v)))
-        tab.backward.on_update(lambda e: e.client is not None and self.send_backward())
-        tab.terrain.on_update(lambda e: e.client is not None and self.send("terrain", lambda v: fc.SetTerrain(v)))
-        tab.reflex.on_update(lambda e: e.client is not None and self.send(
+        gate.update(tab.turn, lambda e: e.client is not None and self.send_turn())
+        gate.update(tab.hold, lambda e: e.client is not None and self.send("hold", lambda v: fc.SetHeadingHold(v)))
+        gate.update(tab.backward, lambda e: e.client is not None and self.send_backward())
+        gate.update(tab.terrain, lambda e: e.client is not None and self.send("terrain", lambda v: fc.SetTerrain(v)))
+        gate.update(tab.reflex, lambda e: e.client is not None and self.send(
             "reflex", lambda v: fc.SetReflex(None if v == REFLEX_OFF else v)))
-        tab.track.on_update(lambda e: e.client is not None and self.send(
+        gate.update(tab.track, lambda e: e.client is not None and self.send(
             "track", lambda v: fc.SetTrack(TRACK_NAME if v else None)))
         for key, (label, step) in ARROW_KEYS.items():
             command = gui.add_command(label, description="turn input of the Drive tab", hotkey=key)
-            command.on_trigger(lambda _, step=step: self.steer_by(step))
+            gate.trigger(command, lambda _, step=step: self.steer_by(step))
 
     def send(self, name: str, command_of) -> bool:
         """Put ``command_of(value)`` for the widget ``name``'s value; a rejected one is said on the

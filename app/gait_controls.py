@@ -15,27 +15,30 @@ from . import commands as cmd
 from .controls import Sender
 from .debounce import Debouncer
 from .intervals import MapProgress
+from .roles import Gate
 from .tabs import STRATEGY_TEXT, GaitTab
 
 
 class GaitControls:
-    """``last_gait`` and ``last_intervals`` give what the loop last published."""
+    """``last_gait`` and ``last_intervals`` give what the loop last published. Every control of
+    the tab but the probe log's downloads goes through ``gate`` (app.roles: presenters only): the
+    fields are what the presenter's next target button sends."""
 
-    def __init__(self, tab: GaitTab, sender: Sender, debounce: Debouncer, gui_lock: threading.Lock,
+    def __init__(self, tab: GaitTab, sender: Sender, gate: Gate, debounce: Debouncer, gui_lock: threading.Lock,
                  last_gait: Callable[[], str], last_intervals: Callable[[], MapProgress | None]):
         self.tab = tab
         self.sender = sender
         self._gui_lock = gui_lock
         self.last_gait = last_gait
         self._last_intervals = last_intervals
-        tab.buttons.on_click(self._on_gait)
-        tab.cancel.on_click(lambda _: sender.put(cmd.CancelTransition))
-        tab.pair_target.on_update(lambda _: self.fill_pair_defaults(force=True))
-        tab.pulse_curve.on_update(lambda _: sender.put(lambda: cmd.SetPulseCurve(tab.pulse_curve.value)))
-        tab.use_found.on_click(self._on_use_found)
+        gate.click(tab.buttons, self._on_gait)
+        gate.click(tab.cancel, lambda _: sender.put(cmd.CancelTransition))
+        gate.update(tab.pair_target, lambda _: self.fill_pair_defaults(force=True))
+        gate.update(tab.pulse_curve, lambda _: sender.put(lambda: cmd.SetPulseCurve(tab.pulse_curve.value)))
+        gate.click(tab.use_found, self._on_use_found)
         for handle in (tab.strategy, tab.use_edited, tab.pair_target, tab.window_lo, tab.window_hi,
                        *tab.pulse_inputs.values(), *tab.pulse_neurons):
-            handle.on_update(lambda e: e.client is not None and debounce.call("probe", self.send_probe))
+            gate.update(handle, lambda e: e.client is not None and debounce.call("probe", self.send_probe))
 
     def _on_gait(self, event) -> None:
         """A target button: the pulse and window fields always show the pair that runs."""

@@ -4,7 +4,8 @@
 readouts to. Callbacks run in viser's threads and never touch the simulation: they
 validate and put a command (app.commands); the one question they ask (an export) is
 answered by the loop on a Future. Programmatic widget updates (client None) are ignored
-by callbacks.
+by callbacks. Every control that commands the simulation is registered through the Gate
+(app.roles: a viewer's page is refused and the control put back; the list is in app.roles).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from .gait_controls import GaitControls
 from .plot_panel import PlotPanel
 from .probes import probe_table
 from .readout import Readout, readout_markdown, settings_in_force
+from .roles import Gate, Roles
 from .scene import SceneView
 from .study_view import StudyView
 from .terrain_view import TerrainView
@@ -42,11 +44,14 @@ MAX_SETTINGS_BYTES = 65_536
 
 
 class DashboardView:
-    """Builds the GUI and scene on ``server``; callbacks write into ``commands``."""
+    """Builds the GUI and scene on ``server``; callbacks write into ``commands``. ``gate``
+    decides who may command (None: every page, app.roles.Roles in mode "all")."""
 
-    def __init__(self, server: viser.ViserServer, commands: cmd.Commands, settings: cmd.Settings, urdf):
+    def __init__(self, server: viser.ViserServer, commands: cmd.Commands, settings: cmd.Settings, urdf,
+                 gate: Gate | None = None):
         self.server = server
         self.commands = commands
+        self.gate = gate if gate is not None else Gate(Roles(server, "all"))
         self.settings = settings.validate()
         s = self.settings
         self._gui_lock = threading.Lock()
@@ -75,23 +80,24 @@ class DashboardView:
             self.export_tab = build_export_tab(gui, s)
         self.panel = PlotPanel(server, self.scene.network, self.run_tab.plot_window)
         self.plots = self.panel.plots
-        self.network = NetworkControls(self.network_tab, self.sender, self.debounce, self._gui_lock,
+        self.network = NetworkControls(self.network_tab, self.sender, self.gate, self.debounce, self._gui_lock,
                                        s.hip, s.knee, s.couplings, self.last_gait)
-        self.gait = GaitControls(self.gait_tab, self.sender, self.debounce, self._gui_lock, self.last_gait,
-                                 lambda: self.last_intervals)
-        self.drive = DriveControls(gui, drive_tab, self.sender, self.network, TerrainView(server), self.scene.network,
-                                   self._gui_lock)
+        self.gait = GaitControls(self.gait_tab, self.sender, self.gate, self.debounce, self._gui_lock,
+                                 self.last_gait, lambda: self.last_intervals)
+        self.drive = DriveControls(gui, drive_tab, self.sender, self.gate, self.network, TerrainView(server),
+                                   self.scene.network, self._gui_lock)
         self.downloads = Downloads(self.sender, lambda: self.export_tab.span.value, self.settings_json)
         self._wire()
         self.gait.fill_pair_defaults()
 
     def _wire(self) -> None:
-        g, r, e = self.gait_tab, self.run_tab, self.export_tab
-        r.run_buttons.on_click(self._on_run)
-        r.speed.on_update(self._on_speed)
-        r.mapping.on_update(self._from_page(lambda: cmd.SetMapping(mapping_key(r.mapping.value))))
-        r.perturb.on_click(lambda ev: self._put(lambda: cmd.Perturb(PERTURB_BUTTONS.get(ev.target.value, ev.target.value))))
-        r.auto_reset.on_update(self._from_page(lambda: cmd.SetAutoReset(r.auto_reset.value)))
+        g, r, e, gate = self.gait_tab, self.run_tab, self.export_tab, self.gate
+        gate.click(r.run_buttons, self._on_run)
+        gate.update(r.speed, self._on_speed)
+        gate.update(r.mapping, self._from_page(lambda: cmd.SetMapping(mapping_key(r.mapping.value))))
+        gate.click(r.perturb, lambda ev: self._put(lambda: cmd.Perturb(PERTURB_BUTTONS.get(ev.target.value, ev.target.value))))
+        gate.update(r.auto_reset, self._from_page(lambda: cmd.SetAutoReset(r.auto_reset.value)))
+        # view only (ungated, app.roles): camera, lighting, plot window, the downloads
         r.follow.on_update(lambda _: setattr(self.scene, "follow_camera", bool(r.follow.value)))
         r.shadows.on_update(self._on_lighting)
         r.environment.on_update(self._on_lighting)
@@ -102,7 +108,7 @@ class DashboardView:
         e.csv.on_click(lambda ev: d.run_csv(ev, previous=False))
         e.previous_csv.on_click(lambda ev: d.run_csv(ev, previous=True))
         e.settings_json.on_click(d.settings)
-        e.upload.on_upload(self._on_upload)
+        gate.upload(e.upload, self._on_upload)
 
     # ------------------------------------------------------------ callbacks
     def say(self, text: str) -> None:

@@ -6,17 +6,36 @@ presenter's URL, which carries it in the websocket address viser's page connects
 bar, so a reload stays a presenter). A page opened without it is a viewer: it sees everything
 live and moves its own camera, and every control it touches is refused on its page and put
 back. With control for all (the default on loopback), every page is a presenter.
+
+Which controls the :class:`Gate` guards (viser's GUI is one set of widgets shared by every
+page, so a widget whose value a command reads is gated too, not only the one that sends it):
+
+- gated, they command the simulation or shape what the presenter's next command sends:
+  Gait tab: the target buttons, Cancel transition, strategy, "Use edited parameters",
+  "Parameters for target", the Power Pair fields and neurons, pulse edges, the Wait interval
+  fields, "Use the interval found live"; Network tab: every MLR and coupling slider, "Reset to
+  paper values"; Run tab: play/pause/step/reset, speed, mapping, the perturbations, automatic
+  reset; Drive tab: steering (and its arrow-key commands), heading hold, backward, terrain,
+  reflex, track; Export tab: "Load settings JSON".
+- not gated, they only change the view or read: camera follows the robot, shadows,
+  environment lighting, plot window, stacked lanes, the symmetry element shown, the Export
+  tab's span and every download (run CSV, before the reset, probe log, settings JSON). These
+  are shared widgets too: a viewer's change of the lighting or the plot window shows on every
+  page.
 """
 
 from __future__ import annotations
 
 import hmac
+import math
 import secrets
 import threading
+import time
 from dataclasses import dataclass
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
-import viser
+if TYPE_CHECKING:  # annotations only: the command line reads CONTROL_MODES without loading viser
+    import viser
 
 CONTROL_PATH = "/control/"
 """The websocket path of a presenter's page, followed by the token."""
@@ -27,6 +46,9 @@ CONTROL_MODES = ("all", "presenter")
 VIEWER_NOTICE = ("Viewer", "This page follows the presenter: it sees everything live and moves its own "
                  "camera, but only the presenter's page changes the simulation.")
 REFUSED = "Viewer page: only the presenter's page changes the simulation (its URL carries the control token)."
+REFUSAL_SHOWN_S = 4.0
+"""A refusal's notification closes after this; a page gets no second one meanwhile (a dragged
+slider or a held arrow key sends many changes)."""
 
 
 def check_control_mode(mode: str) -> str:
@@ -114,10 +136,19 @@ class Gate:
 
     def __init__(self, roles: Roles):
         self.roles = roles
+        self._refused_s: dict[int, float] = {}  # client id -> monotonic time of its last refusal shown
+        self._lock = threading.Lock()
 
     def _refuse(self, event) -> None:
-        if event.client is not None:
-            event.client.add_notification("Refused", REFUSED, auto_close_seconds=4.0, color="red")
+        if event.client is None:
+            return
+        now_s = time.monotonic()
+        with self._lock:
+            if now_s - self._refused_s.get(event.client_id, -math.inf) < REFUSAL_SHOWN_S:
+                return  # the last refusal is still on the page
+            self._refused_s = {cid: t for cid, t in self._refused_s.items() if now_s - t < REFUSAL_SHOWN_S}
+            self._refused_s[event.client_id] = now_s
+        event.client.add_notification("Refused", REFUSED, auto_close_seconds=REFUSAL_SHOWN_S, color="red")
 
     def update(self, handle, callback: Callable) -> None:
         """``handle.on_update(callback)``, for presenters only; a viewer's value is put back."""
@@ -149,3 +180,7 @@ class Gate:
     def upload(self, handle, callback: Callable) -> None:
         """``handle.on_upload(callback)``, for presenters only."""
         handle.on_upload(self._presenters_only(callback))
+
+    def trigger(self, handle: viser.CommandHandle, callback: Callable) -> None:
+        """``handle.on_trigger(callback)`` (a command palette entry or its hotkey), for presenters only."""
+        handle.on_trigger(self._presenters_only(callback))
