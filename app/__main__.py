@@ -12,6 +12,7 @@ from cpg.constants import GAIT_NAMES
 from robots.constants import MAPPING_NAMES
 
 from . import commands as cmd
+from .roles import CONTROL_MODES
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -25,6 +26,10 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--gait", choices=GAIT_NAMES, default=None, help="gait to start in (default walk)")
     parser.add_argument("--mapping", choices=MAPPING_NAMES, default=None, help="joint mapping (default fitted: the mapping-function library, as in the paper)")
     parser.add_argument("--config", type=Path, default=None, help="settings JSON exported by the dashboard")
+    parser.add_argument("--control", choices=CONTROL_MODES, default=None,
+                        help="who changes the simulation: every page (all) or only the page opened with the "
+                             "presenter's URL, which carries a control token (presenter; the plain URL is for "
+                             "viewers). Default: all on a loopback host, presenter otherwise")
     parser.add_argument("--no-live-intervals", dest="live_intervals", action="store_false",
                         help="do not compute the successful intervals live (a worker process; on 2 cores with a "
                              "software-rendered browser it competes with the physics and the page)")
@@ -61,14 +66,16 @@ def main(argv=None) -> int:
     from .server import Dashboard
 
     dashboard = Dashboard(settings, host=args.host, port=args.port,
-                          log=lambda line: print(line, file=sys.stderr, flush=True), live_intervals=args.live_intervals)
+                          log=lambda line: print(line, file=sys.stderr, flush=True), live_intervals=args.live_intervals,
+                          control=args.control)
     try:
         try:
             dashboard.start()
         except (OSError, ValueError) as exc:
             print(f"cpg-dashboard: error: {exc}", file=sys.stderr)
             return 2
-        print(f"cpg-dashboard: serving {' '.join(dashboard.urls)} (Ctrl-C stops)", flush=True)
+        for line in dashboard.serving_lines():
+            print(f"cpg-dashboard: {line}", flush=True)
         stop = threading.Event()
         while not stop.wait(0.5):
             if dashboard.loop is not None and not dashboard.loop.alive:

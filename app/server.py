@@ -14,11 +14,22 @@ from . import commands as cmd
 from .gui import DashboardView
 from .loop import SimulationLoop
 from .meshes import cached_urdf, load_urdf
+from .roles import Gate, Roles, check_control_mode, presenter_url
 
 LOOPBACK_WARNING = (
     "warning: listening on {host}, not on loopback: anyone who can reach port {port} "
     "can control the simulation"
 )
+VIEWERS_NOTE = (
+    "note: listening on {host}, not on loopback: anyone who can reach port {port} can watch; "
+    "only the presenter's URL changes the simulation"
+)
+
+
+def default_control(host: str) -> str:
+    """Who changes the simulation when not told (app.roles.CONTROL_MODES): every page on a
+    loopback host, only the presenter's page otherwise."""
+    return "all" if is_loopback(host) else "presenter"
 
 
 def is_loopback(host: str) -> bool:
@@ -108,15 +119,22 @@ def prewarm_libraries(settings: cmd.Settings) -> threading.Thread | None:
 
 
 class Dashboard:
-    """Start with :meth:`start`, stop with :meth:`stop` (idempotent)."""
+    """Start with :meth:`start`, stop with :meth:`stop` (idempotent).
+
+    ``control`` (app.roles.CONTROL_MODES): "all" (every page changes the simulation) or
+    "presenter" (only the page opened with :attr:`urls`, which carry the control token; the
+    pages of :attr:`viewer_urls` watch); None: :func:`default_control` of ``host``."""
 
     def __init__(self, settings: cmd.Settings | None = None, host: str = "127.0.0.1", port: int = 8080,
-                 log=print, cache_dir=None, live_intervals: bool = True):
+                 log=print, cache_dir=None, live_intervals: bool = True, control: str | None = None):
         self.settings = (settings or cmd.Settings()).validate()
         self.live_intervals = bool(live_intervals)
         """Compute the successful intervals live (app.intervals: a worker process of its own)."""
         self.host = host
         self.port = int(port)
+        self.control = check_control_mode(default_control(host) if control is None else control)
+        self.roles: Roles | None = None
+        """Who is a presenter (app.roles), made when the server starts: its token is in :attr:`urls`."""
         self.log = log
         self.cache_dir = cache_dir
         self.server: viser.ViserServer | None = None
@@ -133,13 +151,31 @@ class Dashboard:
 
     @property
     def urls(self) -> list[str]:
+        """The URLs to open the page with: in control mode "presenter" the presenter's, with the
+        control token (keep them private); else the same as :attr:`viewer_urls`."""
+        if self.control == "presenter" and self.roles is not None:
+            return [presenter_url(url, self.roles.token) for url in self.viewer_urls]
+        return self.viewer_urls
+
+    @property
+    def viewer_urls(self) -> list[str]:
+        """The plain URLs (no token): in control mode "presenter" a page opened with one watches."""
         return serving_urls(self.host, self.port)
+
+    def serving_lines(self) -> list[str]:
+        """What the command line prints once the server is up."""
+        if self.control == "all":
+            return [f"serving {' '.join(self.urls)} (Ctrl-C stops)"]
+        return [f"serving (Ctrl-C stops); presenter URL, keep it private (its page changes the simulation): "
+                f"{' '.join(self.urls)}",
+                f"viewer URL, share it (its pages watch, their changes are refused): {' '.join(self.viewer_urls)}"]
 
     def start(self) -> "Dashboard":
         t0 = time.perf_counter()
         check_port_free(self.host, self.port)
         if not is_loopback(self.host):
-            self.log(LOOPBACK_WARNING.format(host=self.host, port=self.port))
+            note = LOOPBACK_WARNING if self.control == "all" else VIEWERS_NOTE
+            self.log(note.format(host=self.host, port=self.port))
         urdf_path = cached_urdf(self.cache_dir, log=self.log)
         self.timings["mesh_cache_s"] = time.perf_counter() - t0
         urdf = load_urdf(urdf_path)
@@ -152,7 +188,8 @@ class Dashboard:
         try:
             if self.server.get_port() != self.port:
                 raise OSError(f"port {self.port} on {self.host} is busy; choose another with --port")
-            self.view = DashboardView(self.server, self.commands, self.settings, urdf)
+            self.roles = Roles(self.server, self.control)
+            self.view = DashboardView(self.server, self.commands, self.settings, urdf, gate=Gate(self.roles))
             self.loop = SimulationLoop(self.settings, self.commands, self.view, live_intervals=self.live_intervals)
             built = cmd.Settings(terrain=self.settings.terrain)  # the loop built the world on its terrain
             for command in self.settings.feature_commands(built):  # the rest of the Drive tab's (--config)
