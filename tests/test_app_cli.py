@@ -1,4 +1,5 @@
-"""`cpg-dashboard` on the command line: bad input, a busy port, loopback by default, Ctrl-C."""
+"""`cpg-dashboard` on the command line: bad input, a busy port, loopback by default, Ctrl-C, who
+controls (--control: presenter and viewer URLs)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import sys
 import time
 import urllib.request
 
-
+import pytest
 
 from conftest import ROOT
 
@@ -37,6 +38,7 @@ def test_cli_bad_input_exit_code_2(tmp_path):
         (["--config", str(tmp_path / "missing.json")], "cannot read"),
         (["--port", "70000"], "--port 70000"),
         (["--gait", "gallop"], "invalid choice"),
+        (["--control", "everyone"], "--control: invalid choice: 'everyone'"),
     ):
         result = _run_cli(*args)
         assert result.returncode == 2, result.stderr
@@ -54,7 +56,22 @@ def test_cli_busy_port_is_an_error():
     assert f"port {port}" in result.stderr and "busy" in result.stderr and "Traceback" not in result.stderr
 
 
+def test_control_mode_defaults_by_host_and_bad_values_are_one_line():
+    from app.server import Dashboard
+
+    assert Dashboard().control == "all" and Dashboard(host="::1").control == "all"
+    assert Dashboard(host="0.0.0.0").control == "presenter" and Dashboard(host="192.168.1.4").control == "presenter"
+    assert Dashboard(host="0.0.0.0", control="all").control == "all"
+    assert Dashboard(control="presenter").control == "presenter"
+    with pytest.raises(ValueError, match="^control = 'everyone': allowed are all, presenter$"):
+        Dashboard(control="everyone")
+    plain = Dashboard(port=8080)
+    assert plain.urls == plain.viewer_urls == ["http://127.0.0.1:8080"]  # no token before a presenter mode
+
+
 def test_cli_serves_warns_off_loopback_and_stops_on_ctrl_c():
+    """Off loopback the default is control for the presenter: the presenter's URLs carry the
+    token, the viewers' are plain, both printed and both served."""
     from app.server import free_port, is_loopback
 
     assert is_loopback("127.0.0.1") and is_loopback("::1") and is_loopback("localhost")
@@ -63,19 +80,29 @@ def test_cli_serves_warns_off_loopback_and_stops_on_ctrl_c():
     proc = subprocess.Popen([sys.executable, "-m", "app", "--host", "0.0.0.0", "--port", str(port)], cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        line = ""
-        deadline = time.time() + 60
-        while "serving" not in line and time.time() < deadline:
-            line = proc.stdout.readline()
-        urls = [w for w in line.split() if w.startswith("http://")]
-        assert "0.0.0.0" not in line and urls[0] == f"http://127.0.0.1:{port}"  # usable addresses, not 0.0.0.0
-        for url in urls:  # each an address of this machine
-            with urllib.request.urlopen(url + "/", timeout=10) as page:
+        lines = []
+        deadline = time.time() + 120
+        while not any("viewer URL" in line for line in lines) and time.time() < deadline:
+            lines.append(proc.stdout.readline())
+        presenter_line = next(line for line in lines if "serving" in line)
+        viewer_line = next(line for line in lines if "viewer URL" in line)
+        assert "presenter URL, keep it private" in presenter_line and "share it" in viewer_line
+        presenter = [w for w in presenter_line.split() if w.startswith("http://")]
+        viewers = [w for w in viewer_line.split() if w.startswith("http://")]
+        assert "0.0.0.0" not in presenter_line + viewer_line and viewers[0] == f"http://127.0.0.1:{port}"
+        assert len(presenter) == len(viewers)
+        token = presenter[0].rsplit("/control/", 1)[1]
+        assert len(token) >= 16
+        for page_url, url in zip(viewers, presenter):  # the same page, its websocket on the token's path
+            ws = page_url.replace("http://", "ws://")
+            assert url == f"{page_url}/?websocket={ws}/control/{token}"
+        for url in viewers + presenter:  # each an address of this machine
+            with urllib.request.urlopen(url if "?" in url else url + "/", timeout=10) as page:
                 assert page.status == 200
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=20) == 0
         err = proc.stderr.read()
-        assert "anyone who can reach port" in err and "Traceback" not in err
+        assert "anyone who can reach port" in err and "can watch" in err and "Traceback" not in err
     finally:
         if proc.poll() is None:
             proc.kill()
