@@ -91,3 +91,56 @@ def test_a_viewer_page_is_refused_and_a_presenter_page_is_not(server):
             assert "websocket=" in presenter.url
         finally:
             browser.close()
+
+
+@pytest.mark.browser
+def test_in_presenter_mode_a_viewer_cannot_pause_the_dashboard_and_the_presenter_can():
+    """The real dashboard with control for the presenter: a viewer page's Pause is refused on its
+    page and the simulation runs on; the page opened with the presenter's URL pauses it."""
+    require(module="playwright")
+    require(executable=CHROMIUM)
+    from playwright.sync_api import sync_playwright
+
+    from app.server import Dashboard, free_port
+
+    dashboard = Dashboard(port=free_port(), log=lambda line: None, live_intervals=False, control="presenter").start()
+    loop = dashboard.loop
+    assert dashboard.url != dashboard.viewer_urls[0] and dashboard.roles.token.value in dashboard.url
+    try:
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=CHROMIUM, args=list(CHROMIUM_ARGS), headless=True)
+            try:
+                viewer = browser.new_page(viewport={"width": 1400, "height": 900})
+                viewer.goto(dashboard.viewer_urls[0])
+                viewer.get_by_text(VIEWER_NOTICE[1]).wait_for(timeout=60_000)
+                viewer.get_by_text("Gait seen:").first.wait_for(timeout=60_000)
+                presenter = browser.new_page(viewport={"width": 1400, "height": 900})
+                presenter.goto(dashboard.url)
+                presenter.get_by_text("Gait seen:").first.wait_for(timeout=60_000)
+                _wait(lambda: dashboard.roles.counts() == (1, 1), 30, "one presenter and one viewer")
+                assert presenter.get_by_text(VIEWER_NOTICE[1]).count() == 0
+
+                viewer.get_by_role("tab", name="Run").click(force=True, no_wait_after=True, timeout=60_000)
+                viewer.get_by_role("button", name="pause", exact=True).click(force=True, no_wait_after=True,
+                                                                             timeout=60_000)
+                viewer.get_by_text(REFUSED).wait_for(timeout=30_000)  # said by the gate: the click has arrived
+                t_refused_s = loop.sim.t_s
+                _wait(lambda: loop.sim.t_s > t_refused_s + 1.0, 60, "the simulation to run on after the viewer's Pause")
+                assert loop.clock.playing
+                assert "Pause" not in [name for _, _, name in list(loop.applied_log)]
+
+                presenter.get_by_role("tab", name="Run").click(force=True, no_wait_after=True, timeout=60_000)
+                presenter.get_by_role("button", name="pause", exact=True).click(force=True, no_wait_after=True,
+                                                                                timeout=60_000)
+                _wait(lambda: not loop.clock.playing, 30, "the presenter's Pause")
+                assert "Pause" in [name for _, _, name in list(loop.applied_log)]
+                viewer.get_by_text("paused at 1x").first.wait_for(timeout=60_000)  # the viewer sees it live
+                t_paused_s = loop.sim.t_s
+                time.sleep(1.0)  # server-side: a running loop advances 1 s of simulated time meanwhile
+                assert loop.sim.t_s == t_paused_s
+                assert presenter.get_by_text(REFUSED).count() == 0
+            finally:
+                browser.close()
+    finally:
+        dashboard.stop()
+    assert not loop.alive
