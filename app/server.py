@@ -14,7 +14,7 @@ from . import commands as cmd
 from .gui import DashboardView
 from .loop import SimulationLoop
 from .meshes import cached_urdf, load_urdf
-from .roles import Gate, Roles, check_control_mode, presenter_url
+from .roles import ControlToken, Gate, Roles, check_control_mode, presenter_url
 
 LOOPBACK_WARNING = (
     "warning: listening on {host}, not on loopback: anyone who can reach port {port} "
@@ -133,8 +133,10 @@ class Dashboard:
         self.host = host
         self.port = int(port)
         self.control = check_control_mode(default_control(host) if control is None else control)
+        self.token = ControlToken.new()
+        """The control token of the presenter's URL (the same across a restart)."""
         self.roles: Roles | None = None
-        """Who is a presenter (app.roles), made when the server starts: its token is in :attr:`urls`."""
+        """Who is a presenter (app.roles), made when the server starts."""
         self.log = log
         self.cache_dir = cache_dir
         self.server: viser.ViserServer | None = None
@@ -153,8 +155,8 @@ class Dashboard:
     def urls(self) -> list[str]:
         """The URLs to open the page with: in control mode "presenter" the presenter's, with the
         control token (keep them private); else the same as :attr:`viewer_urls`."""
-        if self.control == "presenter" and self.roles is not None:
-            return [presenter_url(url, self.roles.token) for url in self.viewer_urls]
+        if self.control == "presenter":
+            return [presenter_url(url, self.token) for url in self.viewer_urls]
         return self.viewer_urls
 
     @property
@@ -188,7 +190,7 @@ class Dashboard:
         try:
             if self.server.get_port() != self.port:
                 raise OSError(f"port {self.port} on {self.host} is busy; choose another with --port")
-            self.roles = Roles(self.server, self.control)
+            self.roles = Roles(self.server, self.control, self.token)
             self.view = DashboardView(self.server, self.commands, self.settings, urdf, gate=Gate(self.roles))
             self.loop = SimulationLoop(self.settings, self.commands, self.view, live_intervals=self.live_intervals)
             built = cmd.Settings(terrain=self.settings.terrain)  # the loop built the world on its terrain

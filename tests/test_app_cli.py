@@ -66,7 +66,11 @@ def test_control_mode_defaults_by_host_and_bad_values_are_one_line():
     with pytest.raises(ValueError, match="^control = 'everyone': allowed are all, presenter$"):
         Dashboard(control="everyone")
     plain = Dashboard(port=8080)
-    assert plain.urls == plain.viewer_urls == ["http://127.0.0.1:8080"]  # no token before a presenter mode
+    assert plain.urls == plain.viewer_urls == ["http://127.0.0.1:8080"]  # every page controls: no token
+    lecture = Dashboard(port=8080, control="presenter")
+    assert lecture.viewer_urls == ["http://127.0.0.1:8080"]
+    assert lecture.urls == [f"http://127.0.0.1:8080/?websocket=ws://127.0.0.1:8080/control/{lecture.token.value}"]
+    assert Dashboard(control="presenter").token != lecture.token
 
 
 def test_cli_serves_warns_off_loopback_and_stops_on_ctrl_c():
