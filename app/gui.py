@@ -69,7 +69,8 @@ class DashboardView:
         tabs = gui.add_tab_group()
         with tabs.add_tab("Gait", viser.Icon.WALK):
             self.gait_tab = build_gait_tab(gui, s)
-            self.study = StudyView(gui, self.sender, lambda: (self.last_gait(), self.gait_tab.pair_target.value))
+            self.study = StudyView(gui, self.sender, self.gate,
+                                   lambda: (self.last_gait(), self.gait_tab.pair_target.value))
         with tabs.add_tab("Network", viser.Icon.TOPOLOGY_STAR_3):
             self.network_tab = build_network_tab(gui, s)
         with tabs.add_tab("Run", viser.Icon.PLAYER_PLAY):
@@ -95,7 +96,8 @@ class DashboardView:
         gate.click(r.run_buttons, self._on_run)
         gate.update(r.speed, self._on_speed)
         gate.update(r.mapping, self._from_page(lambda: cmd.SetMapping(mapping_key(r.mapping.value))))
-        gate.click(r.perturb, lambda ev: self._put(lambda: cmd.Perturb(PERTURB_BUTTONS.get(ev.target.value, ev.target.value))))
+        gate.click(r.perturb,
+                   lambda ev: self._put(lambda: cmd.Perturb(PERTURB_BUTTONS.get(ev.target.value, ev.target.value))))
         gate.update(r.auto_reset, self._from_page(lambda: cmd.SetAutoReset(r.auto_reset.value)))
         # view only (ungated, app.roles): camera, lighting, plot window, the downloads
         r.follow.on_update(lambda _: setattr(self.scene, "follow_camera", bool(r.follow.value)))

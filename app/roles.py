@@ -13,7 +13,8 @@ page, so a widget whose value a command reads is gated too, not only the one tha
 - gated, they command the simulation or shape what the presenter's next command sends:
   Gait tab: the target buttons, Cancel transition, strategy, "Use edited parameters",
   "Parameters for target", the Power Pair fields and neurons, pulse edges, the Wait interval
-  fields, "Use the interval found live"; Network tab: every MLR and coupling slider, "Reset to
+  fields, "Use the interval found live", "Load a study store" and the study point (an upload,
+  and the point drawn on every page's strip plot); Network tab: every MLR and coupling slider, "Reset to
   paper values"; Run tab: play/pause/step/reset, speed, mapping, the perturbations, automatic
   reset; Drive tab: steering (and its arrow-key commands), heading hold, backward, terrain,
   reflex, track; Export tab: "Load settings JSON".

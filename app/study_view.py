@@ -23,6 +23,7 @@ from cpg.study_results import StudyPoint, interval_text, stored_study
 
 from . import commands as cmd
 from .controls import Sender
+from .roles import Gate
 from .text import literal
 
 MAX_STUDY_BYTES = 16 * 2 ** 20
@@ -103,9 +104,10 @@ def shown_text(study: LoadedStudy | None, index: int | None, page_pair: tuple[st
 
 class StudyView:
     """The Gait tab's "Study store" folder, added to the current GUI container. ``page_pair``
-    gives the page's pair (the gait running, the target chosen)."""
+    gives the page's pair (the gait running, the target chosen). The upload and the point go
+    through ``gate`` (app.roles: presenters only; what they show is on every page)."""
 
-    def __init__(self, gui: viser.GuiApi, sender: Sender, page_pair: Callable[[], tuple[str, str]]):
+    def __init__(self, gui: viser.GuiApi, sender: Sender, gate: Gate, page_pair: Callable[[], tuple[str, str]]):
         self.sender = sender
         self.page_pair = page_pair
         self.study: LoadedStudy | None = None
@@ -122,8 +124,8 @@ class StudyView:
                                            hint="the grid point drawn on the strip plot and as the F(x1) plot's band")
             self.note = gui.add_markdown(shown_text(None, None, page_pair()))
             self.table = gui.add_markdown(NO_STUDY)
-        self.upload.on_upload(self._on_upload)
-        self.choice.on_update(self._on_choice)
+        gate.upload(self.upload, self._on_upload)
+        gate.update(self.choice, self._on_choice)
 
     def _on_upload(self, _event) -> None:
         uploaded = self.upload.value
