@@ -21,6 +21,7 @@ from .downloads import Downloads
 from .drive import DriveControls, build_drive_tab
 from .messages import MessageLine
 from .gait_controls import GaitControls
+from .layout import READOUT_HEIGHT_PX, fixed_height
 from .plot_panel import PlotPanel
 from .probes import probe_table
 from .readout import Readout, readout_markdown, settings_in_force
@@ -57,7 +58,7 @@ class DashboardView:
         self.scene = SceneView(server, urdf, s.shadows, s.environment_light)
         self.scene.follow_camera = s.follow_camera
         gui = server.gui
-        self.readout_md = gui.add_markdown("**Gait seen:** -")
+        self.readout_md = gui.add_markdown(fixed_height("**Gait seen:** -", READOUT_HEIGHT_PX))
         self.sender = Sender(commands, MessageLine(gui.add_markdown(" ")))
         self.message = self.sender.message
         tabs = gui.add_tab_group()
@@ -221,7 +222,7 @@ class DashboardView:
     def show_readout(self, r: Readout) -> None:
         """Readout text, message and (when they changed) the sliders, from a snapshot."""
         self.last_readout = r
-        text = readout_markdown(r)
+        text = fixed_height(readout_markdown(r), READOUT_HEIGHT_PX)  # no readout change moves a button
         if text != self.readout_md.content:  # only what changed goes on the wire
             self.readout_md.content = text
         self.message.show(r.message, r.message_s)

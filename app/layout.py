@@ -100,3 +100,18 @@ def mapping_arrows(images, size_m: float = 0.25, lift_m: float = 0.02) -> np.nda
             shift = 0.012 * right / max(np.linalg.norm(right), 1e-9) + (0.0, 0.0, lift_m)
             segs.append([p + 0.2 * d + shift, q - 0.2 * d + shift])
     return np.array(segs, dtype=float).reshape(-1, 2, 3)
+
+
+READOUT_HEIGHT_PX = 160
+"""Height of the readout block at the top of the control panel: eight lines of its 14 px text
+(19 px each: its five lines, the RTF line wrapped, a transition's status over two more). Fixed,
+so no readout change moves the buttons below it; a longer readout scrolls inside the block."""
+MESSAGE_HEIGHT_PX = 40
+"""Height of the message line: two lines; a longer message scrolls inside it."""
+
+
+def fixed_height(markdown: str, height_px: int) -> str:
+    """``markdown`` in a block of ``height_px`` (scrolling when longer): text that changes
+    never moves what sits below it on the page (viser renders HTML in markdown)."""
+    return (f'<div style="height:{int(height_px)}px;overflow-y:auto;overflow-x:hidden">\n\n'
+            f"{markdown}\n\n</div>")

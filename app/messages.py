@@ -1,6 +1,7 @@
 """The page's message line: the newer of the page's own message (a rejected input, an
 export) and the loop's (a perturbation, a fall, an error), until it is MESSAGE_HOLD_S old.
-Shown literally (app.text.literal): messages quote what the user typed or uploaded."""
+Shown literally (app.text.literal): messages quote what the user typed or uploaded. The line
+has a fixed height (app.layout.MESSAGE_HEIGHT_PX): a message never moves the buttons below it."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import traceback
 
 import viser
 
+from .layout import MESSAGE_HEIGHT_PX, fixed_height
 from .readout import MESSAGE_HOLD_S
 from .text import literal
 
@@ -23,6 +25,7 @@ class MessageLine:
         self.page = ("", -math.inf)
         self.loop = ("", -math.inf)
         self._lock = threading.Lock()
+        self.handle.content = fixed_height(" ", MESSAGE_HEIGHT_PX)
 
     def say(self, text: str) -> None:
         """A message of the page: shown now, for MESSAGE_HOLD_S."""
@@ -38,7 +41,7 @@ class MessageLine:
             text, since = max(self.page, self.loop, key=lambda m: m[1])
             if time.perf_counter() - since > MESSAGE_HOLD_S:
                 text = ""
-            content = f"**{literal(text)}**" if text else " "
+            content = fixed_height(f"**{literal(text)}**" if text else " ", MESSAGE_HEIGHT_PX)
             if content != self.handle.content:
                 self.handle.content = content
 

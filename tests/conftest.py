@@ -2,6 +2,7 @@
 import importlib
 import os
 import shutil
+import time
 from pathlib import Path
 
 import pytest
@@ -25,6 +26,18 @@ def require(module: str | None = None, executable: str | None = None):
     if IN_CI:
         pytest.fail(f"required tool missing under CI=true: {missing}")
     pytest.skip(f"missing {missing}")
+
+
+def wait_until(predicate, timeout_s: float, what: str, poll_s: float = 0.1):
+    """The first truthy value of ``predicate()``, polled every ``poll_s``; AssertionError naming
+    ``what`` after ``timeout_s`` (a loaded machine: waits are generous, never tight sleeps)."""
+    deadline = time.time() + timeout_s
+    while time.time() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(poll_s)
+    raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
 
 
 # ---------------------------------------------------------------- dashboard fixtures

@@ -101,7 +101,9 @@ def test_page_messages_stay_until_replaced_or_old_and_bad_choices_are_rejected(u
         old = time.perf_counter() - MESSAGE_HOLD_S - 1.0
         view.message.loop, view.message.page = (view.message.loop[0], old), (view.message.page[0], old)
         view.show_readout(Readout())
-        assert view.message.handle.content.strip() == ""
+        from app.layout import MESSAGE_HEIGHT_PX, fixed_height
+
+        assert view.message.handle.content == fixed_height(" ", MESSAGE_HEIGHT_PX)  # the empty line, same height
 
         # Edited pulse values stay while "Use edited parameters" is ticked.
         view.gait_tab.use_edited.value = True
