@@ -4,6 +4,8 @@ the rolling window from the loop's recordings."""
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 import viser
 
@@ -20,6 +22,9 @@ PLOT_POINTS = 240
 PHASE_POINTS = 240
 PLOT_PADDING_PX = (12, 24, 0, 0)
 """uPlot padding (top, right, bottom, left) in px: room above the top y tick label."""
+LEGS_ASPECT = 4.0
+"""Width over height of the footfall plot and the phase portrait: both fit the lower panel of
+the plot column at 1280x720 (app.plot_panel)."""
 COLOURS = LEG_COLOURS
 _FOOTFALL_HEIGHT = tuple(len(FOOTFALL_ROWS) - 1 - FOOTFALL_ROWS.index(leg) for leg in LEG_OF_PAIR)
 """Baseline of each leg's trace (pair order) in the footfall plot: LF at 3, RH at 0."""
@@ -70,13 +75,14 @@ def _series(label: str, colour: str, width: float = 1.5, **extra) -> dict:
 
 
 class LivePlots:
-    """The five uPlot handles, added to the current GUI container of ``server``."""
+    """The uPlot handles, added to the current GUI container of ``server``; the phase portrait
+    and the footfalls to the container ``legs`` (a context manager: a tab of another panel)."""
 
-    def __init__(self, server: viser.ViserServer):
+    def __init__(self, server: viser.ViserServer, legs=contextlib.nullcontext()):
         self.server = server
-        self._build_plots()
+        self._build_plots(legs)
 
-    def _build_plots(self) -> None:
+    def _build_plots(self, legs) -> None:
         gui = self.server.gui
         z = np.zeros(2)
         t = np.array([0.0, 1.0])
@@ -111,21 +117,29 @@ class LivePlots:
             title="F(x1) and the successful interval", aspect=3.0, padding=PLOT_PADDING_PX,
         )
         self.strip = StripPlot(gui)
-        self.plot_phase = gui.add_uplot(
-            (np.array([0.0, 1.0]), z),
-            ({"label": "x1"}, _series("x5 vs x1", "#8c564b", points={"show": False})),
-            scales={"x": {"time": False, "auto": False, "range": (0.0, 1.0)},
-                    "y": {"auto": False, "range": (0.0, 1.0)}},
-            title="hip-knee phase portrait x5 vs x1", aspect=2.0, padding=PLOT_PADDING_PX,
-        )
+        with legs:
+            self._build_legs()
+
+    def _build_legs(self) -> None:
+        gui = self.server.gui
+        z = np.zeros(2)
+        t = np.array([0.0, 1.0])
         # Legs in the order of their rows, top to bottom (FOOTFALL_ROWS, as in the gait icons);
         # the rows' heights mean nothing, so no y axis.
         self.plot_feet = gui.add_uplot(
             (t,) + (z,) * 4,
             ({"label": "t (s)"},) + tuple(_series(leg, COLOURS[LEG_OF_PAIR.index(leg)], 2.0) for leg in FOOTFALL_ROWS),
             scales={"x": {"time": False}, "y": {"auto": False, "range": (-0.2, 4.0)}},
-            axes=({}, {"show": False}),
-            title="footfalls, rows LF RF LH RH (raised: stance)", aspect=3.0, padding=PLOT_PADDING_PX,
+            axes=({}, {"show": False}), legend={"show": False},  # the rows are named in the title
+            title="footfalls, rows LF RF LH RH (raised: stance)", aspect=LEGS_ASPECT, padding=PLOT_PADDING_PX,
+        )
+        self.plot_phase = gui.add_uplot(
+            (np.array([0.0, 1.0]), z),
+            ({"label": "x1"}, _series("x5 vs x1", "#8c564b", points={"show": False})),
+            scales={"x": {"time": False, "auto": False, "range": (0.0, 1.0)},
+                    "y": {"auto": False, "range": (0.0, 1.0)}},
+            title="hip-knee phase portrait x5 vs x1", aspect=LEGS_ASPECT, padding=PLOT_PADDING_PX,
+            legend={"show": False},  # one series, named in the title
         )
 
     def set_lanes(self, on: bool) -> None:

@@ -92,3 +92,69 @@ def test_no_message_or_readout_change_moves_a_button(live):
                 assert abs(box[name]["y"] - before[name]["y"]) <= 1, (name, before[name], box[name])
     finally:
         page.close()
+
+
+CONTROL_PANEL_JS = """() => {
+  const tab = [...document.querySelectorAll('[role=tab]')].find(e => e.textContent.trim() === 'Gait');
+  let e = tab;
+  while (e && !e.textContent.includes('Gait seen:')) e = e.parentElement;
+  const r = e.getBoundingClientRect();
+  return {x: r.x, y: r.y, width: r.width, height: r.height};
+}"""
+"""The control panel's box: the smallest element holding both its tabs and its readout."""
+PLOT_BOX_JS = """(title) => {
+  const u = (window.__viserTestpoints || {}).uplots || {};
+  for (const v of Object.values(u)) {
+    const t = v.chart.root.querySelector('.u-title');
+    if (t && t.textContent.startsWith(title)) {
+      const r = v.chart.root.getBoundingClientRect();
+      return {x: r.x, y: r.y, width: r.width, height: r.height};
+    }
+  }
+  return null;
+}"""
+"""A uPlot's box on the page, found by its title (viser's uPlot test point)."""
+
+
+def _free_scene_px(page) -> float:
+    """Width of the widest strip of the scene canvas that the floating control panel leaves free."""
+    canvas = page.locator("canvas").first.bounding_box(timeout=60_000)
+    panel = page.evaluate(CONTROL_PANEL_JS)
+    left = max(0.0, min(panel["x"], canvas["x"] + canvas["width"]) - canvas["x"])
+    right = max(0.0, canvas["x"] + canvas["width"] - max(panel["x"] + panel["width"], canvas["x"]))
+    return max(left, right)
+
+
+@pytest.mark.browser
+def test_the_scene_and_the_legs_plots_are_in_view_at_small_windows(live):
+    """800x600: the plot column starts minimized, so the scene keeps a strip of 300 px or more
+    (it was 17 px beside the floating control panel). 1280x720: the footfalls and the phase
+    portrait (their own panel below the live plots) lie inside the window, and the scene
+    keeps 400 px."""
+    from app.plot_panel import NARROW_CANVAS_ASPECT
+
+    page = _open(live, 800, 600)
+    try:
+        strip = _wait(lambda: (lambda px: px >= 300 and px)(_free_scene_px(page)), 60,
+                      "the scene free of panels over 300 px at 800x600")
+        canvas = page.locator("canvas").first.bounding_box()
+        assert canvas["x"] < 60 and canvas["width"] / canvas["height"] >= NARROW_CANVAS_ASPECT
+        print(f"\n800x600: free scene strip {strip:.0f} px, canvas {canvas['width']:.0f}x{canvas['height']:.0f}")
+    finally:
+        page.close()
+
+    page = _open(live, 1280, 720)
+    try:
+        boxes = _wait(lambda: (lambda b: all(b) and b)([page.evaluate(PLOT_BOX_JS, t) for t in
+                                                        ("footfalls", "hip-knee phase portrait", "hip neurons")]),
+                      60, "the plots on the page")
+        canvas = page.locator("canvas").first.bounding_box()
+        for box in boxes:
+            assert box["y"] >= 0 and box["y"] + box["height"] <= 720, box
+            assert box["x"] + box["width"] <= canvas["x"], (box, canvas)
+        free = _free_scene_px(page)
+        assert free >= 400
+        assert canvas["x"] > 300  # the column stays open at 1280x720
+        print(f"1280x720: footfalls {boxes[0]}, phase portrait {boxes[1]}; free scene strip {free:.0f} px")
+    finally:
+        page.close()
