@@ -30,6 +30,11 @@ COUPLING_SYMBOLS = {"alpha": "α", "beta": "β", "gamma": "γ", "delta": "δ"}
 NETWORK_OFFSET_M = np.array([0.0, 0.0, 0.5])
 """Where the network cube floats relative to the robot's base (x, y) and the ground (z):
 above the robot, so any camera orbit and any heading of the robot show both."""
+LABELS_ROOT = "/network_labels"
+"""The cube's labels sit in this frame, fixed at the origin, at world positions sent with each
+move of the cube: viser's label renderer places a label by its parent's world matrix before the
+frame updates it, so labels in the cube's moving frame were drawn one frame behind the spheres
+(measured: 22-439 px at one software-rendered frame a second)."""
 
 
 def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -110,6 +115,7 @@ class NetworkView:
     """The eight neurons as spheres on the cube, the couplings as labelled arrows."""
 
     def __init__(self, server: viser.ViserServer, root: str = "/network", size_m: float = 0.25):
+        self.server, self.root, self.size_m = server, root, size_m
         self.frame = server.scene.add_frame(root, show_axes=False, position=tuple(NETWORK_OFFSET_M))
         self.positions = neuron_positions(size_m)
         # One batched mesh for the eight spheres: a push is two messages (colours, scales),
@@ -121,16 +127,19 @@ class NetworkView:
             batched_scales=np.full(8, 0.7), batched_colors=np.array([potential_colour(0.0)] * 8, np.uint8),
             cast_shadow=False, receive_shadow=False,
         )
+        server.scene.add_frame(LABELS_ROOT, show_axes=False)
+        self._labels: list[tuple[viser.LabelHandle, np.ndarray]] = []
+        """Each label of the cube and its place in the cube's frame (m)."""
+        self.neuron_label_positions_m = []
+        """Where each neuron's label sits in the cube's frame (m), neurons 1-8."""
         for i, p in enumerate(self.positions):
             # Outward from the cube's vertical axis, above a hip sphere and below a knee
             # sphere, so labels clear the rings' arrows and each other.
             outward = np.array([p[0], p[1], 0.0]) / max(np.linalg.norm(p[:2]), 1e-9)
             top = i < 4
-            server.scene.add_label(
-                f"{root}/x{i + 1}_label", neuron_label(i + 1),
-                position=p + 0.04 * outward + np.array([0.0, 0.0, 0.045 if top else -0.045]),
-                font_screen_scale=0.7, anchor="bottom-center" if top else "top-center",
-            )
+            self.neuron_label_positions_m.append(p + 0.04 * outward + np.array([0.0, 0.0, 0.045 if top else -0.045]))
+            self._add_label(f"x{i + 1}_label", neuron_label(i + 1), self.neuron_label_positions_m[-1],
+                            font_screen_scale=0.7, anchor="bottom-center" if top else "top-center")
         self.coupling_labels: dict[str, viser.LabelHandle] = {}
         self._shown_couplings = None
         for name, segs in coupling_arrows(size_m).items():
@@ -139,19 +148,23 @@ class NetworkView:
                 shaft_radius=0.004, head_radius=0.011, head_length=0.025,
             )
             mid = segs[0].mean(axis=0)
-            self.coupling_labels[name] = server.scene.add_label(
-                f"{root}/{name}_label", COUPLING_SYMBOLS[name],
-                position=mid + np.array([0.0, 0.0, 0.02]), font_screen_scale=0.8,
+            self.coupling_labels[name] = self._add_label(
+                f"{name}_label", COUPLING_SYMBOLS[name], mid + np.array([0.0, 0.0, 0.02]), font_screen_scale=0.8,
                 # gamma and delta run side by side: their labels face away from each other
                 anchor={"gamma": "center-left", "delta": "center-right"}.get(name, "center-center"),
             )
-        server.scene.add_label(f"{root}/title", "hip (top) / knee (bottom)",
-                               position=(0.0, 0.0, size_m + 0.09), font_screen_scale=0.7,
-                               anchor="bottom-center")
+        self._add_label("title", "hip (top) / knee (bottom)", np.array([0.0, 0.0, size_m + 0.09]),
+                        font_screen_scale=0.7, anchor="bottom-center")
         self._last = np.full(8, np.nan)
-        self.server, self.root, self.size_m = server, root, size_m
         self.mapping = None
         """The arrows i -> sigma(i) of the symmetry element chosen on the page (None: none)."""
+
+    def _add_label(self, name: str, text: str, local_m: np.ndarray, **style) -> viser.LabelHandle:
+        """A label of the cube at ``local_m`` in the cube's frame (sent as a world position)."""
+        handle = self.server.scene.add_label(f"{LABELS_ROOT}/{name}", text, position=NETWORK_OFFSET_M + local_m,
+                                             **style)
+        self._labels.append((handle, np.asarray(local_m, float)))
+        return handle
 
     def show_mapping(self, images) -> None:
         """Arrows from each neuron to its image (``images[i - 1]`` = sigma(i)); None removes them."""
@@ -190,8 +203,12 @@ class NetworkView:
         self.spheres.batched_scales = scales
 
     def follow(self, base_position_m) -> None:
-        self.frame.position = (float(base_position_m[0]) + NETWORK_OFFSET_M[0],
-                               float(base_position_m[1]) + NETWORK_OFFSET_M[1], NETWORK_OFFSET_M[2])
+        """The cube over the robot's base; its labels with it (world positions, LABELS_ROOT)."""
+        origin = np.array([float(base_position_m[0]) + NETWORK_OFFSET_M[0],
+                           float(base_position_m[1]) + NETWORK_OFFSET_M[1], NETWORK_OFFSET_M[2]])
+        self.frame.position = tuple(origin)
+        for handle, local_m in self._labels:
+            handle.position = origin + local_m
 
 
 class FootTrails:

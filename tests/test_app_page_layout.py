@@ -158,3 +158,66 @@ def test_the_scene_and_the_legs_plots_are_in_view_at_small_windows(live):
         print(f"1280x720: footfalls {boxes[0]}, phase portrait {boxes[1]}; free scene strip {free:.0f} px")
     finally:
         page.close()
+
+
+LABELS_JS = """(locals) => new Promise((resolve) => {
+  const m = window.__viserMutable;
+  let holder = null;
+  m.scene.traverse((o) => { if (o.material && o.material.uniforms && o.material.uniforms.uLabelData) holder = o; });
+  const before = m.scene.onAfterRender;
+  m.scene.onAfterRender = (renderer, scene, camera) => {
+    m.scene.onAfterRender = before;
+    const Vector3 = camera.position.constructor;
+    const rect = m.canvas.getBoundingClientRect();
+    const px = (v) => { const p = v.clone().project(camera); return [(p.x + 1) / 2 * rect.width, (1 - p.y) / 2 * rect.height]; };
+    const data = holder.material.uniforms.uLabelData.value.image.data;
+    const drawn = [];
+    for (let k = 0; k < data.length / 4; k++)
+      if (data[4 * k + 3] > 0) drawn.push(px(new Vector3(data[4 * k], data[4 * k + 1], data[4 * k + 2])));
+    const cube = m.nodeRefFromName['/network'].matrixWorld;  // the spheres' frame, as drawn in this frame
+    const wanted = locals.map((p) => px(new Vector3(p[0], p[1], p[2]).applyMatrix4(cube)));
+    resolve({drawn, wanted});
+  };
+  m.requestRender();
+})"""
+"""At the end of one rendered frame: every label's anchor as the label renderer drew it (its data
+texture, viser's GPU labels have no DOM element) and where each neuron label belongs, its place
+on the cube through the cube's frame as the spheres were drawn, both projected to canvas px
+through the camera that drew the frame."""
+
+
+def _label_offsets_px(page, locals_m) -> list[float]:
+    """For each wanted anchor: the distance (px) to the nearest drawn label anchor."""
+    import numpy as np
+
+    shot = page.evaluate(LABELS_JS, [list(map(float, p)) for p in locals_m])
+    drawn = np.array(shot["drawn"], float)
+    return [float(np.min(np.linalg.norm(drawn - w, axis=1))) for w in np.array(shot["wanted"], float)]
+
+
+@pytest.mark.browser
+def test_neuron_labels_stay_on_their_spheres_while_the_robot_walks(live):
+    """The eight neuron labels drawn within 3 px of where they belong on the cube (its frame as
+    the spheres were drawn in the same frame) in every sampled frame of a trot at 1x, the camera
+    following: labels in the cube's moving frame were drawn one frame late (viser's label
+    renderer reads the parent's world matrix before the frame updates it), 100 px and more at
+    one software-rendered frame a second."""
+    from app import commands as cmd
+
+    dashboard, _ = live
+    loop, view = dashboard.loop, dashboard.view
+    locals_m = view.scene.network.neuron_label_positions_m
+    page = _open(live, 1400, 900)
+    try:
+        for command in (cmd.Reset("trot"), cmd.Play(), cmd.SetSpeed(1.0)):
+            dashboard.commands.put(command)
+        page.get_by_text("Gait seen: trot").first.wait_for(timeout=120_000)
+        _wait(lambda: loop.robot_rows.last(0.0)[-1, 7] > 0.1, 60, "the robot walking")
+        worst = []
+        for _ in range(6):
+            offsets = _label_offsets_px(page, locals_m)
+            worst.append(max(offsets))
+        print(f"\nworst label offset per frame (px): {[round(w, 1) for w in worst]}")
+        assert max(worst) < 3.0, worst
+    finally:
+        page.close()
