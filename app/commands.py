@@ -138,6 +138,22 @@ class Reset:
             _choice("gait", self.gait, GAIT_NAMES)
 
 
+PAPER_SETTLED_S = 10.0
+""""Reset to paper values" puts the network where the paper's run of the gait from Table
+"initial state" stands this long after its start (measured: walk reads as walk from 7 s on)."""
+
+
+@dataclass(frozen=True)
+class PaperNetwork:
+    """The paper's network in ``gait``: Table "gait parameter", the paper's couplings and the
+    state of the paper's run PAPER_SETTLED_S after Table "initial state"; robot and clock run on."""
+
+    gait: str
+
+    def __post_init__(self):
+        _choice("gait", self.gait, GAIT_NAMES)
+
+
 @dataclass(frozen=True)
 class SetSpeed:
     speed: float
@@ -227,7 +243,8 @@ def ask(commands: "Commands", question):
 
 
 COMMAND_TYPES = (
-    Transition, SetProbe, CancelTransition, SetLayers, SetCouplings, Play, Pause, Step, Reset, SetSpeed, Perturb,
+    Transition, SetProbe, CancelTransition, SetLayers, SetCouplings, PaperNetwork, Play, Pause, Step, Reset, SetSpeed,
+    Perturb,
     SetMapping, SetAutoReset, SetPulseCurve, ExportRun, ExportProbes,
 ) + FEATURE_COMMANDS
 """What Commands.put admits: these and issue 13's (app.feature_commands)."""

@@ -96,8 +96,7 @@ class NetworkControls:
     def _on_paper_values(self, event) -> None:
         gait = self._last_gait()
         self.show(GAITS[gait].hip, GAITS[gait].knee, Couplings())
-        self.sender.put(lambda: cmd.SetLayers(GAITS[gait].hip, GAITS[gait].knee))
-        self.sender.put(lambda: cmd.SetCouplings(Couplings()))
+        self.sender.put(lambda: cmd.PaperNetwork(gait))  # the network's state too, not only its parameters
 
     def apply_setting(self, name: str) -> None:
         """A named coupling setting (cpg.constants.NETWORK_SETTINGS: forward, backward) as the

@@ -7,6 +7,7 @@ from __future__ import annotations
 import functools
 from typing import TYPE_CHECKING
 
+from cpg.constants import Couplings
 from cpg.plans import plan_for
 from robots.reflex import ReflexSwitch
 
@@ -82,6 +83,17 @@ def _(c: cmd.SetLayers, loop: SimulationLoop) -> None:
 def _(c: cmd.SetCouplings, loop: SimulationLoop) -> None:
     loop.sim.network.set_couplings(c.couplings)
     loop.map_wanted = True
+
+
+@apply.register(cmd.PaperNetwork)
+def _(c: cmd.PaperNetwork, loop: SimulationLoop) -> None:
+    net = loop.sim.network
+    net.set_couplings(Couplings())
+    net.restart(c.gait, settled_s=cmd.PAPER_SETTLED_S)
+    loop.map_wanted = True
+    loop.readout.gait_command = c.gait
+    loop.say(f"paper values: {c.gait}'s parameters and the paper's run of it {cmd.PAPER_SETTLED_S:g} s "
+             f"after Table 'initial state'")
 
 
 @apply.register(cmd.Play)

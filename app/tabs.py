@@ -191,7 +191,10 @@ def build_network_tab(gui: viser.GuiApi, s: cmd.Settings) -> NetworkTab:
             )
             for k in cmd.COUPLING_FIELDS
         }
-    paper_values = gui.add_button("Reset to paper values", icon=viser.Icon.RESTORE)
+    paper_values = gui.add_button(
+        "Reset to paper values", icon=viser.Icon.RESTORE,
+        hint="Table 'gait parameter' and the paper's couplings, and the network's state where the paper's run "
+             "of the gait stands 10 s after Table 'initial state' (parameters alone can leave another rhythm running)")
     with gui.add_folder("Help", expand_by_default=False):
         gui.add_markdown(help_text("network"))
     return NetworkTab(layer_sliders, coupling_sliders, paper_values)

@@ -174,6 +174,25 @@ class LiveNetwork:
         self.schedule.recheck()  # F(x1) changes with the couplings: check this step again
         self.stepper.set_params(self.stepper.params.with_(weights=coupling_weights(couplings)[None].copy()))
 
+    def restart(self, gait: str | None = None, settled_s: float = 0.0) -> None:
+        """The paper's run of gait (default: the current one) from Table "initial state", as it
+        stands ``settled_s`` after its start, continued from now (the time runs on): that state,
+        the layers of Table "gait parameter" with the couplings in force, the MLR clock's origin
+        ``settled_s`` before now. A pending wait or a pulse is cancelled. (Parameters alone leave
+        the network in the rhythm it runs: it holds more than one, e.g. a bound-like one with
+        walk's parameters.)"""
+        gait = self.gait if gait is None else check_gait(gait)
+        if not (np.isfinite(settled_s) and settled_s >= 0.0):
+            raise ValueError(f"settled_s = {settled_s!r}: allowed is a finite time >= 0 s")
+        self.cancel("network restarted")
+        start = Stepper(gait_params(gait, 1, self.couplings), self.dt_s)
+        start.advance(settled_s)
+        self.take_gait(gait)
+        origin = self.t_s - start.t_s
+        self.stepper.set_params(gait_params(gait, 1, self.couplings, clock_origin_s=origin))
+        self.stepper.state = start.state.copy()
+        self.schedule.recheck()
+
     def reset(self, gait: str | None = None) -> None:
         """Table "initial state" at t = 0 with the parameters of gait (default: the current one)."""
         gait = self.gait if gait is None else check_gait(gait)

@@ -286,3 +286,46 @@ def test_probe_log_keeps_each_commanded_transition_and_reads_back_as_a_store(loo
     for _ in range(2):
         small.command(loop.sim.network, loop.sim.network.plan, 1.0)
     assert [r["key"] for r in small.rows()] == ["probe-2"]  # bounded: the oldest goes
+
+
+def test_paper_values_restore_the_network_state_not_only_its_parameters(loop):
+    """Bound's layers with the gait still walk: the network runs a bound. Walk's parameters
+    alone leave that rhythm running (on the page: bound-like for 30 s after "Reset to paper
+    values"); the PaperNetwork command, which the button sends, also puts the network where the
+    paper's walk from Table "initial state" stands PAPER_SETTLED_S in, and the classifier reads
+    walk once its window (CLASSIFY_SPAN_S) lies after the command (3 s); the clock runs on."""
+    from cpg.classify import classify
+    from app.readout import CLASSIFY_SPAN_S
+
+    def reading() -> str:
+        rows = loop.network_rows.last(CLASSIFY_SPAN_S)
+        return classify(rows[:, 0], rows[:, 1:5]).label
+
+    def advance(span_s: float) -> None:  # advance_for_wall pays at most a little time per call
+        end = loop.sim.t_s + span_s
+        while loop.sim.t_s < end - 1e-9:
+            loop.advance_for_wall(0.5)
+
+    net = loop.sim.network
+    loop.commands.put(cmd.SetLayers(GAITS["bound"].hip, GAITS["bound"].knee))
+    loop.apply_commands()
+    for _ in range(40):
+        loop.advance_for_wall(0.5)
+        if reading() == "bound":
+            break
+    assert reading() == "bound" and net.gait == "walk"
+    loop.commands.put(cmd.SetLayers(GAITS["walk"].hip, GAITS["walk"].knee))
+    loop.commands.put(cmd.SetCouplings(Couplings()))
+    loop.apply_commands()
+    advance(10.0)
+    assert reading() != "walk"  # the parameters alone: 10 s on, still not walk
+    t_before = loop.sim.t_s
+    loop.commands.put(cmd.PaperNetwork("walk"))
+    assert loop.apply_commands() == 1
+    assert net.hip == GAITS["walk"].hip and net.knee == GAITS["walk"].knee and net.couplings == Couplings()
+    assert loop.sim.t_s == pytest.approx(t_before)
+    advance(CLASSIFY_SPAN_S + 0.5)
+    assert reading() == "walk"
+    assert "paper values" in loop.readout.message
+    with pytest.raises(ValueError, match="gait"):
+        cmd.PaperNetwork("gallop")

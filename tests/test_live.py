@@ -191,3 +191,18 @@ def test_recorded_f_x1_is_the_exact_rule_at_each_sample_and_leaves_x_unchanged()
     mismatch = np.abs(xf[:, 8] - np.array(expected))
     assert np.mean(mismatch < 1e-12) > 0.99  # fastmath may flip the sign only where dx1/dt ~ 0
     assert with_f.status_text() == plain.status_text()
+
+
+def test_restart_continues_the_papers_run_from_its_initial_state_with_the_time_running_on():
+    """restart(gait, settled_s) at any time t, then d more seconds: the state of a fresh run of
+    gait at settled_s + d (the MLR clock's origin moved with it), whatever ran before."""
+    fresh = LiveNetwork("walk")
+    fresh.advance(1.5)
+    busy = LiveNetwork("bound")
+    busy.advance(2.3)
+    busy.restart("walk", settled_s=1.0)
+    assert busy.gait == "walk" and busy.hip == GAITS["walk"].hip and busy.t_s == pytest.approx(2.3)
+    busy.advance(0.5)
+    np.testing.assert_allclose(busy.stepper.state, fresh.stepper.state, atol=1e-9)
+    with pytest.raises(ValueError, match="settled_s"):
+        busy.restart("walk", settled_s=-1.0)
