@@ -225,7 +225,7 @@ class DashboardView:
         text = fixed_height(readout_markdown(r), READOUT_HEIGHT_PX)  # no readout change moves a button
         if text != self.readout_md.content:  # only what changed goes on the wire
             self.readout_md.content = text
-        self.message.show(r.message, r.message_s)
+        self.message.show(r.message, r.message_s, r.playing)
         table = probe_table(r.probe_rows)
         if table != self.gait_tab.probe_log.content:
             self.gait_tab.probe_log.content = table

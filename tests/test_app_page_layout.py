@@ -221,3 +221,31 @@ def test_neuron_labels_stay_on_their_spheres_while_the_robot_walks(live):
         assert max(worst) < 3.0, worst
     finally:
         page.close()
+
+
+@pytest.mark.browser
+def test_a_perturbations_message_stays_while_paused(live):
+    """Paused, a perturbation from the Run tab: its message is still on the page after its hold
+    (MESSAGE_HOLD_S) and 2 s more of wall time (it expired after 10 s before); after Play it
+    clears."""
+    from app import commands as cmd
+    from app.readout import MESSAGE_HOLD_S
+
+    dashboard, _ = live
+    page = _open(live, 1400, 900)
+    try:
+        dashboard.commands.put(cmd.Pause())
+        page.get_by_text("paused at", exact=False).first.wait_for(timeout=60_000)
+        page.get_by_role("tab", name="Run").click(force=True, no_wait_after=True, timeout=60_000)
+        page.get_by_role("button", name="random", exact=True).click(force=True, no_wait_after=True, timeout=60_000)
+        message = page.get_by_text("perturbation: random", exact=False).first
+        message.wait_for(timeout=60_000)
+        given = time.perf_counter()
+        time.sleep(MESSAGE_HOLD_S)  # the hold in wall time, paused
+        while time.perf_counter() - given < MESSAGE_HOLD_S + 2.0:  # readouts keep coming while paused (4 Hz)
+            assert message.is_visible(), "the message expired while paused"
+            time.sleep(0.5)
+        dashboard.commands.put(cmd.Play())
+        message.wait_for(state="detached", timeout=(MESSAGE_HOLD_S + 60) * 1000)
+    finally:
+        page.close()

@@ -154,3 +154,26 @@ def test_f_plot_marks_events_and_draws_the_pulse_shape():
     inside = (t >= 0.7) & (t < 0.7 + pulse.duration_s)
     assert shape[~inside].max() == 0.0 and abs(shape[inside].max() - F_TOP) < 1e-6
     assert not pulse_series(t, Marks(command_s=0.5, execute_s=None, pulse=pulse)).any()
+
+
+def test_a_message_ages_only_while_the_run_plays(server):
+    """A loop message given while paused (a perturbation) outlives its hold in wall time until
+    the run has played that long; one given while playing clears after its hold."""
+    from app.messages import MessageLine
+    from app.text import literal
+
+    line = MessageLine(server.gui.add_markdown(" "), hold_s=0.4)
+    given_s = time.perf_counter()  # the readout repeats the loop's message with this time
+    line.show("perturbation: random at t = 1.00 s", given_s, playing=False)
+    time.sleep(0.8)
+    line.show("perturbation: random at t = 1.00 s", given_s, playing=False)
+    assert literal("perturbation: random") in line.handle.content  # 0.8 s paused: not aged
+    line.show("perturbation: random at t = 1.00 s", given_s, playing=True)
+    assert literal("perturbation: random") in line.handle.content
+    time.sleep(0.6)
+    line.show("perturbation: random at t = 1.00 s", given_s, playing=True)
+    assert literal("perturbation") not in line.handle.content  # 0.6 s of playing: gone
+    line.say("Input rejected: speed")
+    time.sleep(0.6)
+    line.show(playing=True)
+    assert literal("Input rejected") not in line.handle.content
