@@ -70,6 +70,17 @@ def pulse_series(t: np.ndarray, marks) -> np.ndarray:
     return (F_TOP * shape).astype(np.float32)
 
 
+def f_key_markdown() -> str:
+    """The F(x1) plot's key, in the series' colours (two lines in place of its legend)."""
+    def swatch(colour: str, text: str) -> str:
+        return f'<span style="color:{colour}">■</span> {text}'
+
+    parts = [swatch("#333333", "F(x1)"), swatch("rgba(44,160,44,0.8)", "waiting for the window"),
+             swatch("rgba(31,119,180,0.8)", "interval found live"), swatch("#2ca02c", "next window (dashed)"),
+             *(swatch(colour, kind) for kind, colour in MARK_COLOURS.items()), swatch("#d62728", "pulse")]
+    return '<div style="font-size:11px;line-height:1.4">' + " &nbsp;".join(parts) + "</div>"
+
+
 def _series(label: str, colour: str, width: float = 1.5, **extra) -> dict:
     return {"label": label, "stroke": colour, "width": width, **extra}
 
@@ -115,7 +126,9 @@ class LivePlots:
                    {"series": (4, 5), "fill": "rgba(31,119,180,0.18)"}),
             scales={"x": {"time": False}, "y": {"auto": False, "range": (0.0, 2.0)}},
             title="F(x1) and the successful interval", aspect=3.0, padding=PLOT_PADDING_PX,
+            legend={"show": False},  # eleven series: a legend twice the plot's height; the key below names them
         )
+        self.f_key = gui.add_markdown(f_key_markdown())
         self.strip = StripPlot(gui)
         with legs:
             self._build_legs()

@@ -249,3 +249,36 @@ def test_a_perturbations_message_stays_while_paused(live):
         message.wait_for(state="detached", timeout=(MESSAGE_HOLD_S + 60) * 1000)
     finally:
         page.close()
+
+
+@pytest.mark.browser
+def test_the_f_plot_has_a_key_shorter_than_the_plot(live):
+    """The F(x1) plot's eleven series: no legend (it was taller than the plot), a two-line key
+    in their colours under it, shorter than the plot's canvas."""
+    page = _open(live, 1400, 900)
+    try:
+        legend_px = _wait(lambda: page.evaluate(F_LEGEND_JS), 60, "the F(x1) plot on the page")
+        key = page.get_by_text("waiting for the window", exact=False).first
+        key.wait_for(timeout=60_000)
+        canvas_px = legend_px["canvas"]
+        assert legend_px["legend"] == 0, legend_px
+        assert key.bounding_box()["height"] < 0.5 * canvas_px, (key.bounding_box(), canvas_px)
+        for name in ("command", "execution", "perturbation", "reflex", "pulse", "interval found live"):
+            assert name in key.inner_text()
+    finally:
+        page.close()
+
+
+F_LEGEND_JS = """() => {
+  const u = (window.__viserTestpoints || {}).uplots || {};
+  for (const v of Object.values(u)) {
+    const t = v.chart.root.querySelector('.u-title');
+    if (t && t.textContent.startsWith('F(x1)')) {
+      const legend = v.chart.root.querySelector('.u-legend');
+      return {canvas: v.chart.root.querySelector('canvas').getBoundingClientRect().height,
+              legend: legend ? legend.getBoundingClientRect().height : 0};
+    }
+  }
+  return null;
+}"""
+"""Heights (px) of the F(x1) plot's canvas and of its legend (0: none)."""
