@@ -2,7 +2,7 @@
 and the stacked lanes as an option) and the Symmetry tab (app.symmetry_view: phase wheel, card,
 the element shown on the cube and in the lanes); below, the legs (footfalls, phase portrait),
 so both halves are in view at 1280x720. A page whose scene would be narrow beside the column
-(800x600: 32 px of scene beside the floating control panel) starts with the column minimized.
+(800x600: a 17 px strip of scene beside the floating control panel) starts with the column minimized.
 Wiring only: it draws what the publisher hands over and the loop's last readout."""
 
 from __future__ import annotations
