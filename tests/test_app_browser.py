@@ -12,19 +12,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import require
+from conftest import require, wait_until
 
 from app.screenshot import CHROMIUM, CHROMIUM_ARGS  # the one home of the browser flags
 
 
-def _wait(predicate, timeout_s: float, what: str):
-    deadline = time.time() + timeout_s
-    while time.time() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.05)
-    raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
 
 
 def _hip_knee_lag(rows: np.ndarray) -> float:
@@ -93,7 +85,7 @@ def test_dashboard_in_chromium(live, page, tmp_path):
     dashboard, _, _ = live
     loop = dashboard.loop
     # the websocket may register a moment after the page has drawn (seen under load)
-    _wait(lambda: len(dashboard.server.get_clients()) >= 1, 30, "the page's client on the server")
+    wait_until(lambda: len(dashboard.server.get_clients()) >= 1, 30, "the page's client on the server")
     assert len(dashboard.server.get_clients()) == 1
     assert loop.sim.mapping == "fitted"  # the paper's mapping-function library by default
 
@@ -106,10 +98,10 @@ def test_dashboard_in_chromium(live, page, tmp_path):
     # Walk, then trot: the classifier's readout becomes trot and the base moves.
     page.get_by_text("Gait seen: walk").first.wait_for(timeout=60_000)
     page.get_by_role("button", name="trot", exact=True).click(force=True, no_wait_after=True, timeout=60_000)
-    _wait(lambda: loop.sim.network.gait == "trot", 30, "the network to take trot")
+    wait_until(lambda: loop.sim.network.gait == "trot", 30, "the network to take trot")
     x_trot = loop.robot_rows.last(0.0)[-1, 1:3].copy()
     page.get_by_text("Gait seen: trot").first.wait_for(timeout=60_000)
-    _wait(lambda: np.linalg.norm(loop.robot_rows.last(0.0)[-1, 1:3] - x_trot) > 0.1, 30,
+    wait_until(lambda: np.linalg.norm(loop.robot_rows.last(0.0)[-1, 1:3] - x_trot) > 0.1, 30,
           "the robot's base to move 10 cm")
 
     # A screenshot (as `python -m app.screenshot` takes the README's): paused (so labels
@@ -138,12 +130,12 @@ def test_dashboard_in_chromium(live, page, tmp_path):
     gamma.first.focus(timeout=60_000)
     t_key = time.perf_counter()
     page.keyboard.press("End")
-    _wait(lambda: loop.sim.network.couplings.gamma == 1.0, 30, "gamma = +1 in the network")
+    wait_until(lambda: loop.sim.network.couplings.gamma == 1.0, 30, "gamma = +1 in the network")
     applied = [a for _, a, name in list(loop.applied_log) if name == "SetCouplings" and a >= t_key]
     assert applied, ("the slider's change reached the network without a SetCouplings command", t_key, list(loop.applied_log)[-6:])
     slider_latency_s = applied[0] - t_key
     t_changed = loop.sim.t_s
-    _wait(lambda: loop.network_rows.last(0.0)[-1, 0] > t_changed + 2.0, 60, "2 s of new network")
+    wait_until(lambda: loop.network_rows.last(0.0)[-1, 0] > t_changed + 2.0, 60, "2 s of new network")
     lag_after = _hip_knee_lag(loop.network_rows.last(1.0))
     assert _cycle_distance(lag_after, lag_before) > 0.2, (lag_before, lag_after)
 
@@ -161,12 +153,12 @@ def test_dashboard_in_chromium(live, page, tmp_path):
 
     dashboard.commands.put(cmd.SetCouplings(Couplings()))  # forward again, at 4x, 8 m out
     dashboard.commands.put(cmd.SetSpeed(4.0))
-    _wait(lambda: np.linalg.norm(loop.robot_rows.last(0.0)[-1, 1:3]) > 8.0, 60, "the robot 8 m out")
+    wait_until(lambda: np.linalg.norm(loop.robot_rows.last(0.0)[-1, 1:3]) > 8.0, 60, "the robot 8 m out")
     dashboard.commands.put(cmd.SetSpeed(1.0))
     far_m = float(np.linalg.norm(loop.robot_rows.last(0.0)[-1, 1:3]))
     page.get_by_role("tab", name="Run").click(force=True, no_wait_after=True, timeout=60_000)
     page.get_by_role("button", name="reset", exact=True).click(force=True, no_wait_after=True, timeout=60_000)
-    _wait(lambda: loop.sim.t_s < 1.0, 30, "the reset")
+    wait_until(lambda: loop.sim.t_s < 1.0, 30, "the reset")
     client = next(iter(dashboard.server.get_clients().values()))
 
     def camera_near_robot():
@@ -175,7 +167,7 @@ def test_dashboard_in_chromium(live, page, tmp_path):
             return False
         return np.linalg.norm(np.asarray(client.camera.position)[:2] - rows[-1, 1:3]) < 3.0
 
-    _wait(camera_near_robot, 30, f"the camera within 3 m of the reset robot (it was {far_m:.1f} m out)")
+    wait_until(camera_near_robot, 30, f"the camera within 3 m of the reset robot (it was {far_m:.1f} m out)")
     time.sleep(1.5)  # past the settling time: late camera reports must not pull it away again
     assert camera_near_robot(), (client.camera.position, loop.robot_rows.last(0.0)[-1, 1:3])
     # Nobody orbited: after the whole walk the orbit is still the start's (the page reports the
@@ -195,12 +187,12 @@ def test_two_pages_share_one_simulation(live, page):
     try:
         other.goto(dashboard.url)
         other.get_by_text("Gait seen:").first.wait_for(timeout=60_000)
-        _wait(lambda: len(dashboard.server.get_clients()) == 2, 30, "two clients")
+        wait_until(lambda: len(dashboard.server.get_clients()) == 2, 30, "two clients")
         target = "pace" if loop.sim.network.gait != "pace" else "bound"
         # Click a gait in the second page (its Gait tab is open on load); the first page's
         # readout shows the command.
         other.get_by_role("button", name=target, exact=True).click(force=True, no_wait_after=True, timeout=60_000)
-        _wait(lambda: loop.readout.gait_command == target, 30, f"the loop to take the {target} command")
+        wait_until(lambda: loop.readout.gait_command == target, 30, f"the loop to take the {target} command")
         page.get_by_text(f"Command: {target}").first.wait_for(timeout=60_000)
         # A slider moved in the first page (Network tab, alpha at the paper's -0.15, the first
         # slider at that value) moves in the second.
@@ -208,7 +200,7 @@ def test_two_pages_share_one_simulation(live, page):
         alpha = page.locator('[role="slider"][aria-valuenow="-0.15"]').first
         alpha.focus(timeout=60_000)
         page.keyboard.press("Home")
-        _wait(lambda: loop.sim.network.couplings.alpha == -1.0, 30, "alpha = -1 in the network")
+        wait_until(lambda: loop.sim.network.couplings.alpha == -1.0, 30, "alpha = -1 in the network")
         other.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
         other.locator('[role="slider"][aria-valuenow="-1"]').first.wait_for(timeout=60_000)
         assert loop.alive
@@ -295,7 +287,7 @@ def test_typing_a_number_applies_the_value_typed_not_each_keystroke(live, page):
     # walk, and no automatic reset: a fall's reset would restore Table 4's f^h
     for command in (cmd.SetAutoReset(False), cmd.Reset("walk"), cmd.Play()):
         dashboard.commands.put(command)
-    _wait(lambda: loop.sim.network.gait == "walk" and loop.sim.network.hip.drive == 40 and not loop.auto_reset, 30,
+    wait_until(lambda: loop.sim.network.gait == "walk" and loop.sim.network.hip.drive == 40 and not loop.auto_reset, 30,
           "walk with Table 4's f^h = 40")
     page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
     field = page.locator("xpath=//label[normalize-space()='fʰ']/ancestor::div[contains(@class,'mantine-Flex-root')][1]"
@@ -304,7 +296,7 @@ def test_typing_a_number_applies_the_value_typed_not_each_keystroke(live, page):
     field.press("Control+a")
     t_key = time.perf_counter()
     field.press_sequentially("45", delay=50)  # far less than SETTLE_S between keys
-    _wait(lambda: loop.sim.network.hip.drive == 45.0, 30, "f^h = 45 in the network")
+    wait_until(lambda: loop.sim.network.hip.drive == 45.0, 30, "f^h = 45 in the network")
     applied = [a for _, a, name in list(loop.applied_log) if a >= t_key and name == "SetLayers"]
     assert applied and min(applied) - t_key >= SETTLE_S  # no keystroke applied at once
     time.sleep(1.0)
@@ -347,7 +339,7 @@ def test_successful_intervals_follow_the_sliders(mapping_page):
 
     for command in (cmd.SetCouplings(Couplings()), cmd.Reset("walk"), cmd.SetProbe("trot"), cmd.Play()):
         dashboard.commands.put(command)
-    first = _wait(lambda: finished_for(-0.6), 180, "the map at gamma = -0.6")
+    first = wait_until(lambda: finished_for(-0.6), 180, "the map at gamma = -0.6")
     page.get_by_text("of 256 commands", exact=False).first.wait_for(timeout=60_000)
     assert first.best is not None
     page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
@@ -357,7 +349,7 @@ def test_successful_intervals_follow_the_sliders(mapping_page):
     # walks at 6 and 9.3 s: 53-56 of 128 commands reach trot), not towards -0.3 (0-2 of 128)
     for _ in range(20):
         page.keyboard.press("ArrowLeft")
-    second = _wait(lambda: finished_for(-0.8), 180, "the map at gamma = -0.8")
+    second = wait_until(lambda: finished_for(-0.8), 180, "the map at gamma = -0.8")
     page.get_by_text("gamma -0.8", exact=False).first.wait_for(timeout=60_000)
     assert second.best is not None and second.best != first.best
     page.get_by_role("tab", name="Gait").click(force=True, no_wait_after=True, timeout=60_000)
@@ -366,7 +358,7 @@ def test_successful_intervals_follow_the_sliders(mapping_page):
                                                                          timeout=60_000)
     tab = dashboard.view.gait_tab
     lo, hi = dashboard.view.last_intervals.best.as_window()
-    _wait(lambda: (tab.window_lo.value, tab.window_hi.value) == pytest.approx((lo, hi), abs=1e-9), 30,
+    wait_until(lambda: (tab.window_lo.value, tab.window_hi.value) == pytest.approx((lo, hi), abs=1e-9), 30,
           "the found interval in the window fields")
     assert tab.use_edited.value
 
@@ -385,12 +377,12 @@ def test_probe_log_row_shows_and_survives_a_reload(live, page):
     dashboard.view.gait_tab.use_edited.value = False
     for command in (cmd.SetCouplings(Couplings()), cmd.Reset("walk"), cmd.Play()):
         dashboard.commands.put(command)
-    _wait(lambda: loop.sim.network.gait == "walk" and loop.sim.network.couplings == Couplings()
+    wait_until(lambda: loop.sim.network.gait == "walk" and loop.sim.network.couplings == Couplings()
           and loop.sim.t_s > 2.0, 60, "2 s of the paper's walk")
     before = len(loop.probes.rows())
     page.get_by_role("tab", name="Gait").click(force=True, no_wait_after=True, timeout=60_000)
     page.get_by_role("button", name="trot", exact=True).click(force=True, no_wait_after=True, timeout=60_000)
-    _wait(lambda: len(loop.probes.rows()) == before + 1 and loop.probes.rows()[-1]["f_at_execution"] is not None,
+    wait_until(lambda: len(loop.probes.rows()) == before + 1 and loop.probes.rows()[-1]["f_at_execution"] is not None,
           60, "the probe row with its execution")
     row = loop.probes.rows()[-1]
     page.get_by_text("walk → trot", exact=False).first.wait_for(timeout=60_000)
@@ -434,11 +426,11 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
     for command in (cmd.SetCouplings(Couplings()), cmd.SetMapping("fitted"), cmd.Reset("trot"), cmd.Play(),
                     cmd.SetSpeed(1.0)):
         dashboard.commands.put(command)
-    _wait(lambda: loop.sim.network.gait == "trot" and loop.sim.t_s > 1.5, 60, "1.5 s of the fitted trot")
+    wait_until(lambda: loop.sim.network.gait == "trot" and loop.sim.t_s > 1.5, 60, "1.5 s of the fitted trot")
     page.get_by_role("tab", name="Run").click(force=True, no_wait_after=True, timeout=60_000)
     _labelled(page, "Plot window (s)", "*[@role='slider']").focus(timeout=60_000)
     page.keyboard.press("End")  # 20 s of plots: the reflex's switch stays in the F(x1) plot's window
-    _wait(lambda: view.plot_window_s == 20.0, 30, "a plot window of 20 s")
+    wait_until(lambda: view.plot_window_s == 20.0, 30, "a plot window of 20 s")
     page.get_by_role("tab", name="Drive").click(force=True, no_wait_after=True, timeout=60_000)
 
     def yaw() -> float:
@@ -448,28 +440,28 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
     steering = _labelled(page, "Steering", "*[@role='slider']")
     steering.focus(timeout=60_000)
     page.keyboard.press("Home")
-    _wait(lambda: loop.features.turn == 1.0, 30, "turn +1 in the loop")
+    wait_until(lambda: loop.features.turn == 1.0, 30, "turn +1 in the loop")
     yaw0 = yaw()
-    _wait(lambda: math.degrees(math.remainder(yaw() - yaw0, 2 * math.pi)) > 20.0, 90, "a left turn of 20 degrees")
+    wait_until(lambda: math.degrees(math.remainder(yaw() - yaw0, 2 * math.pi)) > 20.0, 90, "a left turn of 20 degrees")
     # Arrow keys (viser's hotkeys), with nothing focused: up is straight, right steers right by 0.25.
     page.evaluate("() => document.activeElement && document.activeElement.blur()")
     page.keyboard.press("ArrowUp")
-    _wait(lambda: loop.features.turn == 0.0, 30, "straight after the up arrow")
+    wait_until(lambda: loop.features.turn == 0.0, 30, "straight after the up arrow")
     page.keyboard.press("ArrowRight")
-    _wait(lambda: loop.features.turn == -0.25, 30, "turn -0.25 after the right arrow")
+    wait_until(lambda: loop.features.turn == -0.25, 30, "turn -0.25 after the right arrow")
     page.locator('[role="slider"][aria-valuenow="0.25"]').first.wait_for(timeout=60_000)
 
     # Backward: the named setting through the sliders' command; the gamma and delta sliders and the cube show it.
     page.get_by_role("checkbox", name="Walk backward (γ ↔ δ)").check(timeout=60_000)
-    _wait(lambda: loop.sim.network.couplings == NETWORK_SETTINGS["backward"], 30, "the backward couplings")
+    wait_until(lambda: loop.sim.network.couplings == NETWORK_SETTINGS["backward"], 30, "the backward couplings")
     assert [n for _, _, n in list(loop.applied_log)[-3:]].count("SetCouplings") >= 1
-    _wait(lambda: view.scene.network.coupling_labels["gamma"].text == "γ \u22120.10", 30, "the cube's gamma label")
+    wait_until(lambda: view.scene.network.coupling_labels["gamma"].text == "γ \u22120.10", 30, "the cube's gamma label")
     page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
     _labelled(page, "gamma", "*[@role='slider'][@aria-valuenow='-0.1']").wait_for(timeout=60_000)
     _labelled(page, "delta", "*[@role='slider'][@aria-valuenow='-0.6']").wait_for(timeout=60_000)
     page.get_by_role("tab", name="Drive").click(force=True, no_wait_after=True, timeout=60_000)
     page.get_by_role("checkbox", name="Walk backward (γ ↔ δ)").uncheck(timeout=60_000)
-    _wait(lambda: loop.sim.network.couplings == NETWORK_SETTINGS["forward"], 30, "forward again")
+    wait_until(lambda: loop.sim.network.couplings == NETWORK_SETTINGS["forward"], 30, "forward again")
 
     # The slope with heading hold and the measured reflex: a new world, drawn; the reflex's switch
     # is a probe row ("(reflex)" in the page's table) and a mark on the F(x1) plot.
@@ -477,27 +469,27 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
     old_sim = loop.sim
     page.evaluate("() => document.activeElement && document.activeElement.blur()")
     page.keyboard.press("ArrowUp")
-    _wait(lambda: loop.features.turn == 0.0, 30, "straight again")
+    wait_until(lambda: loop.features.turn == 0.0, 30, "straight again")
     page.get_by_role("checkbox", name="Hold heading").check(timeout=60_000)
     _choose(page, "Slope reflex", "measured")
     _choose(page, "Terrain", "slope")
-    _wait(lambda: loop.sim is not old_sim and loop.sim.world.terrain == "slope", 120,
+    wait_until(lambda: loop.sim is not old_sim and loop.sim.world.terrain == "slope", 120,
           f"the world on the slope (applied {[n for _, _, n in list(loop.applied_log)[-4:]]})")
-    _wait(lambda: view.drive.scene._mesh is not None, 30, "the terrain mesh in the scene")
-    _wait(lambda: loop.features.reflex_setting == "measured" and loop.features.hold_heading, 30, "reflex and hold on")
-    _wait(lambda: any(r["origin"] == "reflex" for r in loop.probes.rows()[before:]), 120, "a switch by the reflex")
+    wait_until(lambda: view.drive.scene._mesh is not None, 30, "the terrain mesh in the scene")
+    wait_until(lambda: loop.features.reflex_setting == "measured" and loop.features.hold_heading, 30, "reflex and hold on")
+    wait_until(lambda: any(r["origin"] == "reflex" for r in loop.probes.rows()[before:]), 120, "a switch by the reflex")
     row = next(r for r in loop.probes.rows()[before:] if r["origin"] == "reflex")
     assert (row["source"], row["target"]) == ("trot", "walk") and not loop.sim.fallen()
-    _wait(lambda: view.panel.reflex_plot.handle.data[0].size > 100, 30, "the reflex's signals plotted")
+    wait_until(lambda: view.panel.reflex_plot.handle.data[0].size > 100, 30, "the reflex's signals plotted")
     marks = 8 + tuple(MARK_COLOURS).index("reflex")  # after t, F and six band lines
-    _wait(lambda: view.plots.plot_f.data[marks].max() > 0, 30, "the switch marked at the top of the F(x1) plot")
+    wait_until(lambda: view.plots.plot_f.data[marks].max() > 0, 30, "the switch marked at the top of the F(x1) plot")
     page.get_by_role("tab", name="Gait").click(force=True, no_wait_after=True, timeout=60_000)
     page.get_by_text("trot → walk (reflex)", exact=False).first.wait_for(timeout=60_000)
 
     # The track: following starts over at its start and the figure-eight is drawn.
     page.get_by_role("tab", name="Drive").click(force=True, no_wait_after=True, timeout=60_000)
     page.get_by_role("checkbox", name="Follow the figure-eight").check(timeout=60_000)
-    _wait(lambda: loop.features.track == "figure8" and view.drive.scene._track is not None, 30,
+    wait_until(lambda: loop.features.track == "figure8" and view.drive.scene._track is not None, 30,
           f"the track drawn ({list(loop.applied_log)[-4:]}, {view.drive.tab.track.value})")
     page.get_by_text("Steering: track follower", exact=False).first.wait_for(timeout=60_000)
 
@@ -510,6 +502,6 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
 
     for command in (fc.SetTrack(None), fc.SetReflex(None), fc.SetHeadingHold(False), fc.SetTerrain("flat")):
         dashboard.commands.put(command)
-    _wait(lambda: loop.sim.world.terrain == "flat" and loop.features.guided.reflex is None, 60, "back on flat ground")
+    wait_until(lambda: loop.sim.world.terrain == "flat" and loop.features.guided.reflex is None, 60, "back on flat ground")
     view.run_tab.plot_window.value = view.plot_window_s = 4.0
     assert loop.alive

@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from conftest import require, wait_until as _wait
+from conftest import require, wait_until
 
 from app.screenshot import CHROMIUM, CHROMIUM_ARGS
 
@@ -70,7 +70,7 @@ def test_no_message_or_readout_change_moves_a_button(live):
         view.say(long)
         page.get_by_text("Input rejected: a long rejection", exact=False).first.wait_for(timeout=60_000)
         dashboard.commands.put(cmd.Transition("trot"))
-        _wait(lambda: loop.readout.transition != "idle", 30, "a transition in the readout")
+        wait_until(lambda: loop.readout.transition != "idle", 30, "a transition in the readout")
         page.get_by_text("(commanded at t =", exact=False).first.wait_for(timeout=60_000)
         after = _boxes(page, gait_buttons)
         assert "commanded at" in page.locator("p", has_text="Gait seen:").first.inner_text() != readout_before
@@ -135,7 +135,7 @@ def test_the_scene_and_the_legs_plots_are_in_view_at_small_windows(live):
 
     page = _open(live, 800, 600)
     try:
-        strip = _wait(lambda: (lambda px: px >= 300 and px)(_free_scene_px(page)), 60,
+        strip = wait_until(lambda: (lambda px: px >= 300 and px)(_free_scene_px(page)), 60,
                       "the scene free of panels over 300 px at 800x600")
         canvas = page.locator("canvas").first.bounding_box()
         assert canvas["x"] < 60 and canvas["width"] / canvas["height"] >= NARROW_CANVAS_ASPECT
@@ -145,7 +145,7 @@ def test_the_scene_and_the_legs_plots_are_in_view_at_small_windows(live):
 
     page = _open(live, 1280, 720)
     try:
-        boxes = _wait(lambda: (lambda b: all(b) and b)([page.evaluate(PLOT_BOX_JS, t) for t in
+        boxes = wait_until(lambda: (lambda b: all(b) and b)([page.evaluate(PLOT_BOX_JS, t) for t in
                                                         ("footfalls", "hip-knee phase portrait", "hip neurons")]),
                       60, "the plots on the page")
         canvas = page.locator("canvas").first.bounding_box()
@@ -212,7 +212,7 @@ def test_neuron_labels_stay_on_their_spheres_while_the_robot_walks(live):
         for command in (cmd.Reset("trot"), cmd.Play(), cmd.SetSpeed(1.0)):
             dashboard.commands.put(command)
         page.get_by_text("Gait seen: trot").first.wait_for(timeout=120_000)
-        _wait(lambda: loop.robot_rows.last(0.0)[-1, 7] > 0.1, 60, "the robot walking")
+        wait_until(lambda: loop.robot_rows.last(0.0)[-1, 7] > 0.1, 60, "the robot walking")
         worst = []
         for _ in range(6):
             offsets = _label_offsets_px(page, locals_m)
@@ -257,7 +257,7 @@ def test_the_f_plot_has_a_key_shorter_than_the_plot(live):
     in their colours under it, shorter than the plot's canvas."""
     page = _open(live, 1400, 900)
     try:
-        legend_px = _wait(lambda: page.evaluate(F_LEGEND_JS), 60, "the F(x1) plot on the page")
+        legend_px = wait_until(lambda: page.evaluate(F_LEGEND_JS), 60, "the F(x1) plot on the page")
         key = page.get_by_text("waiting for the window", exact=False).first
         key.wait_for(timeout=60_000)
         canvas_px = legend_px["canvas"]

@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from test_app_browser import _choose, _wait, live, page  # noqa: F401 - live and page are the fixtures
+from conftest import wait_until
+from test_app_browser import _choose, live, page  # noqa: F401 - live and page are the fixtures
 from test_study_results import small_study
 
 
@@ -36,7 +37,7 @@ def test_a_study_store_uploaded_is_listed_and_its_points_drawn(live, page, tmp_p
     # the page runs pace with target trot: the study's walk -> trot is another pair
     for command in (cmd.Reset("pace"), cmd.Play()):
         dashboard.commands.put(command)
-    _wait(lambda: view.last_readout is not None and view.last_readout.gait == "pace", 60, "pace on the page")
+    wait_until(lambda: view.last_readout is not None and view.last_readout.gait == "pace", 60, "pace on the page")
     page.get_by_role("tab", name="Gait").click(force=True, no_wait_after=True, timeout=60_000)
     page.get_by_text("Study store", exact=True).first.click(force=True, no_wait_after=True, timeout=60_000)
     _upload(page, store.name, store.read_bytes())
@@ -53,9 +54,9 @@ def test_a_study_store_uploaded_is_listed_and_its_points_drawn(live, page, tmp_p
 
     # the first point: the loop hands it to the plots as the live map; the strip and the band draw it
     strip, plot_f = view.plots.strip, view.plots.plot_f
-    _wait(lambda: strip.study is not None and strip.study.point.label == first.label, 60, "the strip drawing the study")
+    wait_until(lambda: strip.study is not None and strip.study.point.label == first.label, 60, "the strip drawing the study")
     lo, hi = first.best.as_window()
-    _wait(lambda: np.allclose([plot_f.data[5][-1], plot_f.data[4][-1]], [lo, hi], atol=1e-6), 60,
+    wait_until(lambda: np.allclose([plot_f.data[5][-1], plot_f.data[4][-1]], [lo, hi], atol=1e-6), 60,
           "the study's best interval as the F(x1) plot's band")
     strip_rows = np.array(strip.plot.data[1:1 + len(ROWS)])
     assert int((strip_rows > OFF).sum()) == first.outcome_map.n_trials  # one dot per trial of the map
@@ -67,11 +68,11 @@ def test_a_study_store_uploaded_is_listed_and_its_points_drawn(live, page, tmp_p
 
     # another point from the dropdown, then the live map again
     _choose(page, "Study point", f"2: walk → trot, {points[1].label}")
-    _wait(lambda: loop.handover.study is not None and loop.handover.study.point.label == points[1].label, 60,
+    wait_until(lambda: loop.handover.study is not None and loop.handover.study.point.label == points[1].label, 60,
           "the second point in the loop's handover")
-    _wait(lambda: strip.study is not None and strip.study.point.label == points[1].label, 60, "the strip on point 2")
+    wait_until(lambda: strip.study is not None and strip.study.point.label == points[1].label, 60, "the strip on point 2")
     _choose(page, "Study point", "none: the live map")
-    _wait(lambda: loop.handover.study is None and strip.study is None, 60, "the live map again")
+    wait_until(lambda: loop.handover.study is None and strip.study is None, 60, "the live map again")
     page.get_by_text("Strip plot and blue band: the live map.").first.wait_for(timeout=60_000)
 
     # not a store: one line on the message line, the study stays listed
@@ -85,6 +86,6 @@ def test_a_study_store_uploaded_is_listed_and_its_points_drawn(live, page, tmp_p
     # a second store replaces the first: its name in the table, its first point drawn
     _upload(page, "again.jsonl", store.read_bytes())
     page.get_by_text("Study again.jsonl", exact=False).first.wait_for(timeout=60_000)
-    _wait(lambda: strip.study is not None and strip.study.name == "again.jsonl"
+    wait_until(lambda: strip.study is not None and strip.study.name == "again.jsonl"
           and strip.study.point.label == first.label, 60, "the second store's first point on the strip")
     assert len(page.locator("table", has_text="best F(x1) interval").first.locator("tr").all()) == 1 + len(points)

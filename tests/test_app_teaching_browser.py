@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from conftest import require
+from conftest import require, wait_until
 
 from app.screenshot import CHROMIUM, CHROMIUM_ARGS
 
@@ -25,14 +25,6 @@ STRIP_DATA_JS = """(title) => {
 """The strip plot's data as the page holds it (viser's uPlot test point)."""
 
 
-def _wait(predicate, timeout_s: float, what: str):
-    deadline = time.time() + timeout_s
-    while time.time() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.1)
-    raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
 
 
 @pytest.fixture(scope="module")
@@ -88,24 +80,24 @@ def test_a_probe_is_a_dot_on_the_strip_plot_over_its_map_and_stays_after_a_reloa
             return p is not None and p.outcome_map is not None and (p.request.source, p.request.target) == (
                 "walk", "trot") and p
 
-        progress = _wait(walk_trot_map, 300, "a first live map of walk -> trot")
+        progress = wait_until(walk_trot_map, 300, "a first live map of walk -> trot")
         page.get_by_role("button", name="trot", exact=True).click(force=True, no_wait_after=True, timeout=60_000)
-        row = _wait(lambda: next((r for r in loop.probes.rows() if r["early_outcome"] is not None), None), 120,
+        row = wait_until(lambda: next((r for r in loop.probes.rows() if r["early_outcome"] is not None), None), 120,
                     "the probe's early outcome")
         assert row["params_hash"] == progress.request.params_hash  # the map's parameters are the probe's
         f_exec = row["f_at_execution"]
         strip = view.plots.strip
-        dot = _wait(lambda: [p for p in strip.points if abs(p[0] - f_exec) < 1e-9], 60, "the probe on the strip")[0]
+        dot = wait_until(lambda: [p for p in strip.points if abs(p[0] - f_exec) < 1e-9], 60, "the probe on the strip")[0]
         assert dot[1] == row_of(row["early_outcome"])
         assert strip.shown is not None and strip.shown.request.target == "trot"  # its map, though trot runs now
         y_row = len(ROWS) - 1 - dot[1]
-        on_page = _wait(lambda: [d for d in _page_probe_dots(page) if abs(d[0] - f_exec) < 1e-3], 60,
+        on_page = wait_until(lambda: [d for d in _page_probe_dots(page) if abs(d[0] - f_exec) < 1e-3], 60,
                         "the probe's dot in the page's strip plot")
         assert on_page[0][1] == pytest.approx(y_row)
         page.reload()
         page.get_by_text("Gait seen:").first.wait_for(timeout=120_000)
         page.get_by_text("walk → trot", exact=False).first.wait_for(timeout=60_000)  # the log's table
-        _wait(lambda: [d for d in _page_probe_dots(page) if abs(d[0] - f_exec) < 1e-3], 60,
+        wait_until(lambda: [d for d in _page_probe_dots(page) if abs(d[0] - f_exec) < 1e-3], 60,
               "the dot again after the reload")
         assert loop.probes.rows()[0]["key"] == row["key"]
     finally:
@@ -128,7 +120,7 @@ def test_phase_wheel_and_symmetry_card_for_walk_and_an_element_on_cube_and_lanes
             lags, hands = loop.readout.lags, symmetry.hands
             return len(lags) == 3 and all(distance(h, v) <= 0.02 for h, v in zip(hands[1:4], lags)) and hands
 
-        hands = _wait(agree, 60, "the wheel's hands within 0.02 cycle of the classifier's lags")
+        hands = wait_until(agree, 60, "the wheel's hands within 0.02 cycle of the classifier's lags")
         page.get_by_role("tab", name="Symmetry").click(force=True, no_wait_after=True, timeout=60_000)
         for neuron in (2, 3, 4):  # the page's SVG hands carry the lag they are drawn at
             hand = page.locator(f"line.hand[data-neuron='{neuron}']").first
@@ -141,7 +133,7 @@ def test_phase_wheel_and_symmetry_card_for_walk_and_an_element_on_cube_and_lanes
 
         # omega chosen: arrows i -> omega(i) on the cube, the lanes on with the overlay holding
         symmetry.element.value = "ω"
-        _wait(lambda: view.plots.lanes.result is not None, 60, "the overlay in the lanes")
+        wait_until(lambda: view.plots.lanes.result is not None, 60, "the overlay in the lanes")
         assert view.scene.network.mapping is not None and view.scene.network.mapping.points.shape == (8, 2, 3)
         assert float(view.plots.lanes.result.rms_error.max()) < 0.1
         page.get_by_role("tab", name="Live plots").click(force=True, no_wait_after=True, timeout=60_000)
