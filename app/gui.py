@@ -80,7 +80,7 @@ class DashboardView:
             drive_tab = build_drive_tab(gui)  # issue 13 (app.drive)
         with tabs.add_tab("Export", viser.Icon.DOWNLOAD):
             self.export_tab = build_export_tab(gui, s)
-        self.panel = PlotPanel(server, self.scene.network, self.run_tab.plot_window)
+        self.panel = PlotPanel(server, self.scene.network, self.run_tab.plot_window, self.gate)
         self.plots = self.panel.plots
         self.network = NetworkControls(self.network_tab, self.sender, self.gate, self.debounce, self._gui_lock,
                                        s.hip, s.knee, s.couplings, self.last_gait)
@@ -100,11 +100,12 @@ class DashboardView:
         gate.click(r.perturb,
                    lambda ev: self._put(lambda: cmd.Perturb(PERTURB_BUTTONS.get(ev.target.value, ev.target.value))))
         gate.update(r.auto_reset, self._from_page(lambda: cmd.SetAutoReset(r.auto_reset.value)))
-        # view only (ungated, app.roles): camera, lighting, plot window, the downloads
-        r.follow.on_update(lambda _: setattr(self.scene, "follow_camera", bool(r.follow.value)))
-        r.shadows.on_update(self._on_lighting)
-        r.environment.on_update(self._on_lighting)
-        r.plot_window.on_update(self._on_plot_window)
+        # view options: viser's widgets are one set for every page, so a viewer's change would be
+        # every page's; gated too (app.roles). A viewer moves its own camera. Downloads: ungated.
+        gate.update(r.follow, lambda _: setattr(self.scene, "follow_camera", bool(r.follow.value)))
+        gate.update(r.shadows, self._on_lighting)
+        gate.update(r.environment, self._on_lighting)
+        gate.update(r.plot_window, self._on_plot_window)
         d = self.downloads
         g.probe_csv.on_click(lambda ev: d.probes(ev, "csv"))
         g.probe_store.on_click(lambda ev: d.probes(ev, "store"))

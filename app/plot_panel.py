@@ -17,6 +17,7 @@ from .lanes import LANES_WINDOW_S
 from .plots import LivePlots
 from .publisher import PlotFeed
 from .readout import Readout
+from .roles import Gate
 from .reflex_plot import ReflexPlot
 from .scene import NetworkView
 from .symmetry_view import SymmetryView
@@ -44,7 +45,7 @@ class _PagePlacement(_PlacementMixin):
 class PlotPanel:
     """``plot_window`` is the Run tab's slider (the lanes switch it to LANES_WINDOW_S and back)."""
 
-    def __init__(self, server: viser.ViserServer, cube: NetworkView, plot_window: viser.GuiSliderHandle):
+    def __init__(self, server: viser.ViserServer, cube: NetworkView, plot_window: viser.GuiSliderHandle, gate: Gate):
         gui = server.gui
         self.cube = cube
         self.plot_window = plot_window
@@ -67,8 +68,8 @@ class PlotPanel:
         self._first_report_s: dict[int, float] = {}
         server.on_client_connect(self._watch_layout)
         server.on_client_disconnect(lambda client: self._first_report_s.pop(client.client_id, None))
-        self.lanes_option.on_update(lambda _: self.set_lanes(bool(self.lanes_option.value)))
-        self.symmetry.element.on_update(self._on_element)
+        gate.update(self.lanes_option, lambda _: self.set_lanes(bool(self.lanes_option.value)))  # shared widgets
+        gate.update(self.symmetry.element, self._on_element)
 
     def _watch_layout(self, client: viser.ClientHandle) -> None:
         client.camera.on_update(lambda camera: self._layout_page(client))

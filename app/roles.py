@@ -18,11 +18,12 @@ page, so a widget whose value a command reads is gated too, not only the one tha
   paper values"; Run tab: play/pause/step/reset, speed, mapping, the perturbations, automatic
   reset; Drive tab: steering (and its arrow-key commands), heading hold, backward, terrain,
   reflex, track; Export tab: "Load settings JSON".
-- not gated, they only change the view or read: camera follows the robot, shadows,
-  environment lighting, plot window, stacked lanes, the symmetry element shown, the Export
-  tab's span and every download (run CSV, before the reset, probe log, settings JSON). These
-  are shared widgets too: a viewer's change of the lighting or the plot window shows on every
-  page.
+- gated although they only change the view, because the widget is every page's (a viewer's
+  change would be the lecture room's): camera follows the robot, shadows, environment
+  lighting, plot window, stacked lanes, the symmetry element shown.
+- not gated: the page's own camera (viser keeps one per page), the Export tab's span and every
+  download (run CSV, before the reset, probe log, settings JSON), which read and go to the page
+  that asked.
 """
 
 from __future__ import annotations
