@@ -7,19 +7,11 @@ import time
 
 import pytest
 
-from conftest import require
+from conftest import require, wait_until
 
 from app.roles import REFUSED, VIEWER_NOTICE, ControlToken, Gate, Roles, check_control_mode, presenter_url
 from app.screenshot import CHROMIUM, CHROMIUM_ARGS
 
-
-def _wait(predicate, timeout_s: float, what: str):
-    deadline = time.time() + timeout_s
-    while time.time() < deadline:
-        if predicate():
-            return
-        time.sleep(0.05)
-    raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
 
 
 def test_token_url_and_mode_checks():
@@ -63,31 +55,31 @@ def test_a_viewer_page_is_refused_and_a_presenter_page_is_not(server):
             presenter = browser.new_page()
             presenter.goto(presenter_url(base, roles.token))
             presenter.get_by_role("button", name="Pause").wait_for(timeout=60_000)
-            _wait(lambda: roles.counts() == (1, 1), 30, "one presenter and one viewer")
+            wait_until(lambda: roles.counts() == (1, 1), 30, "one presenter and one viewer")
             assert presenter.get_by_text(VIEWER_NOTICE[1]).count() == 0
 
             viewer.get_by_role("button", name="Pause").click(timeout=60_000)
             viewer.get_by_text(REFUSED).wait_for(timeout=30_000)
             presenter.get_by_role("button", name="Pause").click(timeout=60_000)
-            _wait(lambda: len(clicks) == 1, 30, "the presenter's click")
+            wait_until(lambda: len(clicks) == 1, 30, "the presenter's click")
             time.sleep(0.5)  # a refused click would have arrived before the presenter's
             assert len(clicks) == 1
 
             viewer.locator('[role="slider"]').first.focus(timeout=60_000)
             viewer.keyboard.press("End")  # the viewer moves the slider to 4: refused, put back
             viewer.get_by_text(REFUSED).first.wait_for(timeout=30_000)
-            _wait(lambda: slider.value == 1.0 and viewer.locator('[role="slider"][aria-valuenow="1"]').count() == 1,
+            wait_until(lambda: slider.value == 1.0 and viewer.locator('[role="slider"][aria-valuenow="1"]').count() == 1,
                   30, "the viewer's slider put back to 1")
             presenter.locator('[role="slider"]').first.focus(timeout=60_000)
             presenter.keyboard.press("End")
-            _wait(lambda: slider.value == 4.0, 30, "the presenter's value in force")
+            wait_until(lambda: slider.value == 4.0, 30, "the presenter's value in force")
             with lock:
                 from_pages = [(cid, v) for cid, v in values if cid is not None]
                 assert from_pages and all(roles.may_control(cid) and v == 4.0 for cid, v in from_pages), values
 
             presenter.reload()  # the token stays in the address: still a presenter
             presenter.get_by_role("button", name="Pause").wait_for(timeout=60_000)
-            _wait(lambda: roles.counts() == (1, 1), 30, "the reloaded presenter")
+            wait_until(lambda: roles.counts() == (1, 1), 30, "the reloaded presenter")
             assert "websocket=" in presenter.url
         finally:
             browser.close()
@@ -117,7 +109,7 @@ def test_in_presenter_mode_a_viewer_cannot_pause_the_dashboard_and_the_presenter
                 presenter = browser.new_page(viewport={"width": 1400, "height": 900})
                 presenter.goto(dashboard.url)
                 presenter.get_by_text("Gait seen:").first.wait_for(timeout=60_000)
-                _wait(lambda: dashboard.roles.counts() == (1, 1), 30, "one presenter and one viewer")
+                wait_until(lambda: dashboard.roles.counts() == (1, 1), 30, "one presenter and one viewer")
                 assert presenter.get_by_text(VIEWER_NOTICE[1]).count() == 0
 
                 viewer.get_by_role("tab", name="Run").click(force=True, no_wait_after=True, timeout=60_000)
@@ -125,14 +117,14 @@ def test_in_presenter_mode_a_viewer_cannot_pause_the_dashboard_and_the_presenter
                                                                              timeout=60_000)
                 viewer.get_by_text(REFUSED).wait_for(timeout=30_000)  # said by the gate: the click has arrived
                 t_refused_s = loop.sim.t_s
-                _wait(lambda: loop.sim.t_s > t_refused_s + 1.0, 60, "the simulation to run on after the viewer's Pause")
+                wait_until(lambda: loop.sim.t_s > t_refused_s + 1.0, 60, "the simulation to run on after the viewer's Pause")
                 assert loop.clock.playing
                 assert "Pause" not in [name for _, _, name in list(loop.applied_log)]
 
                 presenter.get_by_role("tab", name="Run").click(force=True, no_wait_after=True, timeout=60_000)
                 presenter.get_by_role("button", name="pause", exact=True).click(force=True, no_wait_after=True,
                                                                                 timeout=60_000)
-                _wait(lambda: not loop.clock.playing, 30, "the presenter's Pause")
+                wait_until(lambda: not loop.clock.playing, 30, "the presenter's Pause")
                 assert "Pause" in [name for _, _, name in list(loop.applied_log)]
                 viewer.get_by_text("paused at 1x").first.wait_for(timeout=60_000)  # the viewer sees it live
                 t_paused_s = loop.sim.t_s
