@@ -36,6 +36,8 @@ import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
+from cpg.constants import check_choice
+
 if TYPE_CHECKING:  # annotations only: the command line reads CONTROL_MODES without loading viser
     import viser
 
@@ -54,9 +56,7 @@ slider or a held arrow key sends many changes)."""
 
 
 def check_control_mode(mode: str) -> str:
-    if mode not in CONTROL_MODES:
-        raise ValueError(f"control = {mode!r}: allowed are {', '.join(CONTROL_MODES)}")
-    return mode
+    return check_choice(mode, CONTROL_MODES, "control =")
 
 
 @dataclass(frozen=True)
