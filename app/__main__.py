@@ -12,6 +12,7 @@ from cpg.constants import GAIT_NAMES
 from robots.constants import MAPPING_NAMES
 
 from . import commands as cmd
+from .settings import Settings
 from .roles import CONTROL_MODES
 
 
@@ -36,8 +37,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     return parser.parse_args(argv)
 
 
-def load_settings(args: argparse.Namespace) -> cmd.Settings:
-    settings = cmd.Settings()
+def load_settings(args: argparse.Namespace) -> Settings:
+    settings = Settings()
     if args.config is not None:
         try:
             text = args.config.read_text(encoding="utf-8")
@@ -46,7 +47,7 @@ def load_settings(args: argparse.Namespace) -> cmd.Settings:
         except UnicodeDecodeError:
             raise ValueError(f"--config {args.config}: not UTF-8 text") from None
         try:
-            settings = cmd.Settings.from_json(text)
+            settings = Settings.from_json(text)
         except ValueError as exc:
             raise ValueError(f"--config {args.config}: {exc}") from None
     if args.gait is not None and args.gait != settings.gait:

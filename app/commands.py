@@ -1,4 +1,4 @@
-"""Commands from the page to the simulation loop, and the dashboard's settings.
+"""Commands from the page to the simulation loop (the settings they change: :mod:`app.settings`).
 
 GUI callbacks (viser's threads) only build a command and :meth:`Commands.put` it; the
 simulation loop (:mod:`app.loop`) drains the queue and applies it. Every command is
@@ -9,20 +9,18 @@ inside their widget's bounds. Nothing from the page becomes a path or code.
 from __future__ import annotations
 
 import collections
-import json
 import threading
 import time
 from concurrent.futures import Future, TimeoutError as FutureTimeout
-from dataclasses import asdict, dataclass, field, fields, replace
-from typing import Any, TYPE_CHECKING
+from dataclasses import dataclass, field
+from typing import Any
 
-from cpg.constants import GAIT_NAMES, GAITS, Couplings, LayerDrive
-from cpg.strategies import DEFAULT_PULSE_CURVE, PULSE_CURVES, STRATEGY_NAMES, PowerPairPulse
+from cpg.constants import GAIT_NAMES, Couplings, LayerDrive
+from cpg.strategies import PULSE_CURVES, STRATEGY_NAMES, PowerPairPulse
 from cpg.perturbations import PERTURBATION_KINDS
 from cpg.study_results import StudyPoint
 from robots.constants import MAPPING_NAMES
 
-from . import feature_commands as fc
 from .feature_commands import FEATURE_COMMANDS
 from .checks import (  # noqa: F401 - the validators, re-exported for the tabs and the view
     COUPLING_FIELDS,
@@ -36,9 +34,6 @@ from .checks import (  # noqa: F401 - the validators, re-exported for the tabs a
     flag as _flag,
     number as _number,
 )
-
-if TYPE_CHECKING:
-    from cpg.live import LiveNetwork
 
 MAPPING_LABELS = {"linear": "linear", "fitted": "fitted library", "top_layer": "top layer + IK"}
 """The page's names of the joint mappings of robots.sim (robots.constants.MAPPING_NAMES)."""
@@ -300,123 +295,3 @@ class Commands:
     def __len__(self) -> int:
         with self._lock:
             return len(self._queue)
-
-
-# ---------------------------------------------------------------------------
-# Settings: what --config loads and the page exports as JSON
-
-
-@dataclass
-class Settings:
-    """Every setting the page can change, with the paper's defaults. The network's settings
-    are the library's types (LayerDrive, Couplings, PowerPairPulse); the JSON holds their fields."""
-
-    gait: str = "walk"
-    mapping: str = "fitted"
-    """The paper's physical simulation uses the mapping-function library (robots.library)."""
-    speed: float = 1.0
-    hip: LayerDrive = GAITS["walk"].hip
-    knee: LayerDrive = GAITS["walk"].knee
-    couplings: Couplings = Couplings()
-    strategy: str = PAPER_STRATEGY
-    pulse_curve: str = DEFAULT_PULSE_CURVE
-    """Edges of every Power Pair pulse, the paper's and an edited one (cpg.strategies.PULSE_CURVES)."""
-    pulse: PowerPairPulse | None = None
-    """An edited Power Pair pulse (None: the paper's for the pair)."""
-    window: tuple[float, float] | None = None
-    """An edited Wait window of F(x1) (None: the paper's for the pair)."""
-    plot_window_s: float = 4.0
-    export_s: float = 20.0
-    follow_camera: bool = True
-    auto_reset: bool = True
-    shadows: bool = False
-    """Shadow maps triple the cost of a frame under software WebGL (no GPU): off by default."""
-    environment_light: bool = False
-    """Image-based lighting from viser's environment map ("warehouse"): about halves the
-    frame rate under software WebGL (docs/app-performance.md), so off by default; the
-    default directional lights light the scene either way."""
-    terrain: str = "flat"
-    """The ground (robots.terrain.TERRAIN_NAMES), issue 13's Drive tab like the four below."""
-    turn: float = 0.0
-    """The turn input (robots.steering; positive: left), in effect when nothing else steers."""
-    heading_hold: bool = False
-    reflex: str | None = None
-    """The slope reflex's settings (robots.reflex.REFLEX_SETTINGS); None: off."""
-    track: str | None = None
-    """The track followed (robots.track.TRACK_NAMES); None: none."""
-
-    def validate(self) -> "Settings":
-        """A checked copy; raises ValueError with one line naming the bad value."""
-        return Settings(
-            gait=_choice("gait", self.gait, GAIT_NAMES),
-            mapping=_choice("mapping", self.mapping, MAPPING_NAMES),
-            speed=_number("speed", self.speed, *SPEED_LIMITS),
-            hip=check_layer("hip", self.hip),
-            knee=check_layer("knee", self.knee),
-            couplings=check_couplings(self.couplings),
-            strategy=_choice("strategy", self.strategy, STRATEGY_CHOICES),
-            pulse_curve=_choice("pulse_curve", self.pulse_curve, tuple(PULSE_CURVES)),
-            pulse=None if self.pulse is None else check_pulse(self.pulse),
-            window=None if self.window is None else check_window(self.window),
-            plot_window_s=_number("plot_window_s", self.plot_window_s, *PLOT_WINDOW_LIMITS_S),
-            export_s=_number("export_s", self.export_s, *EXPORT_LIMITS_S),
-            follow_camera=_flag("follow_camera", self.follow_camera),
-            auto_reset=_flag("auto_reset", self.auto_reset),
-            shadows=_flag("shadows", self.shadows),
-            environment_light=_flag("environment_light", self.environment_light),
-            terrain=fc.SetTerrain(self.terrain).terrain, turn=fc.SetTurn(self.turn).turn,
-            heading_hold=fc.SetHeadingHold(self.heading_hold).enabled, reflex=fc.SetReflex(self.reflex).setting,
-            track=fc.SetTrack(self.track).track,
-        )
-
-    def feature_commands(self, now: "Settings | None" = None) -> tuple:
-        """The commands that put this Drive tab's settings in force where they differ from those
-        in force ``now`` (None: a fresh run's, flat ground and everything off); the terrain first
-        (a new world)."""
-        now = now or Settings()
-        out = []
-        if self.terrain != now.terrain:
-            out.append(fc.SetTerrain(self.terrain))
-        if self.reflex != now.reflex:
-            out.append(fc.SetReflex(self.reflex))
-        if self.track != now.track:
-            out.append(fc.SetTrack(self.track))
-        if self.heading_hold != now.heading_hold:
-            out.append(fc.SetHeadingHold(self.heading_hold))
-        if self.turn != now.turn:
-            out.append(fc.SetTurn(self.turn))
-        return tuple(out)
-
-    def to_json(self) -> str:
-        return json.dumps(asdict(self.validate()), indent=2, sort_keys=True)
-
-    @classmethod
-    def from_json(cls, text: str) -> "Settings":
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"settings: not valid JSON ({exc.msg} at line {exc.lineno})") from None
-        except RecursionError:
-            raise ValueError("settings: JSON nested too deeply (an exported file is two levels deep)") from None
-        if not isinstance(data, dict):
-            raise ValueError("settings: expected a JSON object of settings")
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"settings: unknown key {unknown[0]!r}: allowed are {', '.join(sorted(known))}")
-        return cls(**data).validate()
-
-    def apply_to_network(self, net: "LiveNetwork") -> None:
-        """Set these settings on a cpg.live.LiveNetwork running their gait: the MLR parameters
-        (unless they are the gait's Table 4 column), the couplings (unless the paper's), the pulse curve."""
-        default = self.with_gait_defaults(self.gait)
-        if (self.hip, self.knee) != (default.hip, default.knee):
-            net.set_layers(hip=self.hip, knee=self.knee)
-        if self.couplings != Couplings():
-            net.set_couplings(self.couplings)
-        net.pulse_curve = self.pulse_curve
-
-    def with_gait_defaults(self, gait: str) -> "Settings":
-        """Settings with the MLR parameters of ``gait`` from Table "gait parameter"."""
-        _choice("gait", gait, GAIT_NAMES)
-        return replace(self, gait=gait, hip=GAITS[gait].hip, knee=GAITS[gait].knee)

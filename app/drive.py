@@ -57,10 +57,6 @@ def turn_of_steering(value) -> float:
     return -number("steering", value, *fc.TURN_RANGE)
 
 
-WIDGETS = ("turn", "hold", "backward", "terrain", "reflex", "track")
-"""The DriveTab fields that show a value in force."""
-
-
 @dataclass
 class DriveTab:
     turn: viser.GuiSliderHandle
@@ -70,6 +66,11 @@ class DriveTab:
     reflex: viser.GuiDropdownHandle
     track: viser.GuiCheckboxHandle
     status: viser.GuiMarkdownHandle
+
+    def inputs(self) -> dict[str, viser.GuiInputHandle]:
+        """The widgets that show a value in force, by name."""
+        return {"turn": self.turn, "hold": self.hold, "backward": self.backward, "terrain": self.terrain,
+                "reflex": self.reflex, "track": self.track}
 
 
 def build_drive_tab(gui: viser.GuiApi) -> DriveTab:
@@ -123,7 +124,7 @@ class DriveControls:
         self.cube = cube
         self._gui_lock = gui_lock
         self.in_force: Readout | None = None
-        self.shown = {name: getattr(tab, name).value for name in WIDGETS}
+        self.shown = {name: handle.value for name, handle in tab.inputs().items()}
         gate.update(tab.turn, lambda e: e.client is not None and self.send_turn())
         gate.update(tab.hold, lambda e: e.client is not None and self.send("hold", lambda v: fc.SetHeadingHold(v)))
         gate.update(tab.backward, lambda e: e.client is not None and self.send_backward())
@@ -139,7 +140,7 @@ class DriveControls:
     def send(self, name: str, command_of) -> bool:
         """Put ``command_of(value)`` for the widget ``name``'s value; a rejected one is said on the
         message line and the widgets show the values in force."""
-        value = getattr(self.tab, name).value
+        value = self.tab.inputs()[name].value
         if self.sender.put(lambda: command_of(value)):
             self.shown[name] = value
             return True
@@ -183,9 +184,10 @@ class DriveControls:
         f = r.features
         values = {"turn": -f.turn + 0.0, "hold": f.hold_heading, "backward": r.couplings == NETWORK_SETTINGS["backward"],
                   "terrain": f.terrain, "reflex": f.reflex or REFLEX_OFF, "track": f.track is not None}
+        handles = self.tab.inputs()
         with self._gui_lock:
             for name, value in values.items():
-                handle = getattr(self.tab, name)
+                handle = handles[name]
                 if not force and handle.value != self.shown[name]:
                     continue  # the page's change, its command on the way
                 if handle.value != value:

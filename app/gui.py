@@ -15,6 +15,7 @@ import threading
 import viser
 
 from . import commands as cmd
+from .settings import Settings
 from .assets import titlebar
 from .controls import NetworkControls, Sender
 from .debounce import Debouncer
@@ -48,7 +49,7 @@ class DashboardView:
     """Builds the GUI and scene on ``server``; callbacks write into ``commands``. ``gate``
     decides who may command (None: every page, app.roles.Roles in mode "all")."""
 
-    def __init__(self, server: viser.ViserServer, commands: cmd.Commands, settings: cmd.Settings, urdf,
+    def __init__(self, server: viser.ViserServer, commands: cmd.Commands, settings: Settings, urdf,
                  gate: Gate | None = None):
         self.server = server
         self.commands = commands
@@ -171,7 +172,7 @@ class DashboardView:
         except ValueError as exc:
             self.say(f"Settings rejected: {exc}")
 
-    def apply_settings_json(self, content: bytes) -> cmd.Settings:
+    def apply_settings_json(self, content: bytes) -> Settings:
         """Settings uploaded from the page (the JSON "Download settings JSON" gives): parsed
         and validated, then applied as commands and widget values. Only parsed as JSON:
         nothing in it becomes a path or code. Raises ValueError with one line."""
@@ -181,7 +182,7 @@ class DashboardView:
             text = bytes(content).decode("utf-8")
         except UnicodeDecodeError:
             raise ValueError("settings file: not UTF-8 text") from None
-        s = cmd.Settings.from_json(text)
+        s = Settings.from_json(text)
         in_force = settings_in_force(self.view_settings(), self.last_readout or Readout())
         self.sender.put_all((cmd.Reset(s.gait), cmd.SetLayers(s.hip, s.knee), cmd.SetCouplings(s.couplings),
                              cmd.SetSpeed(s.speed), cmd.SetMapping(s.mapping), cmd.SetAutoReset(s.auto_reset),
@@ -207,11 +208,11 @@ class DashboardView:
         self.say(f"Settings loaded: {s.gait}, mapping {cmd.MAPPING_LABELS[s.mapping]}")
         return s
 
-    def view_settings(self) -> cmd.Settings:
+    def view_settings(self) -> Settings:
         """The settings shown on the page (view options and strategy choices)."""
         g = self.gait_tab
         edited = g.use_edited.value
-        return cmd.Settings(
+        return Settings(
             **{**vars(self.settings), "strategy": g.strategy_choice(), "plot_window_s": float(self.plot_window_s),
                "export_s": float(self.export_tab.span.value), "follow_camera": bool(self.scene.follow_camera),
                "shadows": self.scene.lighting[0], "environment_light": self.scene.lighting[1],

@@ -18,6 +18,7 @@ from cpg.perturbations import HipPerturbations
 from robots.sim import Go1Simulation
 
 from . import commands as cmd
+from .settings import Settings
 from .clock import RealTimeClock
 from .features import Features
 from .handlers import apply, reflex_switched
@@ -42,7 +43,7 @@ FALL_RESET_AFTER_S = 1.0
 class SimulationLoop:
     """The simulation thread. ``view`` None: no publisher (tests, benchmarks)."""
 
-    def __init__(self, settings: cmd.Settings, commands: cmd.Commands, view: View | None = None,
+    def __init__(self, settings: Settings, commands: cmd.Commands, view: View | None = None,
                  sim: Go1Simulation | None = None, live_intervals: bool = False):
         self.settings = settings.validate()
         self.commands = commands
@@ -292,6 +293,6 @@ class SimulationLoop:
         """Physics thread: hand a copy of the readout to the publisher thread."""
         self.handover.hand_readout(self._update_readout())
 
-    def current_settings(self, base: cmd.Settings) -> cmd.Settings:
+    def current_settings(self, base: Settings) -> Settings:
         """``base`` (the page's view settings) with what the running network really uses."""
         return settings_in_force(base, self._update_readout())

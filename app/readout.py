@@ -17,7 +17,8 @@ from cpg.symmetry import SymmetryReport, spatiotemporal_symmetries
 from cpg.strategies import CHECK_SPAN_S, DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PowerPairPulse
 from cpg.outcomes import label_at, verdict
 
-from .commands import MAPPING_LABELS, Settings
+from .commands import MAPPING_LABELS
+from .settings import Settings
 from .features import FeatureReadout
 from .text import literal
 

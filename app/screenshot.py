@@ -16,6 +16,7 @@ from pathlib import Path
 from cpg.constants import GAIT_NAMES, check_gait
 
 from . import commands as cmd
+from .settings import Settings
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_OUT = ROOT / "static" / "screenshot.png"
@@ -67,7 +68,7 @@ def take(out: Path, gait: str, log=print) -> Path:
 
     from .server import Dashboard, free_port
 
-    settings = cmd.Settings().with_gait_defaults(gait)
+    settings = Settings().with_gait_defaults(gait)
     dashboard = Dashboard(settings, port=free_port(), log=lambda line: None)
     try:
         dashboard.start()

@@ -11,6 +11,7 @@ import time
 import viser
 
 from . import commands as cmd
+from .settings import Settings
 from .gui import DashboardView
 from .loop import SimulationLoop
 from .meshes import cached_urdf, load_urdf
@@ -94,7 +95,7 @@ hogging the CPU, a shorter hand-over lets the physics thread take a command from
 viser thread sooner (the measured latencies: docs/app-performance.md, bench/bench_app.py)."""
 
 
-def prewarm_libraries(settings: cmd.Settings) -> threading.Thread | None:
+def prewarm_libraries(settings: Settings) -> threading.Thread | None:
     """Build the mapping-function library of the starting gait now (about 0.1-0.3 s) and
     of the other four in a background thread, so a gait change with the fitted or
     top-layer mapping does not stall the physics thread while its entry is built."""
@@ -125,9 +126,9 @@ class Dashboard:
     "presenter" (only the page opened with :attr:`urls`, which carry the control token; the
     pages of :attr:`viewer_urls` watch); None: :func:`default_control` of ``host``."""
 
-    def __init__(self, settings: cmd.Settings | None = None, host: str = "127.0.0.1", port: int = 8080,
+    def __init__(self, settings: Settings | None = None, host: str = "127.0.0.1", port: int = 8080,
                  log=print, cache_dir=None, live_intervals: bool = True, control: str | None = None):
-        self.settings = (settings or cmd.Settings()).validate()
+        self.settings = (settings or Settings()).validate()
         self.live_intervals = bool(live_intervals)
         """Compute the successful intervals live (app.intervals: a worker process of its own)."""
         self.host = host
@@ -193,7 +194,7 @@ class Dashboard:
             self.roles = Roles(self.server, self.control, self.token)
             self.view = DashboardView(self.server, self.commands, self.settings, urdf, gate=Gate(self.roles))
             self.loop = SimulationLoop(self.settings, self.commands, self.view, live_intervals=self.live_intervals)
-            built = cmd.Settings(terrain=self.settings.terrain)  # the loop built the world on its terrain
+            built = Settings(terrain=self.settings.terrain)  # the loop built the world on its terrain
             for command in self.settings.feature_commands(built):  # the rest of the Drive tab's (--config)
                 self.commands.put(command)
             self.loop.start()

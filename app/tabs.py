@@ -16,6 +16,7 @@ from cpg.plans import DEFAULT_PULSE
 from robots.constants import MAPPING_NAMES
 
 from . import commands as cmd
+from .settings import Settings
 from .assets import gait_icons_html, help_text
 
 LAYER_LABELS = {"rate_per_s": "a", "drive": "f", "sine_gain": "k₁", "sine_rad_per_s": "k₂"}
@@ -89,7 +90,7 @@ class GaitTab:
         self.window_lo.value, self.window_hi.value = (float(v) for v in window)
 
 
-def build_gait_tab(gui: viser.GuiApi, s: cmd.Settings) -> GaitTab:
+def build_gait_tab(gui: viser.GuiApi, s: Settings) -> GaitTab:
     icons = gui.add_html(gait_icons_html())
     buttons = gui.add_button_group("Target gait", GAIT_NAMES)
     cancel = gui.add_button("Cancel transition", icon=viser.Icon.X,
@@ -166,7 +167,7 @@ class NetworkTab:
             _set_clipped(handle, getattr(couplings, k))
 
 
-def build_network_tab(gui: viser.GuiApi, s: cmd.Settings) -> NetworkTab:
+def build_network_tab(gui: viser.GuiApi, s: Settings) -> NetworkTab:
     layer_sliders: dict[str, dict[str, viser.GuiSliderHandle]] = {}
     for layer in ("hip", "knee"):
         values = s.hip if layer == "hip" else s.knee
@@ -213,7 +214,7 @@ class RunTab:
     plot_window: viser.GuiSliderHandle
 
 
-def build_run_tab(gui: viser.GuiApi, s: cmd.Settings) -> RunTab:
+def build_run_tab(gui: viser.GuiApi, s: Settings) -> RunTab:
     run_buttons = gui.add_button_group("Run", RUN_ACTIONS)
     speed = gui.add_slider("Speed (x real time)", min=cmd.SPEED_LIMITS[0], max=cmd.SPEED_LIMITS[1], step=0.25,
                            initial_value=float(s.speed), marks=((0.25, "0.25"), (1.0, "1"), (4.0, "4")))
@@ -240,7 +241,7 @@ class ExportTab:
     upload: viser.GuiUploadButtonHandle
 
 
-def build_export_tab(gui: viser.GuiApi, s: cmd.Settings) -> ExportTab:
+def build_export_tab(gui: viser.GuiApi, s: Settings) -> ExportTab:
     span = gui.add_number("Last N seconds", float(s.export_s), min=cmd.EXPORT_LIMITS_S[0],
                           max=cmd.EXPORT_LIMITS_S[1], step=1.0)
     csv = gui.add_button("Download CSV", icon=viser.Icon.FILE_SPREADSHEET)

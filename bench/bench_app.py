@@ -172,6 +172,7 @@ def bench_live_map(changes: int, mapping: str = "fitted") -> None:
     from playwright.sync_api import sync_playwright
 
     from app import commands as cmd
+    from app.settings import Settings
     from app.screenshot import CHROMIUM, CHROMIUM_ARGS
     from app.server import Dashboard, free_port
 
@@ -180,7 +181,7 @@ def bench_live_map(changes: int, mapping: str = "fitted") -> None:
         chromium = pw.chromium.launch(executable_path=CHROMIUM, args=list(CHROMIUM_ARGS), headless=True)
         try:
             for live in (True, False):
-                dashboard = Dashboard(cmd.Settings(mapping=mapping), port=free_port(), log=lambda line: None,
+                dashboard = Dashboard(Settings(mapping=mapping), port=free_port(), log=lambda line: None,
                                       live_intervals=live).start()
                 try:
                     loop = dashboard.loop
@@ -224,10 +225,11 @@ def bench_live_map(changes: int, mapping: str = "fitted") -> None:
 
 def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: bool = False) -> None:
     from app import commands as cmd
+    from app.settings import Settings
     from app.server import Dashboard, free_port
 
     t0 = time.perf_counter()
-    dashboard = Dashboard(cmd.Settings(mapping=mapping), port=free_port(), log=lambda line: None).start()
+    dashboard = Dashboard(Settings(mapping=mapping), port=free_port(), log=lambda line: None).start()
     ready = time.perf_counter() - t0
     pw = chromium = gamma_slider = None
     page_s = float("nan")

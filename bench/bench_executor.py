@@ -4,12 +4,14 @@ the overhead per task (empty tasks); the projected wall time of Table 6 at 500 c
 pair (10 000 robot trials).
 
 Every figure is measured in this run on this machine; ratios are against the 1-process run of
-the same batch. The projection: Table 6 at 500 a pair is 500 tasks of 20 trials (one 10 s
+the same batch. The machine is shared: each case runs --repeats times, the cases interleaved
+(pool x1, pool x2, cluster x2, pool x1, ...), and the shortest wall of each case is the one
+compared (as timeit does: noise only ever adds time). The projection: Table 6 at 500 a pair is 500 tasks of 20 trials (one 10 s
 settle each, timed here in this process), the per-trial cost from the 1-process robot run
 with its settles taken off, the measured overhead per task, perfect scaling over workers (up to
 500 stay busy; ceil(500 / workers) rounds of tasks), plus the start-up measured here.
 
-    python bench/bench_executor.py [--net-trials 200] [--robot-trials 4] [--skip-dask] [--skip-network]
+    python bench/bench_executor.py [--net-trials 200] [--robot-trials 4] [--repeats 3] [--skip-dask] [--skip-network]
 """
 
 from __future__ import annotations
@@ -39,19 +41,27 @@ class EmptyTask:
 def timed_run(make_tasks, collect, workers: int, scheduler: str | None):
     from cpg.executor import BatchRunner, Executor
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), cpu_s()
     with Executor(workers, scheduler) as ex:
         t_up = time.perf_counter() - t0
         runner = BatchRunner(ex, desc=f"{scheduler or 'pool'} x{workers}")
         rows = runner(make_tasks())
         runner.close()
-    return time.perf_counter() - t0, t_up, collect(rows)
+    return time.perf_counter() - t0, t_up, collect(rows), cpu_s() - c0
+
+
+def cpu_s() -> float:
+    """CPU seconds of this process and of its finished (reaped) child processes: the workers,
+    their helper processes and a local cluster's, once the executor has closed."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--net-trials", type=int, default=200, help="command times per pair of the network table")
     ap.add_argument("--robot-trials", type=int, default=4, help="command times per pair of the robot table")
+    ap.add_argument("--repeats", type=int, default=3, help="runs of each case, interleaved; the shortest counts")
     ap.add_argument("--skip-dask", action="store_true")
     ap.add_argument("--skip-network", action="store_true", help="only the robot table, the overhead, the projection")
     args = ap.parse_args()
@@ -80,26 +90,38 @@ def main() -> None:
         return [r for part in rows for r in part]
 
     cases = [("pool", 1, None), ("pool", 2, None)] + ([] if args.skip_dask else [("local-cluster", 2, "local-cluster")])
-    print(f"load average at start {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-    results = {}
+    print(f"load average at start {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores, {args.repeats} runs a case")
+    results, cpus = {}, {}
     for name, make in (("network", net_tasks), ("robot", robot_tasks))[1 if args.skip_network else 0:]:
         n_trials = sum(len(t.keys) for t in make())
         base_rows = None
+        walls: dict = {}
+        for rep in range(args.repeats):
+            for label, workers, scheduler in cases:
+                wall, up, rows, cpu = timed_run(make, flatten, workers, scheduler)
+                if base_rows is not None and rows != base_rows:
+                    raise SystemExit(f"{name} {label} x{workers}: rows differ from the 1-process run")
+                base_rows = base_rows or rows
+                walls.setdefault((label, workers), []).append((wall, up, cpu))
         for label, workers, scheduler in cases:
-            wall, up, rows = timed_run(make, flatten, workers, scheduler)
-            same = base_rows is None or rows == base_rows
-            base_rows = base_rows or rows
+            wall, up, cpu = min(walls[(label, workers)])
+            cpu = min(c for _, _, c in walls[(label, workers)])
             results[(name, label, workers)] = (wall, up)
-            base = results[(name, "pool", 1)][0]
+            cpus[(name, label, workers)] = cpu
+            base, base_cpu = results[(name, "pool", 1)][0], cpus[(name, "pool", 1)]
+            spread = ", ".join(f"{w:.1f}" for w, _, _ in walls[(label, workers)])
             print(f"{name:8} {label:14} {workers} worker(s): {wall:7.1f} s wall ({up:4.1f} s start-up), "
                   f"{wall * workers / n_trials * 1000:7.1f} ms x worker per trial, speed-up {base / wall:4.2f}"
-                  f"{'' if same else '  ROWS DIFFER'}")
+                  f"  (runs: {spread} s; rows equal)")
+            print(f"{'':8} {'':14} CPU {cpu / n_trials * 1000:7.1f} ms per trial (all processes), "
+                  f"{base_cpu / cpu:4.2f} of the 1-process run's CPU efficiency: {workers} cores free would give "
+                  f"{workers * base_cpu / cpu:4.2f}x")
         if not args.skip_dask:
             pool2 = results[(name, "pool", 2)][0]
             print(f"{name:8} local-cluster / pool with 2 workers: {results[(name, 'local-cluster', 2)][0] / pool2:4.2f}")
     for label, workers, scheduler in cases[1:]:
         n_empty = 200
-        wall, up, _ = timed_run(lambda: [EmptyTask(i) for i in range(n_empty)], flatten, workers, scheduler)
+        wall, up, _, _ = timed_run(lambda: [EmptyTask(i) for i in range(n_empty)], flatten, workers, scheduler)
         results[("empty", label)] = (wall - up) / n_empty * workers
         print(f"overhead per task, {label} with {workers} workers: {(wall - up) / n_empty * 1000:.1f} ms wall "
               f"({n_empty} empty tasks, after {up:.1f} s start-up)")

@@ -70,13 +70,12 @@ class GaitLibrary:
 
     def joint_angles(self, phase: np.ndarray) -> np.ndarray:
         """Joint angles for phases of neurons 1..8: shape (8,) or (m, 8), all eight splines at once."""
-        return self._stacked()(phase)
+        return self._stacked(phase)
 
+    @functools.cached_property
     def _stacked(self) -> "_StackedSplines":
-        stacked = getattr(self, "_stacked_cache", None)
-        if stacked is None:
-            stacked = self._stacked_cache = _StackedSplines(self.splines)
-        return stacked
+        """The eight splines evaluated together (built on first use)."""
+        return _StackedSplines(self.splines)
 
     def cycle_of(self, neuron_index: int, phase) -> np.ndarray:
         """Fraction of the period since its leg's hip-neuron trough, at this phase of a neuron (0-based index)."""

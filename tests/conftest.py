@@ -66,8 +66,9 @@ def server():
 @pytest.fixture()
 def loop():
     from app import commands as cmd
+    from app.settings import Settings
     from app.loop import SimulationLoop
 
-    sim_loop = SimulationLoop(cmd.Settings(), cmd.Commands())
+    sim_loop = SimulationLoop(Settings(), cmd.Commands())
     yield sim_loop
     sim_loop.stop()

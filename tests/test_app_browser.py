@@ -213,12 +213,13 @@ def test_export_buttons_download_files(live, page):
     """The Export tab's buttons save files in the browser at once (no second click on a
     notification): the settings JSON loads back, the CSV has the trace columns."""
     from app import commands as cmd
+    from app.settings import Settings
     from app.record import NETWORK_COLUMNS
 
     page.get_by_role("tab", name="Export").click(force=True, no_wait_after=True, timeout=60_000)
     with page.expect_download(timeout=60_000) as settings_download:
         page.get_by_role("button", name="Download settings JSON").click(force=True, no_wait_after=True, timeout=60_000)
-    settings = cmd.Settings.from_json(Path(settings_download.value.path()).read_text(encoding="utf-8"))
+    settings = Settings.from_json(Path(settings_download.value.path()).read_text(encoding="utf-8"))
     assert settings.gait in ("walk", "trot", "pace", "bound", "pronk")
     with page.expect_download(timeout=60_000) as csv_download:
         page.get_by_role("button", name="Download CSV", exact=True).click(force=True, no_wait_after=True, timeout=60_000)

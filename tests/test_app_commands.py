@@ -10,6 +10,7 @@ import pytest
 
 from cpg.constants import GAITS, Couplings
 from app import commands as cmd
+from app.settings import Settings
 from robots.ring import RingBuffer
 
 
@@ -18,7 +19,7 @@ def test_settings_upload_from_the_page():
     """What "Load settings JSON" does with an uploaded file: validated, then applied."""
     from app.server import Dashboard, free_port
 
-    settings = cmd.Settings(gait="bound", speed=0.5, couplings={**asdict(Couplings()), "delta": -0.2},
+    settings = Settings(gait="bound", speed=0.5, couplings={**asdict(Couplings()), "delta": -0.2},
                             plot_window_s=6.0, follow_camera=False, mapping="linear", terrain="slope",
                             reflex="measured", turn=0.5).with_gait_defaults("bound")
     with Dashboard(port=free_port(), log=lambda line: None, live_intervals=False) as dashboard:
@@ -33,7 +34,7 @@ def test_settings_upload_from_the_page():
         # the page's export reads the network's settings from the loop's readout snapshots
         while (view.last_readout is None or view.last_readout.couplings.delta != -0.2) and time.time() < deadline:
             time.sleep(0.02)
-        assert cmd.Settings.from_json(view.settings_json()).couplings.delta == -0.2
+        assert Settings.from_json(view.settings_json()).couplings.delta == -0.2
         # The Drive tab's settings (issue 13) come with it and go back out in the download.
         while loop.sim.world.terrain != "slope" and time.time() < deadline + 20:
             time.sleep(0.05)
@@ -41,7 +42,7 @@ def test_settings_upload_from_the_page():
         assert loop.sim.world.terrain == "slope" and f.reflex_setting == "measured" and f.turn == 0.5
         while (view.last_readout is None or view.last_readout.features.terrain != "slope") and time.time() < deadline + 30:
             time.sleep(0.05)
-        out = cmd.Settings.from_json(view.settings_json())
+        out = Settings.from_json(view.settings_json())
         assert (out.terrain, out.reflex, out.turn, out.heading_hold, out.track) == ("slope", "measured", 0.5, False, None)
         assert out.feature_commands(out) == ()  # uploading it again changes nothing of the Drive tab
         for content, needle in ((b"{not json", "not valid JSON"), (b'{"speed": 40}', "speed = 40"),
@@ -63,7 +64,7 @@ def test_drive_settings_of_a_config_are_in_force_from_the_start():
     """--config with the Drive tab's settings: the dashboard starts on that terrain with that turn."""
     from app.server import Dashboard, free_port
 
-    settings = cmd.Settings(terrain="steps", turn=-0.25, heading_hold=True)
+    settings = Settings(terrain="steps", turn=-0.25, heading_hold=True)
     assert [type(c).__name__ for c in settings.feature_commands()] == ["SetTerrain", "SetHeadingHold", "SetTurn"]
     with Dashboard(settings, port=free_port(), log=lambda line: None, live_intervals=False) as dashboard:
         loop = dashboard.loop
@@ -75,7 +76,7 @@ def test_drive_settings_of_a_config_are_in_force_from_the_start():
     for bad, needle in (({"terrain": "moon"}, "terrain = 'moon': allowed are flat"), ({"turn": 2}, "turn = 2"),
                         ({"reflex": "x"}, "reflex = 'x'"), ({"track": "circle"}, "track = 'circle'")):
         with pytest.raises(ValueError, match=needle):
-            cmd.Settings(**bad).validate()
+            Settings(**bad).validate()
 
 
 def test_ring_buffer_is_bounded():
@@ -102,7 +103,7 @@ def test_ring_buffer_is_bounded():
         (lambda: cmd.Transition("walk", "power_pair", pulse={"gain_ratio": 2.0, "duration_s": 0.1,
                                 "rise_fraction": 0.1, "fall_fraction": 0.1, "neurons": [1],
                                 "curve": "cubic"}), "pulse.curve = 'cubic': allowed are authors, paper_text"),
-        (lambda: cmd.Settings(pulse_curve="text").validate(), "pulse_curve = 'text'"),
+        (lambda: Settings(pulse_curve="text").validate(), "pulse_curve = 'text'"),
         (lambda: cmd.SetCouplings({"alpha": -0.15, "beta": -0.15, "gamma": float("nan"), "delta": -0.1}), "gamma = nan"),
         (lambda: cmd.SetCouplings({"alpha": 3.0, "beta": -0.15, "gamma": -0.6, "delta": -0.1}), "alpha = 3.0"),
         (lambda: cmd.SetLayers(asdict(GAITS["walk"].hip) | {"drive": -1.0}, asdict(GAITS["walk"].knee)), "hip.drive = -1.0"),
@@ -114,10 +115,10 @@ def test_ring_buffer_is_bounded():
         (lambda: cmd.SetMapping("../../etc/passwd"), "mapping = '../../etc/passwd'"),
         (lambda: cmd.Reset("gallop"), "gait = 'gallop'"),
         (lambda: cmd.SetAutoReset("yes"), "auto reset on fall = 'yes'"),
-        (lambda: cmd.Settings.from_json('{"speed": 9}'), "speed = 9"),
-        (lambda: cmd.Settings.from_json('{"sped": 1}'), "unknown key 'sped'"),
-        (lambda: cmd.Settings.from_json("{not json"), "not valid JSON"),
-        (lambda: cmd.Settings.from_json("[1, 2]"), "expected a JSON object"),
+        (lambda: Settings.from_json('{"speed": 9}'), "speed = 9"),
+        (lambda: Settings.from_json('{"sped": 1}'), "unknown key 'sped'"),
+        (lambda: Settings.from_json("{not json"), "not valid JSON"),
+        (lambda: Settings.from_json("[1, 2]"), "expected a JSON object"),
     ],
 )
 def test_bad_input_is_one_clear_line(make, needle):

@@ -17,6 +17,7 @@ from robots.guided import CONTROL_PERIOD_S, Guidance, GuidedLoop, make_simulatio
 from robots.terrain import SLOPE
 
 from app import commands as cmd
+from app.settings import Settings
 from app import feature_commands as fc
 from app.loop import SimulationLoop
 from app.probes import probe_table
@@ -24,7 +25,7 @@ from app.probes import probe_table
 
 @pytest.fixture()
 def trot_loop():
-    loop = SimulationLoop(cmd.Settings(gait="trot", mapping="fitted").with_gait_defaults("trot"), cmd.Commands())
+    loop = SimulationLoop(Settings(gait="trot", mapping="fitted").with_gait_defaults("trot"), cmd.Commands())
     yield loop
     loop.stop()
 
@@ -127,7 +128,7 @@ def test_a_track_suspends_the_heading_hold_which_then_holds_the_new_heading(trot
 def test_backward_moves_the_base_backward():
     """The named setting "backward" through the sliders' command (SetCouplings): the linear walk
     goes backward (measured -1.17 m/s over 10 s; docs/robots-reproduction.md)."""
-    loop = SimulationLoop(cmd.Settings(gait="walk", mapping="linear"), cmd.Commands())
+    loop = SimulationLoop(Settings(gait="walk", mapping="linear"), cmd.Commands())
     try:
         put(loop, cmd.SetCouplings(NETWORK_SETTINGS["backward"]))
         assert loop.sim.network.couplings.gamma == -0.1 and loop.sim.network.couplings.delta == -0.6
@@ -236,7 +237,7 @@ def test_the_drive_tab_shows_the_readout_and_restores_a_rejected_value(urdf, ser
     from app.readout import Readout
 
     commands = cmd.Commands()
-    view = DashboardView(server, commands, cmd.Settings(), urdf)
+    view = DashboardView(server, commands, Settings(), urdf)
     drive, tab = view.drive, view.drive.tab
     features = FeatureReadout(turn=0.5, terrain="steps", track="figure8", reflex="measured", steering="track follower")
     view.show_readout(Readout(couplings=NETWORK_SETTINGS["backward"], features=features, taken_s=time.perf_counter()))

@@ -10,6 +10,7 @@ import pytest
 
 from cpg.constants import GAITS, PERTURBATIONS, Couplings
 from app import commands as cmd
+from app.settings import Settings
 from app.record import from_csv
 
 
@@ -111,7 +112,7 @@ def test_a_waiting_transition_and_a_pulse_can_be_cancelled_from_the_page(loop):
 def test_transition_reports_its_early_and_late_outcome_and_the_pulse_curve_reaches_the_network():
     from app.loop import SimulationLoop
 
-    loop = SimulationLoop(cmd.Settings(gait="bound", pulse_curve="paper_text").with_gait_defaults("bound"),
+    loop = SimulationLoop(Settings(gait="bound", pulse_curve="paper_text").with_gait_defaults("bound"),
                           cmd.Commands())
     try:
         net = loop.sim.network
@@ -132,7 +133,7 @@ def test_transition_reports_its_early_and_late_outcome_and_the_pulse_curve_reach
         assert (m.early, m.late) == ("trot", "trot")
         assert loop.sim.t_s >= m.switch_s + 10.0
         assert "at 4 s: trot, at 10 s: trot (success)" in loop._update_readout().transition
-        assert cmd.Settings.from_json(loop.current_settings(cmd.Settings()).to_json()).pulse_curve == "authors"
+        assert Settings.from_json(loop.current_settings(Settings()).to_json()).pulse_curve == "authors"
         with pytest.raises(ValueError, match="pulse curve = 'log10': allowed are authors, paper_text"):
             cmd.SetPulseCurve("log10")
     finally:
@@ -142,7 +143,7 @@ def test_transition_reports_its_early_and_late_outcome_and_the_pulse_curve_reach
 def test_loop_survives_nonfinite_state_and_keeps_data():
     from app.loop import SimulationLoop
 
-    loop = SimulationLoop(cmd.Settings(), cmd.Commands())
+    loop = SimulationLoop(Settings(), cmd.Commands())
     loop.start()
     try:
         deadline = time.time() + 10
@@ -197,7 +198,7 @@ def test_export_round_trip(loop, tmp_path):
     assert np.all(np.diff(rows[:, 0]) > 0)
     assert np.allclose(rows[-1, 1:9], loop.sim.network.x, atol=1e-5)
 
-    settings = cmd.Settings(gait="bound", speed=0.5, couplings={**asdict(Couplings()), "delta": -0.2},
+    settings = Settings(gait="bound", speed=0.5, couplings={**asdict(Couplings()), "delta": -0.2},
                             strategy="power_pair", window=[0.5, 1.0],
                             pulse={"gain_ratio": 2.0, "duration_s": 0.1, "rise_fraction": 0.1,
                                    "fall_fraction": 0.1, "neurons": [1, 2]}).with_gait_defaults("bound")
@@ -207,7 +208,7 @@ def test_export_round_trip(loop, tmp_path):
     path.write_text(settings.to_json())
     loaded = load_settings(parse_args(["--config", str(path)]))
     assert loaded == settings.validate()
-    assert cmd.Settings.from_json(current.to_json()) == current
+    assert Settings.from_json(current.to_json()) == current
 
 
 def test_export_span_is_validated(loop):
@@ -278,7 +279,7 @@ def test_probe_log_keeps_each_commanded_transition_and_reads_back_as_a_store(loo
     (back,) = list(csv.DictReader(io.StringIO(loop.probes.to_csv())))
     assert back["key"] == row["key"] and float(back["f_at_execution"]) == row["f_at_execution"]
     path = tmp_path / "probes.jsonl"
-    path.write_text(loop.probes.to_store(cmd.Settings().to_json()))
+    path.write_text(loop.probes.to_store(Settings().to_json()))
     header, rows, _ = read_store(str(path))
     assert header["params"]["kind"] == "dashboard probe log" and header["params"]["settings"]["gait"] == "walk"
     assert {k: {f: v for f, v in r.items() if f != "code"} for k, r in rows.items()} == {row["key"]: row}

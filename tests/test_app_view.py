@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from app import commands as cmd
+from app.settings import Settings
 
 
 
@@ -35,7 +36,7 @@ def test_lighting_defaults_to_fill_light_and_follows_the_settings(urdf):
     for environment in (False, True):
         server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
         try:
-            settings = cmd.Settings(environment_light=environment)
+            settings = Settings(environment_light=environment)
             view = DashboardView(server, cmd.Commands(), settings, urdf)
             maps = _scene_messages(server, _messages.EnvironmentMapMessage)
             assert maps and (maps[-1].hdri_data is not None) == environment
@@ -47,11 +48,11 @@ def test_lighting_defaults_to_fill_light_and_follows_the_settings(urdf):
             # viser sends a visibility message only for a node added hidden
             assert bool(visible and not visible[-1].visible) == environment
             assert view.run_tab.environment.value == environment
-            assert cmd.Settings.from_json(view.settings_json()).environment_light == environment
+            assert Settings.from_json(view.settings_json()).environment_light == environment
         finally:
             server.stop()
     with pytest.raises(ValueError, match="environment_light"):
-        cmd.Settings(environment_light="yes").validate()
+        Settings(environment_light="yes").validate()
 
 
 def test_network_cube_follows_the_paper_figure():
@@ -90,7 +91,7 @@ def test_page_messages_stay_until_replaced_or_old_and_bad_choices_are_rejected(u
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         commands = cmd.Commands()
-        view = DashboardView(server, commands, cmd.Settings(), urdf)
+        view = DashboardView(server, commands, Settings(), urdf)
         view.gait_tab.strategy.value = "jump"
         view._put(lambda: view.gait.transition_command("trot"))  # what a click on "trot" does
         assert literal("Input rejected: strategy = 'jump'") in view.message.handle.content and len(commands) == 0

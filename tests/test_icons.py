@@ -146,13 +146,14 @@ def test_dashboard_shows_logo_and_gait_icons():
     from viser import _messages
 
     from app import commands as cmd
+    from app.settings import Settings
     from app.gui import DashboardView
     from app.meshes import cached_urdf, load_urdf
     from app.server import free_port
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
-        view = DashboardView(server, cmd.Commands(), cmd.Settings(), load_urdf(cached_urdf()))
+        view = DashboardView(server, cmd.Commands(), Settings(), load_urdf(cached_urdf()))
         html = view.gait_tab.icons.content
         urls = re.findall(r'src="(data:image/png;base64,[^"]+)"', html)
         assert len(urls) == len(GAIT_NAMES)
