@@ -6,8 +6,11 @@ pulse and pulse curve in force) from a snapshot of the live network
 (:func:`cpg.outcome_maps.live_outcome_map`): the source runs on from the snapshot for four
 paper periods, then N command times branch from it. It runs in a worker process of its
 own (:class:`cpg.executor.Executor`, one local process: the physics thread keeps its core),
-progressively (:data:`STAGES` command times), and a newer request cancels what is left of
-the older one. Wiring only: the map is cpg's.
+progressively, and a newer request cancels what is left of the older one: first a
+:data:`PREVIEW` of 128 command times at a 1 ms step (about a tenth of the work; measured against
+the 0.1 ms map in docs/app-performance.md), then :data:`STAGES` command times at the live
+network's own step, which replace the preview once they hold as many commands. Wiring only:
+the map is cpg's.
 """
 
 from __future__ import annotations
@@ -15,13 +18,12 @@ from __future__ import annotations
 import concurrent.futures as cf
 import threading
 import time
-from concurrent.futures.process import BrokenProcessPool
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, TYPE_CHECKING
 
 import numpy as np
 
-from cpg.constants import Couplings
+from cpg.constants import DEFAULT_DT_S, Couplings
 from cpg.executor import Executor
 from cpg.live import LiveNetwork
 from cpg.outcome_maps import OutcomeMap, live_map_tasks, map_from_rows
@@ -36,9 +38,22 @@ if TYPE_CHECKING:
     from .commands import SetProbe
 
 STAGES = (32, 128, 256)
-"""Command times of the coarse map and of its refinements."""
+"""Command times of the coarse map and of its refinements, at the live network's step."""
+
+
+@dataclass(frozen=True)
+class Preview:
+    """A first, quick map: ``n_commands`` command times at the step ``dt_s`` (the run's
+    start resampled onto it, cpg.transitions.SourceStart.on_grid)."""
+
+    n_commands: int = 128
+    dt_s: float = 1e-3
+
+
+PREVIEW = Preview()
 CHUNK_TRIALS = 16
-"""Command times per task: a newer request cancels the tasks not yet started."""
+"""Command times per task. Tasks go to the worker one at a time, so a newer request starts
+once the chunk in progress is done (16 trials at 0.1 ms: about 0.3 s of one core)."""
 WORKER_NICENESS = 5
 """The worker process yields the CPU to the physics thread and the browser (os.nice)."""
 SETTLE_S = 0.5
@@ -62,6 +77,8 @@ class MapRequest:
     """f^h of neuron 1 in force (with the couplings: what the page says it computed for)."""
     params_hash: str = ""
     """app.probes.params_hash of the network's parameters: the probes run with these."""
+    dt_s: float = DEFAULT_DT_S
+    """The live network's RK4 step (``start.step`` counts it): the exact stages run with it."""
 
     def describe(self) -> str:
         c = self.couplings
@@ -72,7 +89,9 @@ class MapRequest:
 
 @dataclass(frozen=True)
 class MapProgress:
-    """Where the computation stands; ``outcome_map`` is the last finished stage's map."""
+    """Where the computation stands: ``done`` of ``total`` command times at the live step;
+    ``outcome_map`` is the map shown (the finished one with the most command times, at equal
+    counts the exact one), computed with the step ``map_dt_s``."""
 
     request: MapRequest
     done: int
@@ -84,12 +103,20 @@ class MapProgress:
     finished: bool = False
     wall_s: float = 0.0
     """Wall time since the request started running."""
+    map_dt_s: float = DEFAULT_DT_S
+
+    @property
+    def preview(self) -> bool:
+        """The map shown is the quick preview (another step than the live network's)."""
+        return self.outcome_map is not None and self.map_dt_s != self.request.dt_s
 
     def text(self) -> str:
         if self.error:
             return f"successful intervals: failed ({self.error})"
         found = ", ".join(f"[{iv.low:.2f}, {iv.high:.2f}]" for iv in self.intervals) or "none"
-        return (f"successful intervals: {self.done} of {self.total} commands; found {found} "
+        shown = (f" (shown: a preview of {self.outcome_map.n_trials} commands at dt {self.map_dt_s * 1000:g} ms)"
+                 if self.preview else "")
+        return (f"successful intervals: {self.done} of {self.total} commands{shown}; found {found} "
                 f"(for {self.request.describe()})")
 
 
@@ -104,10 +131,12 @@ class LiveIntervals:
     """The worker process and the thread that feeds it; ``report`` gets each MapProgress."""
 
     def __init__(self, report: Callable[[MapProgress], None], run: TransitionRun = TransitionRun(),
-                 stages: tuple[int, ...] = STAGES):
+                 stages: tuple[int, ...] = STAGES, preview: Preview | None = PREVIEW):
         self.report = report
         self.run = run
+        """How the trials are run and judged; its step is replaced by each request's."""
         self.stages = tuple(stages)
+        self.preview = preview
         self._lock = threading.Lock()
         self._wake = threading.Event()
         self._stop = threading.Event()
@@ -161,41 +190,57 @@ class LiveIntervals:
 
     def _compute(self, job: _Job) -> None:
         r, t0 = job.request, time.perf_counter()
-        last: MapProgress | None = None
+        shown: MapProgress | None = None
+
+        def progress(done: int, total: int, **fields) -> MapProgress:
+            base = shown or MapProgress(r, 0, total)
+            return MapProgress(r, done, total, base.outcome_map, base.intervals, base.best, map_dt_s=base.map_dt_s,
+                               wall_s=time.perf_counter() - t0, **fields)
+
+        if self.preview is not None and self.preview.dt_s != r.dt_s:
+            run = replace(self.run, dt_s=self.preview.dt_s)
+            rows = self._rows(job, r.start.on_grid(r.dt_s, run.dt_s), run, self.preview.n_commands, {}, None)
+            if rows is None:
+                return
+            m = map_from_rows(*rows, run)
+            ivs = tuple(m.intervals())
+            shown = MapProgress(r, 0, self.stages[-1], m, ivs, best_window(ivs), map_dt_s=run.dt_s)
+            self.report(progress(0, self.stages[-1]))
+        run = replace(self.run, dt_s=r.dt_s)
         rows: dict[float, dict] = {}  # by command time: the stages' grids nest, each adds times
         for n in self.stages:
-            plan, settle_s, tasks = live_map_tasks(r.start, r.source, r.target, r.strategy, n, self.run, r.pulse,
-                                                   r.pulse_curve, CHUNK_TRIALS, skip_times_s=tuple(rows))
+            found = self._rows(job, r.start, run, n, rows, lambda done: self.report(progress(min(done, n), n)))
+            if found is None:
+                return
+            m = map_from_rows(*found, run)
+            if shown is None or m.n_trials >= shown.outcome_map.n_trials or n == self.stages[-1]:
+                ivs = tuple(m.intervals())
+                shown = MapProgress(r, n, n, m, ivs, best_window(ivs), map_dt_s=run.dt_s)
+            self.report(progress(n, n, finished=n == self.stages[-1]))
+
+    def _rows(self, job: _Job, start: SourceStart, run: TransitionRun, n: int, rows: dict[float, dict],
+              on_chunk: Callable[[int], None] | None):
+        """The rows of an ``n``-command map through the worker, adding to ``rows`` (by command time;
+        those already there are not run again); (plan, rows in time order, settle time), or None
+        when a newer request or stop came first."""
+        r = job.request
+        plan, settle_s, tasks = live_map_tasks(start, r.source, r.target, r.strategy, n, run, r.pulse,
+                                               r.pulse_curve, CHUNK_TRIALS, skip_times_s=tuple(rows))
+        for task in tasks:  # one at a time: a newer request waits for one chunk at most
             executor = self._executor
             if executor is None or not self._current(job.generation):
-                return
+                return None
             try:
-                futures = [executor.submit(task) for task in tasks]
-            except RuntimeError:  # the pool was shut down under us: stopping
-                if not self._current(job.generation):
-                    return
+                chunk_rows = executor.submit(task).result()
+            except (RuntimeError, cf.CancelledError):  # the pool shut down or broken (RuntimeError) under us
+                if not self._current(job.generation):  # stopped: the worker was terminated
+                    return None
                 raise
-            for k, future in enumerate(futures):
-                if not self._current(job.generation):
-                    for f in futures[k:]:
-                        f.cancel()
-                    return
-                try:
-                    chunk_rows = future.result()
-                except (cf.CancelledError, BrokenProcessPool):
-                    if not self._current(job.generation):  # stopped: the worker was terminated
-                        return
-                    raise
-                for row in chunk_rows:
-                    rows[row["command_time_s"]] = row
-                self.report(MapProgress(r, min(len(rows), n), n, last.outcome_map if last else None,
-                                        last.intervals if last else (), last.best if last else None,
-                                        wall_s=time.perf_counter() - t0))
-            m = map_from_rows(plan, [rows[t] for t in sorted(rows)], settle_s, self.run)
-            ivs = tuple(m.intervals())
-            last = MapProgress(r, n, n, m, ivs, best_window(ivs), finished=n == self.stages[-1],
-                               wall_s=time.perf_counter() - t0)
-            self.report(last)
+            for row in chunk_rows:
+                rows[row["command_time_s"]] = row
+            if on_chunk is not None:
+                on_chunk(len(rows))
+        return plan, [rows[t] for t in sorted(rows)], settle_s
 
 
 def map_request(network: LiveNetwork, probe: "SetProbe") -> MapRequest | None:
@@ -209,7 +254,7 @@ def map_request(network: LiveNetwork, probe: "SetProbe") -> MapRequest | None:
     start = SourceStart(np.array(stepper.state[0]), stepper.params, stepper.step_index)
     return MapRequest(start, network.gait, probe.target, plan.strategy, plan.window, plan.pulse,
                       network.pulse_curve, network.couplings, float(network.hip.drive),
-                      params_hash(network_settings(network)))
+                      params_hash(network_settings(network)), network.dt_s)
 
 
 def prediction_text(progress: MapProgress | None, network: LiveNetwork, probe_target: str) -> str:

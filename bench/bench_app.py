@@ -188,36 +188,43 @@ def bench_live_map(changes: int, mapping: str = "fitted") -> None:
                     page, slider = _gamma_page(dashboard, chromium)
                     dashboard.commands.put(cmd.SetProbe("trot"))
                     page.get_by_text("Gait seen: walk").first.wait_for(timeout=120_000)
-                    times, rtfs = [], []
+                    times, previews, rtfs = [], [], []
                     window_s = 12.0  # the baseline's sampling span after a change (live: until the map is done)
                     for k in range(changes):
                         gamma_before = loop.sim.network.couplings.gamma
                         page.keyboard.press("ArrowRight" if k % 2 == 0 else "ArrowLeft")
                         t0 = time.perf_counter()
+                        preview_s = float("nan")
                         while time.perf_counter() - t0 < 120.0:
-                            time.sleep(0.25)
+                            time.sleep(0.1)
                             rtfs.append(loop.rtf())
                             gamma = loop.sim.network.couplings.gamma
                             p = loop.handover.intervals
                             if live and p is not None and p.outcome_map is not None and gamma != gamma_before \
                                     and p.request.couplings.gamma == gamma and p.outcome_map.n_trials >= MAP_COMMANDS:
+                                if p.preview:
+                                    preview_s = preview_s if preview_s == preview_s else time.perf_counter() - t0
+                                    continue
                                 times.append(time.perf_counter() - t0)
+                                previews.append(preview_s)
                                 break
                             if not live and time.perf_counter() - t0 >= window_s:
                                 break
                         else:
                             times.append(float("nan"))
-                    results[live] = (np.array(times), np.array([r for r in rtfs if np.isfinite(r)]))
+                    results[live] = (np.array(times), np.array(previews), np.array([r for r in rtfs if np.isfinite(r)]))
                     page.close()
                 finally:
                     dashboard.stop()
         finally:
             chromium.close()
-    (times, rtf_live), (_, rtf_base) = results[True], results[False]
+    (times, previews, rtf_live), (_, _, rtf_base) = results[True], results[False]
     print(f"live map, walk -> trot, {MAP_COMMANDS} commands after a gamma step on the page (one browser, "
           f"mapping {mapping}, {changes} steps):")
-    print(f"  slider step -> finished {MAP_COMMANDS}-command map: median {np.nanmedian(times):.2f} s, "
-          f"max {np.nanmax(times):.2f} s (each: {', '.join(f'{t:.2f}' for t in times)})")
+    print(f"  slider step -> the {MAP_COMMANDS}-command preview (1 ms step): median {np.nanmedian(previews):.2f} s, "
+          f"max {np.nanmax(previews):.2f} s (each: {', '.join(f'{t:.2f}' for t in previews)})")
+    print(f"  slider step -> the exact {MAP_COMMANDS}-command map (the live 0.1 ms step): median "
+          f"{np.nanmedian(times):.2f} s, max {np.nanmax(times):.2f} s (each: {', '.join(f'{t:.2f}' for t in times)})")
     print(f"  shown RTF meanwhile: min {rtf_live.min():.3f}, median {np.median(rtf_live):.3f}; "
           f"baseline, live map off, same steps: min {rtf_base.min():.3f}, median {np.median(rtf_base):.3f}; "
           f"ratio of medians {np.median(rtf_live) / np.median(rtf_base):.3f}")

@@ -136,6 +136,16 @@ class SourceStart:
         if int(self.step) != self.step or self.step < 0:
             raise ValueError(f"start step = {self.step!r}: must be an integer >= 0")
 
+    def on_grid(self, dt_s: float, grid_dt_s: float) -> "SourceStart":
+        """This start (taken at step ``step`` of ``dt_s``) for a run with the step ``grid_dt_s``:
+        the same state at the grid step nearest t = step * dt_s, the MLR clock origin moved by
+        the rounding (at most grid_dt_s / 2) so that the drive there is the drive at t."""
+        check_dt(dt_s), check_dt(grid_dt_s)
+        t_s = self.step * dt_s
+        step = int(round(t_s / grid_dt_s))
+        shift_s = step * grid_dt_s - t_s
+        return SourceStart(self.state, self.params.with_(clock_origin_s=self.params.clock_origin_s + shift_s), step)
+
 
 def _source_states(
     plan: TransitionPlan,

@@ -75,6 +75,30 @@ def test_the_workers_map_is_cpgs_map_and_a_newer_request_replaces_the_older():
     assert newer.couplings == Couplings()
 
 
+def test_a_quick_preview_comes_first_and_the_exact_map_replaces_it():
+    """The first map reported is the preview: 128 command times at a 1 ms step from the snapshot
+    moved onto that grid, equal to cpg's map of the same tasks, said in the text; the exact maps
+    at the live 0.1 ms step replace it only once they hold as many commands (a 32-command exact
+    stage does not), and the last one shown is the exact 128-command map."""
+    net = LiveNetwork("walk")
+    net.advance(3.0, record_every=1000)
+    request = _request(net, "trot", "switch")
+    reports, _ = _collect((32, 128), [request])
+    maps = [p for p in reports if p.outcome_map is not None]
+    first = maps[0]
+    assert first.preview and first.map_dt_s == 1e-3 and first.outcome_map.n_trials == 128 and first.done == 0
+    assert "preview of 128 commands at dt 1 ms" in first.text() and "0 of 128 commands" in first.text()
+    run = TransitionRun(dt_s=1e-3)
+    plan, settle, tasks = live_map_tasks(request.start.on_grid(1e-4, 1e-3), "walk", "trot", "switch", 128, run)
+    m = map_from_rows(plan, [r for part in run_serially(tasks) for r in part], settle, run)
+    assert first.outcome_map.outcome == m.outcome
+    after_32 = [p for p in reports if p.total == 32 and p.done == 32]
+    assert after_32 and all(p.preview and p.outcome_map.n_trials == 128 for p in after_32)
+    final = reports[-1]
+    assert final.finished and not final.preview and final.outcome_map.n_trials == 128
+    assert final.map_dt_s == request.dt_s == 1e-4 and "preview" not in final.text()
+
+
 def test_stopping_mid_map_ends_at_once_and_kills_the_worker():
     """A server stopped while the worker is in the middle of a long chunk does not wait for it:
     stop() returns within seconds, the worker process is gone and no further report arrives."""

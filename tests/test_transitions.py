@@ -324,3 +324,25 @@ def test_a_run_from_a_live_snapshot_equals_the_run_from_the_start():
     assert a.outcome == b.outcome
     with pytest.raises(ValueError, match="before the start"):
         run_transitions("bound", "trot", [5.0], run=run, start=start)
+
+
+@settings(max_examples=40, deadline=None)
+@given(step=st.integers(0, 2_000_000), grid_dt_s=st.sampled_from([2e-4, 5e-4, 1e-3]))
+def test_a_start_moved_onto_a_coarser_grid_keeps_the_state_and_the_drive(step, grid_dt_s):
+    """SourceStart.on_grid: the same state at the nearest grid step (at most half a grid step
+    away), and the MLR clock origin moved with it, so the driving signal of eq. (driving
+    signals) there is the one at the original time."""
+    from cpg.live import LiveNetwork
+    from cpg.network import driving_signal
+    from cpg.transitions import SourceStart
+
+    net = LiveNetwork("walk")
+    start = SourceStart(np.array(net.stepper.state[0]), net.stepper.params, step)
+    moved = start.on_grid(1e-4, grid_dt_s)
+    assert abs(moved.step * grid_dt_s - step * 1e-4) <= grid_dt_s / 2 + 1e-12
+    assert np.array_equal(moved.state, start.state)
+    s = start.state[None]
+    np.testing.assert_allclose(driving_signal(s, moved.params, moved.step * grid_dt_s),
+                               driving_signal(s, start.params, step * 1e-4), rtol=0, atol=1e-9)
+    with pytest.raises(ValueError, match="dt"):
+        start.on_grid(1e-4, -1.0)
