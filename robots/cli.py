@@ -40,6 +40,9 @@ def add_guidance(p) -> None:
                    help="the slope reflex switching trot and walk: 'measured' (our thresholds, the default) "
                         "or 'authors' (uphill 5, downhill -0.5 N m)")
     p.add_argument("--track", default=None, help="follow a track: figure8 (stops when completed)")
+    p.add_argument("--follow", default=None,
+                   help="with --track: what steers along it, pose (the base pose, default) or camera "
+                        "(the onboard camera reading the drawn line)")
 
 
 def guidance_of(args):
@@ -55,8 +58,10 @@ def guidance_of(args):
                 turn = float(args.steer)
             except ValueError:
                 raise ValueError(f"steer {args.steer!r}: give a number in [-1, 1] or 'hold'") from None
+    if args.follow is not None and args.track is None:
+        raise ValueError(f"follow {args.follow!r}: needs a track (--track figure8)")
     return Guidance(turn=turn, hold_heading=hold, network="backward" if args.backward else "forward",
-                    terrain=args.terrain, reflex=args.reflex, track=args.track)
+                    terrain=args.terrain, reflex=args.reflex, track=args.track, follow=args.follow or "pose")
 
 
 def build_parser() -> argparse.ArgumentParser:

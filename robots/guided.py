@@ -23,7 +23,8 @@ from .runs import DEFAULT_SETTLE_S, RunResult, check_run_args, summarize
 from .sim import CHUNK_S, Go1Simulation, SimConfig, SimulationBlowUpError
 from .steering import HeadingHold, check_turn
 from .terrain import check_terrain
-from .track import TrackFollower, check_track, make_track
+from .camera import CameraFollower
+from .track import PathFollower, TrackFollower, check_follow, check_track, make_track
 
 CONTROL_PERIOD_S = CHUNK_S
 """The controllers (heading hold, track follower, reflex) are updated this often (20 Hz): the
@@ -39,7 +40,8 @@ class Guidance:
     ``turn``: a constant turn input in [-1, 1] (positive: left); ``hold_heading``: heading
     feedback toward the starting heading; ``network``: "forward" or "backward"
     (cpg.constants.NETWORK_SETTINGS); ``terrain``: robots.terrain.TERRAIN_NAMES; ``reflex``:
-    None or a setting of robots.reflex.REFLEX_SETTINGS; ``track``: None or "figure8".
+    None or a setting of robots.reflex.REFLEX_SETTINGS; ``track``: None or "figure8";
+    ``follow``: what steers along the track, "pose" or "camera" (robots.track.FOLLOW_MODES).
     """
 
     turn: float | None = None
@@ -48,6 +50,7 @@ class Guidance:
     terrain: str = "flat"
     reflex: str | None = None
     track: str | None = None
+    follow: str = "pose"
 
     def __post_init__(self) -> None:
         if self.turn is not None:
@@ -58,6 +61,9 @@ class Guidance:
             check_reflex(self.reflex)
         if self.track is not None:
             check_track(self.track)
+        check_follow(self.follow)
+        if self.follow != "pose" and self.track is None:
+            raise ValueError(f"follow {self.follow!r}: needs a track (--track figure8)")
         steering = [name for name, on in (("a turn input", self.turn is not None),
                                           ("heading hold", self.hold_heading),
                                           ("a track", self.track is not None)) if on]
@@ -82,6 +88,8 @@ class GuidedFigures:
     """The base's yaw at the end, in (-pi, pi]."""
     hold_heading: bool = False
     track: str | None = None
+    follow: str | None = None
+    """What steered along the track (robots.track.FOLLOW_MODES), None without a track."""
     track_completed: bool | None = None
     track_progress: float | None = None
     """Fraction of the track's length covered."""
@@ -89,6 +97,10 @@ class GuidedFigures:
     """When the track was completed (None if it was not)."""
     mean_path_error_m: float | None = None
     max_path_error_m: float | None = None
+    line_lost_s: float | None = None
+    """The camera follower: how long the line was not seen in all (None: another follower)."""
+    forks_passed: int | None = None
+    """The camera follower: the forks of the track it passed (its branch plan's index)."""
     reflex: str | None = None
     reflex_switches: list = field(default_factory=list)
     """The gait changes the reflex commanded: t_s, source, target, mean_torque_nm."""
@@ -104,7 +116,9 @@ def figures_lines(f: GuidedFigures) -> list[str]:
              f"final {f.final_heading_rad:.3f} rad"]
     if f.track is not None:
         done = f"completed at {f.track_time_s:.2f} s" if f.track_completed else f"not completed ({100 * f.track_progress:.0f} %)"
-        lines.append(f"  track           {f.track} {done}")
+        lines.append(f"  track           {f.track} {done}, followed by the {f.follow}")
+        if f.line_lost_s is not None:
+            lines.append(f"  camera          line not seen {f.line_lost_s:.2f} s, {f.forks_passed} forks passed")
         lines.append(f"  path error      mean {f.mean_path_error_m:.3f} m, max {f.max_path_error_m:.3f} m")
     if f.reflex is not None:
         switches = ", ".join(f"{s['source']}->{s['target']} at {s['t_s']:.2f} s" for s in f.reflex_switches)
@@ -131,6 +145,13 @@ def make_simulation(gait: str, mapping: str, guidance: Guidance, physics_hz: flo
     return Go1Simulation(gait, mapping, config, network, terrain=guidance.terrain)
 
 
+def make_follower(track: str, follow: str = "pose") -> PathFollower:
+    """The follower of ``track`` (robots.track.TRACK_NAMES) that ``follow`` names (FOLLOW_MODES)."""
+    if check_follow(follow) == "camera":
+        return CameraFollower(make_track(track))
+    return TrackFollower(make_track(track))
+
+
 class GuidedLoop:
     """A simulation with its controllers (heading hold, track follower, reflex) from ``guidance``:
     :meth:`advance` steps it in spans of CONTROL_PERIOD_S and updates the controllers before each."""
@@ -139,7 +160,10 @@ class GuidedLoop:
         self.sim = sim
         self.guidance = guidance
         self.hold = HeadingHold() if guidance.hold_heading else None
-        self.follower = TrackFollower(make_track(guidance.track)) if guidance.track is not None else None
+        self.follower: PathFollower | None = (
+            make_follower(guidance.track, guidance.follow) if guidance.track is not None else None)
+        if self.follower is not None:
+            self.follower.attach(sim)
         self.reflex = SlopeReflex(check_reflex(guidance.reflex)) if guidance.reflex is not None else None
         if guidance.turn is not None:
             sim.set_steering(guidance.turn)
@@ -195,6 +219,7 @@ def run_guided(gait: str = "trot", mapping: str = "fitted", duration_s: float = 
         heading_change_rad=float(result.summary["heading_drift_rad"]),
         final_heading_rad=float(math.remainder(yaw[-1], 2 * math.pi)) if yaw.size else math.nan,
         hold_heading=guidance.hold_heading, track=guidance.track, reflex=guidance.reflex,
+        follow=guidance.follow if guidance.track is not None else None,
     )
     follower, reflex = loop.follower, loop.reflex
     if follower is not None:
@@ -203,6 +228,8 @@ def run_guided(gait: str = "trot", mapping: str = "fitted", duration_s: float = 
         figures.track_time_s = loop.completed_s
         figures.mean_path_error_m = follower.mean_path_error_m
         figures.max_path_error_m = follower.max_path_error_m
+        if isinstance(follower, CameraFollower):
+            figures.line_lost_s, figures.forks_passed = follower.lost_s, follower.forks_passed
     if reflex is not None:
         figures.reflex_switches = [s._asdict() for s in reflex.switches]
     samples = None

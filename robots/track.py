@@ -1,22 +1,22 @@
-"""Line following on a figure-eight track (issue 13), from the robot's pose against the track.
+"""Line following on a figure-eight track (issue 13): the track, and the follower that steers from the pose.
 
 The authors' released implementation follows a dark figure-eight line with the onboard camera
-(their example 5). Here the follower reads the base pose instead: rendering a frame with
-``getCameraImage`` costs more than the rest of the loop (measured in bench/bench_features.py,
-docs/robots-reproduction.md "Figure-eight track"), so the camera would make the run slower
-than the physics it steers.
+(their example 5); that follower is :class:`robots.camera.CameraFollower`. The one here reads
+the base pose instead (the reference: what a perfect line sensor would allow).
 
 :class:`Figure8Track`: two tangent circles of radius ``radius_m`` meeting at the origin, where
 the robot starts facing +x: first the left loop (counter-clockwise, centre (0, R)), then the
-right loop (clockwise, centre (0, -R)); length 4 pi R. :class:`TrackFollower` steers toward a
-point ``lookahead_m`` ahead on the track (pure pursuit on the heading error), records the path
-error (distance from the base to the track) at every update, and tracks the progress along
-the track; the track is completed when the progress reaches its length.
+right loop (clockwise, centre (0, -R)); length 4 pi R. :class:`PathFollower` is what every
+follower shares: it records the path error (distance from the base to the track) at every
+update and tracks the progress along the track, both from the base pose, whatever steers; the
+track is completed when the progress reaches its length. :class:`TrackFollower` steers toward a
+point ``lookahead_m`` ahead on the track (pure pursuit on the heading error).
 """
 
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from typing import TYPE_CHECKING
 import numpy as np
 
@@ -94,51 +94,61 @@ def make_track(name: str) -> Figure8Track:
 
 
 FOLLOWER_COLUMNS = ("t_s", "progress_m", "path_error_m", "turn")
-"""The follower's history, one row per update."""
+"""The follower's history, one row per update (a follower may add columns after these)."""
+FOLLOW_MODES = ("pose", "camera")
+"""What steers along the track: the base pose (:class:`TrackFollower`) or the onboard camera
+(:class:`robots.camera.CameraFollower`); either way the pose measures the path error."""
 
 
-class TrackFollower:
-    """Steers a simulation along ``track`` from its base pose; call :meth:`update` between steps."""
+def check_follow(name: str) -> str:
+    """``name`` if it is one of FOLLOW_MODES, else a one-line ValueError."""
+    return check_choice(name, FOLLOW_MODES, "follow")
 
-    def __init__(self, track: Figure8Track, lookahead_m: float = LOOKAHEAD_M, gain_per_rad: float = TRACK_GAIN_PER_RAD,
-                 history_rows: int = 60_000):
-        if not (math.isfinite(lookahead_m) and lookahead_m > 0):
-            raise ValueError(f"look-ahead {lookahead_m!r} m: must be a finite number > 0")
-        if not (math.isfinite(gain_per_rad) and gain_per_rad > 0):
-            raise ValueError(f"track gain {gain_per_rad!r} per rad: must be a finite number > 0")
+
+class PathFollower(ABC):
+    """What both followers share: progress along ``track`` and the path error, measured from the
+    base pose at every :meth:`update`, and the history. A subclass says how it steers (:meth:`steer`)."""
+
+    columns: tuple[str, ...] = FOLLOWER_COLUMNS
+
+    def __init__(self, track: Figure8Track, end_margin_m: float = LOOKAHEAD_M / 2, history_rows: int = 60_000):
         self.track = track
-        self.lookahead_m = float(lookahead_m)
-        self.gain_per_rad = float(gain_per_rad)
+        self.end_margin_m = float(end_margin_m)
         self.progress_m = 0.0
-        self.history = RingBuffer(FOLLOWER_COLUMNS, history_rows)
-        """The last ``history_rows`` updates (FOLLOWER_COLUMNS)."""
+        self.history = RingBuffer(self.columns, history_rows)
+        """The last ``history_rows`` updates (``columns``)."""
         self._error_sum_m, self._error_max_m, self._updates = 0.0, 0.0, 0
+
+    def attach(self, sim: "Go1Simulation") -> None:
+        """Prepare ``sim``'s world for this follower before its first update (nothing to do here)."""
 
     @property
     def completed(self) -> bool:
         """Whether the progress has reached the end of the track."""
-        return self.progress_m >= self.track.length_m - self.lookahead_m / 2
+        return self.progress_m >= self.track.length_m - self.end_margin_m
 
-    def turn_for(self, xy_m: np.ndarray, yaw_rad: float) -> tuple[float, float]:
-        """(turn input, path error m) for a base at xy heading yaw; advances the progress."""
+    def measure(self, xy_m: np.ndarray) -> float:
+        """The path error (m) of a base at xy; advances the progress (searched ahead of it)."""
         s, error = self.track.nearest(xy_m, self.progress_m, SEARCH_AHEAD_M)
         self.progress_m = max(self.progress_m, s)
-        aim = self.track.point_at(self.progress_m + self.lookahead_m)
-        bearing = math.atan2(aim[1] - xy_m[1], aim[0] - xy_m[0])
-        heading_error = math.remainder(bearing - yaw_rad, 2 * math.pi)
-        return max(-TURN_LIMIT, min(TURN_LIMIT, self.gain_per_rad * heading_error)), error
+        return error
+
+    @abstractmethod
+    def steer(self, sim: "Go1Simulation", xy_m: np.ndarray, yaw_rad: float) -> tuple[float, ...]:
+        """(turn input, further history columns...) for ``sim`` now, the progress already advanced."""
 
     def update(self, sim: "Go1Simulation") -> float:
-        """Read the base pose of ``sim``, set its steering, record the path error; the turn input."""
+        """Read the base pose of ``sim``, measure, set its steering, record; the turn input."""
         pos, quat = sim.world.base_pose()
         xy = np.array(pos[:2])
-        turn, error = self.turn_for(xy, roll_pitch_yaw_xyzw(quat)[2])
-        sim.set_steering(turn)
-        self.history.append((sim.t_s, self.progress_m, error, turn))
+        error = self.measure(xy)
+        row = self.steer(sim, xy, roll_pitch_yaw_xyzw(quat)[2])
+        sim.set_steering(row[0])
+        self.history.append((sim.t_s, self.progress_m, error, *row))
         self._error_sum_m += error
         self._error_max_m = max(self._error_max_m, error)
         self._updates += 1
-        return turn
+        return row[0]
 
     @property
     def mean_path_error_m(self) -> float:
@@ -148,3 +158,32 @@ class TrackFollower:
     @property
     def max_path_error_m(self) -> float:
         return self._error_max_m if self._updates else math.nan
+
+
+class TrackFollower(PathFollower):
+    """Steers a simulation along ``track`` from its base pose (pure pursuit); call :meth:`update` between steps."""
+
+    def __init__(self, track: Figure8Track, lookahead_m: float = LOOKAHEAD_M, gain_per_rad: float = TRACK_GAIN_PER_RAD,
+                 history_rows: int = 60_000):
+        if not (math.isfinite(lookahead_m) and lookahead_m > 0):
+            raise ValueError(f"look-ahead {lookahead_m!r} m: must be a finite number > 0")
+        if not (math.isfinite(gain_per_rad) and gain_per_rad > 0):
+            raise ValueError(f"track gain {gain_per_rad!r} per rad: must be a finite number > 0")
+        super().__init__(track, lookahead_m / 2, history_rows)
+        self.lookahead_m = float(lookahead_m)
+        self.gain_per_rad = float(gain_per_rad)
+
+    def turn_for(self, xy_m: np.ndarray, yaw_rad: float) -> tuple[float, float]:
+        """(turn input, path error m) for a base at xy heading yaw; advances the progress."""
+        error = self.measure(xy_m)
+        return self._pursuit(xy_m, yaw_rad), error
+
+    def steer(self, sim: "Go1Simulation", xy_m: np.ndarray, yaw_rad: float) -> tuple[float]:
+        return (self._pursuit(xy_m, yaw_rad),)
+
+    def _pursuit(self, xy_m: np.ndarray, yaw_rad: float) -> float:
+        """The turn toward the track point lookahead_m ahead of the progress: gain x heading error, clipped."""
+        aim = self.track.point_at(self.progress_m + self.lookahead_m)
+        bearing = math.atan2(aim[1] - xy_m[1], aim[0] - xy_m[0])
+        heading_error = math.remainder(bearing - yaw_rad, 2 * math.pi)
+        return max(-TURN_LIMIT, min(TURN_LIMIT, self.gain_per_rad * heading_error))
