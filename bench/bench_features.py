@@ -6,10 +6,11 @@ and advanced past its start first; then rounds alternate over all configurations
 the median real-time factor over rounds (simulated seconds per wall second, and per second of this
 process's CPU time, which other processes' load disturbs less) and its ratio to the plain run's.
 
-"camera" is the plain run plus an onboard camera frame (``getCameraImage``, TinyRenderer, the
-resolution of ``--camera``) at the follower's rate (CONTROL_PERIOD_S, 20 Hz; the authors' camera
-ran at 50 Hz), over a floor with the figure-eight drawn as visual shapes: what following the line
-with the camera would add.
+"track figure8 (camera)" follows the figure-eight with the onboard camera
+(robots.camera.CameraFollower: a frame at robots.camera.CAMERA_SIZE_PX every CONTROL_PERIOD_S, 20 Hz,
+and its line reading). "camera" is the plain run plus a frame alone (``getCameraImage``,
+TinyRenderer, the resolution of ``--camera``) at the same rate over the drawn line
+(robots.camera.draw_track), without steering: the rendering's own cost at that resolution.
 
     python bench/bench_features.py [--seconds 10] [--rounds 5] [--mapping fitted] [--gait trot] [--camera 64x48]
 """
@@ -22,8 +23,8 @@ import time
 
 import numpy as np
 
+from robots.camera import CAMERA_SIZE_PX, camera_frame, draw_track
 from robots.guided import CONTROL_PERIOD_S, Guidance, GuidedLoop, make_simulation
-from robots.sim import p
 from robots.track import Figure8Track
 
 CONFIGS = {
@@ -36,30 +37,9 @@ CONFIGS = {
     "terrain rough": Guidance(terrain="rough"),
     "reflex (slope)": Guidance(terrain="slope", reflex="measured"),
     "track figure8": Guidance(track="figure8"),
+    "track figure8 (camera)": Guidance(track="figure8", follow="camera"),
     "camera": Guidance(),
 }
-
-
-def draw_track(client: int, track: Figure8Track, every_m: float = 0.1) -> None:
-    """The track as dark visual-only boxes on the floor (the camera's line)."""
-    shape = p.createVisualShape(p.GEOM_BOX, halfExtents=[0.03, 0.03, 0.001], rgbaColor=[0.05, 0.05, 0.05, 1],
-                                physicsClientId=client)
-    points = track.points_m[:: max(1, int(round(every_m / (track.s_m[1] - track.s_m[0]))))]
-    positions = [[float(x), float(y), 0.001] for x, y in points]
-    for start in range(0, len(positions), 64):
-        p.createMultiBody(0, -1, shape, batchPositions=positions[start:start + 64], physicsClientId=client)
-
-
-def camera_frame(sim, width: int, height: int) -> np.ndarray:
-    """One RGB frame from a camera on the trunk's front, looking ahead and down."""
-    pos, quat = sim.world.base_pose()
-    rot = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
-    eye = np.array(pos) + rot @ np.array([0.28, 0.0, 0.05])
-    target = eye + rot @ np.array([1.0, 0.0, -0.8])
-    view = p.computeViewMatrix(eye.tolist(), target.tolist(), (rot @ np.array([0, 0, 1.0])).tolist())
-    proj = p.computeProjectionMatrixFOV(70, width / height, 0.05, 5.0)
-    img = p.getCameraImage(width, height, view, proj, renderer=p.ER_TINY_RENDERER, physicsClientId=sim.client_id)
-    return np.reshape(img[2], (height, width, 4))
 
 
 def main() -> None:
@@ -68,7 +48,7 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--mapping", default="fitted")
     ap.add_argument("--gait", default="trot")
-    ap.add_argument("--camera", default="64x48", help="camera resolution WxH")
+    ap.add_argument("--camera", default="x".join(map(str, CAMERA_SIZE_PX)), help="camera resolution WxH")
     args = ap.parse_args()
     try:
         width, height = (int(v) for v in args.camera.lower().split("x"))
@@ -94,7 +74,7 @@ def main() -> None:
             if name == "camera":
                 for _ in range(int(round(span_s / tick_s))):
                     f0 = time.perf_counter()
-                    camera_frame(loop.sim, width, height)
+                    camera_frame(loop.sim, (width, height))
                     frame_ms.append((time.perf_counter() - f0) * 1e3)
                     loop.advance(tick_s, stop_on_fall=False)
             else:
@@ -107,7 +87,7 @@ def main() -> None:
     plain_wall, plain_cpu = medians("plain")
     print(f"{args.gait}, {args.mapping} mapping, 1 kHz physics, {args.rounds} rounds x {span_s:g} s "
           f"(medians; camera {width}x{height} at {1 / tick_s:g} Hz)")
-    print(f"{'configuration':<16} {'x real time':>11} {'/ plain':>8} {'per CPU s':>10} {'/ plain':>8}   notes")
+    print(f"{'configuration':<24} {'x real time':>11} {'/ plain':>8} {'per CPU s':>10} {'/ plain':>8}   notes")
     for name in factors:
         loop = loops[name]
         notes = []
@@ -118,7 +98,7 @@ def main() -> None:
         if name == "camera":
             notes.append(f"one frame {statistics.median(frame_ms):.2f} ms")
         wall, cpu = medians(name)
-        print(f"{name:<16} {wall:11.2f} {wall / plain_wall:8.2f} {cpu:10.2f} {cpu / plain_cpu:8.2f}   {', '.join(notes)}")
+        print(f"{name:<24} {wall:11.2f} {wall / plain_wall:8.2f} {cpu:10.2f} {cpu / plain_cpu:8.2f}   {', '.join(notes)}")
     for loop in loops.values():
         loop.sim.close()
 
