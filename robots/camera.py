@@ -6,20 +6,24 @@ dark figure-eight line with the camera).
 * :func:`camera_frame`: one RGB frame (``getCameraImage``, TinyRenderer) from a camera fixed on
   the trunk's front (:data:`CAMERA_MOUNT_M`), looking ahead and down (:data:`CAMERA_LOOK`).
 * :func:`line_mask` thresholds the dark line on the HSV value (max of R, G, B), as the authors'
-  HSV threshold of a black line does; :func:`read_line` takes the line's pieces in the frame's
-  lower rows (:data:`BAND_TOP_FRACTION`), and the offset of the chosen piece's centroid
-  column from the frame's centre is the error (positive: the line is left of the centre).
+  HSV threshold of a black line does; :func:`read_line` finds the line's pieces in the frame's
+  lower rows (:data:`BAND_TOP_FRACTION`; the whole frame if they show none), each piece's
+  column the mean of its lowest :data:`NEAR_ROWS` rows; :func:`choose_piece` picks the one to
+  follow, and its offset from the frame's centre is the error (positive: the line is left).
 * :class:`CameraFollower`: a :class:`robots.track.PathFollower` (the pose measures progress and
   path error, the camera steers): turn = clip(gain x offset), smoothed, then the steering's own
   window (robots.steering). Line lost: the last turn is kept for :data:`LOST_HOLD_S`, then the
-  turn is 0 (straight on) until the line is seen again; the lost time is counted.
+  follower searches with a full turn toward the side the line was last seen on, until it is
+  seen again; the lost time is counted (``lost_s``, ``lost``).
 
 The junction: the figure-eight's loops touch at the origin with the same tangent, so the
 camera sees a fork (two pieces of line in the lower rows, one bending left, one right) and
 nothing in the image says which is the figure-eight and which the same loop again. The
-follower takes the branches in a plan (:data:`BRANCH_PLAN`: left, right, left...): while it
-sees two or more pieces it follows the leftmost or rightmost piece, as the plan says; a fork is
-passed when one piece only has been seen for :data:`FORK_CLEAR_S`, and the plan moves on.
+follower takes the branches in a plan (:data:`BRANCH_PLAN`: left, right, left...): of the
+pieces near the one followed last (:data:`CONTINUITY`), two or more are a fork and it follows
+the leftmost or rightmost, as the plan says; pieces farther away are another part of the track
+coming into view (the other loop before the junction) and are ignored. A fork is passed when
+no fork has been seen for :data:`FORK_CLEAR_S`, and the plan moves on.
 """
 
 from __future__ import annotations
@@ -47,7 +51,8 @@ CAMERA_NEAR_FAR_M = (0.05, 5.0)
 CAMERA_MOUNT_M = (0.28, 0.0, 0.05)
 """The camera's position in the trunk's frame (x forward, z up, from the trunk's centre of mass)."""
 CAMERA_LOOK = (1.0, 0.0, -0.8)
-"""Its viewing direction in the trunk's frame: ahead and 39 degrees down."""
+"""Its viewing direction in the trunk's frame: ahead and 39 degrees down (the frame's lower
+edge 74 degrees down: 0.07 m ahead of the camera on flat ground)."""
 LINE_WIDTH_M = 0.05
 LINE_RGBA = (0.05, 0.05, 0.05, 1.0)
 LINE_SPACING_M = 0.02
@@ -56,8 +61,9 @@ LINE_VALUE_MAX = 80
 """A pixel is line if its HSV value (max of R, G, B, 0-255) is below this: the line renders at
 7-11, the floor and the sky at 239 (measured)."""
 BAND_TOP_FRACTION = 0.7
-"""The error is read in the rows below this fraction of the frame's height (the lower half:
-about 0.1-0.45 m ahead of the camera on flat ground)."""
+"""The error is read in the rows below this fraction of the frame's height: the lower 30 %, on
+flat ground 0.07-0.18 m ahead of the camera (0.35-0.46 m ahead of the centre of mass), with the
+trotting trunk at 0.2 m."""
 NEAR_ROWS = 4
 """A piece's column is read in its lowest this many rows."""
 MIN_PIECE_PX = 2
