@@ -76,7 +76,7 @@ LOST_HOLD_S = 1.0
 """With the line lost, the last turn input is kept this long; then the follower searches: a full
 turn toward the side the line was last seen on (the fitted trot's 1 m circle), until it is seen."""
 FORK_CLEAR_S = 1.5
-"""A fork is passed when one piece of line only has been seen for this long."""
+"""A fork is passed when the line has been seen this long with no fork in it."""
 CONTINUITY = 0.4
 """Pieces farther than this (in offset units) from the piece followed last are another part of
 the track coming into view (the other loop before the junction), not a fork."""

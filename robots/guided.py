@@ -116,7 +116,7 @@ def figures_lines(f: GuidedFigures) -> list[str]:
              f"final {f.final_heading_rad:.3f} rad"]
     if f.track is not None:
         done = f"completed at {f.track_time_s:.2f} s" if f.track_completed else f"not completed ({100 * f.track_progress:.0f} %)"
-        lines.append(f"  track           {f.track} {done}, followed by the {f.follow}")
+        lines.append(f"  track           {f.track} {done}, followed by the {f.follow} follower")
         if f.line_lost_s is not None:
             lines.append(f"  camera          line not seen {f.line_lost_s:.2f} s, {f.forks_passed} forks passed")
         lines.append(f"  path error      mean {f.mean_path_error_m:.3f} m, max {f.max_path_error_m:.3f} m")
