@@ -36,7 +36,7 @@ CONFIGS = {
     "terrain steps": Guidance(terrain="steps"),
     "terrain rough": Guidance(terrain="rough"),
     "reflex (slope)": Guidance(terrain="slope", reflex="measured"),
-    "track figure8": Guidance(track="figure8"),
+    "track figure8 (pose)": Guidance(track="figure8"),
     "track figure8 (camera)": Guidance(track="figure8", follow="camera"),
     "camera": Guidance(),
 }
