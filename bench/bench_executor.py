@@ -66,7 +66,7 @@ def main() -> None:
     ap.add_argument("--skip-network", action="store_true", help="only the robot table, the overhead, the projection")
     args = ap.parse_args()
 
-    from cpg.outcome_maps import map_plan, map_tasks
+    from cpg.outcome_maps import MapGrid, map_plan, map_tasks
     from cpg.transitions import TransitionRun
     from robots.trials import TrialChecks, command_times, table_tasks
 
@@ -76,7 +76,7 @@ def main() -> None:
     def net_tasks():
         tasks = []
         for pair in net_pairs:
-            plan, times = map_plan(*pair, None, args.net_trials)
+            plan, times = map_plan(*pair, None, MapGrid(args.net_trials))
             tasks += map_tasks(plan, times, run, 10.0, 100, label="paper")
         return tasks
 

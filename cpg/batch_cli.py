@@ -69,7 +69,7 @@ def cmd_table(args) -> int:
 
 
 def cmd_windows(args) -> int:
-    from .outcome_maps import find_window
+    from .outcome_maps import MapGrid, find_window
     from .transitions import TransitionRun
     from .outcomes import verdict_counts
 
@@ -81,9 +81,8 @@ def cmd_windows(args) -> int:
     paper = PAPER_TRANSITIONS[(args.source, args.target)]
     run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late)
     with open_batch(args, WINDOWS_ARGS.params(args), f"{args.source}->{args.target}") as runner:
-        best, ivs, m = find_window(args.source, args.target, n_commands=args.trials, runner=runner,
-                                   strategy=args.strategy, settle_s=args.settle, run=run,
-                                   pulse_curve=args.pulse_curve, label="windows")
+        best, ivs, m = find_window(args.source, args.target, args.strategy, MapGrid(args.trials, None, args.settle),
+                                   args.pulse_curve, run=run, runner=runner, label="windows")
     strategy = m.strategy
     late = m.late_success
     print(f"{args.source} -> {args.target} by {strategy} without waiting: {m.n_trials} commands, "

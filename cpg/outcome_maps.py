@@ -22,7 +22,7 @@ from .strategies import (
 from .integrate import Progress
 from .windows import F_RANGE, FInterval, best_window, successful_intervals
 from .outcomes import verdict, verdict_counts
-from .plans import command_grid, command_span_s, plan_for
+from .plans import TransitionPlan, command_grid, command_span_s, plan_for
 from .tasks import Runner, finite_or_none, none_to_nan, run_serially
 from .transitions import SourceStart, TransitionRun, run_transitions
 
@@ -110,49 +110,58 @@ class OutcomeMap:
         return d
 
 
+@dataclass(frozen=True)
+class MapGrid:
+    """Where an outcome map's commands fall: ``n_commands`` evenly spaced times over ``span_s``
+    after the source settled ``settle_s`` from Table "initial state" (:func:`cpg.plans.command_grid`)."""
+
+    n_commands: int = 500
+    span_s: float | None = None
+    """None: :func:`cpg.plans.command_span_s` of the source (at least four cycles)."""
+    settle_s: float = COMMAND_START_S
+
+    def __post_init__(self) -> None:
+        if int(self.n_commands) != self.n_commands or self.n_commands < 1:
+            raise ValueError(f"n_commands = {self.n_commands}: must be an integer >= 1")
+        if self.span_s is not None and not (math.isfinite(self.span_s) and self.span_s > 0):
+            raise ValueError(f"span = {self.span_s!r} s: must be a finite number > 0")
+        if not (math.isfinite(self.settle_s) and self.settle_s >= 0):
+            raise ValueError(f"settle = {self.settle_s!r} s: must be a finite number >= 0")
+
+    def times(self, source: str) -> np.ndarray:
+        """The command times (s, on the source run's clock)."""
+        span = command_span_s(check_gait(source)) if self.span_s is None else float(self.span_s)
+        return command_grid(int(self.n_commands), self.settle_s, span)
+
+
 def outcome_map(
-    source: str,
-    target: str,
-    strategy: str | None = None,
-    n_commands: int = 500,
-    span_s: float | None = None,
-    settle_s: float = COMMAND_START_S,
+    plan: TransitionPlan,
+    grid: MapGrid = MapGrid(),
     run: TransitionRun = TransitionRun(),
-    pulse=None,
-    window=None,
     chunk: int = 100,
     progress: Progress | None = None,
-    pulse_curve: str | None = None,
     runner: Runner | None = None,
     label: str = "",
 ) -> OutcomeMap:
-    """Run one transition for ``n_commands`` evenly spaced command times and collect the outcomes.
-
-    The source gait settles from Table "initial state" for ``settle_s``; the commands
-    then fall over ``span_s`` (default :func:`command_span_s`, at least four cycles).
-    ``strategy`` None is the paper's; ``pulse``/``window``/``pulse_curve`` override the plan's;
-    ``run`` (:class:`cpg.transitions.TransitionRun`) sets the step, the checks and the clock.
-    The trials run as tasks of ``chunk`` consecutive command times (:func:`map_tasks`) through
-    ``runner`` (default: in this process, :func:`cpg.tasks.run_serially`); ``label`` goes into
-    every trial's key.
+    """Run the transition ``plan`` (:func:`cpg.plans.plan_for`: the pair, the strategy, its
+    pulse, window and pulse curve) once for each command time of ``grid`` and collect the
+    outcomes. ``run`` (:class:`cpg.transitions.TransitionRun`) sets the step, the checks and
+    the clock. The trials run as tasks of ``chunk`` consecutive command times
+    (:func:`map_tasks`) through ``runner`` (default: in this process,
+    :func:`cpg.tasks.run_serially`); ``label`` goes into every trial's key.
     """
-    plan, times = map_plan(source, target, strategy, n_commands, span_s, settle_s, pulse, window, pulse_curve)
-    tasks = map_tasks(plan, times, run, settle_s, chunk, label)
+    tasks = map_tasks(plan, grid.times(plan.source), run, grid.settle_s, chunk, label)
     rows = run_serially(tasks, progress) if runner is None else runner(tasks)
-    return map_from_rows(plan, [r for part in rows for r in part], settle_s, run)
+    return map_from_rows(plan, [r for part in rows for r in part], grid.settle_s, run)
 
 
-def map_plan(source, target, strategy=None, n_commands=500, span_s=None, settle_s=COMMAND_START_S,
-             pulse=None, window=None, pulse_curve=None):
-    """The plan and the command times of an outcome map, validated (one line per bad value)."""
+def map_plan(source: str, target: str, strategy: str | None = None, grid: MapGrid = MapGrid(), pulse=None,
+             window=None, pulse_curve: str | None = None) -> tuple[TransitionPlan, np.ndarray]:
+    """The plan (:func:`cpg.plans.plan_for`, validated: one line per bad value) and the command
+    times of an outcome map."""
     check_gait(source), check_gait(target)
-    if int(n_commands) != n_commands or n_commands < 1:
-        raise ValueError(f"n_commands = {n_commands}: must be an integer >= 1")
-    span = command_span_s(source) if span_s is None else float(span_s)
-    if not (math.isfinite(span) and span > 0):
-        raise ValueError(f"span = {span_s!r} s: must be a finite number > 0")
     plan = plan_for(source, target, strategy, pulse=pulse, window=window, pulse_curve=pulse_curve)
-    return plan, command_grid(int(n_commands), settle_s, span)
+    return plan, grid.times(source)
 
 
 def trial_key(label: str, plan, command_time_s: float) -> str:
@@ -260,7 +269,7 @@ def live_map_tasks(start: SourceStart, source: str, target: str, strategy: str, 
     if base not in NO_WAIT_STRATEGIES:
         raise ValueError(f"strategy {strategy!r}: allowed are {', '.join(NO_WAIT_STRATEGIES)} and their Wait forms")
     settle_s = start.step * run.dt_s + LIVE_SETTLE_CYCLES * GAITS[check_gait(source)].paper_period_s
-    plan, times = map_plan(source, target, base, n_commands, None, settle_s,
+    plan, times = map_plan(source, target, base, MapGrid(n_commands, None, settle_s),
                            pulse if base == "power_pair" else None, None, pulse_curve)
     skip = {float(t) for t in skip_times_s}
     times = np.array([t for t in times if float(t) not in skip])
@@ -276,15 +285,16 @@ def underlying_strategy(strategy: str) -> str:
 def find_window(
     source: str,
     target: str,
-    n_commands: int = 500,
-    progress: Progress | None = None,
     strategy: str | None = None,
-    **kwargs,
+    grid: MapGrid = MapGrid(),
+    pulse_curve: str | None = None,
+    **map_options,
 ) -> tuple[FInterval | None, list[FInterval], OutcomeMap]:
-    """Successful F(x1) window for a pair, found from an outcome map of a strategy executed
-    without waiting: ``strategy`` ("switch" or "power_pair"; default the paper's strategy
-    without its wait), with the pair's paper pulse for Power Pair. Returns
-    (best window, all intervals, the map)."""
+    """Successful F(x1) window for a pair, found from an outcome map over ``grid`` of a strategy
+    executed without waiting: ``strategy`` ("switch" or "power_pair"; default the paper's
+    strategy without its wait), with the pair's paper pulse (edges ``pulse_curve``) for Power
+    Pair; ``map_options`` are :func:`outcome_map`'s (run, chunk, progress, runner, label).
+    Returns (best window, all intervals, the map)."""
     check_gait(source, "source gait"), check_gait(target, "target gait")
     if (source, target) not in PAPER_TRANSITIONS:
         raise ValueError(f"transition {source} -> {target}: source and target must differ")
@@ -294,6 +304,7 @@ def find_window(
         raise ValueError(f"strategy {base!r}: windows are found from a strategy that does not wait; "
                          f"allowed are {', '.join(NO_WAIT_STRATEGIES)}")
     pulse = paper.pulse if base == "power_pair" else None
-    m = outcome_map(source, target, base, n_commands=n_commands, pulse=pulse, progress=progress, **kwargs)
+    plan, _ = map_plan(source, target, base, grid, pulse, None, pulse_curve)
+    m = outcome_map(plan, grid, **map_options)
     ivs = m.intervals()
     return best_window(ivs), ivs, m

@@ -22,7 +22,7 @@ from .strategies import (
     WAITING_STRATEGIES,
 )
 from .integrate import Progress
-from .outcome_maps import OutcomeMap, map_from_rows, map_plan, map_tasks
+from .outcome_maps import MapGrid, OutcomeMap, map_from_rows, map_plan, map_tasks
 from .windows import best_window
 from .outcomes import verdict_counts
 from .plans import command_span_s
@@ -199,7 +199,7 @@ def success_table(
             maps[key] = map_from_rows(plan, [r for part in rows[a:b] for r in part], settle_s, run)
 
     def planned(pair, strategy, pulse=None, window=None):
-        return map_plan(*pair, strategy, n_trials, None, settle_s, pulse, window, pulse_curve)
+        return map_plan(*pair, strategy, MapGrid(n_trials, None, settle_s), pulse, window, pulse_curve)
 
     maps: dict[tuple, OutcomeMap] = {}
     table = SuccessTable(settings={

@@ -41,7 +41,8 @@ from cpg.network import gait_params  # noqa: E402
 from cpg.pulse import curve_code, pulse_drive  # noqa: E402
 from cpg.experiments import gamma_sweep, perturbation_test  # noqa: E402
 from cpg.network import stack_params  # noqa: E402
-from cpg.outcome_maps import outcome_map  # noqa: E402
+from cpg.outcome_maps import MapGrid, outcome_map  # noqa: E402
+from cpg.plans import plan_for  # noqa: E402
 from cpg.transitions import TransitionRun  # noqa: E402
 
 HIP_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
@@ -117,8 +118,8 @@ def fig_outcome_maps(out: str, n: int) -> dict:
     found = {}
     for col, (s, t, strategy, title) in enumerate(MAPS):
         paper = PAPER_TRANSITIONS[(s, t)]
-        m = outcome_map(s, t, strategy, n_commands=n, pulse=paper.pulse,
-                        run=TransitionRun(late_after_s=LATE_CHECK_S))
+        m = outcome_map(plan_for(s, t, strategy, pulse=paper.pulse), MapGrid(n),
+                        TransitionRun(late_after_s=LATE_CHECK_S))
         colors = _label_colors(m.outcome)
         ivs = m.intervals()
         late_rate = float(m.late_success.mean())

@@ -3,13 +3,14 @@
 import numpy as np
 
 from cpg.strategies import PAPER_TRANSITIONS
-from cpg.outcome_maps import outcome_map
+from cpg.outcome_maps import MapGrid, outcome_map
+from cpg.plans import plan_for
 from cpg.transitions import TransitionRun
 
 
 def test_real_map_walk_to_trot_switch_finds_the_paper_window():
     """Fig. "difficulties-in-transitions"(e): Switch walk->trot succeeds near F in [1.52, 1.70]."""
-    m = outcome_map("walk", "trot", "switch", n_commands=80, settle_s=5.0, run=TransitionRun(after_s=3.0))
+    m = outcome_map(plan_for("walk", "trot", "switch"), MapGrid(80, None, 5.0), TransitionRun(after_s=3.0))
     assert m.n_trials == 80 and len(m.outcome) == 80
     assert 0.2 < m.success_rate < 0.7  # Switch alone fails often (trot, pace, invalid rhythms)
     assert "pace" in m.counts()
@@ -33,3 +34,15 @@ def test_outcome_at_reads_the_nearest_command_on_the_circle_of_f():
                    ["trot", "pace", "bound", "never"], None, np.array([True, False, False, False]), 8.0, 4.0)
     assert m.outcome_at(1.98) == "trot" and m.outcome_at(1.6) == "bound" and m.outcome_at(0.8) == "pace"
     assert m.outcome_at(float("nan")) is None
+
+
+def test_a_map_grid_names_its_bad_value():
+    """MapGrid: one line per bad value, naming it; the times of a good grid start after the settle."""
+    import pytest
+
+    for kwargs, word in (({"n_commands": 0}, "n_commands = 0"), ({"n_commands": 2.5}, "n_commands = 2.5"),
+                         ({"span_s": -1.0}, "span = -1.0"), ({"settle_s": float("nan")}, "settle = nan")):
+        with pytest.raises(ValueError, match=word):
+            MapGrid(**kwargs)
+    times = MapGrid(4, 2.0, 5.0).times("walk")
+    assert times.size == 4 and times[0] >= 5.0 and times[-1] < 7.0
