@@ -137,20 +137,16 @@ def _print_summary(result) -> None:
 
 
 def cmd_run(args) -> int:
-    from .runs import check_checks, check_run_args, run
+    from .runs import RunSpec, run
 
     if args.duration is None and args.source is None:
         args.duration = 20.0
     try:
-        check_checks(args.after, args.late)
-        check_run_args(args.gait, args.mapping, args.duration, args.source, args.target,
-                       args.command_time if args.source is not None else None)
         if args.source is None and args.command_time is not None:
             raise ValueError("--command-time needs --from and --to")
-        if not args.settle >= 0:
-            raise ValueError(f"settle {args.settle} s: must be >= 0")
-        if not 100 <= args.physics_hz <= 20000:
-            raise ValueError(f"physics rate {args.physics_hz} Hz: allowed range is [100, 20000]")
+        spec = RunSpec(args.gait, args.mapping, args.duration, args.source, args.target, args.command_time,
+                       settle_s=args.settle, stop_on_fall=False, physics_hz=args.physics_hz,
+                       pulse_curve=args.pulse_curve, after_s=args.after, late_after_s=args.late)
         guidance = guidance_of(args)
         if guidance.any and args.source is not None:
             raise ValueError("--terrain/--steer/--backward/--reflex/--track: give --gait, not --from/--to")
@@ -158,11 +154,7 @@ def cmd_run(args) -> int:
         raise _bad(str(exc))
     if guidance.any:
         return _run_guided(args, guidance)
-    result, samples = run(
-        args.gait, args.mapping, args.duration, args.source, args.target, args.command_time,
-        settle_s=args.settle, physics_hz=args.physics_hz, keep_samples=bool(args.json), stop_on_fall=False,
-        pulse_curve=args.pulse_curve, after_s=args.after, late_after_s=args.late,
-    )
+    result, samples = run(spec, keep_samples=bool(args.json))
     _print_summary(result)
     if args.json:
         with open(args.json, "w") as fh:

@@ -173,34 +173,55 @@ def summarize(sim: Go1Simulation, result: RunResult, settle_s: float, after_s: f
     return result
 
 
-def run(
-    gait: str = "trot",
-    mapping: str = "linear",
-    duration_s: float | None = 20.0,
-    source: str | None = None,
-    target: str | None = None,
-    command_time_s: float | None = None,
-    settle_s: float = DEFAULT_SETTLE_S,
-    stop_on_fall: bool = True,
-    physics_hz: float = 1000.0,
-    keep_samples: bool = False,
-    pulse_curve: str = DEFAULT_PULSE_CURVE,
-    after_s: float = EARLY_CHECK_S,
-    late_after_s: float = LATE_CHECK_S,
-) -> tuple[RunResult, dict | None]:
-    """One run. Returns the result and (if keep_samples) the metric arrays.
+PHYSICS_HZ_RANGE = (100.0, 20000.0)
+"""Physics rates a run accepts (Hz)."""
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of the Go1, validated (one line per bad value): ``gait`` for ``duration_s``, or
+    the transition ``source`` -> ``target`` commanded at ``command_time_s`` (``duration_s``
+    None: until ``late_after_s`` after its target takes effect). The early and late labels are
+    read ``after_s`` and ``late_after_s`` after that; metrics skip the first ``settle_s``."""
+
+    gait: str = "trot"
+    mapping: str = "linear"
+    duration_s: float | None = 20.0
+    source: str | None = None
+    target: str | None = None
+    command_time_s: float | None = None
+    settle_s: float = DEFAULT_SETTLE_S
+    stop_on_fall: bool = True
+    """A fall ends the run."""
+    physics_hz: float = 1000.0
+    pulse_curve: str = DEFAULT_PULSE_CURVE
+    after_s: float = EARLY_CHECK_S
+    late_after_s: float = LATE_CHECK_S
+
+    def __post_init__(self) -> None:
+        check_pulse_curve(self.pulse_curve)
+        check_checks(self.after_s, self.late_after_s)
+        if self.duration_s is None and self.target is None:
+            raise ValueError("duration None: allowed only for a transition (--from/--to)")
+        check_run_args(self.gait, self.mapping, self.duration_s, self.source, self.target, self.command_time_s)
+        if not (math.isfinite(self.settle_s) and self.settle_s >= 0):
+            raise ValueError(f"settle {self.settle_s} s: must be >= 0")
+        lo, hi = PHYSICS_HZ_RANGE
+        if not lo <= self.physics_hz <= hi:
+            raise ValueError(f"physics rate {self.physics_hz} Hz: allowed range is [{lo:g}, {hi:g}]")
+
+
+def run(spec: RunSpec, keep_samples: bool = False) -> tuple[RunResult, dict | None]:
+    """One run (:class:`RunSpec`). Returns the result and (if ``keep_samples``) the metric arrays.
 
     A transition with ``duration_s`` None runs until ``late_after_s`` after its target takes
-    effect (:func:`drive_transition`); its early and late labels are read ``after_s`` and
-    ``late_after_s`` after that, where the run reaches them. A fall stops the run early
-    when stop_on_fall; a non-finite target or a blow-up stops it with ``error`` set and
-    every sample so far kept.
+    effect (:func:`drive_transition`); its labels are read where the run reaches the checks.
+    A fall stops the run early when ``stop_on_fall``; a non-finite target or a blow-up stops it
+    with ``error`` set and every sample so far kept.
     """
-    check_pulse_curve(pulse_curve)
-    check_checks(after_s, late_after_s)
-    if duration_s is None and target is None:
-        raise ValueError("duration None: allowed only for a transition (--from/--to)")
-    check_run_args(gait, mapping, duration_s, source, target, command_time_s)
+    gait, mapping, duration_s, source, target = spec.gait, spec.mapping, spec.duration_s, spec.source, spec.target
+    command_time_s, settle_s, stop_on_fall = spec.command_time_s, spec.settle_s, spec.stop_on_fall
+    after_s, late_after_s = spec.after_s, spec.late_after_s
     start_gait = source if source is not None else gait
     result = RunResult(start_gait if source is None else f"{source}->{target}", mapping, duration_s,
                        source, target, command_time_s)
@@ -208,8 +229,8 @@ def run(
         trace_s = 4.0
     else:  # long enough to read both checks
         trace_s = trace_seconds(late_after_s) if duration_s is None else max(4.0, float(duration_s))
-    sim = Go1Simulation(start_gait, mapping, SimConfig(physics_hz=physics_hz, trace_s=trace_s))
-    sim.network.pulse_curve = pulse_curve
+    sim = Go1Simulation(start_gait, mapping, SimConfig(physics_hz=spec.physics_hz, trace_s=trace_s))
+    sim.network.pulse_curve = spec.pulse_curve
     try:
         if duration_s is None:
             drive_transition(sim, target, command_time_s, late_after_s, stop_on_fall)

@@ -247,10 +247,10 @@ def run_table(tasks: list[RobotChunk], runner) -> list[dict]:
 
 
 def speed_trial(gait: str, mapping: str, duration_s: float, settle_s: float) -> dict:
-    from .runs import run
+    from .runs import RunSpec, run
 
     try:
-        result, _ = run(gait=gait, mapping=mapping, duration_s=duration_s, settle_s=settle_s, stop_on_fall=False)
+        result, _ = run(RunSpec(gait=gait, mapping=mapping, duration_s=duration_s, settle_s=settle_s, stop_on_fall=False))
         s = result.summary
         return {"gait": gait, "mapping": mapping, "speed_m_per_s": s["mean_speed_m_per_s"],
                 "std_m_per_s": s["std_speed_m_per_s"], "fallen": s["fallen"],

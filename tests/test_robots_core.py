@@ -309,3 +309,18 @@ def test_speeds_go_through_the_store_and_redraw_from_it(tmp_path):
     again = _cli("speeds", "--from-store", str(store))
     assert again.returncode == 0, again.stderr
     assert again.stdout == ran.stdout
+
+
+@pytest.mark.parametrize("kwargs, needle", [
+    ({"settle_s": -1.0}, "settle -1.0 s: must be >= 0"),
+    ({"physics_hz": 50.0}, "physics rate 50.0 Hz: allowed range is [100, 20000]"),
+    ({"duration_s": None}, "duration None: allowed only for a transition"),
+    ({"source": "trot", "target": "trot", "command_time_s": 1.0}, "transition trot -> trot"),
+    ({"after_s": 5.0, "late_after_s": 4.0}, "late check 4.0 s"),
+])
+def test_a_run_spec_names_its_bad_value(kwargs, needle):
+    """robots.runs.RunSpec: the one validation of a run, for the library and the command line."""
+    from robots.runs import RunSpec
+
+    with pytest.raises(ValueError, match=re.escape(needle)):
+        RunSpec(**kwargs)

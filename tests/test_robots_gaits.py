@@ -8,12 +8,12 @@ from conftest import require
 require("pybullet")
 
 from cpg.constants import GAIT_NAMES  # noqa: E402
-from robots.runs import run  # noqa: E402
+from robots.runs import RunSpec, run  # noqa: E402
 
 
 @pytest.mark.parametrize("gait", ("stand",) + tuple(GAIT_NAMES))
 def test_twenty_seconds_without_a_fall_and_forward(gait):
-    result, samples = run(gait=gait, mapping="fitted", duration_s=20.0, stop_on_fall=False, keep_samples=True)
+    result, samples = run(RunSpec(gait=gait, mapping="fitted", duration_s=20.0, stop_on_fall=False), keep_samples=True)
     s = result.summary
     assert result.error is None
     assert s["duration_s"] == pytest.approx(20.0) and not s["fallen"], s

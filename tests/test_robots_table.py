@@ -10,7 +10,7 @@ from conftest import require
 require("pybullet")
 
 from robots.trials import TrialChecks, table_tasks, trials_from_snapshot  # noqa: E402
-from robots.runs import run  # noqa: E402
+from robots.runs import RunSpec, run  # noqa: E402
 from robots.sim import Go1Simulation  # noqa: E402
 
 
@@ -22,8 +22,8 @@ def test_trial_from_snapshot_is_bit_identical_to_a_run_from_zero():
     checks = TrialChecks("fitted", after_s=0.5, late_after_s=1.0)
     got = trials_from_snapshot("trot", jobs, checks, settle_at_s=2.0, keep_samples=True)
     for (target, command_time_s), (result, samples) in zip(jobs, got):
-        ref, ref_samples = run(mapping="fitted", source="trot", target=target, command_time_s=command_time_s,
-                               duration_s=None, keep_samples=True, after_s=0.5, late_after_s=1.0)
+        ref, ref_samples = run(RunSpec(mapping="fitted", source="trot", target=target, command_time_s=command_time_s,
+                                       duration_s=None, after_s=0.5, late_after_s=1.0), keep_samples=True)
         assert result.summary == ref.summary, (target, command_time_s)
         assert result.final_gait == ref.final_gait and result.success == ref.success
         assert (result.early_gait, result.late_gait, result.verdict) == (ref.early_gait, ref.late_gait, ref.verdict)
