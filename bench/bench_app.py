@@ -2,11 +2,13 @@
 plot update rates, command latency, fast joint update against ViserUrdf.update_cfg.
 
     python bench/bench_app.py [--seconds 20] [--browser] [--mapping fitted] [--memory 600]
-    python bench/bench_app.py --live-map 3
+    python bench/bench_app.py --live-map 3 [--browser-niceness 0]
 
 --live-map N: the issue 11 number, a 128-command live map of walk -> trot after a gamma step
 on the page's slider (one browser attached): the time to the finished map and the shown RTF
 meanwhile, beside a baseline of the same steps with the live map off, in the same run.
+--browser-niceness N puts every Chromium thread at niceness N (Chromium run as root raises its
+browser and GPU processes to -8, above the dashboard's physics thread; a user's cannot).
 
 With --browser a headless Chromium (Debian's /usr/bin/chromium) is attached while the
 rates are measured, as in the issue's "one browser attached". --memory N runs the
@@ -164,7 +166,45 @@ MAP_COMMANDS = 128
 shown real-time factor at or above 0.98 meanwhile."""
 
 
-def bench_live_map(changes: int, mapping: str = "fitted") -> None:
+def browser_threads() -> list[int]:
+    """Thread ids of the Chromium processes started by this process (descendants in /proc)."""
+    parents, exes = {}, {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as fh:
+                    parents[int(d)] = int(fh.read().rsplit(")", 1)[1].split()[1])
+                exes[int(d)] = os.readlink(f"/proc/{d}/exe")
+            except OSError:
+                continue
+    me, tids = os.getpid(), []
+    for pid, exe in exes.items():
+        up = pid
+        while up > 1 and up != me:
+            up = parents.get(up, 1)
+        if up == me and "chrom" in os.path.basename(exe):
+            try:
+                tids += [int(t) for t in os.listdir(f"/proc/{pid}/task")]
+            except OSError:
+                continue
+    return tids
+
+
+def set_browser_niceness(niceness: int) -> int:
+    """Every thread of the attached Chromium at ``niceness`` (Linux niceness is per thread);
+    returns how many were set. Chromium run as root raises its browser and GPU processes to
+    niceness -8, which a user's browser cannot; this puts them where a user's would be."""
+    n = 0
+    for tid in browser_threads():
+        try:
+            os.setpriority(os.PRIO_PROCESS, tid, niceness)
+            n += 1
+        except OSError:
+            pass
+    return n
+
+
+def bench_live_map(changes: int, mapping: str = "fitted", browser_niceness: int | None = None) -> None:
     """A gamma step on the page's slider, then the time until the live map of walk -> trot has
     MAP_COMMANDS command times for the new gamma, and the shown RTF (every 0.25 s) meanwhile;
     the same slider steps with the live map off as the baseline, in the same run, one browser
@@ -186,6 +226,9 @@ def bench_live_map(changes: int, mapping: str = "fitted") -> None:
                 try:
                     loop = dashboard.loop
                     page, slider = _gamma_page(dashboard, chromium)
+                    if browser_niceness is not None:
+                        print(f"Chromium threads set to niceness {browser_niceness}: "
+                              f"{set_browser_niceness(browser_niceness)}")
                     dashboard.commands.put(cmd.SetProbe("trot"))
                     page.get_by_text("Gait seen: walk").first.wait_for(timeout=120_000)
                     times, previews, rtfs = [], [], []
@@ -197,6 +240,8 @@ def bench_live_map(changes: int, mapping: str = "fitted") -> None:
                         preview_s = float("nan")
                         while time.perf_counter() - t0 < 120.0:
                             time.sleep(0.1)
+                            if browser_niceness is not None:  # threads Chromium started since
+                                set_browser_niceness(browser_niceness)
                             rtfs.append(loop.rtf())
                             gamma = loop.sim.network.couplings.gamma
                             p = loop.handover.intervals
@@ -219,7 +264,8 @@ def bench_live_map(changes: int, mapping: str = "fitted") -> None:
         finally:
             chromium.close()
     (times, previews, rtf_live), (_, _, rtf_base) = results[True], results[False]
-    print(f"live map, walk -> trot, {MAP_COMMANDS} commands after a gamma step on the page (one browser, "
+    niceness = "as Chromium sets it" if browser_niceness is None else f"at niceness {browser_niceness}"
+    print(f"live map, walk -> trot, {MAP_COMMANDS} commands after a gamma step on the page (one browser {niceness}, "
           f"mapping {mapping}, {changes} steps):")
     print(f"  slider step -> the {MAP_COMMANDS}-command preview (1 ms step): median {np.nanmedian(previews):.2f} s, "
           f"max {np.nanmax(previews):.2f} s (each: {', '.join(f'{t:.2f}' for t in previews)})")
@@ -357,6 +403,9 @@ def main() -> None:
     parser.add_argument("--memory", type=float, default=None, help="only the memory run, this many seconds")
     parser.add_argument("--live-only", action="store_true", help="skip the cache and joint benchmarks")
     parser.add_argument("--load", type=int, default=0, help="processes spinning on the CPU during the run")
+    parser.add_argument("--browser-niceness", type=int, default=None, metavar="N",
+                        help="with --live-map: every Chromium thread at this niceness (as root Chromium raises "
+                             "its GPU and browser processes to -8)")
     parser.add_argument("--live-map", type=int, default=None, metavar="N",
                         help="only the live map benchmark: N gamma steps with the map on, then off (baseline)")
     args = parser.parse_args()
@@ -382,7 +431,7 @@ def main() -> None:
 
 def run(args) -> None:
     if args.live_map is not None:
-        bench_live_map(args.live_map, mapping=args.mapping)
+        bench_live_map(args.live_map, mapping=args.mapping, browser_niceness=args.browser_niceness)
         return
     if args.memory is not None:
         bench_live(args.memory, browser=args.browser, mapping=args.mapping, memory=True)
