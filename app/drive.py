@@ -31,10 +31,11 @@ import viser
 from cpg.constants import NETWORK_SETTINGS
 from robots.reflex import REFLEX_SETTINGS
 from robots.terrain import TERRAIN_NAMES
+from robots.track import FOLLOW_MODES
 
 from . import feature_commands as fc
 from .assets import help_text
-from .checks import number
+from .checks import choice, number
 from .controls import NetworkControls, Sender
 from .readout import Readout
 from .roles import Gate
@@ -44,12 +45,21 @@ from .terrain_view import TerrainView
 REFLEX_OFF = "off"
 REFLEX_CHOICES = (REFLEX_OFF,) + tuple(REFLEX_SETTINGS)
 TRACK_NAME = "figure8"
+FOLLOW_LABELS = {"pose": "the pose", "camera": "the onboard camera"}
+"""The follower choice's labels (robots.track.FOLLOW_MODES)."""
+assert set(FOLLOW_LABELS) == set(FOLLOW_MODES)
 TURN_STEP = 0.05
 TURN_KEY_STEP = 0.25
 """One arrow-key press changes the turn input by this."""
 ARROW_KEYS = {"arrowleft": ("Steer left", -TURN_KEY_STEP), "arrowright": ("Steer right", TURN_KEY_STEP),
               "arrowup": ("Steer straight", None)}
 """Hotkey -> (command palette label, step of the steering slider (minus the turn input); None: straight)."""
+
+
+def follow_of(label) -> str:
+    """The follower (robots.track.FOLLOW_MODES) of the choice's label, checked."""
+    modes = {v: k for k, v in FOLLOW_LABELS.items()}
+    return modes[choice("follower", label, tuple(modes))]
 
 
 def turn_of_steering(value) -> float:
@@ -65,12 +75,13 @@ class DriveTab:
     terrain: viser.GuiDropdownHandle
     reflex: viser.GuiDropdownHandle
     track: viser.GuiCheckboxHandle
+    follow: viser.GuiDropdownHandle
     status: viser.GuiMarkdownHandle
 
     def inputs(self) -> dict[str, viser.GuiInputHandle]:
         """The widgets that show a value in force, by name."""
         return {"turn": self.turn, "hold": self.hold, "backward": self.backward, "terrain": self.terrain,
-                "reflex": self.reflex, "track": self.track}
+                "reflex": self.reflex, "track": self.track, "follow": self.follow}
 
 
 def build_drive_tab(gui: viser.GuiApi) -> DriveTab:
@@ -87,11 +98,14 @@ def build_drive_tab(gui: viser.GuiApi) -> DriveTab:
     reflex = gui.add_dropdown("Slope reflex", REFLEX_CHOICES, initial_value=REFLEX_OFF,
                               hint="thigh torques select walk on a slope, trot on the flat (robots.reflex)")
     track = gui.add_checkbox("Follow the figure-eight", False,
-                             hint="pose-based follower (robots.track); the run starts over at the track's start")
+                             hint="the run starts over at the track's start (robots.track)")
+    follow = gui.add_dropdown("Steered by", tuple(FOLLOW_LABELS.values()), initial_value=FOLLOW_LABELS["pose"],
+                              hint="the base pose against the track (pure pursuit), or the onboard camera "
+                                   "reading the dark line (robots.camera; flat ground: a terrain hides the line)")
     status = gui.add_markdown("**Steering:** off")
     with gui.add_folder("Help", expand_by_default=False):
         gui.add_markdown(help_text("drive"))
-    return DriveTab(turn, hold, backward, terrain, reflex, track, status)
+    return DriveTab(turn, hold, backward, terrain, reflex, track, follow, status)
 
 
 def status_markdown(r: Readout) -> str:
@@ -103,7 +117,8 @@ def status_markdown(r: Readout) -> str:
     if f.track is not None:
         error = f"{f.mean_path_error_m:.3f} m" if math.isfinite(f.mean_path_error_m) else "-"
         progress = f"{100 * f.track_progress:.0f} %" if math.isfinite(f.track_progress) else "-"
-        text += f"  \n**Track** {f.track}: lap {f.laps + 1} at {progress}, mean path error {error}"
+        text += (f"  \n**Track** {f.track} ({f.follow}): lap {f.laps + 1} at {progress}, "
+                 f"mean path error {error}")
     return text
 
 
@@ -132,7 +147,9 @@ class DriveControls:
         gate.update(tab.reflex, lambda e: e.client is not None and self.send(
             "reflex", lambda v: fc.SetReflex(None if v == REFLEX_OFF else v)))
         gate.update(tab.track, lambda e: e.client is not None and self.send(
-            "track", lambda v: fc.SetTrack(TRACK_NAME if v else None)))
+            "track", lambda v: fc.SetTrack(TRACK_NAME if v else None, follow_of(tab.follow.value))))
+        gate.update(tab.follow, lambda e: e.client is not None and self.send(
+            "follow", lambda v: fc.SetTrack(TRACK_NAME if tab.track.value else None, follow_of(v))))
         for key, (label, step) in ARROW_KEYS.items():
             command = gui.add_command(label, description="turn input of the Drive tab", hotkey=key)
             gate.trigger(command, lambda _, step=step: self.steer_by(step))
@@ -183,7 +200,8 @@ class DriveControls:
         """The widgets at the readout's values; without ``force``, not those the page changed since."""
         f = r.features
         values = {"turn": -f.turn + 0.0, "hold": f.hold_heading, "backward": r.couplings == NETWORK_SETTINGS["backward"],
-                  "terrain": f.terrain, "reflex": f.reflex or REFLEX_OFF, "track": f.track is not None}
+                  "terrain": f.terrain, "reflex": f.reflex or REFLEX_OFF, "track": f.track is not None,
+                  "follow": FOLLOW_LABELS[f.follow]}
         handles = self.tab.inputs()
         with self._gui_lock:
             for name, value in values.items():

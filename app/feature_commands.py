@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from robots.reflex import REFLEX_SETTINGS
 from robots.steering import TURN_LIMIT
 from robots.terrain import TERRAIN_NAMES
-from robots.track import TRACK_NAMES
+from robots.track import FOLLOW_MODES, TRACK_NAMES
 
 from .checks import choice, flag, number
 
@@ -64,13 +64,16 @@ class SetReflex:
 
 @dataclass(frozen=True)
 class SetTrack:
-    """Follow the named track (robots.track.TRACK_NAMES) from where the robot stands, or stop (None)."""
+    """Follow the named track (robots.track.TRACK_NAMES) from its start, or stop (None);
+    ``follow``: what steers along it (robots.track.FOLLOW_MODES: the pose or the onboard camera)."""
 
     track: str | None
+    follow: str = "pose"
 
     def __post_init__(self):
         if self.track is not None:
             choice("track", self.track, TRACK_NAMES)
+        choice("follow", self.follow, FOLLOW_MODES)
 
 
 FEATURE_COMMANDS = (SetTurn, SetHeadingHold, SetTerrain, SetReflex, SetTrack)

@@ -14,12 +14,12 @@ import math
 from dataclasses import dataclass
 from typing import Callable
 
-from robots.guided import Guidance, GuidedLoop
+from robots.guided import Guidance, GuidedLoop, make_follower
 from robots.reflex import ReflexSwitch, SlopeReflex, check_reflex
 from robots.ring import RingBuffer
 from robots.sim import Go1Simulation
 from robots.steering import HeadingHold
-from robots.track import TrackFollower, make_track
+from robots.track import check_follow
 
 
 @dataclass(frozen=True)
@@ -30,6 +30,8 @@ class FeatureReadout:
     """The turn input of the page's slider (robots.steering; positive: left)."""
     hold_heading: bool = False
     track: str | None = None
+    follow: str = "pose"
+    """What steers along the track (robots.track.FOLLOW_MODES)."""
     steering: str = "off"
     """What steers now: "off", "turn +0.50 (left)", "heading hold", "track follower"."""
     terrain: str = "flat"
@@ -80,6 +82,7 @@ class Features:
         self.turn = 0.0
         self.hold_heading = False
         self.track: str | None = None
+        self.follow = "pose"
         self.reflex_setting: str | None = None
         self.laps = 0
         self._lap_start_s = 0.0
@@ -111,10 +114,11 @@ class Features:
         self.guided.hold = HeadingHold() if enabled and self.track is None else None
         self._steer()
 
-    def set_track(self, track: str | None) -> None:
-        """Follow ``track`` (the heading hold waits meanwhile) or stop; a waiting hold then holds
-        the heading the robot has when the track is left, not the one it had before."""
-        self.track = track
+    def set_track(self, track: str | None, follow: str = "pose") -> None:
+        """Follow ``track`` with the ``follow`` follower (the heading hold waits meanwhile) or stop;
+        a waiting hold then holds the heading the robot has when the track is left, not the one
+        it had before."""
+        self.track, self.follow = track, check_follow(follow)
         self._new_follower()
         self.set_hold(self.hold_heading)
 
@@ -132,7 +136,10 @@ class Features:
         self._switches_taken = 0
 
     def _new_follower(self) -> None:
-        self.guided.follower = TrackFollower(make_track(self.track)) if self.track is not None else None
+        follower = make_follower(self.track, self.follow) if self.track is not None else None
+        if follower is not None:
+            follower.attach(self.sim)  # the camera's line, drawn once into each world
+        self.guided.follower = follower
         self.guided.completed_s = None
         self._lap_start_s = self.sim.t_s
         self._steer()
@@ -173,7 +180,7 @@ class Features:
     def readout(self) -> FeatureReadout:
         g, sim = self.guided, self.sim
         if g.follower is not None:
-            steering = "track follower"
+            steering = "track follower" if self.follow == "pose" else "camera follower"
         elif g.hold is not None:
             steering = "heading hold"
         else:
@@ -181,7 +188,7 @@ class Features:
             steering = f"turn {self.turn:+.2f} ({side})" if sim.steering is not None else "off"
         follower = g.follower
         return FeatureReadout(
-            turn=self.turn, hold_heading=self.hold_heading, track=self.track, steering=steering,
+            turn=self.turn, hold_heading=self.hold_heading, track=self.track, follow=self.follow, steering=steering,
             terrain=sim.world.terrain, terrain_seed=sim.world.terrain_seed, reflex=self.reflex_setting,
             reflex_gait=g.reflex.detected_gait if g.reflex is not None else None,
             reflex_switches=g.reflex.switch_count if g.reflex is not None else 0,

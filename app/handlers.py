@@ -207,6 +207,6 @@ def _(c: fc.SetReflex, loop: SimulationLoop) -> None:
 @apply.register(fc.SetTrack)
 def _(c: fc.SetTrack, loop: SimulationLoop) -> None:
     """Track following on (the run starts over at the track's start) or off."""
-    loop.features.set_track(c.track)
+    loop.features.set_track(c.track, c.follow)
     if c.track is not None:
         apply(cmd.Reset(), loop)

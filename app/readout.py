@@ -226,7 +226,7 @@ def settings_in_force(base: Settings, r: Readout) -> Settings:
     return replace(base, gait=r.gait, mapping=r.mapping, speed=r.speed, hip=r.hip, knee=r.knee,
                    couplings=r.couplings, auto_reset=r.auto_reset, pulse_curve=r.pulse_curve,
                    terrain=f.terrain, turn=f.turn, heading_hold=f.hold_heading, reflex=f.reflex,
-                   track=f.track).validate()
+                   track=f.track, follow=f.follow).validate()
 
 
 def symmetry_text(report: SymmetryReport | None) -> str:

@@ -17,7 +17,7 @@ page, so a widget whose value a command reads is gated too, not only the one tha
   and the point drawn on every page's strip plot); Network tab: every MLR and coupling slider, "Reset to
   paper values"; Run tab: play/pause/step/reset, speed, mapping, the perturbations, automatic
   reset; Drive tab: steering (and its arrow-key commands), heading hold, backward, terrain,
-  reflex, track; Export tab: "Load settings JSON".
+  reflex, track and what steers along it; Export tab: "Load settings JSON".
 - gated although they only change the view, because the widget is every page's (a viewer's
   change would be the lecture room's): camera follows the robot, shadows, environment
   lighting, plot window, stacked lanes, the symmetry element shown.

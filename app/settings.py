@@ -60,6 +60,8 @@ class Settings:
     """The slope reflex's settings (robots.reflex.REFLEX_SETTINGS); None: off."""
     track: str | None = None
     """The track followed (robots.track.TRACK_NAMES); None: none."""
+    follow: str = "pose"
+    """What follows the track (robots.track.FOLLOW_MODES: the pose or the onboard camera)."""
 
     def validate(self) -> "Settings":
         """A checked copy; raises ValueError with one line naming the bad value."""
@@ -82,7 +84,7 @@ class Settings:
             environment_light=_flag("environment_light", self.environment_light),
             terrain=fc.SetTerrain(self.terrain).terrain, turn=fc.SetTurn(self.turn).turn,
             heading_hold=fc.SetHeadingHold(self.heading_hold).enabled, reflex=fc.SetReflex(self.reflex).setting,
-            track=fc.SetTrack(self.track).track,
+            track=fc.SetTrack(self.track, self.follow).track, follow=fc.SetTrack(self.track, self.follow).follow,
         )
 
     def feature_commands(self, now: "Settings | None" = None) -> tuple:
@@ -95,8 +97,8 @@ class Settings:
             out.append(fc.SetTerrain(self.terrain))
         if self.reflex != now.reflex:
             out.append(fc.SetReflex(self.reflex))
-        if self.track != now.track:
-            out.append(fc.SetTrack(self.track))
+        if (self.track, self.follow) != (now.track, now.follow):
+            out.append(fc.SetTrack(self.track, self.follow))
         if self.heading_hold != now.heading_hold:
             out.append(fc.SetHeadingHold(self.heading_hold))
         if self.turn != now.turn:

@@ -203,7 +203,6 @@ class CameraFollower(PathFollower):
         """Total time the line was not seen."""
         self._in_fork, self._clear_s, self._unseen_s = False, 0.0, 0.0
         self._last_t_s: float | None = None
-        self._drawn: set[int] = set()
 
     @property
     def side(self) -> int:
@@ -216,10 +215,12 @@ class CameraFollower(PathFollower):
         return self._unseen_s > LOST_HOLD_S
 
     def attach(self, sim: "Go1Simulation") -> None:
-        """Draw the track into ``sim``'s world (once per PyBullet client)."""
-        if sim.client_id not in self._drawn:
+        """Draw the track into ``sim``'s world, unless a follower did already (``Go1World.drawn``:
+        a follower made for each lap draws nothing new)."""
+        name = f"track line, radius {self.track.radius_m!r} m"
+        if name not in sim.world.drawn:
             draw_track(sim.client_id, self.track)
-            self._drawn.add(sim.client_id)
+            sim.world.drawn.add(name)
 
     def steer(self, sim: "Go1Simulation", xy_m: np.ndarray, yaw_rad: float) -> tuple[float, ...]:
         dt_s = 0.0 if self._last_t_s is None else max(0.0, sim.t_s - self._last_t_s)

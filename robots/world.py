@@ -59,6 +59,8 @@ class Go1World:
         self.terrain, self.terrain_seed = terrain, seed
         self.terrain_bodies = build_terrain(c, terrain, seed)
         """Bodies of the terrain on the plane (robots.terrain; none for flat ground)."""
+        self.drawn: set[str] = set()
+        """Names of the visual-only drawings in this world (a track's line): each drawn once."""
         flags = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_MERGE_FIXED_LINKS | p.URDF_IGNORE_VISUAL_SHAPES
         with quiet_fd(1):  # Bullet prints every merged link to the C stdout
             self.robot = p.loadURDF(str(go1_urdf_path()), [0, 0, 0.4], flags=flags, physicsClientId=c)

@@ -74,7 +74,8 @@ def test_drive_settings_of_a_config_are_in_force_from_the_start():
         assert loop.sim.world.terrain == "steps"
         assert loop.features.turn == -0.25 and loop.features.hold_heading
     for bad, needle in (({"terrain": "moon"}, "terrain = 'moon': allowed are flat"), ({"turn": 2}, "turn = 2"),
-                        ({"reflex": "x"}, "reflex = 'x'"), ({"track": "circle"}, "track = 'circle'")):
+                        ({"reflex": "x"}, "reflex = 'x'"), ({"track": "circle"}, "track = 'circle'"),
+                        ({"follow": "sonar"}, "follow = 'sonar': allowed are pose, camera")):
         with pytest.raises(ValueError, match=needle):
             Settings(**bad).validate()
 
@@ -133,3 +134,14 @@ def test_commands_queue_rejects_foreign_objects():
     with pytest.raises(TypeError):
         queue.put("import os")
     assert len(queue) == 0
+
+
+def test_the_track_follower_is_a_setting_and_its_change_one_command():
+    """Settings.follow (issue 13, the Drive tab's "Steered by") round-trips through the JSON, and
+    a settings file that only changes the follower puts one SetTrack with it."""
+    from app import feature_commands as fc
+
+    s = Settings(track="figure8", follow="camera")
+    assert Settings.from_json(s.to_json()) == s.validate()
+    assert s.feature_commands(Settings(track="figure8")) == (fc.SetTrack("figure8", "camera"),)
+    assert Settings().follow == "pose"

@@ -56,6 +56,7 @@ def yaw_of(loop: SimulationLoop) -> float:
     (lambda: fc.SetTerrain("lava"), "terrain = 'lava': allowed are flat, slope, steps, rough"),
     (lambda: fc.SetReflex("strong"), "reflex = 'strong': allowed are authors, measured"),
     (lambda: fc.SetTrack("circle"), "track = 'circle': allowed are figure8"),
+    (lambda: fc.SetTrack("figure8", "lidar"), "follow = 'lidar': allowed are pose, camera"),
 ])
 def test_bad_feature_values_are_one_line_naming_the_range(make, needle):
     with pytest.raises(ValueError) as info:
@@ -209,6 +210,29 @@ def test_track_following_starts_over_and_follows_the_figure_eight(trot_loop):
     assert loop.features.guided.follower is None and loop._update_readout().features.steering != "track follower"
 
 
+def test_the_camera_follows_the_figure_eight_from_the_page_and_its_line_is_drawn_once(trot_loop):
+    """SetTrack(follow="camera") from the page: the onboard camera steers (robots.camera), along
+    the track within 0.15 m on average over the first 8 s; the dark line is drawn into the
+    world once, however many followers the laps and resets make; off again, nothing follows."""
+    import pybullet as p
+
+    from robots.camera import CameraFollower
+
+    loop = trot_loop
+    put(loop, fc.SetTrack("figure8", "camera"))
+    assert isinstance(loop.features.guided.follower, CameraFollower)
+    bodies = p.getNumBodies(physicsClientId=loop.sim.client_id)
+    run(loop, 8.0)
+    f = loop._update_readout().features
+    assert f.steering == "camera follower" and (f.track, f.follow) == ("figure8", "camera")
+    assert f.track_progress * loop.features.guided.follower.track.length_m > 2.5 and f.mean_path_error_m < 0.15, f
+    put(loop, cmd.Reset())  # a new follower on the same world
+    loop.features.restart(loop.sim)
+    assert p.getNumBodies(physicsClientId=loop.sim.client_id) == bodies
+    put(loop, fc.SetTrack(None))
+    assert loop.features.guided.follower is None
+
+
 def test_controllers_update_at_the_same_steps_however_the_spans_are_cut():
     """The loop advances GuidedLoop in 10 ms spans, the CLI in 50 ms ones: the controllers are
     updated at the same physics steps, every CONTROL_PERIOD_S (the track follower's history)."""
@@ -232,6 +256,7 @@ def test_the_drive_tab_shows_the_readout_and_restores_a_rejected_value(urdf, ser
 
     from viser import _messages
 
+    from app.drive import follow_of
     from app.features import FeatureReadout
     from app.gui import DashboardView
     from app.readout import Readout
@@ -239,20 +264,26 @@ def test_the_drive_tab_shows_the_readout_and_restores_a_rejected_value(urdf, ser
     commands = cmd.Commands()
     view = DashboardView(server, commands, Settings(), urdf)
     drive, tab = view.drive, view.drive.tab
-    features = FeatureReadout(turn=0.5, terrain="steps", track="figure8", reflex="measured", steering="track follower")
+    features = FeatureReadout(turn=0.5, terrain="steps", track="figure8", follow="camera", reflex="measured",
+                              steering="camera follower")
     view.show_readout(Readout(couplings=NETWORK_SETTINGS["backward"], features=features, taken_s=time.perf_counter()))
-    assert (tab.turn.value, tab.backward.value, tab.terrain.value, tab.reflex.value, tab.track.value) == (
-        -0.5, True, "steps", "measured", True)
+    assert (tab.turn.value, tab.backward.value, tab.terrain.value, tab.reflex.value, tab.track.value,
+            tab.follow.value) == (-0.5, True, "steps", "measured", True, "the onboard camera")
+    assert "figure8 (camera)" in tab.status.content
     assert view.scene.network.coupling_labels["gamma"].text == "γ \u22120.10"
     buffer = server._websock_server.get_message_buffer()
     names = {getattr(m, "name", None) for m in list(buffer.message_from_id.values())}
     assert {"/terrain/surface", "/terrain/track"} <= names
-    assert "track follower" in tab.status.content
+    assert "camera follower" in tab.status.content
 
     tab.terrain.value = "lava"  # as a client could send it
     assert not drive.send("terrain", lambda v: fc.SetTerrain(v))
     assert view.message.page[0] == "Input rejected: terrain = 'lava': allowed are flat, slope, steps, rough"
     assert tab.terrain.value == "steps" and len(commands) == 0
+    tab.follow.value = "sonar"  # the follower choice: the same one line, the old value back
+    assert not drive.send("follow", lambda v: fc.SetTrack("figure8", follow_of(v)))
+    assert view.message.page[0] == "Input rejected: follower = 'sonar': allowed are the pose, the onboard camera"
+    assert tab.follow.value == "the onboard camera" and len(commands) == 0
 
     drive.steer_by(0.25)  # the right arrow: steering -0.5 -> -0.25, the turn input +0.25 (left)
     tab.backward.value = False
