@@ -136,3 +136,26 @@ def test_in_presenter_mode_a_viewer_cannot_pause_the_dashboard_and_the_presenter
     finally:
         dashboard.stop()
     assert not loop.alive
+
+
+def test_every_control_of_the_page_goes_through_the_gate_but_the_downloads(urdf, server):
+    """Each input widget of the dashboard (every tab, the Drive tab's follower choice among them)
+    has only Gate-wrapped callbacks (app.roles: presenters only), except the per-page downloads
+    and the export span that roles.py's docstring lists as not gated. Reads viser 1.1's private
+    handle registry (no public one): this test fails, not passes, if that changes."""
+    from app import commands as cmd
+    from app.gui import DashboardView
+    from app.settings import Settings
+
+    DashboardView(server, cmd.Commands(), Settings(), urdf)
+    not_gated = {"Download probe log CSV", "Download probe log as a trial store", "Last N seconds", "Download CSV",
+                 "Download CSV before the last reset", "Download settings JSON"}
+    handles = list(server.gui._gui_input_handle_from_uuid.values())
+    labels = {h.label for h in handles}
+    assert {"Steered by", "Follow the figure-eight", "Steering", "Terrain"} <= labels
+    assert not_gated <= labels
+    for h in handles:
+        names = [getattr(c, "__qualname__", repr(c)) for c in h._impl.update_cb]
+        if h.label in not_gated:
+            continue
+        assert names and all(n.startswith("Gate.") for n in names), (h.label, names)
