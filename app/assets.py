@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import base64
 import html
+import json
 from pathlib import Path
 
 from viser.theme import TitlebarConfig, TitlebarImage
@@ -29,6 +30,19 @@ def icon_data_url(name: str) -> str:
     file = "logo.png" if name == "logo" else f"gait_{name}.png"
     data = (STATIC_DIR / "icons" / file).read_bytes()
     return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+
+
+PAGE_TITLE = "cpg8 dashboard"
+"""The browser tab's title (viser's page says "Viser")."""
+
+
+def page_title_html(title: str = PAGE_TITLE) -> str:
+    """A hidden element that sets the browser tab's title: viser 1.1 has no API for it and its
+    bundled ``<title>`` says "Viser", so an image from an empty data: URL sets
+    ``document.title`` from its load and error handlers (viser renders HTML with innerHTML,
+    which runs a handler but not a script). Fixed text only, escaped; never the page's input."""
+    js = html.escape(f"document.title={json.dumps(title)}", quote=True)
+    return f'<img src="data:," alt="" style="display:none" onload="{js}" onerror="{js}">'
 
 
 def titlebar() -> TitlebarConfig:

@@ -16,7 +16,7 @@ import viser
 
 from . import commands as cmd
 from .settings import Settings
-from .assets import titlebar
+from .assets import page_title_html, titlebar
 from .controls import NetworkControls, Sender
 from .debounce import Debouncer
 from .downloads import Downloads
@@ -92,6 +92,7 @@ class DashboardView:
         self.downloads = Downloads(self.sender, lambda: self.export_tab.span.value, self.settings_json)
         self._wire()
         self.gait.fill_pair_defaults()
+        gui.add_html(page_title_html())  # last: no gap above the controls
 
     def _wire(self) -> None:
         g, r, e, gate = self.gait_tab, self.run_tab, self.export_tab, self.gate

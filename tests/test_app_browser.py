@@ -506,3 +506,11 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
     wait_until(lambda: loop.sim.world.terrain == "flat" and loop.features.guided.reflex is None, 60, "back on flat ground")
     view.run_tab.plot_window.value = view.plot_window_s = 4.0
     assert loop.alive
+
+
+@pytest.mark.browser
+def test_the_browser_tab_is_titled_for_the_dashboard(page):
+    """The tab says what it shows (app.assets.PAGE_TITLE), not viser's "Viser"."""
+    from app.assets import PAGE_TITLE
+
+    wait_until(lambda: page.title() == PAGE_TITLE, 60, f"the tab titled {PAGE_TITLE!r} (it is {page.title()!r})")
