@@ -22,7 +22,7 @@ from .constants import PAPER_SPEED_M_PER_S, PAPER_SUCCESS_PERCENT, TABLE6_COMMAN
 from .trials import TRIAL_FIELDS, SpeedTask, TrialChecks, command_times, run_table, table_tasks
 
 
-def success_table(trials: list[dict], judge=lambda t: bool(t["success"])) -> dict[tuple[str, str], float]:
+def success_percent(trials: list[dict], judge=lambda t: bool(t["success"])) -> dict[tuple[str, str], float]:
     """Percent of each pair's trials for which ``judge(trial)`` holds (default: its "success")."""
     by_pair: dict[tuple[str, str], list[bool]] = {}
     for t in trials:
@@ -86,8 +86,8 @@ def cmd_table(args, bad) -> int:
         raise bad(str(exc))
     wall_s = time.perf_counter() - t0
     judged = [t for t in trials if "source" in t]
-    early = success_table(judged, early_success)
-    late = success_table(judged, late_success)
+    early = success_percent(judged, early_success)
+    late = success_percent(judged, late_success)
     settling = settling_counts(judged)
     print(format_table6(early, f"Network at {checks.after_s:g} s after the switch is the target, ours / paper (%)"))
     print(format_table6(late, f"At {checks.late_after_s:g} s, and no fall, ours / paper (%)"))
@@ -114,7 +114,7 @@ def cmd_table(args, bad) -> int:
                        "command": "python -m robots " + " ".join(sys.argv[1:]),
                        "early_percent": {f"{s}->{t}": v for (s, t), v in early.items()},
                        "late_percent": {f"{s}->{t}": v for (s, t), v in late.items()},
-                       "success_percent": {f"{s}->{t}": v for (s, t), v in success_table(judged).items()},
+                       "success_percent": {f"{s}->{t}": v for (s, t), v in success_percent(judged).items()},
                        "settling": {f"{s}->{t}": v for (s, t), v in settling.items()},
                        "paper_percent": {f"{s}->{t}": v for (s, t), v in PAPER_SUCCESS_PERCENT.items()},
                        "trials": [{k: t.get(k) for k in TRIAL_FIELDS} for t in trials]}, fh, indent=1)
@@ -196,7 +196,7 @@ def cmd_study(args, bad) -> int:
     out = []
     for label, checks in labels:
         mine = [t for t in trials if t.get("label") == label]
-        early, late = success_table(mine, early_success), success_table(mine, late_success)
+        early, late = success_percent(mine, early_success), success_percent(mine, late_success)
         settling = settling_counts(mine)
         for pair in args.pairs:
             falls = sum(bool(t.get("fallen")) for t in mine if (t["source"], t["target"]) == tuple(pair))

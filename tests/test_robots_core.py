@@ -240,7 +240,7 @@ def test_table_command_times_and_layout():
     import argparse
 
     from cpg.argtypes import pair_list
-    from robots.batch import format_table6, success_table
+    from robots.batch import format_table6, success_percent
     from robots.trials import command_times
 
     times = command_times(50)
@@ -248,7 +248,7 @@ def test_table_command_times_and_layout():
     assert pair_list("bound:trot,walk:pace") == [("bound", "trot"), ("walk", "pace")]
     with pytest.raises(argparse.ArgumentTypeError, match="walk:walk"):
         pair_list("walk:walk")
-    ours = success_table([
+    ours = success_percent([
         {"source": "bound", "target": "trot", "success": True},
         {"source": "bound", "target": "trot", "success": False},
     ])
