@@ -2,9 +2,9 @@
 
 For the pair in force (the gait running now -> the chosen target) and its strategy, the
 outcome map the way ``cpg windows`` draws it (the strategy without its wait, with the
-pulse and pulse curve in force) from a snapshot of the live network
-(:func:`cpg.outcome_maps.live_outcome_map`): the source runs on from the snapshot for four
-paper periods, then N command times branch from it. It runs in a worker process of its
+pulse and pulse curve in force: :func:`cpg.outcome_maps.plan_without_wait`) from a snapshot
+of the live network (:func:`cpg.outcome_maps.live_map_tasks`): the source runs on from the
+snapshot for four paper periods, then N command times branch from it. It runs in a worker process of its
 own (:class:`cpg.executor.Executor`, one local process: the physics thread keeps its core),
 progressively, and a newer request cancels what is left of the older one: first a
 :data:`PREVIEW` of 128 command times at a 1 ms step (about a tenth of the work; measured against
@@ -26,7 +26,7 @@ import numpy as np
 from cpg.constants import DEFAULT_DT_S, Couplings
 from cpg.executor import Executor
 from cpg.live import LiveNetwork
-from cpg.outcome_maps import OutcomeMap, live_map_tasks, map_from_rows
+from cpg.outcome_maps import OutcomeMap, live_map_tasks, map_from_rows, plan_without_wait
 from cpg.plans import plan_for
 from cpg.strategies import WAITING_STRATEGIES, PowerPairPulse
 from cpg.transitions import SourceStart, TransitionRun
@@ -224,8 +224,8 @@ class LiveIntervals:
         those already there are not run again); (plan, rows in time order, settle time), or None
         when a newer request or stop came first."""
         r = job.request
-        plan, settle_s, tasks = live_map_tasks(start, r.source, r.target, r.strategy, n, run, r.pulse,
-                                               r.pulse_curve, CHUNK_TRIALS, skip_times_s=tuple(rows))
+        plan = plan_without_wait(r.source, r.target, r.strategy, r.pulse, r.pulse_curve)
+        settle_s, tasks = live_map_tasks(start, plan, n, run, CHUNK_TRIALS, skip_times_s=tuple(rows))
         for task in tasks:  # one at a time: a newer request waits for one chunk at most
             executor = self._executor
             if executor is None or not self._current(job.generation):

@@ -257,24 +257,28 @@ LIVE_SETTLE_CYCLES = 4.0
 """A live map lets the source run on from the snapshot for this many paper periods first."""
 
 
-def live_map_tasks(start: SourceStart, source: str, target: str, strategy: str, n_commands: int,
-                   run: TransitionRun = TransitionRun(), pulse=None, pulse_curve: str | None = None,
-                   chunk: int = 16, skip_times_s=()) -> tuple[object, float, list[MapChunk]]:
-    """The tasks of an outcome map from a live network's state (``start``): the strategy without
-    its wait (with ``pulse`` and ``pulse_curve`` for a Power Pair), the source running on for
-    LIVE_SETTLE_CYCLES paper periods, then ``n_commands`` command times over
-    :func:`command_span_s` (times in ``skip_times_s``, already computed, left out: the grids
-    of 32, 128 and 256 times nest). Returns (plan, settle time, tasks)."""
+def plan_without_wait(source: str, target: str, strategy: str, pulse=None, pulse_curve: str | None = None):
+    """The plan a map of ``strategy`` runs: the strategy without its wait (Wait & Switch ->
+    Switch, Wait & Power Pair -> Power Pair, with ``pulse`` and ``pulse_curve``), validated."""
     base = underlying_strategy(strategy)
     if base not in NO_WAIT_STRATEGIES:
         raise ValueError(f"strategy {strategy!r}: allowed are {', '.join(NO_WAIT_STRATEGIES)} and their Wait forms")
-    settle_s = start.step * run.dt_s + LIVE_SETTLE_CYCLES * GAITS[check_gait(source)].paper_period_s
-    plan, times = map_plan(source, target, base, MapGrid(n_commands, None, settle_s),
-                           pulse if base == "power_pair" else None, None, pulse_curve)
+    plan, _ = map_plan(source, target, base, MapGrid(1), pulse if base == "power_pair" else None, None, pulse_curve)
+    return plan
+
+
+def live_map_tasks(start: SourceStart, plan: TransitionPlan, n_commands: int, run: TransitionRun = TransitionRun(),
+                   chunk: int = 16, skip_times_s=()) -> tuple[float, list[MapChunk]]:
+    """The tasks of an outcome map of ``plan`` (:func:`plan_without_wait`) from a live network's
+    state (``start``): the source running on for LIVE_SETTLE_CYCLES paper periods, then
+    ``n_commands`` command times over :func:`command_span_s` (times in ``skip_times_s``, already
+    computed, left out: the grids of 32, 128 and 256 times nest). Returns (settle time, tasks)."""
+    settle_s = start.step * run.dt_s + LIVE_SETTLE_CYCLES * GAITS[check_gait(plan.source)].paper_period_s
+    times = MapGrid(n_commands, None, settle_s).times(plan.source)
     skip = {float(t) for t in skip_times_s}
     times = np.array([t for t in times if float(t) not in skip])
-    return plan, settle_s, [MapChunk(plan, tuple(float(c) for c in times[k: k + chunk]), run, settle_s, "live", start)
-                            for k in range(0, len(times), int(chunk))]
+    return settle_s, [MapChunk(plan, tuple(float(c) for c in times[k: k + chunk]), run, settle_s, "live", start)
+                      for k in range(0, len(times), int(chunk))]
 
 
 def underlying_strategy(strategy: str) -> str:

@@ -10,7 +10,7 @@ import numpy as np
 
 from cpg.constants import Couplings
 from cpg.live import LiveNetwork
-from cpg.outcome_maps import live_map_tasks, map_from_rows
+from cpg.outcome_maps import live_map_tasks, map_from_rows, plan_without_wait
 from cpg.plans import plan_for
 from cpg.tasks import run_serially
 from cpg.transitions import SourceStart, TransitionRun
@@ -56,8 +56,8 @@ def test_the_workers_map_is_cpgs_map_and_a_newer_request_replaces_the_older():
     assert final.request is newer and final.done == final.total == 32 and not final.error
     assert not any(p.finished and p.request is older for p in reports)
     assert [p.done for p in reports if p.request is newer and p.total == 32][-1] == 32
-    plan, settle, tasks = live_map_tasks(newer.start, "walk", "trot", "wait_switch", 32, TransitionRun(), None,
-                                         "authors")
+    plan = plan_without_wait("walk", "trot", "wait_switch", None, "authors")
+    settle, tasks = live_map_tasks(newer.start, plan, 32, TransitionRun())
     m = map_from_rows(plan, [r for part in run_serially(tasks) for r in part], settle, TransitionRun())
     assert final.outcome_map.outcome == m.outcome
     assert np.allclose(final.outcome_map.f_at_command, m.f_at_command, rtol=0, atol=1e-9)
@@ -89,7 +89,8 @@ def test_a_quick_preview_comes_first_and_the_exact_map_replaces_it():
     assert first.preview and first.map_dt_s == 1e-3 and first.outcome_map.n_trials == 128 and first.done == 0
     assert "preview of 128 commands at dt 1 ms" in first.text() and "0 of 128 commands" in first.text()
     run = TransitionRun(dt_s=1e-3)
-    plan, settle, tasks = live_map_tasks(request.start.on_grid(1e-4, 1e-3), "walk", "trot", "switch", 128, run)
+    plan = plan_without_wait("walk", "trot", "switch")
+    settle, tasks = live_map_tasks(request.start.on_grid(1e-4, 1e-3), plan, 128, run)
     m = map_from_rows(plan, [r for part in run_serially(tasks) for r in part], settle, run)
     assert first.outcome_map.outcome == m.outcome
     after_32 = [p for p in reports if p.total == 32 and p.done == 32]
