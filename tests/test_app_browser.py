@@ -6,6 +6,7 @@ server-side state, never a fixed sleep for the page.
 
 from __future__ import annotations
 
+import re
 import time
 from pathlib import Path
 
@@ -341,7 +342,11 @@ def test_successful_intervals_follow_the_sliders(mapping_page):
     for command in (cmd.SetCouplings(Couplings()), cmd.Reset("walk"), cmd.SetProbe("trot"), cmd.Play()):
         dashboard.commands.put(command)
     first = wait_until(lambda: finished_for(-0.6), 180, "the map at gamma = -0.6")
-    page.get_by_text("of 256 commands", exact=False).first.wait_for(timeout=60_000)
+    # the page's progress line with what the map was computed for (from the preview on: "0 of
+    # 256 commands (shown: a preview ...)", then each stage's "N of M"; waiting for the exact
+    # 256-command stage would wait for work this test does not look at)
+    page.get_by_text(re.compile(r"successful intervals: \d+ of \d+ commands.*gamma -0\.6,")).first.wait_for(
+        timeout=60_000)
     assert first.best is not None
     page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
     gamma = page.locator('[role="slider"][aria-valuenow="-0.6"]').first
