@@ -458,7 +458,7 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
     page.locator('[role="slider"][aria-valuenow="0.25"]').first.wait_for(timeout=60_000)
 
     # Backward: the named setting through the sliders' command; the gamma and delta sliders and the cube show it.
-    page.get_by_role("checkbox", name="Walk backward (γ ↔ δ)").check(timeout=60_000)
+    page.get_by_role("checkbox", name="Walk backward (γ ↔ δ)").check(force=True, timeout=60_000)
     wait_until(lambda: loop.sim.network.couplings == NETWORK_SETTINGS["backward"], 30, "the backward couplings")
     assert [n for _, _, n in list(loop.applied_log)[-3:]].count("SetCouplings") >= 1
     wait_until(lambda: view.scene.network.coupling_labels["gamma"].text == "γ \u22120.10", 30, "the cube's gamma label")
@@ -466,7 +466,7 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
     _labelled(page, "gamma", "*[@role='slider'][@aria-valuenow='-0.1']").wait_for(timeout=60_000)
     _labelled(page, "delta", "*[@role='slider'][@aria-valuenow='-0.6']").wait_for(timeout=60_000)
     page.get_by_role("tab", name="Drive").click(force=True, no_wait_after=True, timeout=60_000)
-    page.get_by_role("checkbox", name="Walk backward (γ ↔ δ)").uncheck(timeout=60_000)
+    page.get_by_role("checkbox", name="Walk backward (γ ↔ δ)").uncheck(force=True, timeout=60_000)
     wait_until(lambda: loop.sim.network.couplings == NETWORK_SETTINGS["forward"], 30, "forward again")
 
     # The slope with heading hold and the measured reflex: a new world, drawn; the reflex's switch
@@ -476,7 +476,7 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
     page.evaluate("() => document.activeElement && document.activeElement.blur()")
     page.keyboard.press("ArrowUp")
     wait_until(lambda: loop.features.turn == 0.0, 30, "straight again")
-    page.get_by_role("checkbox", name="Hold heading").check(timeout=60_000)
+    page.get_by_role("checkbox", name="Hold heading").check(force=True, timeout=60_000)
     _choose(page, "Slope reflex", "measured")
     _choose(page, "Terrain", "slope")
     wait_until(lambda: loop.sim is not old_sim and loop.sim.world.terrain == "slope", 120,
@@ -494,7 +494,7 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
 
     # The track: following starts over at its start and the figure-eight is drawn.
     page.get_by_role("tab", name="Drive").click(force=True, no_wait_after=True, timeout=60_000)
-    page.get_by_role("checkbox", name="Follow the figure-eight").check(timeout=60_000)
+    page.get_by_role("checkbox", name="Follow the figure-eight").check(force=True, timeout=60_000)
     wait_until(lambda: loop.features.track == "figure8" and view.drive.scene._track is not None, 30,
           f"the track drawn ({list(loop.applied_log)[-4:]}, {view.drive.tab.track.value})")
     page.get_by_text("Steering: track follower", exact=False).first.wait_for(timeout=60_000)
