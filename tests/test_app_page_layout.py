@@ -44,56 +44,6 @@ def _open(live, width: int, height: int):
     return page
 
 
-def _boxes(page, names) -> dict:
-    return {name: page.get_by_role("button", name=name, exact=True).first.bounding_box(timeout=60_000)
-            for name in names}
-
-
-@pytest.mark.browser
-def test_no_message_or_readout_change_moves_a_button(live):
-    """The buttons under the readout and the message line (target gaits; Pause and Reset in
-    the Run tab) stay within 1 px while a long rejection is shown and the readout grows (a
-    transition's status, the lag warning): both are blocks of fixed height."""
-    from app import commands as cmd
-
-    dashboard, _ = live
-    loop, view = dashboard.loop, dashboard.view
-    page = _open(live, 1400, 900)
-    try:
-        for command in (cmd.Reset("walk"), cmd.Play()):
-            dashboard.commands.put(command)
-        page.get_by_text("Gait seen: walk").first.wait_for(timeout=120_000)
-        gait_buttons = ("walk", "trot", "bound", "Cancel transition")
-        before = _boxes(page, gait_buttons)
-        readout_before = page.locator("p", has_text="Gait seen:").first.inner_text()
-        long = ("Input rejected: " + "a long rejection that wraps over several lines of the control panel " * 4)
-        view.say(long)
-        page.get_by_text("Input rejected: a long rejection", exact=False).first.wait_for(timeout=60_000)
-        dashboard.commands.put(cmd.Transition("trot"))
-        wait_until(lambda: loop.readout.transition != "idle", 30, "a transition in the readout")
-        page.get_by_text("(commanded at t =", exact=False).first.wait_for(timeout=60_000)
-        after = _boxes(page, gait_buttons)
-        assert "commanded at" in page.locator("p", has_text="Gait seen:").first.inner_text() != readout_before
-        for name in gait_buttons:
-            assert abs(after[name]["y"] - before[name]["y"]) <= 1 and abs(after[name]["x"] - before[name]["x"]) <= 1, \
-                (name, before[name], after[name])
-
-        page.get_by_role("tab", name="Run").click(force=True, no_wait_after=True, timeout=60_000)
-        run_buttons = ("pause", "reset")
-        before = _boxes(page, run_buttons)
-        view.say("short")
-        page.get_by_text("short", exact=True).first.wait_for(timeout=60_000)
-        moved = _boxes(page, run_buttons)
-        view.say(long + " (again)")
-        page.get_by_text("(again)", exact=False).first.wait_for(timeout=60_000)
-        again = _boxes(page, run_buttons)
-        for name in run_buttons:
-            for box in (moved, again):
-                assert abs(box[name]["y"] - before[name]["y"]) <= 1, (name, before[name], box[name])
-    finally:
-        page.close()
-
-
 CONTROL_PANEL_JS = """() => {
   const tab = [...document.querySelectorAll('[role=tab]')].find(e => e.textContent.trim() === 'Gait');
   let e = tab;
@@ -160,6 +110,81 @@ def test_the_scene_and_the_legs_plots_are_in_view_at_small_windows(live):
         page.close()
 
 
+@pytest.fixture(scope="module")
+def wide_page(live):
+    """One 1400x900 page for the tests of the default window (a page load under software WebGL
+    costs 10-20 s); each test opens the tab it looks at, none resizes it. Its tests come after the
+    small-window test: a second software-rendered page open beside that one starves both."""
+    page = _open(live, 1400, 900)
+    yield page
+    page.close()
+
+
+BOXES_JS = """(buttons) => {
+  const boxes = {};
+  for (const b of buttons) {  // in document order: the first button of each name, as a locator's .first
+    const name = b.textContent.trim();
+    if (!(name in boxes)) { const r = b.getBoundingClientRect(); boxes[name] = {x: r.x, y: r.y, width: r.width, height: r.height}; }
+  }
+  return boxes;
+}"""
+"""Each button's box (viewport px, as Playwright's bounding_box) by its text, all in one round trip
+to a page that draws about one frame a second."""
+
+
+def _boxes(page, names) -> dict:
+    """The box of the first button named exactly each of ``names`` (Playwright's role locators)."""
+    buttons = page.get_by_role("button", name=names[0], exact=True)
+    for name in names[1:]:
+        buttons = buttons.or_(page.get_by_role("button", name=name, exact=True))
+    boxes = wait_until(lambda: (lambda b: set(names) <= set(b) and b)(buttons.evaluate_all(BOXES_JS)), 60,
+                       f"the buttons {names} on the page")
+    return {name: boxes[name] for name in names}
+
+
+@pytest.mark.browser
+def test_no_message_or_readout_change_moves_a_button(live, wide_page):
+    """The buttons under the readout and the message line (target gaits; Pause and Reset in
+    the Run tab) stay within 1 px while a long rejection is shown and the readout grows (a
+    transition's status, the lag warning): both are blocks of fixed height."""
+    from app import commands as cmd
+
+    dashboard, _ = live
+    loop, view = dashboard.loop, dashboard.view
+    page = wide_page
+    for command in (cmd.Reset("walk"), cmd.Play()):
+        dashboard.commands.put(command)
+    page.get_by_role("tab", name="Gait").click(force=True, no_wait_after=True, timeout=60_000)
+    page.get_by_text("Gait seen: walk").first.wait_for(timeout=120_000)
+    gait_buttons = ("walk", "trot", "bound", "Cancel transition")
+    before = _boxes(page, gait_buttons)
+    readout_before = page.locator("p", has_text="Gait seen:").first.inner_text()
+    long = ("Input rejected: " + "a long rejection that wraps over several lines of the control panel " * 4)
+    view.say(long)
+    page.get_by_text("Input rejected: a long rejection", exact=False).first.wait_for(timeout=60_000)
+    dashboard.commands.put(cmd.Transition("trot"))
+    wait_until(lambda: loop.readout.transition != "idle", 30, "a transition in the readout")
+    page.get_by_text("(commanded at t =", exact=False).first.wait_for(timeout=60_000)
+    after = _boxes(page, gait_buttons)
+    assert "commanded at" in page.locator("p", has_text="Gait seen:").first.inner_text() != readout_before
+    for name in gait_buttons:
+        assert abs(after[name]["y"] - before[name]["y"]) <= 1 and abs(after[name]["x"] - before[name]["x"]) <= 1, \
+            (name, before[name], after[name])
+
+    page.get_by_role("tab", name="Run").click(force=True, no_wait_after=True, timeout=60_000)
+    run_buttons = ("pause", "reset")
+    before = _boxes(page, run_buttons)
+    view.say("short")
+    page.get_by_text("short", exact=True).first.wait_for(timeout=60_000)
+    moved = _boxes(page, run_buttons)
+    view.say(long + " (again)")
+    page.get_by_text("(again)", exact=False).first.wait_for(timeout=60_000)
+    again = _boxes(page, run_buttons)
+    for name in run_buttons:
+        for box in (moved, again):
+            assert abs(box[name]["y"] - before[name]["y"]) <= 1, (name, before[name], box[name])
+
+
 LABELS_JS = """(locals) => new Promise((resolve) => {
   const m = window.__viserMutable;
   let holder = null;
@@ -196,7 +221,7 @@ def _label_offsets_px(page, locals_m) -> list[float]:
 
 
 @pytest.mark.browser
-def test_neuron_labels_stay_on_their_spheres_while_the_robot_walks(live):
+def test_neuron_labels_stay_on_their_spheres_while_the_robot_walks(live, wide_page):
     """The eight neuron labels drawn within 3 px of where they belong on the cube (its frame as
     the spheres were drawn in the same frame) in every sampled frame of a trot at 1x, the camera
     following: labels in the cube's moving frame were drawn one frame late (viser's label
@@ -207,24 +232,21 @@ def test_neuron_labels_stay_on_their_spheres_while_the_robot_walks(live):
     dashboard, _ = live
     loop, view = dashboard.loop, dashboard.view
     locals_m = view.scene.network.neuron_label_positions_m
-    page = _open(live, 1400, 900)
-    try:
-        for command in (cmd.Reset("trot"), cmd.Play(), cmd.SetSpeed(1.0)):
-            dashboard.commands.put(command)
-        page.get_by_text("Gait seen: trot").first.wait_for(timeout=120_000)
-        wait_until(lambda: loop.robot_rows.last(0.0)[-1, 7] > 0.1, 60, "the robot walking")
-        worst = []
-        for _ in range(6):
-            offsets = _label_offsets_px(page, locals_m)
-            worst.append(max(offsets))
-        print(f"\nworst label offset per frame (px): {[round(w, 1) for w in worst]}")
-        assert max(worst) < 3.0, worst
-    finally:
-        page.close()
+    page = wide_page
+    for command in (cmd.Reset("trot"), cmd.Play(), cmd.SetSpeed(1.0)):
+        dashboard.commands.put(command)
+    page.get_by_text("Gait seen: trot").first.wait_for(timeout=120_000)
+    wait_until(lambda: loop.robot_rows.last(0.0)[-1, 7] > 0.1, 60, "the robot walking")
+    worst = []
+    for _ in range(6):
+        offsets = _label_offsets_px(page, locals_m)
+        worst.append(max(offsets))
+    print(f"\nworst label offset per frame (px): {[round(w, 1) for w in worst]}")
+    assert max(worst) < 3.0, worst
 
 
 @pytest.mark.browser
-def test_a_perturbations_message_stays_while_paused(live):
+def test_a_perturbations_message_stays_while_paused(live, wide_page):
     """Paused, a perturbation from the Run tab: its message is still on the page after its hold
     (MESSAGE_HOLD_S) and 2 s more of wall time (it expired after 10 s before); after Play it
     clears."""
@@ -232,41 +254,35 @@ def test_a_perturbations_message_stays_while_paused(live):
     from app.readout import MESSAGE_HOLD_S
 
     dashboard, _ = live
-    page = _open(live, 1400, 900)
-    try:
-        dashboard.commands.put(cmd.Pause())
-        page.get_by_text("paused at", exact=False).first.wait_for(timeout=60_000)
-        page.get_by_role("tab", name="Run").click(force=True, no_wait_after=True, timeout=60_000)
-        page.get_by_role("button", name="random", exact=True).click(force=True, no_wait_after=True, timeout=60_000)
-        message = page.get_by_text("perturbation: random", exact=False).first
-        message.wait_for(timeout=60_000)
-        given = time.perf_counter()
-        time.sleep(MESSAGE_HOLD_S)  # the hold in wall time, paused
-        while time.perf_counter() - given < MESSAGE_HOLD_S + 2.0:  # readouts keep coming while paused (4 Hz)
-            assert message.is_visible(), "the message expired while paused"
-            time.sleep(0.5)
-        dashboard.commands.put(cmd.Play())
-        message.wait_for(state="detached", timeout=(MESSAGE_HOLD_S + 60) * 1000)
-    finally:
-        page.close()
+    page = wide_page
+    dashboard.commands.put(cmd.Pause())
+    page.get_by_text("paused at", exact=False).first.wait_for(timeout=60_000)
+    page.get_by_role("tab", name="Run").click(force=True, no_wait_after=True, timeout=60_000)
+    page.get_by_role("button", name="random", exact=True).click(force=True, no_wait_after=True, timeout=60_000)
+    message = page.get_by_text("perturbation: random", exact=False).first
+    message.wait_for(timeout=60_000)
+    given = time.perf_counter()
+    time.sleep(MESSAGE_HOLD_S)  # the hold in wall time, paused
+    while time.perf_counter() - given < MESSAGE_HOLD_S + 2.0:  # readouts keep coming while paused (4 Hz)
+        assert message.is_visible(), "the message expired while paused"
+        time.sleep(0.5)
+    dashboard.commands.put(cmd.Play())
+    message.wait_for(state="detached", timeout=(MESSAGE_HOLD_S + 60) * 1000)
 
 
 @pytest.mark.browser
-def test_the_f_plot_has_a_key_shorter_than_the_plot(live):
+def test_the_f_plot_has_a_key_shorter_than_the_plot(live, wide_page):
     """The F(x1) plot's eleven series: no legend (it was taller than the plot), a two-line key
     in their colours under it, shorter than the plot's canvas."""
-    page = _open(live, 1400, 900)
-    try:
-        legend_px = wait_until(lambda: page.evaluate(F_LEGEND_JS), 60, "the F(x1) plot on the page")
-        key = page.get_by_text("waiting for the window", exact=False).first
-        key.wait_for(timeout=60_000)
-        canvas_px = legend_px["canvas"]
-        assert legend_px["legend"] == 0, legend_px
-        assert key.bounding_box()["height"] < 0.5 * canvas_px, (key.bounding_box(), canvas_px)
-        for name in ("command", "execution", "perturbation", "reflex", "pulse", "interval found live"):
-            assert name in key.inner_text()
-    finally:
-        page.close()
+    page = wide_page
+    legend_px = wait_until(lambda: page.evaluate(F_LEGEND_JS), 60, "the F(x1) plot on the page")
+    key = page.get_by_text("waiting for the window", exact=False).first
+    key.wait_for(timeout=60_000)
+    canvas_px = legend_px["canvas"]
+    assert legend_px["legend"] == 0, legend_px
+    assert key.bounding_box()["height"] < 0.5 * canvas_px, (key.bounding_box(), canvas_px)
+    for name in ("command", "execution", "perturbation", "reflex", "pulse", "interval found live"):
+        assert name in key.inner_text()
 
 
 F_LEGEND_JS = """() => {
