@@ -308,10 +308,15 @@ def test_typing_a_number_applies_the_value_typed_not_each_keystroke(live, page):
 
 @pytest.fixture()
 def mapping_page(live):
-    """A dashboard of its own with the live map on, and a page on it."""
+    """A dashboard of its own with the live map on, and a page on it. The module's dashboard is
+    paused meanwhile (its physics and its page's frames took the cores from the map's worker,
+    which runs at WORKER_NICENESS) and plays again after."""
+    from app import commands as cmd
     from app.server import Dashboard, free_port
 
-    _, browser, _ = live
+    shared, browser, _ = live
+    shared.commands.put(cmd.Pause())
+    wait_until(lambda: not shared.loop.clock.playing, 30, "the module's dashboard paused")
     dashboard = Dashboard(port=free_port(), log=lambda line: None).start()
     page = browser.new_page(viewport={"width": 1400, "height": 900})
     try:
@@ -321,6 +326,8 @@ def mapping_page(live):
     finally:
         page.close()
         dashboard.stop()
+        shared.commands.put(cmd.Play())
+        wait_until(lambda: shared.loop.clock.playing, 30, "the module's dashboard playing again")
 
 
 @pytest.mark.browser
