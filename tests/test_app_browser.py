@@ -6,6 +6,7 @@ server-side state, never a fixed sleep for the page.
 
 from __future__ import annotations
 
+import re
 import time
 from pathlib import Path
 
@@ -307,10 +308,15 @@ def test_typing_a_number_applies_the_value_typed_not_each_keystroke(live, page):
 
 @pytest.fixture()
 def mapping_page(live):
-    """A dashboard of its own with the live map on, and a page on it."""
+    """A dashboard of its own with the live map on, and a page on it. The module's dashboard is
+    paused meanwhile (its physics and its page's frames took the cores from the map's worker,
+    which runs at WORKER_NICENESS) and plays again after."""
+    from app import commands as cmd
     from app.server import Dashboard, free_port
 
-    _, browser, _ = live
+    shared, browser, _ = live
+    shared.commands.put(cmd.Pause())
+    wait_until(lambda: not shared.loop.clock.playing, 30, "the module's dashboard paused")
     dashboard = Dashboard(port=free_port(), log=lambda line: None).start()
     page = browser.new_page(viewport={"width": 1400, "height": 900})
     try:
@@ -320,6 +326,8 @@ def mapping_page(live):
     finally:
         page.close()
         dashboard.stop()
+        shared.commands.put(cmd.Play())
+        wait_until(lambda: shared.loop.clock.playing, 30, "the module's dashboard playing again")
 
 
 @pytest.mark.browser
@@ -341,7 +349,11 @@ def test_successful_intervals_follow_the_sliders(mapping_page):
     for command in (cmd.SetCouplings(Couplings()), cmd.Reset("walk"), cmd.SetProbe("trot"), cmd.Play()):
         dashboard.commands.put(command)
     first = wait_until(lambda: finished_for(-0.6), 180, "the map at gamma = -0.6")
-    page.get_by_text("of 256 commands", exact=False).first.wait_for(timeout=60_000)
+    # the page's progress line with what the map was computed for (from the preview on: "0 of
+    # 256 commands (shown: a preview ...)", then each stage's "N of M"; waiting for the exact
+    # 256-command stage would wait for work this test does not look at)
+    page.get_by_text(re.compile(r"successful intervals: \d+ of \d+ commands.*gamma -0\.6,")).first.wait_for(
+        timeout=60_000)
     assert first.best is not None
     page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
     gamma = page.locator('[role="slider"][aria-valuenow="-0.6"]').first
@@ -453,7 +465,7 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
     page.locator('[role="slider"][aria-valuenow="0.25"]').first.wait_for(timeout=60_000)
 
     # Backward: the named setting through the sliders' command; the gamma and delta sliders and the cube show it.
-    page.get_by_role("checkbox", name="Walk backward (γ ↔ δ)").check(timeout=60_000)
+    page.get_by_role("checkbox", name="Walk backward (γ ↔ δ)").check(force=True, timeout=60_000)
     wait_until(lambda: loop.sim.network.couplings == NETWORK_SETTINGS["backward"], 30, "the backward couplings")
     assert [n for _, _, n in list(loop.applied_log)[-3:]].count("SetCouplings") >= 1
     wait_until(lambda: view.scene.network.coupling_labels["gamma"].text == "γ \u22120.10", 30, "the cube's gamma label")
@@ -461,7 +473,7 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
     _labelled(page, "gamma", "*[@role='slider'][@aria-valuenow='-0.1']").wait_for(timeout=60_000)
     _labelled(page, "delta", "*[@role='slider'][@aria-valuenow='-0.6']").wait_for(timeout=60_000)
     page.get_by_role("tab", name="Drive").click(force=True, no_wait_after=True, timeout=60_000)
-    page.get_by_role("checkbox", name="Walk backward (γ ↔ δ)").uncheck(timeout=60_000)
+    page.get_by_role("checkbox", name="Walk backward (γ ↔ δ)").uncheck(force=True, timeout=60_000)
     wait_until(lambda: loop.sim.network.couplings == NETWORK_SETTINGS["forward"], 30, "forward again")
 
     # The slope with heading hold and the measured reflex: a new world, drawn; the reflex's switch
@@ -471,7 +483,7 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
     page.evaluate("() => document.activeElement && document.activeElement.blur()")
     page.keyboard.press("ArrowUp")
     wait_until(lambda: loop.features.turn == 0.0, 30, "straight again")
-    page.get_by_role("checkbox", name="Hold heading").check(timeout=60_000)
+    page.get_by_role("checkbox", name="Hold heading").check(force=True, timeout=60_000)
     _choose(page, "Slope reflex", "measured")
     _choose(page, "Terrain", "slope")
     wait_until(lambda: loop.sim is not old_sim and loop.sim.world.terrain == "slope", 120,
@@ -489,7 +501,7 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
 
     # The track: following starts over at its start and the figure-eight is drawn.
     page.get_by_role("tab", name="Drive").click(force=True, no_wait_after=True, timeout=60_000)
-    page.get_by_role("checkbox", name="Follow the figure-eight").check(timeout=60_000)
+    page.get_by_role("checkbox", name="Follow the figure-eight").check(force=True, timeout=60_000)
     wait_until(lambda: loop.features.track == "figure8" and view.drive.scene._track is not None, 30,
           f"the track drawn ({list(loop.applied_log)[-4:]}, {view.drive.tab.track.value})")
     page.get_by_text("Steering: track follower", exact=False).first.wait_for(timeout=60_000)
