@@ -507,11 +507,15 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
     page.get_by_text("Steering: track follower", exact=False).first.wait_for(timeout=60_000)
 
     # A bad value (as a client could send): one line on the page's message line, the old value in force.
+    # Paused first, so that no lap, fall or reflex message replaces the line before the page draws it.
+    dashboard.commands.put(cmd.Pause())
+    wait_until(lambda: not loop.clock.playing, 30, "paused")
     view.drive.tab.turn.value = 5.0
     assert not view.drive.send_turn()
     page.get_by_text("Input rejected: steering = 5.0: allowed range is [-1.0, 1.0]", exact=False).first.wait_for(
         timeout=60_000)
     assert view.drive.tab.turn.value == 0.0 and loop.features.turn == 0.0
+    dashboard.commands.put(cmd.Play())
 
     for command in (fc.SetTrack(None), fc.SetReflex(None), fc.SetHeadingHold(False), fc.SetTerrain("flat")):
         dashboard.commands.put(command)
