@@ -54,8 +54,9 @@ PREVIEW = Preview()
 CHUNK_TRIALS = 16
 """Command times per task. Tasks go to the worker one at a time, so a newer request starts
 once the chunk in progress is done (16 trials at 0.1 ms: about 0.3 s of one core)."""
-WORKER_NICENESS = 5
-"""The worker process yields the CPU to the physics thread and the browser (os.nice)."""
+WORKER_NICENESS = 19
+"""The worker process runs on what the physics thread and the browser leave (os.nice): on the
+quiet machine the exact 128-command map came as fast at 19 as at 5 (docs/app-performance.md)."""
 SETTLE_S = 0.5
 """A request waits this long for a newer one (a slider being dragged) before it runs."""
 
