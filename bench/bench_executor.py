@@ -51,8 +51,9 @@ def timed_run(make_tasks, collect, workers: int, scheduler: str | None):
 
 
 def cpu_s() -> float:
-    """CPU seconds of this process and of its finished (reaped) child processes: the workers,
-    their helper processes and a local cluster's, once the executor has closed."""
+    """CPU seconds of this process and of its finished (reaped) child processes: the pool's
+    workers and their helper processes, once the executor has closed (not a local cluster's:
+    its workers are children of its nannies)."""
     t = os.times()
     return t.user + t.system + t.children_user + t.children_system
 
@@ -113,6 +114,8 @@ def main() -> None:
             print(f"{name:8} {label:14} {workers} worker(s): {wall:7.1f} s wall ({up:4.1f} s start-up), "
                   f"{wall * workers / n_trials * 1000:7.1f} ms x worker per trial, speed-up {base / wall:4.2f}"
                   f"  (runs: {spread} s; rows equal)")
+            if scheduler is not None:  # a cluster's workers are its nannies' children, not reaped here
+                continue
             print(f"{'':8} {'':14} CPU {cpu / n_trials * 1000:7.1f} ms per trial (all processes), "
                   f"{base_cpu / cpu:4.2f} of the 1-process run's CPU efficiency: {workers} cores free would give "
                   f"{workers * base_cpu / cpu:4.2f}x")
