@@ -84,7 +84,7 @@ class Settings:
             environment_light=_flag("environment_light", self.environment_light),
             terrain=fc.SetTerrain(self.terrain).terrain, turn=fc.SetTurn(self.turn).turn,
             heading_hold=fc.SetHeadingHold(self.heading_hold).enabled, reflex=fc.SetReflex(self.reflex).setting,
-            track=fc.SetTrack(self.track, self.follow).track, follow=fc.SetTrack(self.track, self.follow).follow,
+            track=fc.SetTrack(self.track).track, follow=fc.SetTrack(None, self.follow).follow,
         )
 
     def feature_commands(self, now: "Settings | None" = None) -> tuple:
