@@ -4,7 +4,8 @@ For the pair in force (the gait running now -> the chosen target) and its strate
 outcome map the way ``cpg windows`` draws it (the strategy without its wait, with the
 pulse and pulse curve in force: :func:`cpg.outcome_maps.plan_without_wait`) from a snapshot
 of the live network (:func:`cpg.outcome_maps.live_map_tasks`): the source runs on from the
-snapshot for four paper periods, then N command times branch from it. It runs in a worker process of its
+snapshot for four paper periods, then N command times branch from it, each judged at the early
+and the late check (:data:`LIVE_RUN`). It runs in a worker process of its
 own (:class:`cpg.executor.Executor`, one local process: the physics thread keeps its core),
 progressively, and a newer request cancels what is left of the older one: first a
 :data:`PREVIEW` of 128 command times at a 1 ms step (about a tenth of the work; measured against
@@ -28,7 +29,7 @@ from cpg.executor import Executor
 from cpg.live import LiveNetwork
 from cpg.outcome_maps import OutcomeMap, live_map_tasks, map_from_rows, plan_without_wait
 from cpg.plans import plan_for
-from cpg.strategies import WAITING_STRATEGIES, PowerPairPulse
+from cpg.strategies import LATE_CHECK_S, WAITING_STRATEGIES, PowerPairPulse
 from cpg.transitions import SourceStart, TransitionRun
 from cpg.windows import FInterval, best_window
 
@@ -37,6 +38,11 @@ from .probes import network_settings, params_hash
 if TYPE_CHECKING:
     from .commands import SetProbe
 
+LIVE_RUN = TransitionRun(late_after_s=LATE_CHECK_S)
+"""Each branch judged as ``cpg windows`` judges it: the classifier's label at the early check
+(EARLY_CHECK_S after the target takes effect; success, and the intervals, read from it) and at
+the late check (LATE_CHECK_S: a branch unstable early and the target late is settling, the
+paper's "unstable transition process"). The step is replaced by each request's."""
 STAGES = (32, 128, 256)
 """Command times of the coarse map and of its refinements, at the live network's step."""
 
@@ -131,7 +137,7 @@ class _Job:
 class LiveIntervals:
     """The worker process and the thread that feeds it; ``report`` gets each MapProgress."""
 
-    def __init__(self, report: Callable[[MapProgress], None], run: TransitionRun = TransitionRun(),
+    def __init__(self, report: Callable[[MapProgress], None], run: TransitionRun = LIVE_RUN,
                  stages: tuple[int, ...] = STAGES, preview: Preview | None = PREVIEW):
         self.report = report
         self.run = run

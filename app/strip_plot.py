@@ -19,18 +19,22 @@ import viser
 from cpg.constants import GAIT_NAMES
 from cpg.classify import NO_RHYTHM, UNSTABLE
 from cpg.outcome_maps import OutcomeMap
-from cpg.strategies import EARLY_CHECK_S
+from cpg.outcomes import SETTLING
 
 from .commands import ShowStudy
 from .intervals import MapProgress, predicted_outcome
 from .text import literal
 
 INVALID = "invalid rhythm"
-ROWS = (*GAIT_NAMES, INVALID, UNSTABLE, NO_RHYTHM)
-"""The strip's rows, top to bottom: the classifier's labels, partitions such as "(123)(4)"
-together as the paper's "invalid rhythm"."""
+SETTLING_ROW = "settling"
+"""The row of a branch unstable at the early check and the target at the late one."""
+ROWS = (*GAIT_NAMES, INVALID, SETTLING_ROW, UNSTABLE, NO_RHYTHM)
+"""The strip's rows, top to bottom: the classifier's labels at the early check, partitions such
+as "(123)(4)" together as the paper's "invalid rhythm"; a branch unstable early and the target
+at the late check on a row of its own (the paper's "unstable transition process", Fig.
+"difficulties-in-transitions" (f))."""
 ROW_COLOURS = {"walk": "#1f77b4", "trot": "#2ca02c", "pace": "#ff7f0e", "bound": "#9467bd", "pronk": "#8c564b",
-               INVALID: "#d62728", UNSTABLE: "#7f7f7f", NO_RHYTHM: "#bcbd22"}
+               INVALID: "#d62728", SETTLING_ROW: "#17becf", UNSTABLE: "#7f7f7f", NO_RHYTHM: "#bcbd22"}
 PROBE_COLOURS = {"as predicted": "#00a050", "not as predicted": "#e0007a"}
 NOW_COLOUR = "#333333"
 OFF = -10.0
@@ -67,11 +71,12 @@ def pair_probes(rows, progress: MapProgress | None) -> list[dict]:
 
 def probe_points(rows, progress: MapProgress | None) -> list[tuple[float, int, bool]]:
     """(F, strip row, as predicted) of each probe with an early outcome: F at the execution
-    (where the switch or pulse began: the map's F for a strategy without a wait)."""
+    (where the switch or pulse began: the map's F for a strategy without a wait); a settling
+    probe on the settling row, as the map's branches."""
     out = []
     for p in pair_probes(rows, progress):
         f = p["f_at_execution"] if p["f_at_execution"] is not None else p["f_at_command"]
-        row = row_of(p["early_outcome"])
+        row = ROWS.index(SETTLING_ROW) if p.get("verdict") == SETTLING else row_of(p["early_outcome"])
         if f is None or row is None:
             continue
         out.append((float(f), row, predicted_outcome(progress, float(f)) == p["early_outcome"]))
@@ -83,7 +88,8 @@ def strip_data(m: OutcomeMap | None, points, f_now: float) -> tuple[np.ndarray, 
     the probe ``points`` (two kinds), the line at F now."""
     f_map = np.asarray(m.f_at_command, float) if m is not None else np.zeros(0)
     labels = list(m.outcome) if m is not None else []
-    rows = [row_of(lab) for lab in labels]
+    settling = [v == SETTLING for v in m.verdicts] if m is not None else []
+    rows = [ROWS.index(SETTLING_ROW) if late_ok else row_of(lab) for lab, late_ok in zip(labels, settling)]
     keep = [k for k in range(f_map.size) if np.isfinite(f_map[k]) and rows[k] is not None]
     now = float(np.clip(f_now, *F_RANGE)) if np.isfinite(f_now) else None
     xs = ([now] * 3 if now is not None else []) + [float(f_map[k]) for k in keep] + [p[0] for p in points]
@@ -123,8 +129,12 @@ def legend_markdown(progress: MapProgress | None) -> str:
         return f"<small>{swatches} {probes} │ now: F(x1) line<br>no map yet</small>"
     r = progress.request
     counts = ", ".join(f"{label} {n}" for label, n in m.counts().items())
+    late = "" if m.late_outcome is None else (
+        f"; {m.late_after_s:g} s after: " + ", ".join(f"{label} {n}" for label, n in m.counts(late=True).items())
+        + f" ({SETTLING_ROW}: unstable at {m.after_s:g} s, the target at {m.late_after_s:g} s)")
     return (f"<small>{swatches} {probes} │ now: F(x1) line<br>map of {r.source} → {r.target}, {r.strategy}, "
-            f"parameters #{r.params_hash}, {m.n_trials} commands, outcome {EARLY_CHECK_S:g} s after the switch: {counts}</small>")
+            f"parameters #{r.params_hash}, {m.n_trials} commands, outcome {m.after_s:g} s after the switch: "
+            f"{counts}{late}</small>")
 
 
 def study_legend(study: ShowStudy) -> str:

@@ -25,6 +25,7 @@ shows), sampled every 0.5 s; "overall" is simulated over wall time of the whole 
 from __future__ import annotations
 
 import argparse
+import collections
 import os
 import shutil
 import tempfile
@@ -166,8 +167,8 @@ MAP_COMMANDS = 128
 shown real-time factor at or above 0.98 meanwhile."""
 
 
-def browser_threads() -> list[int]:
-    """Thread ids of the Chromium processes started by this process (descendants in /proc)."""
+def descendants() -> dict[int, str]:
+    """The processes started by this process (its descendants in /proc): pid -> executable."""
     parents, exes = {}, {}
     for d in os.listdir("/proc"):
         if d.isdigit():
@@ -177,17 +178,55 @@ def browser_threads() -> list[int]:
                 exes[int(d)] = os.readlink(f"/proc/{d}/exe")
             except OSError:
                 continue
-    me, tids = os.getpid(), []
+    me, found = os.getpid(), {}
     for pid, exe in exes.items():
         up = pid
         while up > 1 and up != me:
             up = parents.get(up, 1)
-        if up == me and "chrom" in os.path.basename(exe):
+        if up == me and pid != me:
+            found[pid] = os.path.basename(exe)
+    return found
+
+
+def browser_threads() -> list[int]:
+    """Thread ids of the Chromium processes started by this process."""
+    tids = []
+    for pid, exe in descendants().items():
+        if "chrom" in exe:
             try:
                 tids += [int(t) for t in os.listdir(f"/proc/{pid}/task")]
             except OSError:
                 continue
     return tids
+
+
+def _cpu_s(stat_path: str) -> float:
+    """utime + stime of a /proc stat file, in seconds (0 if it is gone)."""
+    try:
+        with open(stat_path) as fh:
+            fields = fh.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def cpu_seconds(physics_tid: int) -> dict[str, float]:
+    """CPU seconds so far of the physics thread, the rest of this process, the map worker
+    (python children), the browser (Chromium children), Playwright's driver and the whole machine (/proc/stat,
+    every core's non-idle time): read twice, the differences say who had the cores."""
+    me = _cpu_s("/proc/self/stat")
+    physics = _cpu_s(f"/proc/self/task/{physics_tid}/stat")
+    out = {"physics thread": physics, "server, other threads": me - physics, "map worker": 0.0, "browser": 0.0,
+           "playwright driver": 0.0}
+    for pid, exe in descendants().items():
+        group = "browser" if "chrom" in exe else "map worker" if exe.startswith("python") else "playwright driver"
+        out[group] += _cpu_s(f"/proc/{pid}/stat")
+    with open("/proc/stat") as fh:
+        cpu = [int(v) for v in fh.readline().split()[1:]]
+    tick = os.sysconf("SC_CLK_TCK")
+    out["machine"] = (sum(cpu[:7]) - cpu[3] - cpu[4]) / tick  # user, nice, system, irq, softirq
+    out["steal"] = cpu[7] / tick  # the hypervisor ran something else on these cores
+    return out
 
 
 def set_browser_niceness(niceness: int) -> int:
@@ -232,9 +271,12 @@ def bench_live_map(changes: int, mapping: str = "fitted", browser_niceness: int 
                     dashboard.commands.put(cmd.SetProbe("trot"))
                     page.get_by_text("Gait seen: walk").first.wait_for(timeout=120_000)
                     times, previews, rtfs = [], [], []
+                    cores = collections.Counter()  # CPU seconds of each group over the changes
+                    wall_s = 0.0
                     window_s = 12.0  # the baseline's sampling span after a change (live: until the map is done)
                     for k in range(changes):
                         gamma_before = loop.sim.network.couplings.gamma
+                        cpu0 = cpu_seconds(loop._thread.native_id)
                         page.keyboard.press("ArrowRight" if k % 2 == 0 else "ArrowLeft")
                         t0 = time.perf_counter()
                         preview_s = float("nan")
@@ -257,13 +299,16 @@ def bench_live_map(changes: int, mapping: str = "fitted", browser_niceness: int 
                                 break
                         else:
                             times.append(float("nan"))
-                    results[live] = (np.array(times), np.array(previews), np.array([r for r in rtfs if np.isfinite(r)]))
+                        wall_s += time.perf_counter() - t0
+                        cores.update({k: v - cpu0[k] for k, v in cpu_seconds(loop._thread.native_id).items()})
+                    results[live] = (np.array(times), np.array(previews), np.array([r for r in rtfs if np.isfinite(r)]),
+                                     {k: v / wall_s for k, v in cores.items()})
                     page.close()
                 finally:
                     dashboard.stop()
         finally:
             chromium.close()
-    (times, previews, rtf_live), (_, _, rtf_base) = results[True], results[False]
+    (times, previews, rtf_live, cores_live), (_, _, rtf_base, cores_base) = results[True], results[False]
     niceness = "as Chromium sets it" if browser_niceness is None else f"at niceness {browser_niceness}"
     print(f"live map, walk -> trot, {MAP_COMMANDS} commands after a gamma step on the page (one browser {niceness}, "
           f"mapping {mapping}, {changes} steps):")
@@ -274,6 +319,11 @@ def bench_live_map(changes: int, mapping: str = "fitted", browser_niceness: int 
     print(f"  shown RTF meanwhile: min {rtf_live.min():.3f}, median {np.median(rtf_live):.3f}; "
           f"baseline, live map off, same steps: min {rtf_base.min():.3f}, median {np.median(rtf_base):.3f}; "
           f"ratio of medians {np.median(rtf_live) / np.median(rtf_base):.3f}")
+    for name, cores in (("live map", cores_live), ("baseline", cores_base)):
+        ours = sum(v for k, v in cores.items() if k not in ("machine", "steal"))
+        shares = ", ".join(f"{k} {v:.2f}" for k, v in cores.items() if k not in ("machine", "steal"))
+        print(f"  cores used, {name}: {shares}; the machine {cores['machine']:.2f} of {os.cpu_count()} "
+              f"(other processes {cores['machine'] - ours:.2f}), stolen by the hypervisor {cores['steal']:.2f}")
 
 
 def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: bool = False) -> None:

@@ -11,7 +11,11 @@ settle each, timed here in this process), the per-trial cost from the 1-process 
 with its settles taken off, the measured overhead per task, perfect scaling over workers (up to
 500 stay busy; ceil(500 / workers) rounds of tasks), plus the start-up measured here.
 
+The "compute" batch (tasks of arithmetic only, no memory traffic) is the baseline of the
+speed-ups: the 2-process speed-up this machine gives pure computation in the same run.
+
     python bench/bench_executor.py [--net-trials 200] [--robot-trials 4] [--repeats 3] [--skip-dask] [--skip-network]
+                                   [--compute-tasks 8]
 """
 
 from __future__ import annotations
@@ -36,6 +40,32 @@ class EmptyTask:
 
     def run(self):
         return [{"key": self.keys[0]}]
+
+
+@dataclass(frozen=True)
+class ComputeTask:
+    """Arithmetic only (the kernel's logistic loop over 4096 values, in L1 cache): what two
+    processes of pure computation get from this machine's two cores is the ceiling of any
+    executor's speed-up here (cores shared by the host, other tenants)."""
+
+    i: int
+    repeats: int = 60_000
+    forks = False
+
+    @property
+    def keys(self):
+        return (f"compute|{self.i}",)
+
+    def run(self):
+        import numpy as np
+
+        from cpg import _kernel
+
+        u = np.linspace(-10.0, 10.0, 4096)
+        out = np.empty_like(u)
+        for _ in range(self.repeats):
+            _kernel.logistic_loop(u, out)
+        return [{"key": self.keys[0], "sum": float(out.sum())}]
 
 
 def timed_run(make_tasks, collect, workers: int, scheduler: str | None):
@@ -65,6 +95,8 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3, help="runs of each case, interleaved; the shortest counts")
     ap.add_argument("--skip-dask", action="store_true")
     ap.add_argument("--skip-network", action="store_true", help="only the robot table, the overhead, the projection")
+    ap.add_argument("--compute-tasks", type=int, default=8,
+                    help="tasks of arithmetic only (the machine's own 2-process scaling); 0: none")
     args = ap.parse_args()
 
     from cpg.outcome_maps import MapGrid, map_plan, map_tasks
@@ -93,7 +125,10 @@ def main() -> None:
     cases = [("pool", 1, None), ("pool", 2, None)] + ([] if args.skip_dask else [("local-cluster", 2, "local-cluster")])
     print(f"load average at start {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores, {args.repeats} runs a case")
     results, cpus = {}, {}
-    for name, make in (("network", net_tasks), ("robot", robot_tasks))[1 if args.skip_network else 0:]:
+    batches = [("network", net_tasks), ("robot", robot_tasks)][1 if args.skip_network else 0:]
+    if args.compute_tasks:
+        batches.insert(0, ("compute", lambda: [ComputeTask(i) for i in range(args.compute_tasks)]))
+    for name, make in batches:
         n_trials = sum(len(t.keys) for t in make())
         base_rows = None
         walls: dict = {}
@@ -119,6 +154,10 @@ def main() -> None:
             print(f"{'':8} {'':14} CPU {cpu / n_trials * 1000:7.1f} ms per trial (all processes), "
                   f"{base_cpu / cpu:4.2f} of the 1-process run's CPU efficiency: {workers} cores free would give "
                   f"{workers * base_cpu / cpu:4.2f}x")
+        if name != "compute" and ("compute", "pool", 2) in results:
+            ceiling = results[("compute", "pool", 1)][0] / results[("compute", "pool", 2)][0]
+            print(f"{name:8} 2-process speed-up {base / results[(name, 'pool', 2)][0]:4.2f} against arithmetic's "
+                  f"{ceiling:4.2f} in this run: {base / results[(name, 'pool', 2)][0] / ceiling:4.2f} of the machine's")
         if not args.skip_dask:
             pool2 = results[(name, "pool", 2)][0]
             print(f"{name:8} local-cluster / pool with 2 workers: {results[(name, 'local-cluster', 2)][0] / pool2:4.2f}")

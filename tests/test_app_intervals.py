@@ -5,6 +5,7 @@ from __future__ import annotations
 import multiprocessing
 import threading
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -13,9 +14,9 @@ from cpg.live import LiveNetwork
 from cpg.outcome_maps import live_map_tasks, map_from_rows, plan_without_wait
 from cpg.plans import plan_for
 from cpg.tasks import run_serially
-from cpg.transitions import SourceStart, TransitionRun
+from cpg.transitions import SourceStart
 
-from app.intervals import LiveIntervals, MapRequest, predicted_outcome, prediction_text
+from app.intervals import LIVE_RUN, LiveIntervals, MapRequest, predicted_outcome, prediction_text
 
 
 def _request(net: LiveNetwork, target: str, strategy: str) -> MapRequest:
@@ -57,9 +58,10 @@ def test_the_workers_map_is_cpgs_map_and_a_newer_request_replaces_the_older():
     assert not any(p.finished and p.request is older for p in reports)
     assert [p.done for p in reports if p.request is newer and p.total == 32][-1] == 32
     plan = plan_without_wait("walk", "trot", "wait_switch", None, "authors")
-    settle, tasks = live_map_tasks(newer.start, plan, 32, TransitionRun())
-    m = map_from_rows(plan, [r for part in run_serially(tasks) for r in part], settle, TransitionRun())
-    assert final.outcome_map.outcome == m.outcome
+    settle, tasks = live_map_tasks(newer.start, plan, 32, LIVE_RUN)
+    m = map_from_rows(plan, [r for part in run_serially(tasks) for r in part], settle, LIVE_RUN)
+    assert LIVE_RUN.late_after_s == 10.0 and final.outcome_map.late_after_s == 10.0  # both checks, as cpg windows
+    assert final.outcome_map.outcome == m.outcome and final.outcome_map.late_outcome == m.late_outcome
     assert np.allclose(final.outcome_map.f_at_command, m.f_at_command, rtol=0, atol=1e-9)
     assert final.best is not None and 1.4 < final.best.low < final.best.high < 1.8  # near Appendix C's [1.52, 1.70]
     time.sleep(0.5)
@@ -88,11 +90,11 @@ def test_a_quick_preview_comes_first_and_the_exact_map_replaces_it():
     first = maps[0]
     assert first.preview and first.map_dt_s == 1e-3 and first.outcome_map.n_trials == 128 and first.done == 0
     assert "preview of 128 commands at dt 1 ms" in first.text() and "0 of 128 commands" in first.text()
-    run = TransitionRun(dt_s=1e-3)
+    run = replace(LIVE_RUN, dt_s=1e-3)
     plan = plan_without_wait("walk", "trot", "switch")
     settle, tasks = live_map_tasks(request.start.on_grid(1e-4, 1e-3), plan, 128, run)
     m = map_from_rows(plan, [r for part in run_serially(tasks) for r in part], settle, run)
-    assert first.outcome_map.outcome == m.outcome
+    assert first.outcome_map.outcome == m.outcome and first.outcome_map.late_outcome == m.late_outcome
     after_32 = [p for p in reports if p.total == 32 and p.done == 32]
     assert after_32 and all(p.preview and p.outcome_map.n_trials == 128 for p in after_32)
     final = reports[-1]

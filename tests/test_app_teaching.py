@@ -58,6 +58,35 @@ def test_strip_data_puts_each_trial_on_its_outcomes_row_and_the_probe_by_its_pre
     assert len(x0) == 2 and all(np.all(s == OFF) for s in empty)
 
 
+def test_a_branch_unstable_early_and_the_target_late_is_on_the_settling_row():
+    """With the late check (app.intervals.LIVE_RUN) a branch "unstable" at the early check and
+    the target at the late one is the paper's unstable transition process: the settling row,
+    for the map's branches and for a probe alike; unstable at both checks stays "unstable"."""
+    from cpg.classify import UNSTABLE
+    from cpg.outcome_maps import OutcomeMap
+
+    from app.strip_plot import OFF, ROWS, SETTLING_ROW, legend_markdown, probe_points, strip_data
+
+    f = np.array([0.4, 0.8, 1.2])
+    times = np.arange(3, dtype=float)
+    early, late = [UNSTABLE, UNSTABLE, "walk"], ["walk", UNSTABLE, "walk"]
+    m = OutcomeMap("bound", "walk", "power_pair", None, times, times, f, f, early, late,
+                   np.array([o == "walk" for o in early]), 8.0, 4.0, 10.0)
+    assert m.verdicts == ["settling", "failure", "success"]
+    request = MapRequest(None, "bound", "walk", "power_pair", None, None, "authors", Couplings(), 40.0, "abc")
+    progress = MapProgress(request, 3, 3, m)
+    x, *series = strip_data(m, [], float("nan"))
+    for row, fk in ((SETTLING_ROW, 0.4), (UNSTABLE, 0.8), ("walk", 1.2)):
+        k = int(np.flatnonzero(np.isclose(x, fk))[0])
+        assert series[ROWS.index(row)][k] > OFF
+        assert all(s[k] == OFF for j, s in enumerate(series) if j != ROWS.index(row))
+    probe = {"source": "bound", "target": "walk", "strategy": "power_pair", "params_hash": "abc",
+             "f_at_command": 0.5, "f_at_execution": 0.45, "early_outcome": UNSTABLE, "verdict": "settling"}
+    assert probe_points([probe], progress) == [(0.45, ROWS.index(SETTLING_ROW), True)]  # the map: unstable at 0.4
+    text = legend_markdown(progress)
+    assert "4 s after the switch: unstable 2, walk 1" in text and "10 s after: walk 2, unstable 1" in text
+
+
 def test_probe_rows_carry_a_hash_that_traces_back_to_their_settings():
     from cpg.plans import plan_for
 
