@@ -153,7 +153,7 @@ def main() -> None:
                 continue
             print(f"{'':8} {'':14} CPU {cpu / n_trials * 1000:7.1f} ms per trial (all processes), "
                   f"{base_cpu / cpu:4.2f} of the 1-process run's CPU efficiency: {workers} cores free would give "
-                  f"{workers * base_cpu / cpu:4.2f}x")
+                  f"{workers * base_cpu / cpu:4.2f}x; the processes busy {cpu / (workers * wall):4.2f} of the wall")
         if name != "compute" and ("compute", "pool", 2) in results:
             ceiling = results[("compute", "pool", 1)][0] / results[("compute", "pool", 2)][0]
             print(f"{name:8} 2-process speed-up {base / results[(name, 'pool', 2)][0]:4.2f} against arithmetic's "
