@@ -266,7 +266,8 @@ def map_request(network: LiveNetwork, probe: "SetProbe") -> MapRequest | None:
 
 def prediction_text(progress: MapProgress | None, network: LiveNetwork, probe_target: str) -> str:
     """What the map says of the next command to ``probe_target``: it executes at F(x1) now
-    (Switch, Power Pair) or where F enters the Wait window, and the map's outcome there."""
+    (Switch, Power Pair) or where F enters the Wait window, and the map's outcome there at the
+    early check (and the late one, when the map has it)."""
     if progress is None or progress.outcome_map is None or probe_target != progress.request.target:
         return ""
     r, f_now = progress.request, network.f_x1
@@ -275,7 +276,11 @@ def prediction_text(progress: MapProgress | None, network: LiveNetwork, probe_ta
     else:
         f_exec, where = f_now, f"now, at F(x1) = {f_now:.2f}"
     label = predicted_outcome(progress, f_exec)
-    return f"executes {where}; the map predicts {label}" if label else ""
+    if not label:
+        return ""
+    m = progress.outcome_map
+    late = "" if m.late_outcome is None else f", {m.late_outcome[m.nearest_trial(f_exec)]} at {m.late_after_s:g} s"
+    return f"executes {where}; the map predicts {label} at {m.after_s:g} s{late}"
 
 
 def predicted_outcome(progress: MapProgress | None, f_x1: float) -> str | None:

@@ -76,16 +76,21 @@ class OutcomeMap:
     def intervals(self, **kwargs) -> list[FInterval]:
         return successful_intervals(self.f_at_command, self.success, **kwargs)
 
-    def outcome_at(self, f_x1: float) -> str | None:
-        """The outcome of the trial whose F(x1) at its command is nearest ``f_x1``, on the circle
-        F = 2 = 0 (the map's prediction for a command executed there); None without a trial."""
+    def nearest_trial(self, f_x1: float) -> int | None:
+        """Index of the trial whose F(x1) at its command is nearest ``f_x1``, on the circle
+        F = 2 = 0; None without a trial."""
         f = np.asarray(self.f_at_command, float)
         ok = np.isfinite(f)
         if not ok.any() or not math.isfinite(f_x1):
             return None
         d = np.abs(f[ok] - f_x1) % F_RANGE
-        k = int(np.flatnonzero(ok)[np.argmin(np.minimum(d, F_RANGE - d))])
-        return self.outcome[k]
+        return int(np.flatnonzero(ok)[np.argmin(np.minimum(d, F_RANGE - d))])
+
+    def outcome_at(self, f_x1: float) -> str | None:
+        """The early outcome of :meth:`nearest_trial` (the map's prediction for a command
+        executed at ``f_x1``); None without a trial."""
+        k = self.nearest_trial(f_x1)
+        return None if k is None else self.outcome[k]
 
     def to_dict(self, trials: bool = False) -> dict:
         d = {

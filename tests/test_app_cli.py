@@ -104,8 +104,13 @@ def test_cli_serves_warns_off_loopback_and_stops_on_ctrl_c():
             with urllib.request.urlopen(url if "?" in url else url + "/", timeout=10) as page:
                 assert page.status == 200
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=20) == 0
-        err = proc.stderr.read()
+        try:  # both pipes read while waiting: a full pipe cannot block the exit
+            _, err = proc.communicate(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            _, err = proc.communicate()
+            raise AssertionError(f"no exit within 20 s of SIGINT; its stderr ends: {err[-2000:]!r}") from None
+        assert proc.returncode == 0, err[-2000:]
         assert "anyone who can reach port" in err and "can watch" in err and "Traceback" not in err
     finally:
         if proc.poll() is None:

@@ -71,7 +71,8 @@ def test_the_workers_map_is_cpgs_map_and_a_newer_request_replaces_the_older():
     f_exec = net.f_x1 if lo <= net.f_x1 <= hi else lo
     expected = predicted_outcome(final, f_exec)
     assert expected in ("trot", "pace") or expected.startswith("(")
-    assert prediction_text(final, net, "trot").endswith(f"; the map predicts {expected}")
+    late = final.outcome_map.late_outcome[final.outcome_map.nearest_trial(f_exec)]
+    assert prediction_text(final, net, "trot").endswith(f"; the map predicts {expected} at 4 s, {late} at 10 s")
     assert prediction_text(final, net, "pace") == ""  # a map of another pair says nothing
     assert "gamma -0.6" in final.text() and "32 of 32 commands" in final.text()
     assert newer.couplings == Couplings()

@@ -34,6 +34,7 @@ def test_outcome_at_reads_the_nearest_command_on_the_circle_of_f():
                    ["trot", "pace", "bound", "never"], None, np.array([True, False, False, False]), 8.0, 4.0)
     assert m.outcome_at(1.98) == "trot" and m.outcome_at(1.6) == "bound" and m.outcome_at(0.8) == "pace"
     assert m.outcome_at(float("nan")) is None
+    assert [m.nearest_trial(f) for f in (1.98, 1.6, 0.8, float("nan"))] == [0, 2, 1, None]  # never the NaN trial
 
 
 def test_a_map_grid_names_its_bad_value():
