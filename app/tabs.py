@@ -188,7 +188,8 @@ def build_network_tab(gui: viser.GuiApi, s: Settings) -> NetworkTab:
                 initial_value=float(getattr(s.couplings, k)),
                 marks=(cmd.COUPLING_RANGE[0], getattr(paper, k), 0.0, cmd.COUPLING_RANGE[1]),
                 hint=f"paper: {k} = {getattr(paper, k):g} (Table \"network parameter\"); "
-                     "ticks at -1, the paper's value, 0 and 1",
+                     "ticks at -1, the paper's value, 0 and 1. To type a value between -1 and 0, type "
+                     "it without its 0 (-.8): the field drops the sign of a typed -0",
             )
             for k in cmd.COUPLING_FIELDS
         }
