@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import sys
 import threading
 from pathlib import Path
@@ -14,6 +15,9 @@ from robots.constants import MAPPING_NAMES
 from . import commands as cmd
 from .settings import Settings
 from .roles import CONTROL_MODES
+
+STOP_REPORT_S = 15.0
+"""A stop (Ctrl-C) still running after this long prints every thread's stack to stderr."""
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -85,7 +89,12 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("cpg-dashboard: stopping", file=sys.stderr)
     finally:
-        dashboard.stop()
+        # a stop that takes longer than STOP_REPORT_S prints where every thread is (stderr)
+        faulthandler.dump_traceback_later(STOP_REPORT_S, exit=False)
+        try:
+            dashboard.stop()
+        finally:
+            faulthandler.cancel_dump_traceback_later()
     return 0
 
 

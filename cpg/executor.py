@@ -138,8 +138,13 @@ class Executor:
         if self._client is None and self._pool is not None:
             # ProcessPoolExecutor has no public way to stop running work before Python 3.14
             # (terminate_workers); its process table is private.
-            processes = list(self._pool._processes.values())  # noqa: SLF001
+            # The table itself, not a copy: a submit() in another thread may be starting a process
+            # now, under the pool's lock; shutdown() takes that lock, so once it returns every
+            # process the pool will ever have is in the table (an idle worker left running would
+            # keep the interpreter's exit waiting for it).
+            table = self._pool._processes  # noqa: SLF001
             self._pool.shutdown(wait=False, cancel_futures=True)
+            processes = list((table or {}).values())
             for process in processes:
                 process.terminate()
             for process in processes:

@@ -4,6 +4,7 @@ controls (--control: presenter and viewer URLs)."""
 from __future__ import annotations
 
 import json
+import os
 import signal
 import socket
 import subprocess
@@ -13,7 +14,7 @@ import urllib.request
 
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, wait_until
 
 
 def _run_cli(*args, timeout=60):
@@ -82,7 +83,7 @@ def test_cli_serves_warns_off_loopback_and_stops_on_ctrl_c():
     assert not is_loopback("0.0.0.0") and not is_loopback("192.168.1.4")
     port = free_port()
     proc = subprocess.Popen([sys.executable, "-m", "app", "--host", "0.0.0.0", "--port", str(port)], cwd=ROOT,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
         lines = []
         deadline = time.time() + 120
@@ -106,15 +107,24 @@ def test_cli_serves_warns_off_loopback_and_stops_on_ctrl_c():
         proc.send_signal(signal.SIGINT)
         try:  # both pipes read while waiting: a full pipe cannot block the exit
             _, err = proc.communicate(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            _, err = proc.communicate()
-            raise AssertionError(f"no exit within 20 s of SIGINT; its stderr ends: {err[-2000:]!r}") from None
+        except subprocess.TimeoutExpired:  # the whole group: a worker left alive would hold the pipes open
+            os.killpg(proc.pid, signal.SIGKILL)
+            _, err = proc.communicate(timeout=30)
+            raise AssertionError(f"no exit within 20 s of SIGINT; its stderr ends: {err[-6000:]}") from None
         assert proc.returncode == 0, err[-2000:]
+
+        def group_gone():  # the map worker and the resource tracker ended with the dashboard
+            try:
+                os.killpg(proc.pid, 0)
+            except ProcessLookupError:
+                return True
+            return False
+
+        wait_until(group_gone, 10, "no process of the dashboard's group left")
         assert "anyone who can reach port" in err and "can watch" in err and "Traceback" not in err
     finally:
         if proc.poll() is None:
-            proc.kill()
+            os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
     with socket.socket() as sock:  # the port is free again
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
