@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import faulthandler
+import signal
 import sys
 import threading
 from pathlib import Path
@@ -79,6 +80,10 @@ def main(argv=None) -> int:
         except (OSError, ValueError) as exc:
             print(f"cpg-dashboard: error: {exc}", file=sys.stderr)
             return 2
+        # Ctrl-C and SIGTERM stop the server cleanly, also when started from a shell's background
+        # job, which hands its children SIGINT ignored (POSIX, job control off)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.default_int_handler)
         for line in dashboard.serving_lines():
             print(f"cpg-dashboard: {line}", flush=True)
         stop = threading.Event()
