@@ -30,6 +30,7 @@ import pickle
 import subprocess
 import sys
 import threading
+import time
 from typing import Sequence
 
 from .store import StoreError, TrialStore, json_ready
@@ -122,6 +123,24 @@ class Executor:
         where = "local dask cluster" if self._cluster is not None else f"dask {self.scheduler}"
         return f"{where} ({n} workers)"
 
+    def start_workers(self, imports: Sequence[str] = ("cpg.integrate",), timeout_s: float = 120.0) -> int:
+        """Start every worker now and import ``imports`` in each (with cpg.integrate, numpy, numba
+        and the kernel's cached machine code: about 1 s a process here), instead of during the
+        first tasks of a batch; returns the number of workers. A benchmark separates this start-up
+        from the batch's throughput with it; a batch does not need it."""
+        if self._client is not None:
+            return len(self._client.run(_worker_ready, tuple(imports)))
+        # The pool starts a process per submit() while none is idle; a fast process may take
+        # two of a round, so rounds go on until every process has answered.
+        pids: set[int] = set()
+        deadline = time.monotonic() + timeout_s
+        while len(pids) < self.workers:
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"{len(pids)} of {self.workers} workers started within {timeout_s:g} s")
+            pids |= {f.result(timeout_s) for f in [self._pool.submit(_worker_ready, tuple(imports))
+                                                   for _ in range(self.workers)]}
+        return len(pids)
+
     def submit(self, task) -> cf.Future:
         """run_task(task) on a worker."""
         return self._pool.submit(run_task, task, self.threads)
@@ -163,6 +182,15 @@ class Executor:
             self._pool.shutdown(wait=False)
             self._client.close()
             self._close_cluster()
+
+
+def _worker_ready(imports: tuple[str, ...]) -> int:
+    """Worker side of :meth:`Executor.start_workers`: import the modules, return this process's id."""
+    import importlib
+
+    for name in imports:
+        importlib.import_module(name)
+    return os.getpid()
 
 
 def run_task(task, threads: int = 1) -> list[dict]:

@@ -218,3 +218,40 @@ def test_study_at_the_paper_coupling_gives_the_table_rows_and_bad_grids_are_refu
         proc = _cli("-m", "cpg", "study", "--pairs", "walk:trot" if grid == "R_P=2" else "bound:trot",
                     "--grid", grid, check=False)
         _one_line_error(proc, *words)
+
+
+
+class _ReportImported:
+    """A task (cpg.tasks.Task) whose row says which process ran it and whether ``module`` was
+    imported there before the task arrived."""
+
+    forks = False
+
+    def __init__(self, module: str, i: int):
+        self.module, self.keys = module, (f"imported|{i}",)
+
+    def run(self):
+        return [{"key": self.keys[0], "pid": os.getpid(), "imported": self.module in sys.modules}]
+
+
+def test_start_workers_starts_every_pool_worker_with_the_imports_done():
+    """Executor.start_workers (the benchmark's start-up, apart from the batch): both processes of
+    the pool run and have imported the module before the first task arrives."""
+    from cpg.executor import Executor
+
+    with Executor(2) as ex:
+        assert ex.start_workers(("cpg.outcome_maps",)) == 2
+        rows = [f.result(60)[0] for f in [ex.submit(_ReportImported("cpg.outcome_maps", i)) for i in range(40)]]
+    assert len({r["pid"] for r in rows}) == 2 and all(r["imported"] for r in rows)
+
+
+def test_start_workers_on_a_dask_cluster_counts_its_workers(dask_scheduler):
+    from cpg.executor import Executor
+    from cpg.outcome_maps import MapGrid, map_plan, map_tasks
+    from cpg.transitions import TransitionRun
+
+    plan, times = map_plan("walk", "trot", None, MapGrid(2, settle_s=3.0))
+    task = map_tasks(plan, times, TransitionRun(after_s=2.0), 3.0, 2)[0]
+    with Executor(2, dask_scheduler) as ex:
+        assert ex.start_workers(("cpg.outcome_maps",)) == 2
+        assert ex.submit(task).result(120) == task.run()
