@@ -10,6 +10,27 @@ import pytest
 IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 
 
+def pytest_sessionstart(session):
+    """Compile the network's kernel (numba; cached in cpg/__pycache__) before the first test,
+    every entry point once (about 30 s of one core in a fresh clone, under 1 s once cached).
+    Left to the tests, the first to need an entry point compiles it wherever it runs: in a
+    fresh clone the live map's worker process compiled the batch kernel at its low priority
+    beside a software-rendered page: test_dashboard_in_chromium and
+    test_successful_intervals_follow_the_sliders took 121 s from a cold cache, 84 s with this
+    (its compile included)."""
+    import numpy as np
+
+    from cpg import _kernel
+    from cpg.integrate import simulate
+    from cpg.network import gait_params
+    from cpg.stream import Stepper
+
+    simulate(gait_params("walk"), 0.01)  # one trial: the serial kernel
+    simulate(gait_params("walk", n_trials=2), 0.01)  # a batch: the parallel one
+    Stepper("walk").steps_until_window((0.0, 0.1), 10)  # the Wait strategies' search
+    _kernel.logistic_loop(np.zeros(8), np.empty(8))  # the benchmark's bound
+
+
 def require(module: str | None = None, executable: str | None = None):
     """Import a module or find an executable; skip locally, fail under CI=true."""
     missing = None
