@@ -333,7 +333,7 @@ def mapping_page(live):
 @pytest.mark.browser
 def test_successful_intervals_follow_the_sliders(mapping_page):
     """The live map (app.intervals) for walk -> trot: computed, shown on the page with what
-    it was computed for; moving gamma on the page restarts it and the found interval moves;
+    it was computed for; a gamma typed on the page restarts it and the found interval moves;
     one click takes the found interval as the Wait window."""
     from app import commands as cmd
     from cpg.constants import Couplings
@@ -356,12 +356,14 @@ def test_successful_intervals_follow_the_sliders(mapping_page):
         timeout=60_000)
     assert first.best is not None
     page.get_by_role("tab", name="Network").click(force=True, no_wait_after=True, timeout=60_000)
-    gamma = page.locator('[role="slider"][aria-valuenow="-0.6"]').first
-    gamma.focus(timeout=60_000)
-    # -0.6 -> -0.8 in steps of 0.01: walk -> trot keeps a found interval there (measured from live
-    # walks at 6 and 9.3 s: 53-56 of 128 commands reach trot), not towards -0.3 (0-2 of 128)
-    for _ in range(20):
-        page.keyboard.press("ArrowLeft")
+    # -0.6 -> -0.8, typed into gamma's field as its hint says (-.8: viser's field drops the sign
+    # of a typed -0); twenty arrow keys on the slider took 38 s of this page. walk -> trot keeps
+    # a found interval at -0.8 (measured from live walks at 6 and 9.3 s: 53-56 of 128 commands
+    # reach trot), not towards -0.3 (0-2 of 128)
+    field = _labelled(page, "gamma", "input[contains(@class,'NumberInput-input')]")
+    field.click(force=True, timeout=60_000)
+    field.press("Control+a")
+    field.press_sequentially("-.8", delay=50)
     second = wait_until(lambda: finished_for(-0.8), 180, "the map at gamma = -0.8")
     page.get_by_text("gamma -0.8", exact=False).first.wait_for(timeout=60_000)
     assert second.best is not None and second.best != first.best
