@@ -72,14 +72,16 @@ class ComputeTask:
         return [{"key": self.keys[0], "sum": float(out.sum())}]
 
 
-def timed_run(make_tasks, collect, workers: int, scheduler: str | None, imports: tuple[str, ...] = ()):
+def timed_run(make_tasks, collect, workers: int, scheduler: str | None, imports: tuple[str, ...] = (),
+              forking: bool = False):
     """(wall, start-up, rows, CPU): the start-up is the executor's start with every worker
-    started and ``imports`` imported in each (Executor.start_workers), inside the wall."""
+    started and ``imports`` imported in each (Executor.start_workers; with ``forking`` in a Dask
+    worker's helper process too), inside the wall."""
     from cpg.executor import BatchRunner, Executor
 
     t0, c0 = time.perf_counter(), cpu_s()
     with Executor(workers, scheduler) as ex:
-        ex.start_workers(imports)
+        ex.start_workers(imports, forking)
         t_up = time.perf_counter() - t0
         runner = BatchRunner(ex, desc=f"{scheduler or 'pool'} x{workers}")
         rows = runner(make_tasks())
@@ -144,7 +146,7 @@ def main() -> None:
         runs: dict = {}
         for rep in range(args.repeats):
             for label, workers, scheduler in cases:
-                wall, up, rows, cpu = timed_run(make, flatten, workers, scheduler, imports[name])
+                wall, up, rows, cpu = timed_run(make, flatten, workers, scheduler, imports[name], name == "robot")
                 if base_rows is not None and rows != base_rows:
                     raise SystemExit(f"{name} {label} x{workers}: rows differ from the 1-process run")
                 base_rows = base_rows or rows

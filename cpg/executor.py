@@ -123,13 +123,19 @@ class Executor:
         where = "local dask cluster" if self._cluster is not None else f"dask {self.scheduler}"
         return f"{where} ({n} workers)"
 
-    def start_workers(self, imports: Sequence[str] = ("cpg.integrate",), timeout_s: float = 120.0) -> int:
+    def start_workers(self, imports: Sequence[str] = ("cpg.integrate",), forking: bool = False,
+                      timeout_s: float = 120.0) -> int:
         """Start every worker now and import ``imports`` in each (with cpg.integrate, numpy, numba
         and the kernel's cached machine code: about 1 s a process here), instead of during the
-        first tasks of a batch; returns the number of workers. A benchmark separates this start-up
-        from the batch's throughput with it; a batch does not need it."""
+        first tasks of a batch; with ``forking``, also the helper process where a multi-threaded
+        worker (Dask's) runs forking tasks (:func:`run_isolated`), the imports done there too.
+        Returns the number of workers. A benchmark separates this start-up from the batch's
+        throughput with it; a batch does not need it."""
+        args = (tuple(imports), bool(forking))
         if self._client is not None:
-            return len(self._client.run(_worker_ready, tuple(imports)))
+            futures = [self._client.submit(_worker_ready, *args, workers=[w], allow_other_workers=False, pure=False)
+                       for w in self._client.scheduler_info()["workers"]]
+            return len({f.result(timeout_s) for f in futures})
         # The pool starts a process per submit() while none is idle; a fast process may take
         # two of a round, so rounds go on until every process has answered.
         pids: set[int] = set()
@@ -137,7 +143,7 @@ class Executor:
         while len(pids) < self.workers:
             if time.monotonic() > deadline:
                 raise TimeoutError(f"{len(pids)} of {self.workers} workers started within {timeout_s:g} s")
-            pids |= {f.result(timeout_s) for f in [self._pool.submit(_worker_ready, tuple(imports))
+            pids |= {f.result(timeout_s) for f in [self._pool.submit(_worker_ready, *args)
                                                    for _ in range(self.workers)]}
         return len(pids)
 
@@ -184,12 +190,30 @@ class Executor:
             self._close_cluster()
 
 
-def _worker_ready(imports: tuple[str, ...]) -> int:
-    """Worker side of :meth:`Executor.start_workers`: import the modules, return this process's id."""
-    import importlib
+class _Imports:
+    """A task of no trials that imports modules (the helper's share of :func:`_worker_ready`)."""
 
-    for name in imports:
-        importlib.import_module(name)
+    keys: tuple[str, ...] = ()
+    forks = True  # runs where this worker's forking tasks run
+
+    def __init__(self, names: tuple[str, ...]):
+        self.names = names
+
+    def run(self) -> list[dict]:
+        import importlib
+
+        for name in self.names:
+            importlib.import_module(name)
+        return []
+
+
+def _worker_ready(imports: tuple[str, ...], forking: bool = False) -> int:
+    """Worker side of :meth:`Executor.start_workers`: import the modules (with ``forking``, also
+    where this worker runs forking tasks), return this process's id."""
+    task = _Imports(imports)
+    if forking:
+        run_task(task)
+    task.run()
     return os.getpid()
 
 
@@ -197,7 +221,7 @@ def run_task(task, threads: int = 1) -> list[dict]:
     """Worker side: the task's rows. A forking task in a multi-threaded process goes to the
     worker's single-threaded helper interpreter (:func:`run_isolated`); for the others numba's thread
     count is set to ``threads`` (it does not change the numbers: trials are independent)."""
-    if getattr(task, "forks", False):  # no numba thread pool started here: the task forks this process
+    if task.forks:  # no numba thread pool started here: the task forks this process
         return run_isolated(task) if threading.active_count() > 1 else task.run()
     import numba
 

@@ -253,5 +253,5 @@ def test_start_workers_on_a_dask_cluster_counts_its_workers(dask_scheduler):
     plan, times = map_plan("walk", "trot", None, MapGrid(2, settle_s=3.0))
     task = map_tasks(plan, times, TransitionRun(after_s=2.0), 3.0, 2)[0]
     with Executor(2, dask_scheduler) as ex:
-        assert ex.start_workers(("cpg.outcome_maps",)) == 2
+        assert ex.start_workers(("cpg.outcome_maps",), forking=True) == 2  # each worker's helper process too
         assert ex.submit(task).result(120) == task.run()
