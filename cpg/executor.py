@@ -79,12 +79,18 @@ class Executor:
                                                 initializer=os.nice if self.niceness else None,
                                                 initargs=(self.niceness,) if self.niceness else ())
             return self
+        import dask
         import distributed
 
         if self.scheduler == LOCAL_CLUSTER:
             try:
-                self._cluster = distributed.LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                                         dashboard_address=None, silence_logs=logging.ERROR)
+                # No dashboard, so no use for the workers' statistical profiler: it samples every
+                # thread's stack each 10 ms, and cost the arithmetic tasks of bench_executor.py 8-15 %
+                # of their time in a worker (1.32-2.01 s against 1.21-1.31 s without it, measured).
+                with dask.config.set({"distributed.worker.profile.enabled": False}):
+                    self._cluster = distributed.LocalCluster(n_workers=self.workers, threads_per_worker=1,
+                                                             processes=True, dashboard_address=None,
+                                                             silence_logs=logging.ERROR)
             except (OSError, RuntimeError, TimeoutError) as exc:
                 raise ValueError(f"scheduler {LOCAL_CLUSTER}: could not start {self.workers} workers "
                                  f"({type(exc).__name__}: {exc})") from None
