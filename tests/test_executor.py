@@ -255,3 +255,29 @@ def test_start_workers_on_a_dask_cluster_counts_its_workers(dask_scheduler):
     with Executor(2, dask_scheduler) as ex:
         assert ex.start_workers(("cpg.outcome_maps",), forking=True) == 2  # each worker's helper process too
         assert ex.submit(task).result(120) == task.run()
+
+
+class _ReportProfiler:
+    """A task whose row says whether Dask's statistical profiler is on where it runs."""
+
+    forks = False
+    keys = ("profiler|0",)
+
+    def run(self):
+        import dask
+
+        return [{"key": self.keys[0], "profile": dask.config.get("distributed.worker.profile.enabled")}]
+
+
+def test_local_cluster_gives_the_local_rows_and_runs_without_the_profiler(local_runs, tmp_path):
+    """--scheduler local-cluster: a distributed.LocalCluster of its own, the same rows bit for bit
+    as local processes; its workers start without Dask's profiler (it has no dashboard)."""
+    from cpg.executor import Executor
+
+    store, _ = local_runs["cpg"]
+    cluster = tmp_path / "cluster.jsonl"
+    _cli(*CPG_TABLE, "--scheduler", "local-cluster", "--workers", "2", "--store", str(cluster))
+    assert len(_rows(store)) >= 24 and _rows(cluster) == _rows(store)
+    with Executor(1, "local-cluster") as ex:
+        assert "local dask cluster (1 workers)" in ex.describe()
+        assert ex.submit(_ReportProfiler()).result(60) == [{"key": "profiler|0", "profile": False}]
