@@ -252,6 +252,13 @@ def test_uploaded_text_is_shown_literally_and_fetches_nothing(live, page):
         def log_message(self, *args):
             pass
 
+    from app import commands as cmd
+
+    dashboard, _, _ = live
+    # Paused, so that no fall, lap or reset message replaces the message line while the page is
+    # read (CI saw the line found, then gone before its text was read, twice).
+    dashboard.commands.put(cmd.Pause())
+    wait_until(lambda: not dashboard.loop.clock.playing, 30, "paused")
     port = free_port()
     server = http.server.HTTPServer(("127.0.0.1", port), Listener)
     threading.Thread(target=server.serve_forever, daemon=True).start()
@@ -272,6 +279,7 @@ def test_uploaded_text_is_shown_literally_and_fetches_nothing(live, page):
         assert hits == []
     finally:
         server.shutdown()
+        dashboard.commands.put(cmd.Play())
 
 
 @pytest.mark.browser
