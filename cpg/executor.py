@@ -86,7 +86,7 @@ class Executor:
             try:
                 # No dashboard, so no use for the workers' statistical profiler: it samples every
                 # thread's stack each 10 ms, and cost the arithmetic tasks of bench_executor.py 8-15 %
-                # of their time in a worker (1.32-2.01 s against 1.21-1.31 s without it, measured).
+                # of their time in a worker (1.32-2.01 s against 1.18-1.31 s without it, measured).
                 with dask.config.set({"distributed.worker.profile.enabled": False}):
                     self._cluster = distributed.LocalCluster(n_workers=self.workers, threads_per_worker=1,
                                                              processes=True, dashboard_address=None,
@@ -141,7 +141,7 @@ class Executor:
         if self._client is not None:
             futures = [self._client.submit(_worker_ready, *args, workers=[w], allow_other_workers=False, pure=False)
                        for w in self._client.scheduler_info()["workers"]]
-            return len({f.result(timeout_s) for f in futures})
+            return len([f.result(timeout_s) for f in futures])  # one per worker (pids may repeat across hosts)
         # The pool starts a process per submit() while none is idle; a fast process may take
         # two of a round, so rounds go on until every process has answered.
         pids: set[int] = set()
