@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-WALL_KEYS = {"rtf", "lag_s", "elapsed_s", "wall_s", "code_version", "cpu_s"}
+WALL_KEYS = {"rtf", "lag_s", "elapsed_s", "wall_s", "wall_time", "taken_s", "cpu_s", "code_version", "command"}
+"""Keys of wall-clock readings and of where a run was written (not numbers of the model)."""
 
 
 def digest(data: bytes) -> str:
@@ -38,7 +39,7 @@ def without_wall(value):
     """``value`` with every wall-clock key dropped (recursively)."""
     if isinstance(value, dict):
         return {k: without_wall(v) for k, v in value.items() if k not in WALL_KEYS}
-    if isinstance(value, list):
+    if isinstance(value, (list, tuple)):
         return [without_wall(v) for v in value]
     return value
 
@@ -119,7 +120,7 @@ def main() -> None:
         loop.apply_commands()
         loop.advance_for_wall(2.0)
         readout = loop._update_readout()
-        fields = {k: v for k, v in vars(readout).items() if k not in WALL_KEYS and k != "message"}
+        fields = without_wall({k: v for k, v in vars(readout).items() if k != "message"})
         say("app.loop.readout", digest(repr(sorted(fields.items())).encode()))
         say("app.loop.network_x", digest(np.asarray(loop.sim.network.x).tobytes()))
     finally:
