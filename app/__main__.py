@@ -9,8 +9,8 @@ import sys
 import threading
 from pathlib import Path
 
-from cpg.argtypes import OneLineParser, port
-from cpg.constants import GAIT_NAMES
+from cpg.edge import OneLineParser, port
+from cpg.paper import GAIT_NAMES
 from robots.constants import MAPPING_NAMES
 
 from . import commands as cmd

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from viser.theme import TitlebarConfig, TitlebarImage
 
-from cpg.constants import GAIT_NAMES, GAIT_SYMMETRIES
+from cpg.paper import GAIT_NAMES, GAIT_SYMMETRIES
 
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
 HELP_PAGES = ("gait", "network", "run", "plots", "export", "drive")

@@ -8,13 +8,13 @@ import math
 from dataclasses import asdict, fields
 from typing import Any
 
-from cpg.constants import HIP_NEURONS, LAYER_LIMITS, Couplings, LayerDrive
-from cpg.strategies import DEFAULT_PULSE_CURVE, PULSE_CURVES, PULSE_LIMITS, PowerPairPulse
+from cpg.paper import HIP_NEURONS, LAYER_LIMITS, Couplings, LayerDrive
+from cpg.paper import DEFAULT_PULSE_CURVE, PULSE_CURVES, PULSE_LIMITS, PowerPairPulse
 
 COUPLING_RANGE = (-1.0, 1.0)
 """The couplings alpha..delta the page accepts, the span of its sliders (the paper's values,
 the gamma sweep and the backward walk lie inside; the library accepts up to
-cpg.constants.COUPLING_LIMIT)."""
+cpg.paper.constants.COUPLING_LIMIT)."""
 LAYER_FIELDS = tuple(f.name for f in fields(LayerDrive))
 COUPLING_FIELDS = tuple(f.name for f in fields(Couplings))
 

@@ -15,10 +15,10 @@ from concurrent.futures import Future, TimeoutError as FutureTimeout
 from dataclasses import dataclass, field
 from typing import Any
 
-from cpg.constants import GAIT_NAMES, Couplings, LayerDrive
-from cpg.strategies import PULSE_CURVES, STRATEGY_NAMES, PowerPairPulse
-from cpg.perturbations import PERTURBATION_KINDS
-from cpg.study_results import StudyPoint
+from cpg.paper import GAIT_NAMES, Couplings, LayerDrive
+from cpg.paper import PULSE_CURVES, STRATEGY_NAMES, PowerPairPulse
+from cpg.transitions import PERTURBATION_KINDS
+from cpg.sweeps import StudyPoint
 from robots.constants import MAPPING_NAMES
 
 from .feature_commands import FEATURE_COMMANDS
@@ -180,7 +180,7 @@ class SetMapping:
 
 @dataclass(frozen=True)
 class SetPulseCurve:
-    """Edges of the Power Pair pulses the paper's plans use from now on (cpg.strategies.PULSE_CURVES)."""
+    """Edges of the Power Pair pulses the paper's plans use from now on (cpg.paper.strategies.PULSE_CURVES)."""
 
     curve: str
 
@@ -207,7 +207,7 @@ class ShowStudy:
 
     def __post_init__(self):
         if self.point is not None and not isinstance(self.point, StudyPoint):
-            raise ValueError(f"study point {type(self.point).__name__}: allowed is a cpg.study_results.StudyPoint")
+            raise ValueError(f"study point {type(self.point).__name__}: allowed is a cpg.sweeps.study_results.StudyPoint")
         if not isinstance(self.name, str):
             raise ValueError(f"study name {self.name!r}: allowed is text")
 
@@ -234,7 +234,7 @@ PROBE_EXPORTS = ("csv", "store")
 
 @dataclass(frozen=True)
 class ExportProbes:
-    """The probe log as CSV or as a trial store (cpg.store), with ``settings_json`` (the page's)."""
+    """The probe log as CSV or as a trial store (cpg.edge.store), with ``settings_json`` (the page's)."""
 
     kind: str
     settings_json: str = "{}"

@@ -9,7 +9,7 @@ import threading
 import time
 from typing import Callable
 
-from cpg.constants import GAITS, Couplings, LayerDrive, check_network_setting
+from cpg.paper import GAITS, Couplings, LayerDrive, check_network_setting
 
 from . import commands as cmd
 from .debounce import Debouncer
@@ -101,7 +101,7 @@ class NetworkControls:
         self.sender.put(lambda: cmd.PaperNetwork(gait))  # the network's state too, not only its parameters
 
     def apply_setting(self, name: str) -> None:
-        """A named coupling setting (cpg.constants.NETWORK_SETTINGS: forward, backward) as the
+        """A named coupling setting (cpg.paper.constants.NETWORK_SETTINGS: forward, backward) as the
         sliders' own command; the sliders show it at once."""
         couplings = check_network_setting(name)
         self.show(self.shown[0], self.shown[1], couplings)

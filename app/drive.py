@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import viser
 
-from cpg.constants import NETWORK_SETTINGS
+from cpg.paper import NETWORK_SETTINGS
 from robots.reflex import REFLEX_SETTINGS
 from robots.terrain import TERRAIN_NAMES
 from robots.track import FOLLOW_MODES

@@ -2,7 +2,7 @@
 reflex and the figure-eight track. Validated here like every command (app.checks); the loop's
 handlers (app.handlers) apply them through :class:`app.features.Features`. Walking backward
 needs no command of its own: it is the named coupling setting ``backward``
-(cpg.constants.NETWORK_SETTINGS), sent as the sliders' :class:`app.commands.SetCouplings`.
+(cpg.paper.constants.NETWORK_SETTINGS), sent as the sliders' :class:`app.commands.SetCouplings`.
 """
 
 from __future__ import annotations

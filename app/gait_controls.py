@@ -8,8 +8,8 @@ from __future__ import annotations
 import threading
 from typing import Callable
 
-from cpg.plans import plan_for
-from cpg.strategies import PULSE_STRATEGIES, WAITING_STRATEGIES
+from cpg.transitions import plan_for
+from cpg.paper import PULSE_STRATEGIES, WAITING_STRATEGIES
 
 from . import commands as cmd
 from .controls import Sender

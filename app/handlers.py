@@ -7,8 +7,8 @@ from __future__ import annotations
 import functools
 from typing import TYPE_CHECKING
 
-from cpg.constants import Couplings
-from cpg.plans import plan_for
+from cpg.paper import Couplings
+from cpg.transitions import plan_for
 from robots.reflex import ReflexSwitch
 
 from . import commands as cmd

@@ -2,11 +2,11 @@
 
 For the pair in force (the gait running now -> the chosen target) and its strategy, the
 outcome map the way ``cpg windows`` draws it (the strategy without its wait, with the
-pulse and pulse curve in force: :func:`cpg.outcome_maps.plan_without_wait`) from a snapshot
-of the live network (:func:`cpg.outcome_maps.live_map_tasks`): the source runs on from the
+pulse and pulse curve in force: :func:`cpg.sweeps.outcome_maps.plan_without_wait`) from a snapshot
+of the live network (:func:`cpg.sweeps.outcome_maps.live_map_tasks`): the source runs on from the
 snapshot for four paper periods, then N command times branch from it, each judged at the early
 and the late check (:data:`LIVE_RUN`). It runs in a worker process of its
-own (:class:`cpg.executor.Executor`, one local process: the physics thread keeps its core),
+own (:class:`cpg.edge.executor.Executor`, one local process: the physics thread keeps its core),
 progressively, and a newer request cancels what is left of the older one: first a
 :data:`PREVIEW` of 128 command times at a 1 ms step (about a tenth of the work; measured against
 the 0.1 ms map in docs/app-performance.md), then :data:`STAGES` command times at the live
@@ -24,14 +24,14 @@ from typing import Callable, TYPE_CHECKING
 
 import numpy as np
 
-from cpg.constants import DEFAULT_DT_S, Couplings
-from cpg.executor import Executor
-from cpg.live import LiveNetwork
-from cpg.outcome_maps import OutcomeMap, live_map_tasks, map_from_rows, plan_without_wait
-from cpg.plans import plan_for
-from cpg.strategies import LATE_CHECK_S, WAITING_STRATEGIES, PowerPairPulse
+from cpg.paper import DEFAULT_DT_S, Couplings
+from cpg.edge import Executor
+from cpg.transitions import LiveNetwork
+from cpg.sweeps import OutcomeMap, live_map_tasks, map_from_rows, plan_without_wait
+from cpg.transitions import plan_for
+from cpg.paper import LATE_CHECK_S, WAITING_STRATEGIES, PowerPairPulse
 from cpg.transitions import SourceStart, TransitionRun
-from cpg.windows import FInterval, best_window
+from cpg.sweeps import FInterval, best_window
 
 from .probes import network_settings, params_hash
 
@@ -50,7 +50,7 @@ STAGES = (32, 128, 256)
 @dataclass(frozen=True)
 class Preview:
     """A first, quick map: ``n_commands`` command times at the step ``dt_s`` (the run's
-    start resampled onto it, cpg.transitions.SourceStart.on_grid)."""
+    start resampled onto it, cpg.transitions.runner.SourceStart.on_grid)."""
 
     n_commands: int = 128
     dt_s: float = 1e-3
@@ -284,7 +284,7 @@ def prediction_text(progress: MapProgress | None, network: LiveNetwork, probe_ta
 
 
 def predicted_outcome(progress: MapProgress | None, f_x1: float) -> str | None:
-    """The map's outcome for a command executed at F(x1) = f_x1 (cpg.outcome_maps.OutcomeMap.outcome_at;
+    """The map's outcome for a command executed at F(x1) = f_x1 (cpg.sweeps.outcome_maps.OutcomeMap.outcome_at;
     None without a map)."""
     if progress is None or progress.outcome_map is None:
         return None

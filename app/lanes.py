@@ -1,8 +1,8 @@
 """Stacked lanes (issue 11, part 3): each neuron in its own lane, as in the paper's Fig.
-"5gaits and perturbations"; its upward mid-level crossings marked (cpg.classify.neuron_phases,
+"5gaits and perturbations"; its upward mid-level crossings marked (cpg.analysis.classify.neuron_phases,
 the classifier's own crossings) and its lag to neuron 1 printed below. With a symmetry
 element (sigma, theta) chosen, each lane i also shows x_sigma(i)(t) dashed, drawn at the time
-t + theta T, over x_i(t + theta T) (cpg.symmetry.element_overlay, on both layers): the two
+t + theta T, over x_i(t + theta T) (cpg.analysis.symmetry.element_overlay, on both layers): the two
 lie on each other exactly where Appendix B's relation holds.
 
 Each lane is scaled to its own swing over the window; the overlay in lane i uses lane i's
@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
-from cpg.phases import NeuronPhases
-from cpg.groups import Permutation
-from cpg.symmetry import WAVEFORM_TOLERANCE, ElementOverlay, element_overlay
+from cpg.analysis import NeuronPhases
+from cpg.analysis import Permutation
+from cpg.analysis import WAVEFORM_TOLERANCE, ElementOverlay, element_overlay
 
 from .layout import LEG_COLOURS
 from .readout import lag_text
@@ -38,7 +38,7 @@ class Overlay:
 
     label: str
     sigma: Permutation
-    """Degree 8 (cpg.d4.on_both_layers)."""
+    """Degree 8 (cpg.analysis.d4.on_both_layers)."""
     shift_cycles: float
 
 

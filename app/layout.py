@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cpg.constants import BOTTOM_RING, LEG_OF_PAIR, TOP_RING, VERTICAL_PAIRS
+from cpg.paper import BOTTOM_RING, LEG_OF_PAIR, TOP_RING, VERTICAL_PAIRS
 
 LEG_COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#ff7f0e")
 """Colour of each leg's traces (pair order (1,5), (2,6), (3,7), (4,8): LH, RH, RF, LF)."""

@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from cpg.perturbations import HipPerturbations
+from cpg.transitions import HipPerturbations
 from robots.sim import Go1Simulation
 
 from . import commands as cmd

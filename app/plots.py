@@ -9,8 +9,8 @@ import contextlib
 import numpy as np
 import viser
 
-from cpg.constants import LEG_OF_PAIR
-from cpg.pulse import pulse_envelope
+from cpg.paper import LEG_OF_PAIR
+from cpg.model import pulse_envelope
 
 from .layout import FOOTFALL_ROWS, LEG_COLOURS
 from .lanes import LanesPlot
@@ -62,7 +62,7 @@ def mark_series(t: np.ndarray, events) -> list[np.ndarray]:
 
 
 def pulse_series(t: np.ndarray, marks) -> np.ndarray:
-    """The shape of the running or last Power Pair pulse (cpg.pulse.pulse_envelope), 0 to F_TOP."""
+    """The shape of the running or last Power Pair pulse (cpg.model.pulse.pulse_envelope), 0 to F_TOP."""
     if marks.pulse is None or marks.execute_s is None:
         return np.zeros_like(t)
     p = marks.pulse
@@ -167,7 +167,7 @@ class LivePlots:
         full-height mark at each command, execution and perturbation, and the pulse's shape. The
         strip plot: the live map (or the study's point) and the ``probe_rows`` (app.probes) of its pair at F(x1) now. The
         lanes, when shown, instead of the hip and knee plots: ``phases``
-        (cpg.classify.NeuronPhases) and the chosen element's ``overlay`` (app.lanes.Overlay)."""
+        (cpg.analysis.classify.NeuronPhases) and the chosen element's ``overlay`` (app.lanes.Overlay)."""
         network_rows, robot_rows, marks, events = feed.network_rows, feed.robot_rows, feed.marks, feed.events
         rows = _decimate(network_rows.last(window_s))
         if len(rows) < 2:

@@ -1,6 +1,6 @@
 """The probe log (issue 11): every transition commanded from the page or by the slope reflex
 (issue 13), one row each, kept on the server (a reload or a second page sees the same log),
-bounded, exported as CSV and as a trial store (cpg.store's format, so the batch tools read it back)."""
+bounded, exported as CSV and as a trial store (cpg.edge.store's format, so the batch tools read it back)."""
 
 from __future__ import annotations
 
@@ -13,10 +13,10 @@ import threading
 import time
 from dataclasses import asdict
 
-from cpg.live import LiveNetwork
-from cpg.strategies import TransitionPlan
-from cpg.outcomes import verdict
-from cpg.store import json_ready, store_text
+from cpg.transitions import LiveNetwork
+from cpg.paper import TransitionPlan
+from cpg.transitions import verdict
+from cpg.edge import json_ready, store_text
 
 MAX_PROBES = 500
 ORIGINS = ("page", "reflex")
@@ -31,7 +31,7 @@ HASH_HEX_DIGITS = 12
 
 
 def network_settings(network: LiveNetwork) -> dict:
-    """The parameters of ``network`` (cpg.live.LiveNetwork) a probe row keeps: the MLR layers
+    """The parameters of ``network`` (cpg.transitions.live.LiveNetwork) a probe row keeps: the MLR layers
     (eq. driving signals), the couplings (Table "network parameter") and the pulse edges."""
     return {"hip": asdict(network.hip), "knee": asdict(network.knee), "couplings": asdict(network.couplings),
             "network_pulse_curve": network.pulse_curve}
@@ -61,7 +61,7 @@ class ProbeLog:
 
     def command(self, network: LiveNetwork, plan: TransitionPlan, f_at_command: float, origin: str = "page",
                 command_time_s: float | None = None) -> str:
-        """A transition commanded on ``network`` (cpg.live.LiveNetwork) with ``plan`` by ``origin``
+        """A transition commanded on ``network`` (cpg.transitions.live.LiveNetwork) with ``plan`` by ``origin``
         (ORIGINS) at ``command_time_s`` (None: now): its row."""
         if origin not in ORIGINS:
             raise ValueError(f"probe origin {origin!r}: allowed are {', '.join(ORIGINS)}")

@@ -10,12 +10,12 @@ import math
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
-from cpg.classify import classify
-from cpg.phases import NeuronPhases, neuron_phases
-from cpg.constants import Couplings, LayerDrive
-from cpg.symmetry import SymmetryReport, spatiotemporal_symmetries
-from cpg.strategies import CHECK_SPAN_S, DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PowerPairPulse
-from cpg.outcomes import label_at, verdict
+from cpg.analysis import classify
+from cpg.analysis import NeuronPhases, neuron_phases
+from cpg.paper import Couplings, LayerDrive
+from cpg.analysis import SymmetryReport, spatiotemporal_symmetries
+from cpg.paper import CHECK_SPAN_S, DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PowerPairPulse
+from cpg.transitions import label_at, verdict
 
 from .commands import MAPPING_LABELS
 from .settings import Settings
@@ -121,20 +121,20 @@ class Marks:
         return text
 
     def note_execution(self, events) -> bool:
-        """Take the execution time from the network's events (cpg.live.TransitionEvent);
+        """Take the execution time from the network's events (cpg.transitions.live.TransitionEvent);
         True when it is found now."""
         if self.command_s is None or self.execute_s is not None:
             return False
         for event in reversed(list(events)):
             if event.t_s < self.command_s - 1e-9:
                 break
-            if event.kind == "execute":  # cpg.live.EVENT_KINDS
+            if event.kind == "execute":  # cpg.transitions.live.EVENT_KINDS
                 self.execute_s = float(event.t_s)
                 return True
         return False
 
     def read_checks(self, switch_time_s: float | None, network_rows, rate_hz: float) -> None:
-        """The early and late labels (cpg.outcomes.label_at) once the recorded rows pass their
+        """The early and late labels (cpg.transitions.outcomes.label_at) once the recorded rows pass their
         check times; ``network_rows`` is the recording (t, x1..x8, F) on a 1/rate_hz grid."""
         if self.command_s is None or self.late is not None:
             return
@@ -178,7 +178,7 @@ def classify_into(r: Readout, rows, settling: bool = False) -> None:
 
 def measured_symmetry(rows) -> SymmetryReport | None:
     """H, K, H/K of the hip neurons in ``rows`` (t, x1..x8, ...) as ``python -m cpg symmetry``
-    measures them (lags and waveforms, cpg.symmetry.spatiotemporal_symmetries); None when the
+    measures them (lags and waveforms, cpg.analysis.symmetry.spatiotemporal_symmetries); None when the
     rhythm is not stable."""
     try:
         return spatiotemporal_symmetries(rows[:, 0], rows[:, 1:5])
@@ -239,7 +239,7 @@ def symmetry_text(report: SymmetryReport | None) -> str:
 
 GREEK = (("omega", "ω"), ("kappa", "κ"), ("lambda", "λ"), ("^2", "²"), ("^3", "³"), ("Z2", "Z₂"), ("Z4", "Z₄"),
          ("D2", "D₂"), ("D4", "D₄"))
-"""cpg.symmetry's ASCII names as the paper writes them (the page only; the CLI keeps ASCII)."""
+"""cpg.analysis.symmetry's ASCII names as the paper writes them (the page only; the CLI keeps ASCII)."""
 
 
 def greek(text: str) -> str:

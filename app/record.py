@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cpg.constants import LEG_OF_PAIR
+from cpg.paper import LEG_OF_PAIR
 from robots.frames import roll_pitch_yaw_xyzw
 from robots.ring import RingBuffer
 

@@ -36,7 +36,7 @@ import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
-from cpg.constants import check_choice
+from cpg.paper import check_choice
 
 if TYPE_CHECKING:  # annotations only: the command line reads CONTROL_MODES without loading viser
     import viser

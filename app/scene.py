@@ -177,7 +177,7 @@ class NetworkView:
                                                         head_radius=0.012, head_length=0.03)
 
     def show_couplings(self, couplings) -> None:
-        """Each coupling's label with its value (cpg.constants.Couplings): walking backward shows
+        """Each coupling's label with its value (cpg.paper.constants.Couplings): walking backward shows
         gamma and delta exchanged (issue 13)."""
         if couplings is None or couplings == self._shown_couplings:
             return

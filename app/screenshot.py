@@ -13,7 +13,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from cpg.constants import GAIT_NAMES, check_gait
+from cpg.paper import GAIT_NAMES, check_gait
 
 from . import commands as cmd
 from .settings import Settings

@@ -99,7 +99,7 @@ def prewarm_libraries(settings: Settings) -> threading.Thread | None:
     """Build the mapping-function library of the starting gait now (about 0.1-0.3 s) and
     of the other four in a background thread, so a gait change with the fitted or
     top-layer mapping does not stall the physics thread while its entry is built."""
-    from cpg.constants import GAIT_NAMES
+    from cpg.paper import GAIT_NAMES
     from robots.library import gait_library
 
     gaits = list(GAIT_NAMES)

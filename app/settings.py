@@ -10,8 +10,8 @@ import json
 from dataclasses import asdict, dataclass, fields, replace
 from typing import TYPE_CHECKING
 
-from cpg.constants import GAIT_NAMES, GAITS, Couplings, LayerDrive
-from cpg.strategies import DEFAULT_PULSE_CURVE, PULSE_CURVES, PowerPairPulse
+from cpg.paper import GAIT_NAMES, GAITS, Couplings, LayerDrive
+from cpg.paper import DEFAULT_PULSE_CURVE, PULSE_CURVES, PowerPairPulse
 from robots.constants import MAPPING_NAMES
 
 from . import feature_commands as fc
@@ -19,7 +19,7 @@ from .checks import check_couplings, check_layer, check_pulse, check_window, cho
 from .commands import EXPORT_LIMITS_S, PAPER_STRATEGY, PLOT_WINDOW_LIMITS_S, SPEED_LIMITS, STRATEGY_CHOICES
 
 if TYPE_CHECKING:
-    from cpg.live import LiveNetwork
+    from cpg.transitions import LiveNetwork
 
 
 @dataclass
@@ -36,7 +36,7 @@ class Settings:
     couplings: Couplings = Couplings()
     strategy: str = PAPER_STRATEGY
     pulse_curve: str = DEFAULT_PULSE_CURVE
-    """Edges of every Power Pair pulse, the paper's and an edited one (cpg.strategies.PULSE_CURVES)."""
+    """Edges of every Power Pair pulse, the paper's and an edited one (cpg.paper.strategies.PULSE_CURVES)."""
     pulse: PowerPairPulse | None = None
     """An edited Power Pair pulse (None: the paper's for the pair)."""
     window: tuple[float, float] | None = None
@@ -125,7 +125,7 @@ class Settings:
         return cls(**data).validate()
 
     def apply_to_network(self, net: "LiveNetwork") -> None:
-        """Set these settings on a cpg.live.LiveNetwork running their gait: the MLR parameters
+        """Set these settings on a cpg.transitions.live.LiveNetwork running their gait: the MLR parameters
         (unless they are the gait's Table 4 column), the couplings (unless the paper's), the pulse curve."""
         default = self.with_gait_defaults(self.gait)
         if (self.hip, self.knee) != (default.hip, default.knee):

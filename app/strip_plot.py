@@ -16,10 +16,10 @@ import time
 import numpy as np
 import viser
 
-from cpg.constants import GAIT_NAMES
-from cpg.classify import NO_RHYTHM, UNSTABLE
-from cpg.outcome_maps import OutcomeMap
-from cpg.outcomes import SETTLING
+from cpg.paper import GAIT_NAMES
+from cpg.analysis import NO_RHYTHM, UNSTABLE
+from cpg.sweeps import OutcomeMap
+from cpg.transitions import SETTLING
 
 from .commands import ShowStudy
 from .intervals import MapProgress, predicted_outcome

@@ -4,8 +4,8 @@ map the strip plot draws and whose best interval is the F(x1) plot's blue band, 
 map's place (:class:`app.commands.ShowStudy`, handed to the plots by the loop's publisher as
 the live map is).
 
-Wiring only: the store is parsed by :func:`cpg.store.parse_store` and summed up by
-:func:`cpg.study_results.stored_study` (the summary ``cpg study`` prints); only parsed as JSON,
+Wiring only: the store is parsed by :func:`cpg.edge.store.parse_store` and summed up by
+:func:`cpg.sweeps.study_results.stored_study` (the summary ``cpg study`` prints); only parsed as JSON,
 nothing in it becomes a path or code. A bad file is one line on the message line. Text from
 the file (its name, grid points) is shown literally (app.text).
 """
@@ -18,8 +18,8 @@ from typing import Callable
 
 import viser
 
-from cpg.store import parse_store
-from cpg.study_results import StudyPoint, interval_text, stored_study
+from cpg.edge import parse_store
+from cpg.sweeps import StudyPoint, interval_text, stored_study
 
 from . import commands as cmd
 from .controls import Sender

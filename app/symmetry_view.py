@@ -2,9 +2,9 @@
 of an element (sigma, theta) to show on the cube and in the lanes (app.lanes).
 
 The wheel: the eight neurons as hands at their measured phase behind neuron 1
-(cpg.classify.neuron_phases; 0 at the top, clockwise), hip neurons on the outer ring, knee
+(cpg.analysis.classify.neuron_phases; 0 at the top, clockwise), hip neurons on the outer ring, knee
 neurons on the inner, the gait's template lags of Table "subgroup" as ghost marks on the hip
-ring. The card: the measured H, K and H/K (cpg.symmetry from the trace: lags and waveforms, as
+ring. The card: the measured H, K and H/K (cpg.analysis.symmetry from the trace: lags and waveforms, as
 ``python -m cpg symmetry``) beside Table "subgroup"'s row, each element of D4 as a permutation with the phase
 shift it carries in each. Everything shown is numbers and the library's names (no user text).
 """
@@ -15,10 +15,10 @@ import math
 
 import viser
 
-from cpg.phases import NeuronPhases
-from cpg.constants import GAIT_SYMMETRIES
-from cpg.d4 import D4, D4_NAMES, on_both_layers
-from cpg.symmetry import SymmetryReport, element_shift, shift_name, symmetries_from_lags
+from cpg.analysis import NeuronPhases
+from cpg.paper import GAIT_SYMMETRIES
+from cpg.analysis import D4, D4_NAMES, on_both_layers
+from cpg.analysis import SymmetryReport, element_shift, shift_name, symmetries_from_lags
 
 from .lanes import Overlay
 from .layout import LEG_COLOURS
@@ -29,7 +29,7 @@ HIP_RADIUS, KNEE_RADIUS = 0.74, 0.46
 """Ring radii as fractions of the wheel's half width."""
 NO_ELEMENT = "none"
 ELEMENT_CHOICES = {NO_ELEMENT: None, **{greek(n): n for n in D4_NAMES}}
-"""The dropdown's text -> cpg.d4 name."""
+"""The dropdown's text -> cpg.analysis.d4 name."""
 
 
 def _point(lag: float, radius: float) -> tuple[float, float]:

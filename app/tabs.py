@@ -10,9 +10,9 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
-from cpg.constants import GAIT_NAMES, GAITS, HIP_NEURONS, LAYER_LIMITS, Couplings, LayerDrive
-from cpg.strategies import PULSE_CURVES, PULSE_LIMITS, STRATEGY_LABELS, PowerPairPulse
-from cpg.plans import DEFAULT_PULSE
+from cpg.paper import GAIT_NAMES, GAITS, HIP_NEURONS, LAYER_LIMITS, Couplings, LayerDrive
+from cpg.paper import PULSE_CURVES, PULSE_LIMITS, STRATEGY_LABELS, PowerPairPulse
+from cpg.transitions import DEFAULT_PULSE
 from robots.constants import MAPPING_NAMES
 
 from . import commands as cmd
@@ -26,7 +26,7 @@ LAYER_MARKS = {"hip": "ʰ", "knee": "ᵏ"}
 """The paper's superscripts h (hip layer) and k (knee layer): a^h is shown as aʰ."""
 LAYER_STEPS = {"rate_per_s": 0.1, "drive": 0.5, "sine_gain": 0.005, "sine_rad_per_s": 0.5}
 LAYER_SHOWN_MAX = {"rate_per_s": 40.0, "drive": 120.0, "sine_gain": 1.0, "sine_rad_per_s": 120.0}
-"""Slider ends (the server accepts up to cpg.constants.LAYER_LIMITS)."""
+"""Slider ends (the server accepts up to cpg.paper.constants.LAYER_LIMITS)."""
 PULSE_LABELS = {"gain_ratio": "R_P", "duration_s": "T_P (s)", "rise_fraction": "eta_R", "fall_fraction": "eta_F"}
 STRATEGY_TEXT = {cmd.PAPER_STRATEGY: "paper's strategy for this pair", **STRATEGY_LABELS}
 RUN_ACTIONS = ("play", "pause", "step", "reset")

@@ -5,8 +5,8 @@ Run by the simulation thread only."""
 
 from __future__ import annotations
 
-from cpg.live import LiveNetwork
-from cpg.strategies import PULSE_STRATEGIES, TransitionPlan
+from cpg.transitions import LiveNetwork
+from cpg.paper import PULSE_STRATEGIES, TransitionPlan
 from robots.sim import Go1Simulation
 
 from .probes import ProbeLog

@@ -5,12 +5,12 @@
 
 Prints trial-seconds per second (simulated seconds of one trial per wall second) of
 
-* the compiled batched RK4 kernel (cpg.integrate.integrate, all cores),
-* the numpy RK4 reference (cpg.integrate.integrate_reference, batched),
+* the compiled batched RK4 kernel (cpg.model.integrate.integrate, all cores),
+* the numpy RK4 reference (cpg.model.integrate.integrate_reference, batched),
 * scipy.integrate.solve_ivp (RK45, one trial at a time, the vector field in numpy),
 
-the real-time factor of one streaming trial (cpg.stream.Stepper, spans of 10 ms at
-dt = 1e-4; target >= 100x) and of cpg.live.LiveNetwork while a Wait strategy waits, and the wall time of the 20-transition table with the
+the real-time factor of one streaming trial (cpg.model.stream.Stepper, spans of 10 ms at
+dt = 1e-4; target >= 100x) and of cpg.transitions.live.LiveNetwork while a Wait strategy waits, and the wall time of the 20-transition table with the
 paper's strategies (500 command times each, outcome 4 s after the switch; target < 3 min), and
 the same with the late check at 10 s.
 """
@@ -25,14 +25,14 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from cpg.constants import initial_state
-from cpg.integrate import integrate, integrate_reference
-from cpg.live import LiveNetwork
-from cpg.network import gait_params, vector_field
-from cpg.stream import Stepper
-from cpg.success_table import success_table
+from cpg.paper import initial_state
+from cpg.model import integrate, integrate_reference
+from cpg.transitions import LiveNetwork
+from cpg.model import gait_params, vector_field
+from cpg.model import Stepper
+from cpg.sweeps import success_table
 from cpg.transitions import TransitionRun
-from cpg.plans import plan_for
+from cpg.transitions import plan_for
 
 DT = 1e-4
 
@@ -80,7 +80,7 @@ def bench_stream(span_s: float) -> float:
 
 
 def bench_stream_waiting(span_s: float) -> float:
-    """Real-time factor of cpg.live.LiveNetwork while a Wait strategy waits (F(x1) checked every step)."""
+    """Real-time factor of cpg.transitions.live.LiveNetwork while a Wait strategy waits (F(x1) checked every step)."""
     net = LiveNetwork("walk", dt_s=DT)
     net.advance(1.0, record_every=10)
     never = plan_for("walk", "pace", "wait_switch", window=(0.0, 0.0))  # walk's F(x1) never reaches 0

@@ -1,4 +1,4 @@
-"""Wall time of the execution layer (cpg.executor): 1 vs 2 local processes, and a Dask local
+"""Wall time of the execution layer (cpg.edge.executor): 1 vs 2 local processes, and a Dask local
 cluster of 2 workers vs the process pool, on a network table and a robot table; per-trial cost;
 the overhead per task (empty tasks); the projected wall time of Table 6 at 500 command times a
 pair (10 000 robot trials).
@@ -63,7 +63,7 @@ class ComputeTask:
     def run(self):
         import numpy as np
 
-        from cpg import _kernel
+        from cpg.model import _kernel
 
         u = np.linspace(-10.0, 10.0, 4096)
         out = np.empty_like(u)
@@ -77,7 +77,7 @@ def timed_run(make_tasks, collect, workers: int, scheduler: str | None, imports:
     """(wall, start-up, rows, CPU): the start-up is the executor's start with every worker
     started and ``imports`` imported in each (Executor.start_workers; with ``forking`` in a Dask
     worker's helper process too), inside the wall."""
-    from cpg.executor import BatchRunner, Executor
+    from cpg.edge import BatchRunner, Executor
 
     t0, c0 = time.perf_counter(), cpu_s()
     with Executor(workers, scheduler) as ex:
@@ -109,7 +109,7 @@ def main() -> None:
                     help="tasks of arithmetic only (the machine's own 2-process scaling); 0: none")
     args = ap.parse_args()
 
-    from cpg.outcome_maps import MapGrid, map_plan, map_tasks
+    from cpg.sweeps import MapGrid, map_plan, map_tasks
     from cpg.transitions import TransitionRun
     from robots.trials import TrialChecks, command_times, table_tasks
 
@@ -139,7 +139,7 @@ def main() -> None:
     batches = [("network", net_tasks), ("robot", robot_tasks)][1 if args.skip_network else 0:]
     if args.compute_tasks:
         batches.insert(0, ("compute", lambda: [ComputeTask(i) for i in range(args.compute_tasks)]))
-    imports = {"compute": ("cpg._kernel",), "network": ("cpg.outcome_maps",), "robot": ("robots.trials",)}
+    imports = {"compute": ("cpg.model._kernel",), "network": ("cpg.sweeps.outcome_maps",), "robot": ("robots.trials",)}
     for name, make in batches:
         n_trials = sum(len(t.keys) for t in make())
         base_rows = None

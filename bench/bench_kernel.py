@@ -1,4 +1,4 @@
-"""The compiled kernel (cpg._kernel) against this machine's limit, measured in one run.
+"""The compiled kernel (cpg.model._kernel) against this machine's limit, measured in one run.
 
 (a) the limit: logistic evaluations per second of one core, the kernel's own logistic in a
     numba loop over a contiguous array (same fast-math flags, one thread);
@@ -8,7 +8,7 @@
 (c) one trial as the live network steps it (spans of 10 ms, x and F(x1) every 10 steps;
     the compiled window search of a waiting transition).
 
-With ``--baseline REV`` the kernel of git revision REV (its cpg/_kernel.py, loaded beside
+With ``--baseline REV`` the kernel of git revision REV (its cpg/model/_kernel.py, loaded beside
 this one) is measured in the same rounds, so before / after ratios come from one run.
 Rates are the best of ``--rounds`` interleaved rounds (the machine may be shared), timed in
 CPU seconds of the calling thread, except the all-threads run (wall seconds).
@@ -30,10 +30,10 @@ import time
 import numba
 import numpy as np
 
-from cpg import _kernel
-from cpg.constants import initial_state
-from cpg.integrate import rk4_step
-from cpg.network import gait_params
+from cpg.model import _kernel
+from cpg.paper import initial_state
+from cpg.model import rk4_step
+from cpg.model import gait_params
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DT_S = 1e-4
@@ -41,8 +41,8 @@ LOGISTIC_PER_STEP = 8 * 4  # 8 neurons, 4 derivatives per RK4 step
 
 
 def load_kernel(revision: str, tmp: str):
-    """cpg/_kernel.py of a git revision, imported as cpg._kernel_<rev> (its relative imports see cpg)."""
-    text = subprocess.run(["git", "show", f"{revision}:cpg/_kernel.py"], cwd=ROOT, check=True,
+    """cpg/model/_kernel.py of a git revision, imported as cpg._kernel_<rev> (its relative imports see cpg)."""
+    text = subprocess.run(["git", "show", f"{revision}:cpg/model/_kernel.py"], cwd=ROOT, check=True,
                           capture_output=True, text=True).stdout
     path = pathlib.Path(tmp) / f"kernel_{revision}.py"
     path.write_text(text)
@@ -66,7 +66,7 @@ def best_time(fn, rounds: int = 1, clock=time.thread_time) -> float:
 
 
 def limit_rate(n_values: int = 4096, repeats: int = 200) -> float:
-    """(a): logistic evaluations per second of one core (cpg._kernel.logistic_loop)."""
+    """(a): logistic evaluations per second of one core (cpg.model._kernel.logistic_loop)."""
     u = np.random.default_rng(0).uniform(-10.0, 10.0, n_values)
     out = np.empty_like(u)
     _kernel.logistic_loop(u, out)
@@ -99,7 +99,7 @@ class Batch:
 
 
 class OneTrial:
-    """One trial stepped as cpg.live does: spans of 100 steps, x and F(x1) every 10 steps."""
+    """One trial stepped as cpg.transitions.live does: spans of 100 steps, x and F(x1) every 10 steps."""
 
     def __init__(self, kernel, spans: int):
         self.kernel, self.spans = kernel, spans
@@ -125,7 +125,7 @@ class OneTrial:
 
 
 def reference_error(n_trials: int = 16, n_steps: int = 50) -> float:
-    """Largest relative difference of the kernel from the numpy RK4 (cpg.integrate.rk4_step)."""
+    """Largest relative difference of the kernel from the numpy RK4 (cpg.model.integrate.rk4_step)."""
     batch = Batch(_kernel, n_trials, n_steps)
     fast = batch.run(_kernel.advance_serial)
     ref = batch.state0
@@ -140,7 +140,7 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=2000, help="RK4 steps of the batched run (dt = 1e-4 s)")
     ap.add_argument("--spans", type=int, default=100, help="10 ms spans of the single-trial run")
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--baseline", help="git revision whose cpg/_kernel.py to measure beside this one")
+    ap.add_argument("--baseline", help="git revision whose cpg/model/_kernel.py to measure beside this one")
     args = ap.parse_args(argv)
     print(f"load average at start {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores, "
           f"numba {numba.__version__}, {numba.get_num_threads()} threads, {args.trials} trials x {args.steps} steps")

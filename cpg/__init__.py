@@ -8,8 +8,8 @@ kernel), ``stream`` and ``live`` (one network advanced span by span, with gait c
 (H, K, H/K), ``sweeps`` (the paper's figures and tables). ``cli`` is the command line.
 """
 
-from .classify import GaitReading, classify, classify_batch
-from .constants import (
+from .analysis.classify import GaitReading, classify, classify_batch
+from .paper.constants import (
     GAIT_NAMES,
     GAIT_SYMMETRIES,
     GAITS,
@@ -18,20 +18,20 @@ from .constants import (
     LayerDrive,
     initial_state,
 )
-from .strategies import (
+from .paper.strategies import (
     PAPER_TRANSITIONS,
     STRATEGY_NAMES,
     TRANSITION_PAIRS,
     PowerPairPulse,
     TransitionPlan,
 )
-from .integrate import NonFiniteStateError, integrate, integrate_reference, rk4_step, simulate
-from .live import LiveNetwork
-from .network import NetworkParams, coupling_weights, gait_params, layer_params, vector_field
-from .stream import Stepper
-from .plans import f_of_x1, plan_for
-from .transitions import run_transitions
-from .transition_trace import run_transition
+from .model.integrate import NonFiniteStateError, integrate, integrate_reference, rk4_step, simulate
+from .transitions.live import LiveNetwork
+from .model.network import NetworkParams, coupling_weights, gait_params, layer_params, vector_field
+from .model.stream import Stepper
+from .transitions.plans import f_of_x1, plan_for
+from .transitions.runner import run_transitions
+from .transitions.trace import run_transition
 
 __all__ = [
     "GAIT_NAMES", "GAIT_SYMMETRIES", "GAITS", "PAPER_TRANSITIONS", "STRATEGY_NAMES",

@@ -26,23 +26,23 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from cpg.constants import (  # noqa: E402
+from cpg.paper import (  # noqa: E402
     GAIT_NAMES,
     GAITS,
     GAMMA_SWEEP_CLAIM,
     PERTURBATIONS,
 )
-from cpg.strategies import (  # noqa: E402
+from cpg.paper import (  # noqa: E402
     LATE_CHECK_S,
     PAPER_TRANSITIONS,
 )
-from cpg.integrate import simulate  # noqa: E402
-from cpg.network import gait_params  # noqa: E402
-from cpg.pulse import curve_code, pulse_drive  # noqa: E402
-from cpg.experiments import gamma_sweep, perturbation_test  # noqa: E402
-from cpg.network import stack_params  # noqa: E402
-from cpg.outcome_maps import MapGrid, outcome_map  # noqa: E402
-from cpg.plans import plan_for  # noqa: E402
+from cpg.model import simulate  # noqa: E402
+from cpg.model import gait_params  # noqa: E402
+from cpg.model import curve_code, pulse_drive  # noqa: E402
+from cpg.sweeps import gamma_sweep, perturbation_test  # noqa: E402
+from cpg.model import stack_params  # noqa: E402
+from cpg.sweeps import MapGrid, outcome_map  # noqa: E402
+from cpg.transitions import plan_for  # noqa: E402
 from cpg.transitions import TransitionRun  # noqa: E402
 
 HIP_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red")

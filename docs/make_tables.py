@@ -17,9 +17,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from cpg.constants import GAIT_NAMES  # noqa: E402
-from cpg.strategies import PAPER_TRANSITIONS, PULSE_STRATEGIES, STRATEGY_LABELS  # noqa: E402
-from cpg.success_table import VARIANT_TITLES  # noqa: E402
+from cpg.paper import GAIT_NAMES  # noqa: E402
+from cpg.paper import PAPER_TRANSITIONS, PULSE_STRATEGIES, STRATEGY_LABELS  # noqa: E402
+from cpg.sweeps import VARIANT_TITLES  # noqa: E402
 
 
 def _pct(x) -> str:

@@ -4,7 +4,7 @@
     python docs/measure_feedback.py torques    # the reflex's window mean by part of the slope, trot and walk
 
 ``phases``: each gait's MLR settings with the forward and the backward couplings
-(cpg.constants.NETWORK_SETTINGS), 40 s from Table "initial state", read over 35-40 s with the
+(cpg.paper.constants.NETWORK_SETTINGS), 40 s from Table "initial state", read over 35-40 s with the
 classifier: the lag of neuron 5 behind neuron 1 (the hip-knee phase, as the gamma sweep reads
 it) and the hip layer's lags and label.
 
@@ -24,10 +24,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from cpg.classify import classify  # noqa: E402
-from cpg.constants import GAIT_NAMES, NETWORK_SETTINGS  # noqa: E402
-from cpg.integrate import simulate  # noqa: E402
-from cpg.network import gait_params  # noqa: E402
+from cpg.analysis import classify  # noqa: E402
+from cpg.paper import GAIT_NAMES, NETWORK_SETTINGS  # noqa: E402
+from cpg.model import simulate  # noqa: E402
+from cpg.model import gait_params  # noqa: E402
 
 
 def phases() -> None:

@@ -5,10 +5,10 @@
 
 import argparse
 
-from cpg.classify import classify
-from cpg.constants import GAIT_NAMES, GAITS
-from cpg.integrate import simulate
-from cpg.network import gait_params
+from cpg.analysis import classify
+from cpg.paper import GAIT_NAMES, GAITS
+from cpg.model import simulate
+from cpg.model import gait_params
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--duration", type=float, default=12.0, help="simulated seconds per gait")

@@ -8,10 +8,10 @@ leave the network in bound: only the Power Pair's pulse moves it out of that att
 
 import argparse
 
-from cpg.strategies import PAPER_TRANSITIONS, STRATEGY_LABELS, STRATEGY_NAMES
-from cpg.plans import plan_for
+from cpg.paper import PAPER_TRANSITIONS, STRATEGY_LABELS, STRATEGY_NAMES
+from cpg.transitions import plan_for
 from cpg.transitions import TransitionRun
-from cpg.transition_trace import run_transition
+from cpg.transitions import run_transition
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--command-time", type=float, default=10.0)

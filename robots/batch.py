@@ -1,6 +1,6 @@
 """``python -m robots table`` (Table 6), ``speeds`` (Table 5) and ``study`` (Table 6's trials
-over a grid): the tasks of :mod:`robots.trials` through :mod:`cpg.executor`, the flags and the
-store's parameters of :mod:`cpg.batch_args`, and the tables printed. Every finished trial can go
+over a grid): the tasks of :mod:`robots.trials` through :mod:`cpg.edge.executor`, the flags and the
+store's parameters of :mod:`cpg.edge.batch_args`, and the tables printed. Every finished trial can go
 to a store (``--store``, ``--resume``; ``--from-store`` redraws).
 """
 
@@ -12,11 +12,11 @@ import time
 
 import numpy as np
 
-from cpg.batch_args import BatchArgs, grid_of, need_pairs, open_batch
-from cpg.constants import GAIT_NAMES
-from cpg.outcomes import SETTLING
-from cpg.strategies import TRANSITION_PAIRS
-from cpg.studies import PULSE_AXES
+from cpg.edge import BatchArgs, grid_of, need_pairs, open_batch
+from cpg.paper import GAIT_NAMES
+from cpg.transitions import SETTLING
+from cpg.paper import TRANSITION_PAIRS
+from cpg.sweeps import PULSE_AXES
 
 from .constants import PAPER_SPEED_M_PER_S, PAPER_SUCCESS_PERCENT, TABLE6_COMMAND_WINDOW_S, check_mapping
 from .trials import TRIAL_FIELDS, SpeedTask, TrialChecks, command_times, run_table, table_tasks
@@ -160,13 +160,13 @@ def cmd_speeds(args, bad) -> int:
 
 
 STUDY_AXES = ("mapping", "pulse_curve", "strategy", "window", *PULSE_AXES)
-"""Grid axes of ``robots study`` (cpg.studies; the mapping besides the plan's)."""
+"""Grid axes of ``robots study`` (cpg.sweeps.studies; the mapping besides the plan's)."""
 STUDY_ARGS = BatchArgs("robots study", ("pairs", "grid", "trials", "mapping", "after", "late", "pulse_curve"))
 
 
 def cmd_study(args, bad) -> int:
     """Table 6's trials over a grid of mapping, pulse edges, strategy, window and pulse values."""
-    from cpg.studies import point_label, point_plan
+    from cpg.sweeps import point_label, point_plan
 
     from .constants import MAPPING_NAMES
 

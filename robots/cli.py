@@ -6,10 +6,10 @@ import argparse
 import json
 import sys
 
-from cpg import argtypes
-from cpg.argtypes import OneLineParser, count, number, pair_list
-from cpg.batch_args import add_execution_args, add_grid_arg
-from cpg.strategies import DEFAULT_PULSE_CURVE
+from cpg.edge import argtypes
+from cpg.edge import OneLineParser, count, number, pair_list
+from cpg.edge import add_execution_args, add_grid_arg
+from cpg.paper import DEFAULT_PULSE_CURVE
 
 from .batch import STUDY_AXES, cmd_speeds, cmd_study, cmd_table
 from .constants import GAITS_AND_STAND, MAPPING_NAMES

@@ -17,8 +17,8 @@ from typing import Mapping
 
 import numpy as np
 
-from cpg.constants import GAIT_NAMES, LEG_OF_PAIR
-from cpg.strategies import COMMAND_START_S
+from cpg.paper import GAIT_NAMES, LEG_OF_PAIR
+from cpg.paper import COMMAND_START_S
 
 from .assets import go1_urdf_path
 

@@ -13,8 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field
 
-from cpg.constants import check_network_setting
-from cpg.live import LiveNetwork
+from cpg.paper import check_network_setting
+from cpg.transitions import LiveNetwork
 
 from .constants import check_mapping
 from .mappings import NonFiniteTargetError
@@ -39,7 +39,7 @@ class Guidance:
 
     ``turn``: a constant turn input in [-1, 1] (positive: left); ``hold_heading``: heading
     feedback toward the starting heading; ``network``: "forward" or "backward"
-    (cpg.constants.NETWORK_SETTINGS); ``terrain``: robots.terrain.TERRAIN_NAMES; ``reflex``:
+    (cpg.paper.constants.NETWORK_SETTINGS); ``terrain``: robots.terrain.TERRAIN_NAMES; ``reflex``:
     None or a setting of robots.reflex.REFLEX_SETTINGS; ``track``: None or "figure8";
     ``follow``: what steers along the track, "pose" or "camera" (robots.track.FOLLOW_MODES).
     """

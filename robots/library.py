@@ -28,10 +28,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
-from cpg.classify import ClassifierSettings, classify
-from cpg.constants import DEFAULT_DT_S, GAIT_NAMES
-from cpg.network import gait_params
-from cpg.stream import Stepper
+from cpg.analysis import ClassifierSettings, classify
+from cpg.paper import DEFAULT_DT_S, GAIT_NAMES
+from cpg.model import gait_params
+from cpg.model import Stepper
 
 from . import kinematics
 from .constants import DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD
@@ -255,7 +255,7 @@ class FittedMapping:
 
     The maps follow the rhythm the neurons actually carry, not the parameters in effect:
     when the network's gait changes, the current gait's maps stay in use until
-    :func:`cpg.classify.classify` (on the last few cycles of hip neurons 1-4, every
+    :func:`cpg.analysis.classify.classify` (on the last few cycles of hip neurons 1-4, every
     ``CLASSIFY_EVERY_S`` of simulated time) reads a named gait other than the one mapped;
     the targets then cross-fade (raised cosine) from the old maps to that gait's maps over
     one period of the new gait. (Switching at the parameter change made joint targets

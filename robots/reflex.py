@@ -12,7 +12,7 @@ sensor/reflexion_processor.py and realtime_controller.py; facts, not code):
    each rounded to 0 or 1; their exclusive-or detects a slope (walk), otherwise the flat (trot);
 4. the detected gait changes only after ``agreeing_detections`` (20) consecutive samples agree
    on a new one;
-5. a change is commanded to the network through :meth:`cpg.live.LiveNetwork.command` with the
+5. a change is commanded to the network through :meth:`cpg.transitions.live.LiveNetwork.command` with the
    paper's strategy for the pair, the same transition machinery the user's commands use, at
    the update that sees it, and not within ``refractory_s`` of the last command.
 
@@ -33,7 +33,7 @@ from typing import Mapping, NamedTuple, TYPE_CHECKING
 
 import numpy as np
 
-from cpg.constants import check_choice, check_gait
+from cpg.paper import check_choice, check_gait
 
 from .ring import RingBuffer
 

@@ -6,16 +6,16 @@ import math
 from dataclasses import asdict, dataclass, field
 
 
-from cpg.classify import classify
-from cpg.constants import GAIT_NAMES
-from cpg.strategies import (
+from cpg.analysis import classify
+from cpg.paper import GAIT_NAMES
+from cpg.paper import (
     DEFAULT_PULSE_CURVE,
     EARLY_CHECK_S,
     LATE_CHECK_S,
     PAPER_TRANSITIONS,
     check_pulse_curve,
 )
-from cpg.outcomes import label_at, verdict
+from cpg.transitions import label_at, verdict
 
 from .constants import GAITS_AND_STAND, check_mapping
 from .mappings import NonFiniteTargetError
@@ -37,14 +37,14 @@ class RunResult:
     command_time_s: float | None = None
     summary: dict = field(default_factory=dict)
     final_gait: str | None = None
-    """Label of the classifier (cpg.classify) on the last CLASSIFY_WINDOW_S of the hip neurons."""
+    """Label of the classifier (cpg.analysis.classify) on the last CLASSIFY_WINDOW_S of the hip neurons."""
     reached_target: bool | None = None
     success: bool | None = None
     """Transitions: no fall and verdict "success" (the target at the early and the late check)."""
     error: str | None = None
     events: list = field(default_factory=list)
     pulse_curve: str | None = None
-    """Transitions with a Power Pair pulse: its edges (cpg.strategies.PULSE_CURVES); else None."""
+    """Transitions with a Power Pair pulse: its edges (cpg.paper.strategies.PULSE_CURVES); else None."""
     switch_time_s: float | None = None
     """Transitions: when the target gait's parameters took effect (None if they never did)."""
     early_gait: str | None = None
@@ -52,7 +52,7 @@ class RunResult:
     late_gait: str | None = None
     """Transitions: the same at late_after_s."""
     verdict: str | None = None
-    """Transitions: cpg.outcomes.verdict of early and late, "failure" after a fall or an error."""
+    """Transitions: cpg.transitions.outcomes.verdict of early and late, "failure" after a fall or an error."""
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -126,7 +126,7 @@ def drive_transition(sim: Go1Simulation, target: str, command_time_s: float, lat
     """Advance ``sim`` to ``command_time_s``, command ``target``, and go on until ``late_after_s``
     after the target's parameters take effect (or the wait gives up, or a fall). Spans end on
     the SPAN_S grid, as in :func:`drive`, so a run from a snapshot sees the same spans. ``plan``
-    (a cpg.strategies.TransitionPlan) replaces the paper's plan for the pair."""
+    (a cpg.paper.strategies.TransitionPlan) replaces the paper's plan for the pair."""
     # to the command's physics step (the first at or after command_time_s), where drive commands
     # it; driving to command_time_s itself rounds to the nearest step and missed the command
     # when that was the step before (10 + 1/3 s)

@@ -25,8 +25,8 @@ from ._quiet import quiet_fd
 with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
     import pybullet as p
 
-from cpg.constants import DEFAULT_DT_S
-from cpg.live import LiveNetwork
+from cpg.paper import DEFAULT_DT_S
+from cpg.transitions import LiveNetwork
 
 from .constants import (
     DEFAULT_GAINS,

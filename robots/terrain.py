@@ -28,7 +28,7 @@ from ._quiet import quiet_fd
 with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
     import pybullet as p
 
-from cpg.constants import check_choice
+from cpg.paper import check_choice
 
 from .constants import GROUND_FRICTION
 

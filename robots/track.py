@@ -20,7 +20,7 @@ from abc import ABC, abstractmethod
 from typing import TYPE_CHECKING
 import numpy as np
 
-from cpg.constants import check_choice
+from cpg.paper import check_choice
 
 from .frames import roll_pitch_yaw_xyzw
 from .ring import RingBuffer

@@ -1,4 +1,4 @@
-"""The tasks of the robot batches (cpg.tasks, run through :mod:`cpg.executor`): Table 6's
+"""The tasks of the robot batches (cpg.sweeps.tasks, run through :mod:`cpg.edge.executor`): Table 6's
 transition trials (:class:`RobotChunk`) and Table 5's gait runs (:class:`SpeedTask`).
 
 PyBullet holds Python's interpreter lock during a step, so trials run in processes (local
@@ -6,7 +6,7 @@ ones, or Dask workers), one PyBullet client each. Table 6: each task (:class:`Ro
 simulates its source gait once to 10 s and starts each of its trials from there as a forked
 copy of itself (:func:`trials_from_snapshot`), which is bit-identical to a run from t = 0; in
 a multi-threaded Dask worker the task runs in the worker's single-threaded helper interpreter
-(:func:`cpg.executor.run_task`). A trial that fails (blow-up, exception) is recorded with its
+(:func:`cpg.edge.executor.run_task`). A trial that fails (blow-up, exception) is recorded with its
 message; the others go on.
 """
 
@@ -19,8 +19,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from cpg.strategies import DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, check_pulse_curve
-from cpg.plans import command_grid
+from cpg.paper import DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, check_pulse_curve
+from cpg.transitions import command_grid
 
 from .constants import TABLE6_COMMAND_WINDOW_S, check_mapping
 
@@ -105,8 +105,8 @@ def trials_from_snapshot(source: str, jobs: list[tuple[str, float]], checks: Tri
     times >= settle_at_s). With method "fork" each trial's figures are those of
     :func:`robots.runs.run` with the same arguments (duration None), bit for bit. Returns
     [(RunResult, samples or None)] in the order of ``jobs``. ``point`` (a grid point of
-    cpg.studies: strategy, window, pulse values) replaces the paper's plan of each pair."""
-    from cpg.studies import point_plan
+    cpg.sweeps.studies: strategy, window, pulse values) replaces the paper's plan of each pair."""
+    from cpg.sweeps import point_plan
 
     from .mappings import NonFiniteTargetError
     from .runs import DEFAULT_SETTLE_S, RunResult, drive, drive_transition, summarize, trace_seconds
@@ -193,16 +193,16 @@ def robot_key(source: str, target: str, command_time_s: float, label: str = "") 
 
 @dataclass(frozen=True)
 class RobotChunk:
-    """A task (cpg.tasks): trials of one source gait started from one settled snapshot. A
+    """A task (cpg.sweeps.tasks): trials of one source gait started from one settled snapshot. A
     trial's numbers do not depend on which chunk it is in (each starts from the same state)."""
 
     source: str
     jobs: tuple[tuple[str, float], ...]
     checks: TrialChecks
     point: tuple = ()
-    """A grid point of a study (cpg.studies) as (name, value) items: strategy, window, pulse."""
+    """A grid point of a study (cpg.sweeps.studies) as (name, value) items: strategy, window, pulse."""
     label: str = ""
-    forks = True  # a forked copy per trial (_in_fork): cpg.executor keeps it single-threaded
+    forks = True  # a forked copy per trial (_in_fork): cpg.edge.executor keeps it single-threaded
 
     @property
     def keys(self) -> tuple[str, ...]:
@@ -241,7 +241,7 @@ def table_tasks(pairs: list[tuple[str, str]], times: np.ndarray, checks: TrialCh
 
 
 def run_table(tasks: list[RobotChunk], runner) -> list[dict]:
-    """Every trial of the tasks through ``runner`` (cpg.tasks.Runner), sorted by pair and time."""
+    """Every trial of the tasks through ``runner`` (cpg.sweeps.tasks.Runner), sorted by pair and time."""
     trials = [t for rows in runner(tasks) for t in rows]
     return sorted(trials, key=lambda t: (t["source"], t["target"], t["command_time_s"]))
 
@@ -263,7 +263,7 @@ def speed_trial(gait: str, mapping: str, duration_s: float, settle_s: float) -> 
 
 @dataclass(frozen=True)
 class SpeedTask:
-    """A task (cpg.tasks): one Table 5 run of a gait with a mapping."""
+    """A task (cpg.sweeps.tasks): one Table 5 run of a gait with a mapping."""
 
     gait: str
     mapping: str

@@ -10,7 +10,7 @@
 Everything is drawn with numpy (supersampled coverage, no fonts), so the same inputs
 give the same pixels on any machine; tests/test_icons.py regenerates the icons and
 compares them with the committed files. The geometry, colours and lags are imported
-from their one home (cpg.constants, app.scene, app.gui); edit those, then rerun this.
+from their one home (cpg.paper.constants, app.scene, app.gui); edit those, then rerun this.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from cpg.constants import BOTTOM_RING, GAIT_NAMES, GAIT_SYMMETRIES, LEG_OF_PAIR, TOP_RING, VERTICAL_PAIRS  # noqa: E402
+from cpg.paper import BOTTOM_RING, GAIT_NAMES, GAIT_SYMMETRIES, LEG_OF_PAIR, TOP_RING, VERTICAL_PAIRS  # noqa: E402
 
 ICON_DIR = Path(__file__).resolve().parent / "icons"
 SUPERSAMPLE = 4

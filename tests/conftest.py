@@ -20,10 +20,10 @@ def pytest_sessionstart(session):
     (its compile included)."""
     import numpy as np
 
-    from cpg import _kernel
-    from cpg.integrate import simulate
-    from cpg.network import gait_params
-    from cpg.stream import Stepper
+    from cpg.model import _kernel
+    from cpg.model.integrate import simulate
+    from cpg.model.network import gait_params
+    from cpg.model.stream import Stepper
 
     simulate(gait_params("walk"), 0.01)  # one trial: the serial kernel
     simulate(gait_params("walk", n_trials=2), 0.01)  # a batch: the parallel one

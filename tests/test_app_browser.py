@@ -150,7 +150,7 @@ def test_dashboard_in_chromium(live, page, tmp_path):
 
     # Reset from the page's Run tab: the robot jumps back to the start and the following
     # camera comes with it (a stale camera report from the page must not become its offset).
-    from cpg.constants import Couplings
+    from cpg.paper.constants import Couplings
 
     dashboard.commands.put(cmd.SetCouplings(Couplings()))  # forward again, at 4x, 8 m out
     dashboard.commands.put(cmd.SetSpeed(4.0))
@@ -344,7 +344,7 @@ def test_successful_intervals_follow_the_sliders(mapping_page):
     it was computed for; a gamma typed on the page restarts it and the found interval moves;
     one click takes the found interval as the Wait window."""
     from app import commands as cmd
-    from cpg.constants import Couplings
+    from cpg.paper.constants import Couplings
 
     dashboard, page = mapping_page
     loop = dashboard.loop
@@ -392,7 +392,7 @@ def test_probe_log_row_shows_and_survives_a_reload(live, page):
     log is the server's, so a reloaded page shows it again."""
     from app import commands as cmd
 
-    from cpg.constants import Couplings
+    from cpg.paper.constants import Couplings
 
     dashboard, _, _ = live
     loop = dashboard.loop
@@ -440,7 +440,7 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
     from app import commands as cmd
     from app import feature_commands as fc
     from app.plots import MARK_COLOURS
-    from cpg.constants import NETWORK_SETTINGS, Couplings
+    from cpg.paper.constants import NETWORK_SETTINGS, Couplings
     from robots.frames import roll_pitch_yaw_xyzw
 
     dashboard, _, _ = live

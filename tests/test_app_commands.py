@@ -8,7 +8,7 @@ from dataclasses import asdict
 import numpy as np
 import pytest
 
-from cpg.constants import GAITS, Couplings
+from cpg.paper.constants import GAITS, Couplings
 from app import commands as cmd
 from app.settings import Settings
 from robots.ring import RingBuffer

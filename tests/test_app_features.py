@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from cpg.constants import NETWORK_SETTINGS
+from cpg.paper.constants import NETWORK_SETTINGS
 from robots.constants import FALL_HEIGHT_M
 from robots.frames import roll_pitch_yaw_xyzw
 from robots.guided import CONTROL_PERIOD_S, Guidance, GuidedLoop, make_simulation

@@ -9,12 +9,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from cpg.constants import Couplings
-from cpg.live import LiveNetwork
-from cpg.outcome_maps import live_map_tasks, map_from_rows, plan_without_wait
-from cpg.plans import plan_for
-from cpg.tasks import run_serially
-from cpg.transitions import SourceStart
+from cpg.paper.constants import Couplings
+from cpg.transitions.live import LiveNetwork
+from cpg.sweeps.outcome_maps import live_map_tasks, map_from_rows, plan_without_wait
+from cpg.transitions.plans import plan_for
+from cpg.sweeps.tasks import run_serially
+from cpg.transitions.runner import SourceStart
 
 from app.intervals import LIVE_RUN, LiveIntervals, MapRequest, predicted_outcome, prediction_text
 
@@ -47,7 +47,7 @@ def _collect(worker_stages, requests):
 
 def test_the_workers_map_is_cpgs_map_and_a_newer_request_replaces_the_older():
     """walk -> trot from a live walk at 3 s: the worker's 32-command map (after a coarse 16)
-    gives the outcomes and F values of cpg.outcome_maps for the same snapshot; a walk -> pace
+    gives the outcomes and F values of cpg.sweeps.outcome_maps for the same snapshot; a walk -> pace
     request put first is replaced before it finishes; stopping leaves no worker process."""
     net = LiveNetwork("walk")
     net.advance(3.0, record_every=1000)

@@ -8,7 +8,7 @@ from dataclasses import asdict
 import numpy as np
 import pytest
 
-from cpg.constants import GAITS, PERTURBATIONS, Couplings
+from cpg.paper.constants import GAITS, PERTURBATIONS, Couplings
 from app import commands as cmd
 from app.settings import Settings
 from app.record import from_csv
@@ -254,12 +254,12 @@ def test_recorded_f_x1_is_the_networks_exact_value(loop):
 def test_probe_log_keeps_each_commanded_transition_and_reads_back_as_a_store(loop, tmp_path):
     """A transition commanded from the page is one probe row: pair, strategy, window, F at
     command and at execution, execution time, early and late outcome, verdict; its CSV and
-    its store export read back (cpg.store.read_store gives the same rows)."""
+    its store export read back (cpg.edge.store.read_store gives the same rows)."""
     import csv
     import io
 
     from app.probes import ProbeLog
-    from cpg.store import read_store
+    from cpg.edge.store import read_store
 
     loop.clock.speed = 4.0
     for _ in range(3):
@@ -295,7 +295,7 @@ def test_paper_values_restore_the_network_state_not_only_its_parameters(loop):
     values"); the PaperNetwork command, which the button sends, also puts the network where the
     paper's walk from Table "initial state" stands PAPER_SETTLED_S in, and the classifier reads
     walk once its window (CLASSIFY_SPAN_S) lies after the command (3 s); the clock runs on."""
-    from cpg.classify import classify
+    from cpg.analysis.classify import classify
     from app.readout import CLASSIFY_SPAN_S
 
     def reading() -> str:

@@ -23,8 +23,8 @@ def _upload(page, name: str, data: bytes) -> None:
 def test_a_study_store_uploaded_is_listed_and_its_points_drawn(live, page, tmp_path):
     from app import commands as cmd
     from app.strip_plot import OFF, ROWS
-    from cpg.store import read_store
-    from cpg.study_results import interval_text, stored_study
+    from cpg.edge.store import read_store
+    from cpg.sweeps.study_results import interval_text, stored_study
 
     dashboard, _, _ = live
     loop, view = dashboard.loop, dashboard.view

@@ -9,17 +9,17 @@ import re
 import numpy as np
 import pytest
 
-from cpg.constants import GAIT_SYMMETRIES, Couplings
-from cpg.d4 import D4, on_both_layers
-from cpg.live import LiveNetwork
-from cpg.symmetry import element_shift, symmetries_from_lags
+from cpg.paper.constants import GAIT_SYMMETRIES, Couplings
+from cpg.analysis.d4 import D4, on_both_layers
+from cpg.transitions.live import LiveNetwork
+from cpg.analysis.symmetry import element_shift, symmetries_from_lags
 
 from app.intervals import MapProgress, MapRequest
 from app.probes import ProbeLog, network_settings, params_hash
 
 
 def _progress(f, outcomes, target="trot", params="abc"):
-    from cpg.outcome_maps import OutcomeMap
+    from cpg.sweeps.outcome_maps import OutcomeMap
 
     f = np.array(f, float)
     times = np.arange(f.size, dtype=float)
@@ -62,8 +62,8 @@ def test_a_branch_unstable_early_and_the_target_late_is_on_the_settling_row():
     """With the late check (app.intervals.LIVE_RUN) a branch "unstable" at the early check and
     the target at the late one is the paper's unstable transition process: the settling row,
     for the map's branches and for a probe alike; unstable at both checks stays "unstable"."""
-    from cpg.classify import UNSTABLE
-    from cpg.outcome_maps import OutcomeMap
+    from cpg.analysis.classify import UNSTABLE
+    from cpg.sweeps.outcome_maps import OutcomeMap
 
     from app.strip_plot import OFF, ROWS, SETTLING_ROW, legend_markdown, probe_points, strip_data
 
@@ -88,7 +88,7 @@ def test_a_branch_unstable_early_and_the_target_late_is_on_the_settling_row():
 
 
 def test_probe_rows_carry_a_hash_that_traces_back_to_their_settings():
-    from cpg.plans import plan_for
+    from cpg.transitions.plans import plan_for
 
     net = LiveNetwork("walk")
     log = ProbeLog()
@@ -126,8 +126,8 @@ def test_phase_wheel_draws_each_hand_at_its_lag():
 def test_symmetry_card_for_walk_and_for_the_measured_trot():
     """Walk keeps Z4(omega); the running trot keeps only Z2(omega^2) by its waveforms
     (docs/reproduction.md), where Table "subgroup" has D2(k, omega^2)."""
-    from cpg.integrate import simulate
-    from cpg.network import gait_params, stack_params
+    from cpg.model.integrate import simulate
+    from cpg.model.network import gait_params, stack_params
 
     from app.readout import measured_symmetry
     from app.symmetry_view import symmetry_card
@@ -173,8 +173,8 @@ def test_cube_arrows_go_from_each_neuron_to_its_image():
 
 def test_lanes_mark_crossings_in_their_lane_and_overlay_the_element():
     from app.lanes import LANE_FILL, N_LANES, OFF, lane_values
-    from cpg.phases import neuron_phases
-    from cpg.symmetry import element_overlay
+    from cpg.analysis.phases import neuron_phases
+    from cpg.analysis.symmetry import element_overlay
 
     period, lags = 0.25, np.array([0.0, 0.5, 0.75, 0.25, 0.1, 0.6, 0.85, 0.35])  # walk's pattern on both rings
     t = np.arange(0.0, 2.5, 2e-3)

@@ -67,7 +67,7 @@ def _page_probe_dots(page):
 def test_a_probe_is_a_dot_on_the_strip_plot_over_its_map_and_stays_after_a_reload(browser):
     from app import commands as cmd
     from app.strip_plot import ROWS, row_of
-    from cpg.constants import Couplings
+    from cpg.paper.constants import Couplings
 
     dashboard, page = _dashboard_and_page(browser, live_intervals=True)
     try:

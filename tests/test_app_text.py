@@ -31,12 +31,12 @@ def test_any_printable_ascii_renders_as_itself(text):
 
 def test_the_gait_help_explains_omega_and_k_as_the_library_defines_them():
     """The page's explanation of omega and k (static/help/gait.md) names the legs each moves,
-    as cpg.d4's permutations do with cpg.constants.LEG_OF_PAIR (neurons 1-4)."""
+    as cpg.analysis.d4's permutations do with cpg.paper.constants.LEG_OF_PAIR (neurons 1-4)."""
     import re
 
     from app.assets import help_text
-    from cpg.constants import LEG_OF_PAIR
-    from cpg.d4 import D4
+    from cpg.paper.constants import LEG_OF_PAIR
+    from cpg.analysis.d4 import D4
 
     text = help_text("gait")
     legs = re.search(r"\((LH(?: -> \w\w)+)\)", text.replace("\n", " ")).group(1).split(" -> ")

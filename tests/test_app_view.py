@@ -59,7 +59,7 @@ def test_network_cube_follows_the_paper_figure():
     """Fig. "8neuron"(b): hip neurons on the top face, each knee neuron under its hip
     neuron, and both rings (alpha: 1 -> 3 -> 2 -> 4, beta: 5 -> 8 -> 6 -> 7) along the
     cube's edges, never across a face."""
-    from cpg.constants import BOTTOM_RING, TOP_RING, VERTICAL_PAIRS
+    from cpg.paper.constants import BOTTOM_RING, TOP_RING, VERTICAL_PAIRS
     from app.layout import neuron_label, neuron_positions
 
     size = 0.25
@@ -123,10 +123,10 @@ def test_symmetry_readout_uses_the_papers_symbols_and_the_cards_measurement():
     trot of these couplings keeps only Z2(omega^2) (its lags alone read D2(k, omega^2))."""
     import numpy as np
 
-    from cpg.constants import GAIT_SYMMETRIES
-    from cpg.integrate import simulate
-    from cpg.network import gait_params
-    from cpg.symmetry import symmetries_from_lags
+    from cpg.paper.constants import GAIT_SYMMETRIES
+    from cpg.model.integrate import simulate
+    from cpg.model.network import gait_params
+    from cpg.analysis.symmetry import symmetries_from_lags
     from app.readout import Readout, classify_into, symmetry_text
 
     run = simulate(gait_params("trot"), 12.0, record_every=20)
@@ -152,7 +152,7 @@ def test_f_plot_marks_events_and_draws_the_pulse_shape():
     pulse's shape from the marks' pulse and execution time; nothing outside the window."""
     from app.plots import F_TOP, MARK_COLOURS, mark_series, pulse_series
     from app.readout import Marks
-    from cpg.plans import plan_for
+    from cpg.transitions.plans import plan_for
 
     t = np.arange(0.0, 2.0, 0.002).astype(np.float32)
     marks = mark_series(t, [("command", 0.5), ("execution", 0.71), ("perturbation", 1.2), ("reflex", 1.5),

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from cpg.classify import (
+from cpg.analysis.classify import (
     ClassifierSettings,
     GaitReading,
     circular_difference,
@@ -15,10 +15,10 @@ from cpg.classify import (
     nearest_template,
     partition_label,
 )
-from cpg.constants import GAIT_NAMES, GAIT_SYMMETRIES, GAITS
-from cpg.integrate import simulate
-from cpg.network import gait_params
-from cpg.network import stack_params
+from cpg.paper.constants import GAIT_NAMES, GAIT_SYMMETRIES, GAITS
+from cpg.model.integrate import simulate
+from cpg.model.network import gait_params
+from cpg.model.network import stack_params
 
 DURATION_S = 10.0
 TAIL_S = 2.0

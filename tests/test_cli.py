@@ -8,10 +8,10 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 
-from cpg.constants import initial_state
-from cpg.strategies import PAPER_TRANSITIONS
-from cpg.cli import main
-from cpg.files import CSV_HEADER, read_csv
+from cpg.paper.constants import initial_state
+from cpg.paper.strategies import PAPER_TRANSITIONS
+from cpg.edge.cli import main
+from cpg.edge.files import CSV_HEADER, read_csv
 
 
 def cpg(*args, cwd=None, timeout=300):
@@ -184,7 +184,7 @@ def test_bad_input_in_a_real_process(bad_files):
 
 
 def test_one_spelling_of_a_pair_in_every_command_line():
-    from cpg.argtypes import parse_pair
+    from cpg.edge.argtypes import parse_pair
 
     assert parse_pair("bound:trot") == ("bound", "trot") == parse_pair("bound->trot")
     for bad in ("walk:walk", "bound:gallop", "bound", "a:b:c"):

@@ -36,7 +36,7 @@ def _cli(*args, check=True, timeout=600):
 
 
 def _rows(path) -> dict:
-    from cpg.store import read_store
+    from cpg.edge.store import read_store
 
     header, rows, _ = read_store(str(path))
     return {k: {n: v for n, v in r.items() if n != "code"} for k, r in rows.items()}
@@ -174,7 +174,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path):
 
 
 def test_the_store_reads_back_bit_for_bit_and_ignores_a_torn_line(tmp_path):
-    from cpg.store import StoreError, TrialStore, read_store
+    from cpg.edge.store import StoreError, TrialStore, read_store
 
     path = tmp_path / "s.jsonl"
     rows = [{"key": "a", "x": 0.1 + 0.2, "y": float("nan"), "z": [1e-300, -0.0]}, {"key": "b", "x": 1 / 3}]
@@ -222,7 +222,7 @@ def test_study_at_the_paper_coupling_gives_the_table_rows_and_bad_grids_are_refu
 
 
 class _ReportImported:
-    """A task (cpg.tasks.Task) whose row says which process ran it and whether ``module`` was
+    """A task (cpg.sweeps.tasks.Task) whose row says which process ran it and whether ``module`` was
     imported there before the task arrived."""
 
     forks = False
@@ -237,23 +237,23 @@ class _ReportImported:
 def test_start_workers_starts_every_pool_worker_with_the_imports_done():
     """Executor.start_workers (the benchmark's start-up, apart from the batch): both processes of
     the pool run and have imported the module before the first task arrives."""
-    from cpg.executor import Executor
+    from cpg.edge.executor import Executor
 
     with Executor(2) as ex:
-        assert ex.start_workers(("cpg.outcome_maps",)) == 2
-        rows = [f.result(60)[0] for f in [ex.submit(_ReportImported("cpg.outcome_maps", i)) for i in range(40)]]
+        assert ex.start_workers(("cpg.sweeps.outcome_maps",)) == 2
+        rows = [f.result(60)[0] for f in [ex.submit(_ReportImported("cpg.sweeps.outcome_maps", i)) for i in range(40)]]
     assert len({r["pid"] for r in rows}) == 2 and all(r["imported"] for r in rows)
 
 
 def test_start_workers_on_a_dask_cluster_counts_its_workers(dask_scheduler):
-    from cpg.executor import Executor
-    from cpg.outcome_maps import MapGrid, map_plan, map_tasks
-    from cpg.transitions import TransitionRun
+    from cpg.edge.executor import Executor
+    from cpg.sweeps.outcome_maps import MapGrid, map_plan, map_tasks
+    from cpg.transitions.runner import TransitionRun
 
     plan, times = map_plan("walk", "trot", None, MapGrid(2, settle_s=3.0))
     task = map_tasks(plan, times, TransitionRun(after_s=2.0), 3.0, 2)[0]
     with Executor(2, dask_scheduler) as ex:
-        assert ex.start_workers(("cpg.outcome_maps",), forking=True) == 2  # each worker's helper process too
+        assert ex.start_workers(("cpg.sweeps.outcome_maps",), forking=True) == 2  # each worker's helper process too
         assert ex.submit(task).result(120) == task.run()
 
 
@@ -272,7 +272,7 @@ class _ReportProfiler:
 def test_local_cluster_gives_the_local_rows_and_runs_without_the_profiler(local_runs, tmp_path):
     """--scheduler local-cluster: a distributed.LocalCluster of its own, the same rows bit for bit
     as local processes; its workers start without Dask's profiler (it has no dashboard)."""
-    from cpg.executor import Executor
+    from cpg.edge.executor import Executor
 
     store, _ = local_runs["cpg"]
     cluster = tmp_path / "cluster.jsonl"

@@ -1,10 +1,10 @@
-"""cpg.experiments: the perturbation test and the gamma sweep of the paper."""
+"""cpg.sweeps.experiments: the perturbation test and the gamma sweep of the paper."""
 
 import numpy as np
 import pytest
 
-from cpg.constants import GAMMA_SWEEP_CLAIM
-from cpg.experiments import gamma_sweep, perturbation_test
+from cpg.paper.constants import GAMMA_SWEEP_CLAIM
+from cpg.sweeps.experiments import gamma_sweep, perturbation_test
 
 
 def test_perturbation_test_on_bound_keeps_phase_relations_and_is_seeded():
@@ -41,8 +41,8 @@ def test_gamma_sweep_reproduces_phase_relation_claims():
 
 
 def test_gamma_sweep_in_chunks_equals_one_batch_bit_for_bit():
-    # the tasks of cpg gamma-sweep (cpg.experiments.GammaChunk): trials are independent
-    from cpg.experiments import gamma_sweep, gamma_tasks, sweep_from_rows
+    # the tasks of cpg gamma-sweep (cpg.sweeps.experiments.GammaChunk): trials are independent
+    from cpg.sweeps.experiments import gamma_sweep, gamma_tasks, sweep_from_rows
 
     gammas = [0.0, -0.2, -0.45, -0.6, -0.8, -1.0]
     whole = gamma_sweep(gammas, duration_s=6.0, analyse_s=3.0)
@@ -57,9 +57,9 @@ def test_gamma_sweep_in_chunks_equals_one_batch_bit_for_bit():
 def test_perturbation_seeds_run_as_tasks_give_the_rows_of_the_test_and_survive_the_store(tmp_path, capsys):
     """`cpg perturb`: one task a seed through the executor; rows equal perturbation_test's, the
     store redraws the same summary, and the summary counts what the rows say."""
-    from cpg.cli import main
-    from cpg.experiments import perturbation_summary, perturbation_tasks
-    from cpg.store import read_store
+    from cpg.edge.cli import main
+    from cpg.sweeps.experiments import perturbation_summary, perturbation_tasks
+    from cpg.edge.store import read_store
 
     tasks = perturbation_tasks([3, 4], ["bound", "pace"], end_s=18.0)
     assert [t.keys for t in tasks] == [("perturb|3|bound", "perturb|3|pace"), ("perturb|4|bound", "perturb|4|pace")]

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from cpg.constants import GAIT_NAMES, GAIT_SYMMETRIES, LEG_OF_PAIR
+from cpg.paper.constants import GAIT_NAMES, GAIT_SYMMETRIES, LEG_OF_PAIR
 
 ROOT = Path(__file__).resolve().parent.parent
 ICON_DIR = ROOT / "static" / "icons"

@@ -5,8 +5,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cpg.constants import GAIT_NAMES, initial_state
-from cpg.integrate import (
+from cpg.paper.constants import GAIT_NAMES, initial_state
+from cpg.model.integrate import (
     integrate_steps,
     NonFiniteStateError,
     check_dt,
@@ -15,8 +15,8 @@ from cpg.integrate import (
     rk4_step,
     simulate,
 )
-from cpg.network import gait_params
-from cpg.stream import Stepper
+from cpg.model.network import gait_params
+from cpg.model.stream import Stepper
 
 
 def _run_reference(gait, dt, span):
@@ -132,7 +132,7 @@ def test_stepper_clock_restart_moves_the_sinusoid_origin():
 @settings(max_examples=25, deadline=None)
 @given(st.integers(0, 40), st.lists(st.integers(0, 23), min_size=1, max_size=5), st.integers(1, 7), st.integers(0, 6))
 def test_integrate_steps_keeps_one_grid_across_pieces(first, pieces, every, origin):
-    """A run cut into pieces samples and ends exactly as one run does (cpg.integrate.integrate_steps)."""
+    """A run cut into pieces samples and ends exactly as one run does (cpg.model.integrate.integrate_steps)."""
     p = gait_params("trot", 1)
     whole_n = sum(pieces)
     s_whole, steps_whole, rec_whole = integrate_steps(initial_state(), p, 1e-4, first, whole_n, every, origin)

@@ -1,15 +1,15 @@
-"""The streaming controller cpg.live.LiveNetwork: real integration, real classifier."""
+"""The streaming controller cpg.transitions.live.LiveNetwork: real integration, real classifier."""
 
 import numpy as np
 import pytest
 
-from cpg.classify import classify
-from cpg.constants import GAITS, Couplings, LayerDrive, initial_state
-from cpg.live import MAX_EVENTS, LiveNetwork
-from cpg.network import gait_params
-from cpg.stream import Stepper
-from cpg.plans import in_window, plan_for
-from cpg.transition_trace import run_transition
+from cpg.analysis.classify import classify
+from cpg.paper.constants import GAITS, Couplings, LayerDrive, initial_state
+from cpg.transitions.live import MAX_EVENTS, LiveNetwork
+from cpg.model.network import gait_params
+from cpg.model.stream import Stepper
+from cpg.transitions.plans import in_window, plan_for
+from cpg.transitions.trace import run_transition
 
 DT = 1e-4
 
@@ -155,7 +155,7 @@ def test_bad_inputs_give_one_line_errors():
 
 
 def test_kick_hip_moves_only_the_hip_neurons_x():
-    from cpg.network import kick_hip
+    from cpg.model.network import kick_hip
 
     net = LiveNetwork("walk")
     net.advance(0.5)
@@ -174,8 +174,8 @@ def test_recorded_f_x1_is_the_exact_rule_at_each_sample_and_leaves_x_unchanged()
     """advance(record_f_x1=True): x as without it, bit for bit, and a ninth column equal to
     F(x1) of the state there (Appendix C, eq. Function_neuron1; dx1/dt from the vector field),
     through a Power Pair pulse (bound -> trot) as well."""
-    from cpg.constants import DEFAULT_DT_S
-    from cpg.plans import f_of_state
+    from cpg.paper.constants import DEFAULT_DT_S
+    from cpg.transitions.plans import f_of_state
 
     with_f, plain, probe = LiveNetwork("bound"), LiveNetwork("bound"), LiveNetwork("bound")
     for net in (with_f, plain, probe):

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cpg.constants import (
+from cpg.paper.constants import (
     COUPLING_TABLE,
     GAITS,
     INITIAL_STATE_XYZ,
@@ -15,12 +15,12 @@ from cpg.constants import (
     LayerDrive,
     initial_state,
 )
-from cpg.strategies import (
+from cpg.paper.strategies import (
     PAPER_TRANSITIONS,
     TRANSITION_PAIRS,
     PowerPairPulse,
 )
-from cpg.network import (
+from cpg.model.network import (
     coupling_structure,
     coupling_weights,
     effective_drive,

@@ -1,11 +1,11 @@
-"""cpg.outcome_maps: a real map finds the paper window."""
+"""cpg.sweeps.outcome_maps: a real map finds the paper window."""
 
 import numpy as np
 
-from cpg.strategies import PAPER_TRANSITIONS
-from cpg.outcome_maps import MapGrid, outcome_map
-from cpg.plans import plan_for
-from cpg.transitions import TransitionRun
+from cpg.paper.strategies import PAPER_TRANSITIONS
+from cpg.sweeps.outcome_maps import MapGrid, outcome_map
+from cpg.transitions.plans import plan_for
+from cpg.transitions.runner import TransitionRun
 
 
 def test_real_map_walk_to_trot_switch_finds_the_paper_window():
@@ -27,7 +27,7 @@ def test_outcome_at_reads_the_nearest_command_on_the_circle_of_f():
     """F(x1) = 2 is F = 0: a command at F = 1.98 is nearest the trial at F = 0.01, not 1.5."""
     import numpy as np
 
-    from cpg.outcome_maps import OutcomeMap
+    from cpg.sweeps.outcome_maps import OutcomeMap
 
     f = np.array([0.01, 0.9, 1.5, np.nan])
     m = OutcomeMap("walk", "trot", "switch", None, np.arange(4.0), np.arange(4.0), f, f,

@@ -1,11 +1,11 @@
-"""cpg.perturbations: the hand-given perturbations of Fig. "5gaits and perturbations"(f)."""
+"""cpg.transitions.perturbations: the hand-given perturbations of Fig. "5gaits and perturbations"(f)."""
 
 import numpy as np
 import pytest
 
-from cpg.constants import PERTURBATIONS
-from cpg.live import LiveNetwork
-from cpg.perturbations import NOISE_EVERY_S, HipPerturbations
+from cpg.paper.constants import PERTURBATIONS
+from cpg.transitions.live import LiveNetwork
+from cpg.transitions.perturbations import NOISE_EVERY_S, HipPerturbations
 
 
 def test_constant_kick_adds_the_paper_value_to_the_hip_neurons_only():

@@ -7,22 +7,22 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cpg.constants import (
+from cpg.paper.constants import (
     GAITS,
     initial_state,
 )
-from cpg.strategies import (
+from cpg.paper.strategies import (
     AUTHORS_PULSE_RESOLUTION_S,
     DEFAULT_PULSE_CURVE,
     PAPER_TRANSITIONS,
     PULSE_CURVES,
     PowerPairPulse,
 )
-from cpg.integrate import integrate, integrate_reference
-from cpg.network import effective_drive, gait_params, with_pulse
-from cpg.pulse import curve_code, pulse_drive
-from cpg.transitions import TransitionRun, run_transitions
-from cpg.plans import plan_for
+from cpg.model.integrate import integrate, integrate_reference
+from cpg.model.network import effective_drive, gait_params, with_pulse
+from cpg.model.pulse import curve_code, pulse_drive
+from cpg.transitions.runner import TransitionRun, run_transitions
+from cpg.transitions.plans import plan_for
 
 # bound -> trot (Appendix C): [R_P, T_P, eta_R, eta_F] = [1.8, 0.4, 0.4, 0.4], bound f^h 50, trot f^h 41.
 F0, PEAK, F1, T_P, ETA = 50.0, 90.0, 41.0, 0.4, 0.4

@@ -239,7 +239,7 @@ def test_cli_run_prints_and_writes_json(tmp_path):
 def test_table_command_times_and_layout():
     import argparse
 
-    from cpg.argtypes import pair_list
+    from cpg.edge.argtypes import pair_list
     from robots.batch import format_table6, success_percent
     from robots.trials import command_times
 

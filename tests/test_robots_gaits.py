@@ -7,7 +7,7 @@ from conftest import require
 
 require("pybullet")
 
-from cpg.constants import GAIT_NAMES  # noqa: E402
+from cpg.paper.constants import GAIT_NAMES  # noqa: E402
 from robots.runs import RunSpec, run  # noqa: E402
 
 

@@ -7,7 +7,7 @@ from conftest import require
 
 require("pybullet")
 
-from cpg.constants import GAIT_NAMES  # noqa: E402
+from cpg.paper.constants import GAIT_NAMES  # noqa: E402
 from robots import kinematics  # noqa: E402
 from robots.constants import DRIVEN_JOINTS, DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD, JOINT_LIMITS  # noqa: E402
 from robots.library import gait_library, monotonized_phase  # noqa: E402

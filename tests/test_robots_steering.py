@@ -9,7 +9,7 @@ from conftest import require
 
 require("pybullet")
 
-from cpg.constants import BACKWARD_COUPLINGS, NETWORK_SETTINGS, Couplings, check_network_setting  # noqa: E402
+from cpg.paper.constants import BACKWARD_COUPLINGS, NETWORK_SETTINGS, Couplings, check_network_setting  # noqa: E402
 from robots.guided import Guidance, make_simulation, run_guided  # noqa: E402
 from robots.steering import (  # noqa: E402
     INNER_RATIO_SPAN,

@@ -1,4 +1,4 @@
-"""cpg.studies: grid axes, the MLR parameters per gait and layer, and their effect on the runs."""
+"""cpg.sweeps.studies: grid axes, the MLR parameters per gait and layer, and their effect on the runs."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from cpg.constants import GAITS, LAYER_LIMITS
-from cpg.studies import MLR_AXES, MLR_FIELDS, grid_points, parse_axis, point_gaits
-from cpg.transitions import TransitionRun, run_transitions
+from cpg.paper.constants import GAITS, LAYER_LIMITS
+from cpg.sweeps.studies import MLR_AXES, MLR_FIELDS, grid_points, parse_axis, point_gaits
+from cpg.transitions.runner import TransitionRun, run_transitions
 
 
 def test_mlr_axes_name_every_parameter_of_both_layers_of_both_gaits():
@@ -58,5 +58,5 @@ def test_the_tables_own_values_as_an_mlr_point_give_the_tables_runs_bit_for_bit(
         **point_gaits("walk", "trot", {"target_f_h": 60.0})))
     np.testing.assert_array_equal(target.f_at_command, base4.f_at_command)  # the same source run ...
     assert base4.outcome == ["trot"] * 4 and target.outcome == ["no rhythm"] * 4  # ... another target
-    with pytest.raises(ValueError, match="source_gait 'walk': give a cpg.constants.GaitParams or None"):
+    with pytest.raises(ValueError, match="source_gait 'walk': give a cpg.paper.constants.GaitParams or None"):
         TransitionRun(source_gait="walk")

@@ -1,6 +1,6 @@
-"""A study's summary (cpg.study_results, issue 10) against what ``cpg study`` prints, and the
-store parsed from bytes (cpg.store.parse_store): a real small study through the real command
-line function (cpg.cli.main, its executor and store), a few trials with short checks."""
+"""A study's summary (cpg.sweeps.study_results, issue 10) against what ``cpg study`` prints, and the
+store parsed from bytes (cpg.edge.store.parse_store): a real small study through the real command
+line function (cpg.edge.cli.main, its executor and store), a few trials with short checks."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ at gamma = -0.5 at one; about 5 s on 2 cores."""
 
 def small_study(path, capsys=None) -> str:
     """Run SMALL_STUDY into the store ``path``; what it printed (with ``capsys``)."""
-    from cpg.cli import main
+    from cpg.edge.cli import main
 
     assert main([*SMALL_STUDY, "--store", str(path)]) == 0
     return capsys.readouterr().out if capsys is not None else ""
@@ -36,8 +36,8 @@ def _printed_rows(out: str) -> list[list[str]]:
 
 
 def test_the_summary_of_a_store_is_what_cpg_study_printed(tmp_path, capsys):
-    from cpg.store import read_store
-    from cpg.study_results import stored_study
+    from cpg.edge.store import read_store
+    from cpg.sweeps.study_results import stored_study
 
     path = tmp_path / "s.jsonl"
     printed = _printed_rows(small_study(path, capsys))
@@ -59,15 +59,15 @@ def test_the_summary_of_a_store_is_what_cpg_study_printed(tmp_path, capsys):
     assert [p.label for p in points] == ["gamma=-1.0", "gamma=-0.5"]
     assert points[0].best is not None  # measured: every command time succeeds at gamma = -1
     # --from-store prints the same table from the same summary
-    from cpg.cli import main
+    from cpg.edge.cli import main
 
     assert main(["study", "--from-store", str(path)]) == 0
     assert _printed_rows(capsys.readouterr().out) == printed
 
 
 def test_a_store_missing_trials_gives_the_points_with_the_rows_it_has(study_store, tmp_path):
-    from cpg.store import parse_store
-    from cpg.study_results import stored_study
+    from cpg.edge.store import parse_store
+    from cpg.sweeps.study_results import stored_study
 
     lines = study_store.read_bytes().splitlines(keepends=True)
     cut = tmp_path / "cut.jsonl"
@@ -81,8 +81,8 @@ def test_a_store_missing_trials_gives_the_points_with_the_rows_it_has(study_stor
 
 
 def test_a_file_that_is_not_a_study_store_is_refused_in_one_line(study_store, tmp_path):
-    from cpg.store import StoreError, parse_store, read_store
-    from cpg.study_results import stored_study
+    from cpg.edge.store import StoreError, parse_store, read_store
+    from cpg.sweeps.study_results import stored_study
 
     for data in (b"hello", b"", b"\xff\xfe not text", json.dumps({"store": "other"}).encode() + b"\n", b"[" * 100_000):
         with pytest.raises(StoreError) as raised:

@@ -1,14 +1,12 @@
-"""cpg.success_table: runs reused, windows found (and the index cpg.sweeps re-exports it all)."""
+"""cpg.sweeps.success_table: runs reused, windows found (and the face cpg.sweeps re-exports the sweeps)."""
 
 import numpy as np
 
-from cpg.strategies import PAPER_TRANSITIONS
-from cpg.network import gait_params
-from cpg.transitions import TransitionRun
-from cpg.sweeps import (
-    stack_params,
-    success_table,
-)
+from cpg.paper.strategies import PAPER_TRANSITIONS
+from cpg.model.network import gait_params
+from cpg.transitions.runner import TransitionRun
+from cpg.model import stack_params
+from cpg.sweeps import success_table
 
 
 def test_success_table_reuses_runs_and_finds_windows():

@@ -4,11 +4,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cpg.constants import GAIT_NAMES, GAIT_SYMMETRIES, Couplings
-from cpg.integrate import simulate
-from cpg.network import coupling_weights, gait_params
-from cpg.network import stack_params
-from cpg.automorphisms import (
+from cpg.paper.constants import GAIT_NAMES, GAIT_SYMMETRIES, Couplings
+from cpg.model.integrate import simulate
+from cpg.model.network import coupling_weights, gait_params
+from cpg.model.network import stack_params
+from cpg.analysis.automorphisms import (
     EIGHT_GENERATORS,
     LAYER_SWAP_D4,
     eight_neuron_group,
@@ -16,9 +16,9 @@ from cpg.automorphisms import (
     is_automorphism,
     network_automorphisms,
 )
-from cpg.d4 import D4, D4_NAMES, SUBGROUPS_OF_D4, d4_name, subgroup_name
-from cpg.groups import Permutation, generate_group
-from cpg.symmetry import report_as_dict, spatiotemporal_symmetries, symmetries_from_lags
+from cpg.analysis.d4 import D4, D4_NAMES, SUBGROUPS_OF_D4, d4_name, subgroup_name
+from cpg.analysis.groups import Permutation, generate_group
+from cpg.analysis.symmetry import report_as_dict, spatiotemporal_symmetries, symmetries_from_lags
 
 # ---------------------------------------------------------------------------
 # Permutations and groups
@@ -289,7 +289,7 @@ def test_symmetry_of_a_trace_needs_a_stable_rhythm():
 
 
 def test_describe_gait_puts_paper_beside_measured():
-    from cpg.reports import describe_gait
+    from cpg.edge.reports import describe_gait
 
     text, data = describe_gait("pace", dt_s=1e-4)
     assert "Table 'subgroup' H = D2(k, omega^2)" in text

@@ -4,13 +4,13 @@ x_sigma(i)(t) = x_i(t + theta T) side by side (the lanes' overlay), D4 on both l
 import numpy as np
 import pytest
 
-from cpg.automorphisms import EIGHT_GENERATORS, LAYER_SWAP_D4
-from cpg.classify import circular_difference, classify
-from cpg.phases import neuron_phases
-from cpg.d4 import D4, D4_NAMES, on_both_layers
-from cpg.integrate import simulate
-from cpg.network import gait_params, stack_params
-from cpg.symmetry import element_overlay, spatiotemporal_symmetries
+from cpg.analysis.automorphisms import EIGHT_GENERATORS, LAYER_SWAP_D4
+from cpg.analysis.classify import circular_difference, classify
+from cpg.analysis.phases import neuron_phases
+from cpg.analysis.d4 import D4, D4_NAMES, on_both_layers
+from cpg.model.integrate import simulate
+from cpg.model.network import gait_params, stack_params
+from cpg.analysis.symmetry import element_overlay, spatiotemporal_symmetries
 
 
 @pytest.fixture(scope="module")

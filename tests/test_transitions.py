@@ -11,12 +11,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cpg.constants import GAITS, initial_state
-from cpg.strategies import PAPER_TRANSITIONS, STRATEGY_NAMES, TRANSITION_PAIRS, PowerPairPulse
-from cpg.integrate import integrate, integrate_reference
-from cpg.network import effective_drive, gait_params, vector_field
-from cpg.transitions import TransitionRun, run_transitions
-from cpg.plans import (
+from cpg.paper.constants import GAITS, initial_state
+from cpg.paper.strategies import PAPER_TRANSITIONS, STRATEGY_NAMES, TRANSITION_PAIRS, PowerPairPulse
+from cpg.model.integrate import integrate, integrate_reference
+from cpg.model.network import effective_drive, gait_params, vector_field
+from cpg.transitions.runner import TransitionRun, run_transitions
+from cpg.transitions.plans import (
     DEFAULT_PULSE_SHAPE,
     command_grid,
     f_of_state,
@@ -25,8 +25,8 @@ from cpg.plans import (
     plan_for,
     transition_phases,
 )
-from cpg.outcomes import NEVER_REACHED
-from cpg.transition_trace import run_transition
+from cpg.transitions.outcomes import NEVER_REACHED
+from cpg.transitions.trace import run_transition
 
 SETTLE_S = 8.0
 
@@ -212,7 +212,7 @@ def test_compiled_kernel_applies_the_pulse_like_the_reference():
 
 
 # -- outcomes ------------------------------------------------------------------------
-# Measured with the classifier of cpg.classify, 4 s after the switch, clock restart, source
+# Measured with the classifier of cpg.analysis.classify, 4 s after the switch, clock restart, source
 # settled 8 s from Table "initial state" (Switch maps over one cycle, 200 command times):
 #   walk->trot  trot for F in 1.510-1.712 (paper [1.52, 1.70]) and 0.122-0.288; pace for 0.364-1.463
 #   walk->pace  pace for F in 0.296-1.443 (paper [0.30, 0.56]); trot for 1.463-1.689
@@ -309,8 +309,8 @@ def test_a_run_from_a_live_snapshot_equals_the_run_from_the_start():
     same absolute command times, what the run from Table "initial state" gives: the same
     execution times and outcomes, F values to rounding (the live run's RK steps carry their
     time from the start of each piece), Wait & Power Pair, bound -> trot."""
-    from cpg.live import LiveNetwork
-    from cpg.transitions import SourceStart, TransitionRun, run_transitions
+    from cpg.transitions.live import LiveNetwork
+    from cpg.transitions.runner import SourceStart, TransitionRun, run_transitions
 
     net = LiveNetwork("bound")
     net.advance(6.0, record_every=1000)
@@ -332,9 +332,9 @@ def test_a_start_moved_onto_a_coarser_grid_keeps_the_state_and_the_drive(step, g
     """SourceStart.on_grid: the same state at the nearest grid step (at most half a grid step
     away), and the MLR clock origin moved with it, so the driving signal of eq. (driving
     signals) there is the one at the original time."""
-    from cpg.live import LiveNetwork
-    from cpg.network import driving_signal
-    from cpg.transitions import SourceStart
+    from cpg.transitions.live import LiveNetwork
+    from cpg.model.network import driving_signal
+    from cpg.transitions.runner import SourceStart
 
     net = LiveNetwork("walk")
     start = SourceStart(np.array(net.stepper.state[0]), net.stepper.params, step)

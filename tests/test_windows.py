@@ -1,9 +1,9 @@
-"""cpg.windows: successful intervals of F(x1) on the circle [0, 2)."""
+"""cpg.sweeps.windows: successful intervals of F(x1) on the circle [0, 2)."""
 
 import numpy as np
 import pytest
 
-from cpg.windows import FInterval, best_window, successful_intervals
+from cpg.sweeps.windows import FInterval, best_window, successful_intervals
 
 RNG = np.random.default_rng(7)
 F = RNG.uniform(0.0, 2.0, 800)

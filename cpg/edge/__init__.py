@@ -1,0 +1,18 @@
+"""The batch edge, the only part of :mod:`cpg` that does I/O: the command lines (:mod:`.cli`,
+:mod:`.batch_cli`, :mod:`.study_cli`, :mod:`.perturb_cli`; their argument types in
+:mod:`.argtypes` and batch flags in :mod:`.batch_args`), their files and text (:mod:`.files`,
+:mod:`.reports`), the one executor (:mod:`.executor`: local processes or Dask) and the one trial
+store (:mod:`.store`). No numerical module imports it."""
+
+from __future__ import annotations
+
+from .argtypes import OneLineParser, count, number, pair_list, port
+from .batch_args import BatchArgs, add_execution_args, add_grid_arg, grid_of, need_pairs, open_batch
+from .executor import BatchRunner, Executor
+from .store import json_ready, parse_store, store_text
+
+__all__ = [
+    "BatchArgs", "BatchRunner", "Executor", "OneLineParser", "add_execution_args",
+    "add_grid_arg", "count", "grid_of", "json_ready", "need_pairs", "number", "open_batch",
+    "pair_list", "parse_store", "port", "store_text",
+]
