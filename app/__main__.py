@@ -11,7 +11,7 @@ from pathlib import Path
 
 from cpg.edge import OneLineParser, port
 from cpg.paper import GAIT_NAMES
-from robots.constants import MAPPING_NAMES
+from robots.model import MAPPING_NAMES
 
 from . import commands as cmd
 from .settings import Settings

@@ -19,7 +19,7 @@ from cpg.paper import GAIT_NAMES, Couplings, LayerDrive
 from cpg.paper import PULSE_CURVES, STRATEGY_NAMES, PowerPairPulse
 from cpg.transitions import PERTURBATION_KINDS
 from cpg.sweeps import StudyPoint
-from robots.constants import MAPPING_NAMES
+from robots.model import MAPPING_NAMES
 
 from .feature_commands import FEATURE_COMMANDS
 from .checks import (  # noqa: F401 - the validators, re-exported for the tabs and the view
@@ -36,7 +36,7 @@ from .checks import (  # noqa: F401 - the validators, re-exported for the tabs a
 )
 
 MAPPING_LABELS = {"linear": "linear", "fitted": "fitted library", "top_layer": "top layer + IK"}
-"""The page's names of the joint mappings of robots.sim (robots.constants.MAPPING_NAMES)."""
+"""The page's names of the joint mappings of robots.sim.simulation (robots.model.constants.MAPPING_NAMES)."""
 assert set(MAPPING_LABELS) == set(MAPPING_NAMES)
 PAPER_STRATEGY = "paper"
 """Strategy choice meaning "the paper's strategy for this pair" (S.1-S.4, Appendix C)."""

@@ -8,7 +8,7 @@ shows what the loop's readout says is in force: the widgets, the status line, th
 the track in the scene, the couplings on the network cube.
 
 The steering slider reads as a wheel: its right end steers right. Its value is therefore minus
-the turn input of robots.steering (positive: left), which the command and the status line carry.
+the turn input of robots.sim.steering (positive: left), which the command and the status line carry.
 
 Arrow keys: viser (1.1) receives key presses only as hotkeys of its command palette
 (``gui.add_command(hotkey=...)``); left and right step the steering by TURN_KEY_STEP, up sets
@@ -29,9 +29,9 @@ from dataclasses import dataclass
 import viser
 
 from cpg.paper import NETWORK_SETTINGS
-from robots.reflex import REFLEX_SETTINGS
-from robots.terrain import TERRAIN_NAMES
-from robots.track import FOLLOW_MODES
+from robots.features import REFLEX_SETTINGS
+from robots.model import TERRAIN_NAMES
+from robots.features import FOLLOW_MODES
 
 from . import feature_commands as fc
 from .assets import help_text
@@ -46,7 +46,7 @@ REFLEX_OFF = "off"
 REFLEX_CHOICES = (REFLEX_OFF,) + tuple(REFLEX_SETTINGS)
 TRACK_NAME = "figure8"
 FOLLOW_LABELS = {"pose": "the pose", "camera": "the onboard camera"}
-"""The follower choice's labels (robots.track.FOLLOW_MODES)."""
+"""The follower choice's labels (robots.features.track.FOLLOW_MODES)."""
 assert set(FOLLOW_LABELS) == set(FOLLOW_MODES)
 TURN_STEP = 0.05
 TURN_KEY_STEP = 0.25
@@ -57,7 +57,7 @@ ARROW_KEYS = {"arrowleft": ("Steer left", -TURN_KEY_STEP), "arrowright": ("Steer
 
 
 def follow_of(label) -> str:
-    """The follower (robots.track.FOLLOW_MODES) of the choice's label, checked."""
+    """The follower (robots.features.track.FOLLOW_MODES) of the choice's label, checked."""
     modes = {v: k for k, v in FOLLOW_LABELS.items()}
     return modes[choice("follower", label, tuple(modes))]
 
@@ -88,20 +88,20 @@ def build_drive_tab(gui: viser.GuiApi) -> DriveTab:
     lo, hi = fc.TURN_RANGE
     turn = gui.add_slider("Steering", min=lo, max=hi, step=TURN_STEP, initial_value=0.0,
                           marks=((lo, "left"), (0.0, "straight"), (hi, "right")),
-                          hint="minus the turn input of robots.steering (shortens the inner side's stride); "
+                          hint="minus the turn input of robots.sim.steering (shortens the inner side's stride); "
                                "arrow keys: left, right, up straight")
     hold = gui.add_checkbox("Hold heading", False, hint="steer back to the heading the robot had when ticked")
     backward = gui.add_checkbox("Walk backward (γ ↔ δ)", False,
                                 hint="the named coupling setting 'backward': gamma and delta exchanged (Network tab)")
     terrain = gui.add_dropdown("Terrain", TERRAIN_NAMES, initial_value="flat",
-                               hint="a new world on this terrain (robots.terrain); the run starts over")
+                               hint="a new world on this terrain (robots.model.terrain); the run starts over")
     reflex = gui.add_dropdown("Slope reflex", REFLEX_CHOICES, initial_value=REFLEX_OFF,
-                              hint="thigh torques select walk on a slope, trot on the flat (robots.reflex)")
+                              hint="thigh torques select walk on a slope, trot on the flat (robots.features.reflex)")
     track = gui.add_checkbox("Follow the figure-eight", False,
-                             hint="the run starts over at the track's start (robots.track)")
+                             hint="the run starts over at the track's start (robots.features.track)")
     follow = gui.add_dropdown("Steered by", tuple(FOLLOW_LABELS.values()), initial_value=FOLLOW_LABELS["pose"],
                               hint="the base pose against the track (pure pursuit), or the onboard camera "
-                                   "reading the dark line (robots.camera; flat ground: a terrain hides the line)")
+                                   "reading the dark line (robots.features.camera; flat ground: a terrain hides the line)")
     status = gui.add_markdown("**Steering:** off")
     with gui.add_folder("Help", expand_by_default=False):
         gui.add_markdown(help_text("drive"))

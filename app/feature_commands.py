@@ -9,20 +9,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from robots.reflex import REFLEX_SETTINGS
-from robots.steering import TURN_LIMIT
-from robots.terrain import TERRAIN_NAMES
-from robots.track import FOLLOW_MODES, TRACK_NAMES
+from robots.features import REFLEX_SETTINGS
+from robots.sim import TURN_LIMIT
+from robots.model import TERRAIN_NAMES
+from robots.features import FOLLOW_MODES, TRACK_NAMES
 
 from .checks import choice, flag, number
 
 TURN_RANGE = (-TURN_LIMIT, TURN_LIMIT)
-"""The turn input the page accepts (robots.steering: positive turns left)."""
+"""The turn input the page accepts (robots.sim.steering: positive turns left)."""
 
 
 @dataclass(frozen=True)
 class SetTurn:
-    """The turn input (robots.steering.Steering.set_turn), in effect when neither heading hold
+    """The turn input (robots.sim.steering.Steering.set_turn), in effect when neither heading hold
     nor the track follower steers."""
 
     turn: float
@@ -43,7 +43,7 @@ class SetHeadingHold:
 
 @dataclass(frozen=True)
 class SetTerrain:
-    """Rebuild the world on ``terrain`` (robots.terrain.TERRAIN_NAMES); the run starts over."""
+    """Rebuild the world on ``terrain`` (robots.model.terrain.TERRAIN_NAMES); the run starts over."""
 
     terrain: str
 
@@ -53,7 +53,7 @@ class SetTerrain:
 
 @dataclass(frozen=True)
 class SetReflex:
-    """The slope reflex with the named settings (robots.reflex.REFLEX_SETTINGS), or off (None)."""
+    """The slope reflex with the named settings (robots.features.reflex.REFLEX_SETTINGS), or off (None)."""
 
     setting: str | None
 
@@ -64,8 +64,8 @@ class SetReflex:
 
 @dataclass(frozen=True)
 class SetTrack:
-    """Follow the named track (robots.track.TRACK_NAMES) from its start, or stop (None);
-    ``follow``: what steers along it (robots.track.FOLLOW_MODES: the pose or the onboard camera)."""
+    """Follow the named track (robots.features.track.TRACK_NAMES) from its start, or stop (None);
+    ``follow``: what steers along it (robots.features.track.FOLLOW_MODES: the pose or the onboard camera)."""
 
     track: str | None
     follow: str = "pose"

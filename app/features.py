@@ -1,8 +1,8 @@
 """Issue 13's features on the dashboard's running simulation: steering, heading hold, the
-terrain, the slope reflex and the figure-eight track (robots.steering, terrain, reflex, track).
+terrain, the slope reflex and the figure-eight track (robots.sim.steering, terrain, reflex, track).
 
 :class:`Features` is the simulation loop's collaborator for them, on the loop's thread only. It
-holds a :class:`robots.guided.GuidedLoop` (the one loop that updates controllers between
+holds a :class:`robots.experiments.guided.GuidedLoop` (the one loop that updates controllers between
 physics spans) whose controllers the page switches on and off; :meth:`Features.advance` is
 what the loop advances the simulation with. What the page sees of it is a
 :class:`FeatureReadout` (in the loop's readout) and a :class:`ReflexFeed` (for its plot).
@@ -14,12 +14,12 @@ import math
 from dataclasses import dataclass
 from typing import Callable
 
-from robots.guided import Guidance, GuidedLoop, make_follower
-from robots.reflex import ReflexSwitch, SlopeReflex, check_reflex
+from robots.experiments import Guidance, GuidedLoop, make_follower
+from robots.features import ReflexSwitch, SlopeReflex, check_reflex
 from robots.ring import RingBuffer
 from robots.sim import Go1Simulation
-from robots.steering import HeadingHold
-from robots.track import check_follow
+from robots.sim import HeadingHold
+from robots.features import check_follow
 
 
 @dataclass(frozen=True)
@@ -27,18 +27,18 @@ class FeatureReadout:
     """What the page shows of the features (a value: safe to hand to another thread)."""
 
     turn: float = 0.0
-    """The turn input of the page's slider (robots.steering; positive: left)."""
+    """The turn input of the page's slider (robots.sim.steering; positive: left)."""
     hold_heading: bool = False
     track: str | None = None
     follow: str = "pose"
-    """What steers along the track (robots.track.FOLLOW_MODES)."""
+    """What steers along the track (robots.features.track.FOLLOW_MODES)."""
     steering: str = "off"
     """What steers now: "off", "turn +0.50 (left)", "heading hold", "track follower"."""
     terrain: str = "flat"
     terrain_seed: int = 0
-    """The seed the terrain was built with (robots.terrain, SimConfig.seed)."""
+    """The seed the terrain was built with (robots.model.terrain, SimConfig.seed)."""
     reflex: str | None = None
-    """The reflex's settings name (robots.reflex.REFLEX_SETTINGS), None: off."""
+    """The reflex's settings name (robots.features.reflex.REFLEX_SETTINGS), None: off."""
     reflex_gait: str | None = None
     """The gait the reflex's detections settled on."""
     reflex_switches: int = 0
@@ -50,7 +50,7 @@ class FeatureReadout:
 
 @dataclass(frozen=True)
 class ReflexFeed:
-    """The reflex's signal history (robots.reflex.SIGNAL_COLUMNS, a thread-safe ring) and its thresholds."""
+    """The reflex's signal history (robots.features.reflex.SIGNAL_COLUMNS, a thread-safe ring) and its thresholds."""
 
     signals: RingBuffer
     uphill_nm: float
@@ -109,7 +109,7 @@ class Features:
 
     def set_hold(self, enabled: bool) -> None:
         """Heading hold toward the heading at its first update (now). While a track is followed
-        the follower steers and the hold waits (robots.guided.Guidance: one steering source)."""
+        the follower steers and the hold waits (robots.experiments.guided.Guidance: one steering source)."""
         self.hold_heading = bool(enabled)
         self.guided.hold = HeadingHold() if enabled and self.track is None else None
         self._steer()

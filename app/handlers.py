@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 from cpg.paper import Couplings
 from cpg.transitions import plan_for
-from robots.reflex import ReflexSwitch
+from robots.features import ReflexSwitch
 
 from . import commands as cmd
 from . import feature_commands as fc
@@ -44,7 +44,7 @@ def _(c: cmd.Transition, loop: SimulationLoop) -> None:
 
 
 def reflex_switched(switch: ReflexSwitch, loop: SimulationLoop) -> None:
-    """The slope reflex commanded a gait (robots.reflex, through LiveNetwork.command during the
+    """The slope reflex commanded a gait (robots.features.reflex, through LiveNetwork.command during the
     last chunk): its probe row and marks, as a command from the page has (origin "reflex")."""
     net = loop.sim.network
     plan = net.plan

@@ -36,13 +36,13 @@ def cache_root() -> Path:
 
 
 def _source_urdf() -> Path:
-    from robots.assets import go1_urdf_path
+    from robots.model import go1_urdf_path
 
     return Path(go1_urdf_path())
 
 
 def _resolve(uri: str, urdf_path: Path) -> Path:
-    from robots.assets import resolve_package_uri
+    from robots.model import resolve_package_uri
 
     if uri.startswith("package://"):
         return Path(resolve_package_uri(uri))
@@ -118,7 +118,7 @@ def cached_urdf(
 ) -> Path:
     """Path of a URDF whose meshes are cached simplified GLBs; builds the cache if needed.
 
-    ``urdf_path`` defaults to the Go1 of ``robots.assets``. Safe against concurrent
+    ``urdf_path`` defaults to the Go1 of ``robots.model.assets``. Safe against concurrent
     builders: each build goes to a temporary directory renamed into place.
     """
     urdf_path = Path(urdf_path) if urdf_path is not None else _source_urdf()

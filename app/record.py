@@ -10,14 +10,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from cpg.paper import LEG_OF_PAIR
-from robots.frames import roll_pitch_yaw_xyzw
+from robots.model import roll_pitch_yaw_xyzw
 from robots.ring import RingBuffer
 
 from . import commands as cmd
 
 if TYPE_CHECKING:  # types only: the recording reads a simulation, it does not build one
     from robots.sim import Go1Simulation
-    from robots.snapshots import RobotState
+    from robots.sim import RobotState
 
 ROBOT_EVERY_S = 0.01
 """A robot row per loop chunk (app.loop.CHUNK_S)."""
@@ -123,7 +123,7 @@ class RunRecording:
         """One robot row from the simulation now; returns the state it was read from."""
         state = sim.state()
         roll, pitch, yaw = roll_pitch_yaw_xyzw(state.base_quat_xyzw)
-        speed = sim.metrics.recent_forward_speed(SPEED_WINDOW_S)  # robots.metrics' one definition
+        speed = sim.metrics.recent_forward_speed(SPEED_WINDOW_S)  # robots.sim.metrics' one definition
         feet = np.asarray(state.foot_positions_m, float)
         contact = np.asarray(state.foot_contacts, float)
         self.robot_rows.append(

@@ -1,7 +1,7 @@
 """The slope reflex's live plot (issue 13, viser's uPlot like app.plots): the summed thigh
 torques, their window mean against the two units' thresholds, and the detections (the rounded
 uphill and downhill units and their exclusive-or, slope detected) on a 0-1 scale of their own.
-Drawn from the reflex's signal ring (app.features.ReflexFeed, robots.reflex.SIGNAL_COLUMNS). While
+Drawn from the reflex's signal ring (app.features.ReflexFeed, robots.features.reflex.SIGNAL_COLUMNS). While
 the window fills (the first second, and 4 s after a switch) the mean is drawn on the raw signal
 and the units at 0."""
 
@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import viser
 
-from robots.reflex import SIGNAL_COLUMNS
+from robots.features import SIGNAL_COLUMNS
 
 from .plots import PLOT_PADDING_PX, _decimate, _finite, _series
 

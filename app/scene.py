@@ -1,6 +1,6 @@
 """The 3D scene: the Go1 from its cached URDF, the network cube, foot trails, the ground.
 
-Only wiring of viser objects; poses come from :class:`robots.snapshots.RobotState`.
+Only wiring of viser objects; poses come from :class:`robots.sim.snapshots.RobotState`.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import trimesh
 import viser
 from viser.extras import ViserUrdf
 
-from robots.frames import xyzw_to_wxyz
+from robots.model import xyzw_to_wxyz
 
 from .camera import FollowCamera
 from .layout import (

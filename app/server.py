@@ -100,7 +100,7 @@ def prewarm_libraries(settings: Settings) -> threading.Thread | None:
     of the other four in a background thread, so a gait change with the fitted or
     top-layer mapping does not stall the physics thread while its entry is built."""
     from cpg.paper import GAIT_NAMES
-    from robots.library import gait_library
+    from robots.mapping import gait_library
 
     gaits = list(GAIT_NAMES)
     if settings.mapping != "linear":

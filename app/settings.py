@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 from cpg.paper import GAIT_NAMES, GAITS, Couplings, LayerDrive
 from cpg.paper import DEFAULT_PULSE_CURVE, PULSE_CURVES, PowerPairPulse
-from robots.constants import MAPPING_NAMES
+from robots.model import MAPPING_NAMES
 
 from . import feature_commands as fc
 from .checks import check_couplings, check_layer, check_pulse, check_window, choice as _choice, flag as _flag, number as _number
@@ -29,7 +29,7 @@ class Settings:
 
     gait: str = "walk"
     mapping: str = "fitted"
-    """The paper's physical simulation uses the mapping-function library (robots.library)."""
+    """The paper's physical simulation uses the mapping-function library (robots.mapping.library)."""
     speed: float = 1.0
     hip: LayerDrive = GAITS["walk"].hip
     knee: LayerDrive = GAITS["walk"].knee
@@ -52,16 +52,16 @@ class Settings:
     frame rate under software WebGL (docs/app-performance.md), so off by default; the
     default directional lights light the scene either way."""
     terrain: str = "flat"
-    """The ground (robots.terrain.TERRAIN_NAMES), issue 13's Drive tab like the four below."""
+    """The ground (robots.model.terrain.TERRAIN_NAMES), issue 13's Drive tab like the four below."""
     turn: float = 0.0
-    """The turn input (robots.steering; positive: left), in effect when nothing else steers."""
+    """The turn input (robots.sim.steering; positive: left), in effect when nothing else steers."""
     heading_hold: bool = False
     reflex: str | None = None
-    """The slope reflex's settings (robots.reflex.REFLEX_SETTINGS); None: off."""
+    """The slope reflex's settings (robots.features.reflex.REFLEX_SETTINGS); None: off."""
     track: str | None = None
-    """The track followed (robots.track.TRACK_NAMES); None: none."""
+    """The track followed (robots.features.track.TRACK_NAMES); None: none."""
     follow: str = "pose"
-    """What follows the track (robots.track.FOLLOW_MODES: the pose or the onboard camera)."""
+    """What follows the track (robots.features.track.FOLLOW_MODES: the pose or the onboard camera)."""
 
     def validate(self) -> "Settings":
         """A checked copy; raises ValueError with one line naming the bad value."""

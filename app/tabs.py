@@ -13,7 +13,7 @@ import viser
 from cpg.paper import GAIT_NAMES, GAITS, HIP_NEURONS, LAYER_LIMITS, Couplings, LayerDrive
 from cpg.paper import PULSE_CURVES, PULSE_LIMITS, STRATEGY_LABELS, PowerPairPulse
 from cpg.transitions import DEFAULT_PULSE
-from robots.constants import MAPPING_NAMES
+from robots.model import MAPPING_NAMES
 
 from . import commands as cmd
 from .settings import Settings

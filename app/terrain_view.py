@@ -1,6 +1,6 @@
 """The terrain and the figure-eight track in the 3D scene (issue 13): the terrain as one mesh
-over its height map (robots.terrain.height_grid), the track as line segments
-(robots.track.Figure8Track). Drawn from the readout's names only (numpy; no PyBullet).
+over its height map (robots.model.terrain.height_grid), the track as line segments
+(robots.features.track.Figure8Track). Drawn from the readout's names only (numpy; no PyBullet).
 """
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ from __future__ import annotations
 import numpy as np
 import viser
 
-from robots.terrain import height_grid, terrain_height_m
-from robots.track import make_track
+from robots.model import height_grid, terrain_height_m
+from robots.features import make_track
 
 TERRAIN_COLOUR = (196, 178, 140)
 TERRAIN_LIFT_M = 0.002

@@ -111,7 +111,7 @@ def main() -> None:
 
     from cpg.sweeps import MapGrid, map_plan, map_tasks
     from cpg.transitions import TransitionRun
-    from robots.trials import TrialChecks, command_times, table_tasks
+    from robots.experiments import TrialChecks, command_times, table_tasks
 
     net_pairs = [("walk", "pace"), ("bound", "trot"), ("trot", "walk"), ("pronk", "bound")]
     run = TransitionRun(late_after_s=10.0)
@@ -139,7 +139,7 @@ def main() -> None:
     batches = [("network", net_tasks), ("robot", robot_tasks)][1 if args.skip_network else 0:]
     if args.compute_tasks:
         batches.insert(0, ("compute", lambda: [ComputeTask(i) for i in range(args.compute_tasks)]))
-    imports = {"compute": ("cpg.model._kernel",), "network": ("cpg.sweeps.outcome_maps",), "robot": ("robots.trials",)}
+    imports = {"compute": ("cpg.model._kernel",), "network": ("cpg.sweeps.outcome_maps",), "robot": ("robots.experiments.trials",)}
     for name, make in batches:
         n_trials = sum(len(t.keys) for t in make())
         base_rows = None
@@ -184,7 +184,7 @@ def main() -> None:
         results[("empty", label)] = (wall - up) / n_empty * workers
         print(f"overhead per task, {label} with {workers} workers: {(wall - up) / n_empty * 1000:.1f} ms wall "
               f"({n_empty} empty tasks, after {up:.1f} s start-up)")
-    from robots.runs import drive
+    from robots.experiments import drive
     from robots.sim import Go1Simulation, SimConfig
 
     t0 = time.perf_counter()

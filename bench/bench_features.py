@@ -1,16 +1,16 @@
 """Real-time factor of a Go1 run with each feature of issue 13 on, beside the plain run, in one process.
 
-Every configuration is a :class:`robots.guided.GuidedLoop` (the plain one has no feature on), built
+Every configuration is a :class:`robots.experiments.guided.GuidedLoop` (the plain one has no feature on), built
 and advanced past its start first; then rounds alternate over all configurations, each advancing
 ``--seconds / --rounds`` simulated seconds, so all see the same load on a shared machine. Reported:
 the median real-time factor over rounds (simulated seconds per wall second, and per second of this
 process's CPU time, which other processes' load disturbs less) and its ratio to the plain run's.
 
 "track figure8 (camera)" follows the figure-eight with the onboard camera
-(robots.camera.CameraFollower: a frame at robots.camera.CAMERA_SIZE_PX every CONTROL_PERIOD_S, 20 Hz,
+(robots.features.camera.CameraFollower: a frame at robots.features.camera.CAMERA_SIZE_PX every CONTROL_PERIOD_S, 20 Hz,
 and its line reading). "camera" is the plain run plus a frame alone (``getCameraImage``,
 TinyRenderer, the resolution of ``--camera``) at the same rate over the drawn line
-(robots.camera.draw_track), without steering: the rendering's own cost at that resolution.
+(robots.features.camera.draw_track), without steering: the rendering's own cost at that resolution.
 
     python bench/bench_features.py [--seconds 10] [--rounds 5] [--mapping fitted] [--gait trot] [--camera 64x48]
 """
@@ -23,9 +23,9 @@ import time
 
 import numpy as np
 
-from robots.camera import CAMERA_SIZE_PX, camera_frame, draw_track
-from robots.guided import CONTROL_PERIOD_S, Guidance, GuidedLoop, make_simulation
-from robots.track import Figure8Track
+from robots.features import CAMERA_SIZE_PX, camera_frame, draw_track
+from robots.experiments import CONTROL_PERIOD_S, Guidance, GuidedLoop, make_simulation
+from robots.features import Figure8Track
 
 CONFIGS = {
     "plain": Guidance(),

@@ -17,7 +17,8 @@ import argparse
 import statistics
 import time
 
-from robots.sim import Go1Simulation, p
+from robots.sim import Go1Simulation
+from robots.sim.simulation import p  # the engine seam (issue 21) takes this away
 
 
 def main() -> None:

@@ -44,9 +44,9 @@ def phases() -> None:
 
 
 def torques() -> None:
-    from robots.guided import Guidance, GuidedLoop, make_simulation
-    from robots.reflex import MEASURED_REFLEX, REFLEX_SAMPLE_HZ, SlopeReflex
-    from robots.terrain import SLOPE
+    from robots.experiments import Guidance, GuidedLoop, make_simulation
+    from robots.features import MEASURED_REFLEX, REFLEX_SAMPLE_HZ, SlopeReflex
+    from robots.model import SLOPE
 
     window_s = MEASURED_REFLEX.window_samples / REFLEX_SAMPLE_HZ
     print(f"slope {SLOPE.angle_deg:g} deg, parts {SLOPE.parts_m}; window {window_s:g} s")

@@ -5,7 +5,7 @@
 
 import argparse
 
-from robots.runs import RunSpec, run
+from robots.experiments import RunSpec, run
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--duration", type=float, default=12.0)

@@ -88,7 +88,7 @@ class RingBuffer:
         """One column of all stored rows, oldest first (a copy)."""
         return self.snapshot()[:, self.columns.index(name)]
 
-    # A copy (robots.sim snapshots deep-copy their recorders) gets a lock of its own.
+    # A copy (robots.sim.simulation snapshots deep-copy their recorders) gets a lock of its own.
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
         del state["_lock"]

@@ -441,7 +441,7 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
     from app import feature_commands as fc
     from app.plots import MARK_COLOURS
     from cpg.paper.constants import NETWORK_SETTINGS, Couplings
-    from robots.frames import roll_pitch_yaw_xyzw
+    from robots.model.frames import roll_pitch_yaw_xyzw
 
     dashboard, _, _ = live
     loop, view = dashboard.loop, dashboard.view

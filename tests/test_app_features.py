@@ -11,10 +11,10 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from cpg.paper.constants import NETWORK_SETTINGS
-from robots.constants import FALL_HEIGHT_M
-from robots.frames import roll_pitch_yaw_xyzw
-from robots.guided import CONTROL_PERIOD_S, Guidance, GuidedLoop, make_simulation
-from robots.terrain import SLOPE
+from robots.model.constants import FALL_HEIGHT_M
+from robots.model.frames import roll_pitch_yaw_xyzw
+from robots.experiments.guided import CONTROL_PERIOD_S, Guidance, GuidedLoop, make_simulation
+from robots.model.terrain import SLOPE
 
 from app import commands as cmd
 from app.settings import Settings
@@ -111,7 +111,7 @@ def test_heading_hold_overrides_the_slider_and_says_so(trot_loop):
 
 
 def test_a_track_suspends_the_heading_hold_which_then_holds_the_new_heading(trot_loop):
-    """One steering source at a time (robots.guided.Guidance): with the hold on, following the
+    """One steering source at a time (robots.experiments.guided.Guidance): with the hold on, following the
     track puts the hold aside; leaving the track, the hold holds the heading of that moment."""
     loop = trot_loop
     put(loop, fc.SetHeadingHold(True), fc.SetTrack("figure8"))
@@ -211,12 +211,12 @@ def test_track_following_starts_over_and_follows_the_figure_eight(trot_loop):
 
 
 def test_the_camera_follows_the_figure_eight_from_the_page_and_its_line_is_drawn_once(trot_loop):
-    """SetTrack(follow="camera") from the page: the onboard camera steers (robots.camera), along
+    """SetTrack(follow="camera") from the page: the onboard camera steers (robots.features.camera), along
     the track within 0.15 m on average over the first 8 s; the dark line is drawn into the
     world once, however many followers the laps and resets make; off again, nothing follows."""
     import pybullet as p
 
-    from robots.camera import CameraFollower
+    from robots.features.camera import CameraFollower
 
     loop = trot_loop
     put(loop, fc.SetTrack("figure8", "camera"))

@@ -32,7 +32,7 @@ def test_fast_joint_update_equals_update_cfg(server, urdf):
 
 
 def _small_urdf(tmp: Path) -> Path:
-    from robots.assets import go1_urdf_path
+    from robots.model.assets import go1_urdf_path
 
     meshes = go1_urdf_path().parent.parent / "meshes"
     (tmp / "src").mkdir()
@@ -91,7 +91,7 @@ def test_mesh_cache_of_go1_is_small():
     assert sum(sizes) < 5_000_000  # the .dae sources are about 38 MB
     import trimesh
 
-    from robots.assets import go1_urdf_path
+    from robots.model.assets import go1_urdf_path
 
     trunk = trimesh.load(path.parent / "meshes" / "trunk.glb", force="mesh")
     source = trimesh.load(go1_urdf_path().parent.parent / "meshes" / "trunk.dae", force="mesh")

@@ -9,13 +9,13 @@ from conftest import require
 
 require("pybullet")
 
-from robots.camera import (  # noqa: E402
+from robots.features.camera import (  # noqa: E402
     FORK_CLEAR_S, LOST_HOLD_S, CameraFollower, LineReading, camera_frame, choose_piece, line_mask, read_line,
 )
-from robots.cli import main  # noqa: E402
-from robots.guided import CONTROL_PERIOD_S, Guidance, GuidedLoop, make_simulation, run_guided  # noqa: E402
-from robots.sim import p  # noqa: E402
-from robots.track import FIGURE8_RADIUS_M, Figure8Track  # noqa: E402
+from robots.experiments.cli import main  # noqa: E402
+from robots.experiments.guided import CONTROL_PERIOD_S, Guidance, GuidedLoop, make_simulation, run_guided  # noqa: E402
+from robots.sim.simulation import p  # noqa: E402
+from robots.features.track import FIGURE8_RADIUS_M, Figure8Track  # noqa: E402
 from test_cli import assert_one_line_exit_2  # noqa: E402
 from test_robots_core import _cli  # noqa: E402
 

@@ -16,9 +16,9 @@ from conftest import require
 require("pybullet")
 
 from robots import kinematics  # noqa: E402
-from robots.mappings import PerSampleMapping  # noqa: E402
-from robots.assets import go1_urdf_path, package_share_dir, resolve_package_uri  # noqa: E402
-from robots.constants import (  # noqa: E402
+from robots.mapping.mappings import PerSampleMapping  # noqa: E402
+from robots.model.assets import go1_urdf_path, package_share_dir, resolve_package_uri  # noqa: E402
+from robots.model.constants import (  # noqa: E402
     ABDUCTION_JOINTS,
     CALF_LENGTH_M,
     JOINT_LIMITS,
@@ -26,9 +26,9 @@ from robots.constants import (  # noqa: E402
     NEURON_TO_JOINT,
     THIGH_LENGTH_M,
 )
-from robots.frames import wxyz_to_xyzw, xyzw_to_wxyz  # noqa: E402
-from robots.mappings import NonFiniteTargetError  # noqa: E402
-from robots.sim import Go1Simulation  # noqa: E402
+from robots.model.frames import wxyz_to_xyzw, xyzw_to_wxyz  # noqa: E402
+from robots.mapping.mappings import NonFiniteTargetError  # noqa: E402
+from robots.sim.simulation import Go1Simulation  # noqa: E402
 
 
 def test_model_comes_from_installed_package():
@@ -175,7 +175,7 @@ class _NaNAfter(PerSampleMapping):
         pass
 
     def targets(self, x, gait, t_s):
-        from robots.mappings import LinearMapping
+        from robots.mapping.mappings import LinearMapping
 
         out = LinearMapping().targets(x, gait, t_s)
         if t_s >= self.t_s:
@@ -240,8 +240,8 @@ def test_table_command_times_and_layout():
     import argparse
 
     from cpg.edge.argtypes import pair_list
-    from robots.batch import format_table6, success_percent
-    from robots.trials import command_times
+    from robots.experiments.tables import format_table6, success_percent
+    from robots.experiments.trials import command_times
 
     times = command_times(50)
     assert times[0] == 10.0 and times[-1] < 11.0 and np.allclose(np.diff(times), 0.02)
@@ -276,7 +276,7 @@ def test_foot_contacts_come_from_pybullet():
 
 
 def test_recent_forward_speed_is_the_mean_of_the_last_samples():
-    from robots.metrics import MetricsRecorder
+    from robots.sim.metrics import MetricsRecorder
 
     m = MetricsRecorder(0.01, capacity=50)
     assert math.isnan(m.recent_forward_speed(0.5))
@@ -292,7 +292,7 @@ def test_recent_forward_speed_is_the_mean_of_the_last_samples():
     (dict(trace_s=0.0), "trace_s = 0.0: must be a finite number > 0"),
 ])
 def test_sim_config_names_the_bad_value(kwargs, needle):
-    from robots.sim import SimConfig
+    from robots.sim.simulation import SimConfig
 
     with pytest.raises(ValueError, match=re.escape(needle)):
         SimConfig(**kwargs)
@@ -319,8 +319,8 @@ def test_speeds_go_through_the_store_and_redraw_from_it(tmp_path):
     ({"after_s": 5.0, "late_after_s": 4.0}, "late check 4.0 s"),
 ])
 def test_a_run_spec_names_its_bad_value(kwargs, needle):
-    """robots.runs.RunSpec: the one validation of a run, for the library and the command line."""
-    from robots.runs import RunSpec
+    """robots.experiments.runs.RunSpec: the one validation of a run, for the library and the command line."""
+    from robots.experiments.runs import RunSpec
 
     with pytest.raises(ValueError, match=re.escape(needle)):
         RunSpec(**kwargs)

@@ -8,7 +8,7 @@ from conftest import require
 require("pybullet")
 
 from cpg.paper.constants import GAIT_NAMES  # noqa: E402
-from robots.runs import RunSpec, run  # noqa: E402
+from robots.experiments.runs import RunSpec, run  # noqa: E402
 
 
 @pytest.mark.parametrize("gait", ("stand",) + tuple(GAIT_NAMES))

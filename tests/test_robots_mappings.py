@@ -9,12 +9,12 @@ require("pybullet")
 
 from cpg.paper.constants import GAIT_NAMES  # noqa: E402
 from robots import kinematics  # noqa: E402
-from robots.constants import DRIVEN_JOINTS, DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD, JOINT_LIMITS  # noqa: E402
-from robots.library import gait_library, monotonized_phase  # noqa: E402
-from robots.top_layer import TopLayerMapping  # noqa: E402
-from robots.trajectories import TRAJECTORY_SHAPES, FootTrajectory  # noqa: E402
-from robots.mappings import LinearMapping  # noqa: E402
-from robots.sim import Go1Simulation  # noqa: E402
+from robots.model.constants import DRIVEN_JOINTS, DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD, JOINT_LIMITS  # noqa: E402
+from robots.mapping.library import gait_library, monotonized_phase  # noqa: E402
+from robots.mapping.top_layer import TopLayerMapping  # noqa: E402
+from robots.mapping.trajectories import TRAJECTORY_SHAPES, FootTrajectory  # noqa: E402
+from robots.mapping.mappings import LinearMapping  # noqa: E402
+from robots.sim.simulation import Go1Simulation  # noqa: E402
 
 LOWER, UPPER = DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD
 
@@ -117,7 +117,7 @@ class _MapsOfParametersInEffect:
     name = "fitted_at_parameter_change"
 
     def __init__(self):
-        from robots.library import _PhaseTracker
+        from robots.mapping.library import _PhaseTracker
 
         self.tracker = _PhaseTracker()
 
@@ -134,7 +134,7 @@ class _MapsOfParametersInEffect:
 
 
 def _pronk_to_pace(mapper=None, pulse_curve="paper_text", end_s=7.0):
-    from robots.runs import drive
+    from robots.experiments.runs import drive
 
     with Go1Simulation("pronk", "fitted") as sim:
         sim.network.pulse_curve = pulse_curve

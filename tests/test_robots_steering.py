@@ -10,8 +10,8 @@ from conftest import require
 require("pybullet")
 
 from cpg.paper.constants import BACKWARD_COUPLINGS, NETWORK_SETTINGS, Couplings, check_network_setting  # noqa: E402
-from robots.guided import Guidance, make_simulation, run_guided  # noqa: E402
-from robots.steering import (  # noqa: E402
+from robots.experiments.guided import Guidance, make_simulation, run_guided  # noqa: E402
+from robots.sim.steering import (  # noqa: E402
     INNER_RATIO_SPAN,
     OUTER_RATIO_SPAN,
     RATIO_RANGE,
@@ -58,7 +58,7 @@ def test_bad_turn_is_one_line(bad):
 
 
 def test_a_turn_keeps_its_direction_when_the_mapping_changes():
-    from robots.sim import Go1Simulation
+    from robots.sim.simulation import Go1Simulation
 
     sim = Go1Simulation(gait="trot", mapping="fitted")
     try:
@@ -88,7 +88,7 @@ def test_heading_hold_turns_toward_the_target_across_pi():
 @pytest.mark.parametrize("turn, mapping", [(1.0, "fitted"), (-1.0, "fitted"), (1.0, "linear")])
 def test_turn_input_turns_the_trot_left_and_right(turn, mapping):
     # Issue 13: at least 45 degrees in 10 s without a fall; the fitted trot does it in 6 s. A left
-    # turn is a left turn with the linear mapping too (robots.constants.STEERING_SIDE).
+    # turn is a left turn with the linear mapping too (robots.model.constants.STEERING_SIDE).
     result, figures, _ = run_guided("trot", mapping, 6.0, Guidance(turn=turn))
     assert not result.summary["fallen"]
     assert math.copysign(1.0, figures.heading_change_rad) == turn

@@ -9,9 +9,9 @@ from conftest import require
 
 require("pybullet")
 
-from robots.trials import TrialChecks, table_tasks, trials_from_snapshot  # noqa: E402
-from robots.runs import RunSpec, run  # noqa: E402
-from robots.sim import Go1Simulation  # noqa: E402
+from robots.experiments.trials import TrialChecks, table_tasks, trials_from_snapshot  # noqa: E402
+from robots.experiments.runs import RunSpec, run  # noqa: E402
+from robots.sim.simulation import Go1Simulation  # noqa: E402
 
 
 def test_trial_from_snapshot_is_bit_identical_to_a_run_from_zero():
@@ -39,7 +39,7 @@ def test_trial_from_snapshot_is_bit_identical_to_a_run_from_zero():
 
 def test_snapshot_restore_repeats_the_same_future():
     # PyBullet restoreState is exact in this state (linear bound); it is not in every one
-    # (robots.trials.SNAPSHOT_METHODS), which is why the table forks instead.
+    # (robots.experiments.trials.SNAPSHOT_METHODS), which is why the table forks instead.
     with Go1Simulation("bound", "linear") as sim:
         sim.advance(0.6)
         snap = sim.snapshot()

@@ -7,16 +7,16 @@ from conftest import require
 
 p = require("pybullet")
 
-from robots.guided import Guidance, GuidedLoop, run_guided  # noqa: E402
-from robots.reflex import (  # noqa: E402
+from robots.experiments.guided import Guidance, GuidedLoop, run_guided  # noqa: E402
+from robots.features.reflex import (  # noqa: E402
     AUTHORS_REFLEX,
     MEASURED_REFLEX,
     REFLEX_SAMPLE_HZ,
     ReflexSettings,
     SlopeReflex,
 )
-from robots.sim import Go1Simulation  # noqa: E402
-from robots.terrain import (  # noqa: E402
+from robots.sim.simulation import Go1Simulation  # noqa: E402
+from robots.model.terrain import (  # noqa: E402
     SLOPE,
     TERRAIN_NAMES,
     build_terrain,

@@ -9,11 +9,11 @@ from conftest import require
 
 require("pybullet")
 
-from robots.guided import CONTROL_PERIOD_S, Guidance, run_guided  # noqa: E402
-from robots.cli import main  # noqa: E402
+from robots.experiments.guided import CONTROL_PERIOD_S, Guidance, run_guided  # noqa: E402
+from robots.experiments.cli import main  # noqa: E402
 from test_cli import assert_one_line_exit_2  # noqa: E402
 from test_robots_core import _cli  # noqa: E402  (python -m robots in a subprocess)
-from robots.track import FIGURE8_RADIUS_M, Figure8Track, TrackFollower  # noqa: E402
+from robots.features.track import FIGURE8_RADIUS_M, Figure8Track, TrackFollower  # noqa: E402
 
 
 def test_figure8_is_two_tangent_loops_through_the_origin():
@@ -68,7 +68,7 @@ BAD_FLAGS = [
 
 @pytest.mark.parametrize("args, needle", BAD_FLAGS, ids=[" ".join(a) for a, _ in BAD_FLAGS])
 def test_feature_flags_bad_values_one_line_exit_2(capsys, args, needle):
-    """robots.cli.main in this process (what ``python -m robots`` runs; a subprocess costs ~2 s)."""
+    """robots.experiments.cli.main in this process (what ``python -m robots`` runs; a subprocess costs ~2 s)."""
     with pytest.raises(SystemExit) as info:
         main(args)
     out, err = capsys.readouterr()

@@ -4,13 +4,13 @@ One :class:`Go1Simulation` owns one PyBullet client (``p.DIRECT``; its id goes t
 every call, so several simulations can live in one process) and one network. The
 network integrates at its own dt (1e-4 s) in chunks of up to 50 ms and is read at every
 physics step (1 ms by default); the mapping turns each chunk's neuron signals into joint
-targets at once (:mod:`robots.control`), and a torque PD loop
-(:class:`robots.constants.ControllerGains`, :meth:`robots.world.Go1World.pd_step`) tracks
+targets at once (:mod:`robots.mapping.control`), and a torque PD loop
+(:class:`robots.model.constants.ControllerGains`, :meth:`robots.engine.pybullet.world.Go1World.pd_step`) tracks
 them, one getJointStates and one setJointMotorControlArray call per physics step. The world
 -- ground, robot, motors, hip abduction locked at 0 by PyBullet's POSITION_CONTROL motor, and
-what it reads -- is :class:`robots.world.Go1World`; the samples and the neuron trace are
-recorded by :mod:`robots.metrics`. :meth:`Go1Simulation.snapshot` and
-:meth:`Go1Simulation.restore` save and restore the whole simulation (:mod:`robots.snapshots`).
+what it reads -- is :class:`robots.engine.pybullet.world.Go1World`; the samples and the neuron trace are
+recorded by :mod:`robots.sim.metrics`. :meth:`Go1Simulation.snapshot` and
+:meth:`Go1Simulation.restore` save and restore the whole simulation (:mod:`robots.sim.snapshots`).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._quiet import quiet_fd
+from ..engine.pybullet._quiet import quiet_fd
 
 with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
     import pybullet as p
@@ -28,7 +28,7 @@ with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
 from cpg.paper import DEFAULT_DT_S
 from cpg.transitions import LiveNetwork
 
-from .constants import (
+from ..model.constants import (
     DEFAULT_GAINS,
     DRIVEN_JOINTS,
     MAPPING_NAMES,
@@ -37,8 +37,8 @@ from .constants import (
     GAITS_AND_STAND,
     ControllerGains,
 )
-from .control import START_RAMP_S, mapped_targets, rate_limited, stand_targets
-from .mappings import (
+from ..mapping.control import START_RAMP_S, mapped_targets, rate_limited, stand_targets
+from ..mapping.mappings import (
     VELOCITY_RAD_PER_S,
     JointMapping,
     NonFiniteTargetError,
@@ -48,8 +48,8 @@ from . import snapshots
 from .metrics import TRACE_COLUMNS, MetricsRecorder, NeuronTrace, NeuronTraceRecorder  # noqa: F401 (their home: metrics)
 from .snapshots import RobotState, SimSnapshot
 from .steering import Steering, check_turn
-from .terrain import check_terrain
-from .world import Go1World
+from ..model.terrain import check_terrain
+from ..engine.pybullet.world import Go1World
 
 CHUNK_S = 0.05
 """Network span integrated per call inside :meth:`Go1Simulation.advance` (the result does not depend on it)."""
@@ -76,7 +76,7 @@ class SimConfig:
     seed: int = 0
     gains: ControllerGains = DEFAULT_GAINS
     sample_period_s: float = 0.01
-    """Metrics are sampled this often (robots.metrics)."""
+    """Metrics are sampled this often (robots.sim.metrics)."""
     metrics_capacity: int = 60_000
     trace_s: float = 4.0
     """Length of the neuron trace kept (one sample per physics step)."""
@@ -102,7 +102,7 @@ class Go1Simulation:
     ``gait`` is one of the five gaits or ``"stand"`` (targets held at the standing pose
     while the network runs the walk). ``mapping`` is ``"linear"`` (eq. (eq.mapping)),
     ``"fitted"`` (the mapping-function library) or ``"top_layer"`` (hip neurons and foot
-    trajectories through inverse kinematics). ``terrain``: one of robots.terrain.TERRAIN_NAMES,
+    trajectories through inverse kinematics). ``terrain``: one of robots.model.terrain.TERRAIN_NAMES,
     built with ``config.seed``.
     """
 
@@ -119,7 +119,7 @@ class Go1Simulation:
         check_mapping(mapping)
         check_terrain(terrain)
         if not isinstance(config, SimConfig):
-            raise ValueError(f"config {config!r}: give a robots.sim.SimConfig")
+            raise ValueError(f"config {config!r}: give a robots.sim.simulation.SimConfig")
         self.config = config
         self.physics_hz = float(config.physics_hz)
         self.physics_dt_s = 1.0 / self.physics_hz
@@ -142,10 +142,10 @@ class Go1Simulation:
         self._trace = NeuronTraceRecorder(trace_len)
         self.error: str | None = None
         self.steering: Steering | None = None
-        """Side ratios scaling the legs' excursion (robots.steering); None: off, targets as mapped."""
+        """Side ratios scaling the legs' excursion (robots.sim.steering); None: off, targets as mapped."""
         self.torque_log: list | None = None
         """Set to a list to collect the eight PD torques (N m) of every physics step (bench replay,
-        robots.reflex)."""
+        robots.features.reflex)."""
         self._client = p.connect(p.DIRECT)
         self.world = Go1World(self._client, self.physics_dt_s, self.gains, terrain, self.seed)
         self._robot, self.joint_index = self.world.robot, self.world.joint_index  # the body id, URDF name -> index
@@ -175,7 +175,7 @@ class Go1Simulation:
         return self._step_count
 
     def set_mapping(self, name) -> None:
-        """Switch the mapping: a name of MAPPING_NAMES, or a :class:`robots.mappings.JointMapping`.
+        """Switch the mapping: a name of MAPPING_NAMES, or a :class:`robots.mapping.mappings.JointMapping`.
         A turn in force keeps its direction (the sides swap where STEERING_SIDE differs)."""
         self._set_mapper(name)
         if self.steering is not None:
@@ -188,13 +188,13 @@ class Go1Simulation:
         else:
             if not isinstance(name, JointMapping):
                 raise ValueError(f"mapping {name!r}: give one of {', '.join(MAPPING_NAMES)} or a "
-                                 "robots.mappings.JointMapping (e.g. a PerSampleMapping)")
+                                 "robots.mapping.mappings.JointMapping (e.g. a PerSampleMapping)")
             self._mapper = name
             self.mapping = str(name.name)
 
     def set_steering(self, turn: float | None) -> None:
-        """Steer: turn in [-1, 1], positive to the left (robots.steering.Steering.set_turn, on the
-        side robots.constants.STEERING_SIDE names for the mapping), taking effect over its
+        """Steer: turn in [-1, 1], positive to the left (robots.sim.steering.Steering.set_turn, on the
+        side robots.model.constants.STEERING_SIDE names for the mapping), taking effect over its
         smoothing window; None switches steering off at once."""
         if turn is None:
             self.steering = None
@@ -256,7 +256,7 @@ class Go1Simulation:
 
     def _step_physics(self, targets: np.ndarray) -> None:
         """One physics step per row of targets (k, 8): the torque PD on the driven joints
-        (robots.world.Go1World.pd_step), metrics every ``sample_period_s``."""
+        (robots.engine.pybullet.world.Go1World.pd_step), metrics every ``sample_period_s``."""
         if targets.shape[0] == 0:
             return
         pd_step, step = self.world.pd_step, self.world.step

@@ -1,4 +1,4 @@
-"""What a :class:`robots.sim.Go1Simulation` gives out at one instant: a reading of the robot and
+"""What a :class:`robots.sim.simulation.Go1Simulation` gives out at one instant: a reading of the robot and
 the network (:class:`RobotState`) and a saved simulation to go back to (:class:`SimSnapshot`:
 :func:`save`, :func:`restore`, :func:`drop`)."""
 
@@ -10,7 +10,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ._quiet import quiet_fd
+from ..engine.pybullet._quiet import quiet_fd
 
 with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
     import pybullet as p
@@ -31,7 +31,7 @@ class RobotState:
 
 @dataclass
 class SimSnapshot:
-    """Everything a :class:`robots.sim.Go1Simulation` needs to go on from ``t_s`` exactly as it
+    """Everything a :class:`robots.sim.simulation.Go1Simulation` needs to go on from ``t_s`` exactly as it
     would have: PyBullet's in-memory state (saveState, same client), and copies of the network
     (state, clock, transition status), the mapping's phase tracker, the metrics and the trace."""
 

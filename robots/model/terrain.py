@@ -4,7 +4,7 @@ boxes) in the simulation's client, seeded by ``SimConfig.seed``.
 
 The robot starts at the origin facing +x; every terrain leaves the ground flat for
 x < :data:`START_CLEAR_M` and lies on the ground plane (its edges at height 0), so
-:class:`robots.world.Go1World` keeps its plane and adds the terrain's bodies.
+:class:`robots.engine.pybullet.world.Go1World` keeps its plane and adds the terrain's bodies.
 :func:`terrain_height_m` is the height the terrain was built with (the slope's profile,
 for tests and plots), :func:`height_grid` the whole terrain as a height map (to draw);
 :func:`build_terrain` builds it.
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._quiet import quiet_fd
+from ..engine.pybullet._quiet import quiet_fd
 
 with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
     import pybullet as p

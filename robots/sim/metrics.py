@@ -17,9 +17,9 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
-from .constants import FALL_HEIGHT_M, FALL_TILT_RAD
-from .frames import roll_pitch_yaw_xyzw
-from .ring import RingBuffer
+from ..model.constants import FALL_HEIGHT_M, FALL_TILT_RAD
+from ..model.frames import roll_pitch_yaw_xyzw
+from ..ring import RingBuffer
 
 FIELDS = (
     "t_s",

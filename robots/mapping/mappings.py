@@ -10,9 +10,9 @@ calls it once per network chunk). A mapping written sample by sample derives fro
 
 - :class:`LinearMapping`: eq. (eq.mapping) of the paper.
 - :class:`FittedMapping`: the mapping-function library of Fig. "control_architecture"
-  (see :mod:`robots.library`).
+  (see :mod:`robots.mapping.library`).
 - :class:`TopLayerMapping`: section "Top layer for foot trajectory control"
-  (see :mod:`robots.top_layer`).
+  (see :mod:`robots.mapping.top_layer`).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from .constants import DRIVEN_JOINTS, JOINT_LIMITS, check_mapping
+from ..model.constants import DRIVEN_JOINTS, JOINT_LIMITS, check_mapping
 
 VELOCITY_RAD_PER_S = np.array([JOINT_LIMITS[j].velocity_rad_per_s for j in DRIVEN_JOINTS])
 
@@ -37,7 +37,7 @@ class NonFiniteTargetError(FloatingPointError):
 
 @runtime_checkable
 class JointMapping(Protocol):
-    """What :class:`robots.sim.Go1Simulation` drives its joints with."""
+    """What :class:`robots.sim.simulation.Go1Simulation` drives its joints with."""
 
     name: str
 

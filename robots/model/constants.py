@@ -1,7 +1,7 @@
 """Robot constants: the Go1 joints, the neuron-to-joint assignment, leg lengths, limits, controller.
 
 Joint limits and efforts are read from the URDF of the installed example-robot-data
-package (:func:`robots.assets.go1_urdf_path`), so they are what the model says.
+package (:func:`robots.model.assets.go1_urdf_path`), so they are what the model says.
 Paper section "Physical simulation": neurons 1-4 drive the hip flexion joints of
 LH, RH, RF, LF; neurons 5-8 drive the knees of the same legs; hip abduction is locked.
 """
@@ -131,7 +131,7 @@ STAND_POSE_RAD: Mapping[str, float] = MappingProxyType({"hip": 0.0, "thigh": 0.7
 """Standing pose: the centre of the linear mapping of eq. (eq.mapping) (hip 0.76, knee -2.08)."""
 
 MAPPING_NAMES = ("linear", "fitted", "top_layer")
-"""Neuron-to-joint mappings (robots.mappings): eq. (eq.mapping), the fitted library, the top layer with IK."""
+"""Neuron-to-joint mappings (robots.mapping.mappings): eq. (eq.mapping), the fitted library, the top layer with IK."""
 
 
 STEERING_SIDE: Mapping[str, int] = MappingProxyType({"linear": -1, "fitted": 1, "top_layer": 1})

@@ -22,7 +22,7 @@ import numpy as np
 from cpg.paper import DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, check_pulse_curve
 from cpg.transitions import command_grid
 
-from .constants import TABLE6_COMMAND_WINDOW_S, check_mapping
+from ..model.constants import TABLE6_COMMAND_WINDOW_S, check_mapping
 
 
 @dataclass(frozen=True)
@@ -103,14 +103,14 @@ def trials_from_snapshot(source: str, jobs: list[tuple[str, float]], checks: Tri
     running until ``checks.late_after_s`` after its target takes effect; the source gait runs
     from t = 0 to ``settle_at_s`` once and every trial starts from that snapshot (command
     times >= settle_at_s). With method "fork" each trial's figures are those of
-    :func:`robots.runs.run` with the same arguments (duration None), bit for bit. Returns
+    :func:`robots.experiments.runs.run` with the same arguments (duration None), bit for bit. Returns
     [(RunResult, samples or None)] in the order of ``jobs``. ``point`` (a grid point of
     cpg.sweeps.studies: strategy, window, pulse values) replaces the paper's plan of each pair."""
     from cpg.sweeps import point_plan
 
-    from .mappings import NonFiniteTargetError
+    from ..mapping.mappings import NonFiniteTargetError
     from .runs import DEFAULT_SETTLE_S, RunResult, drive, drive_transition, summarize, trace_seconds
-    from .sim import Go1Simulation, SimConfig, SimulationBlowUpError
+    from ..sim.simulation import Go1Simulation, SimConfig, SimulationBlowUpError
 
     if method not in SNAPSHOT_METHODS or (method == "fork" and not hasattr(os, "fork")):
         raise ValueError(f"snapshot method {method!r}: allowed are {', '.join(SNAPSHOT_METHODS)} (fork needs os.fork)")
@@ -209,7 +209,7 @@ class RobotChunk:
         return tuple(robot_key(self.source, t, c, self.label) for t, c in self.jobs)
 
     def inputs(self) -> dict:
-        from .sim import SimConfig
+        from ..sim.simulation import SimConfig
 
         cfg = SimConfig()
         extra = {"label": self.label, "point": dict(self.point)} if self.label else {}

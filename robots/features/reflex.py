@@ -35,10 +35,10 @@ import numpy as np
 
 from cpg.paper import check_choice, check_gait
 
-from .ring import RingBuffer
+from ..ring import RingBuffer
 
 if TYPE_CHECKING:
-    from .sim import Go1Simulation
+    from ..sim.simulation import Go1Simulation
 
 REFLEX_SAMPLE_HZ = 500.0
 """Torque samples per second (the authors' control rate)."""
@@ -58,7 +58,7 @@ class ReflexSettings:
     agreeing_detections: int = 20
     start_s: float = 2.0
     """Torques are read from this time on (the authors start their network 2 s into its gait;
-    ours starts with a 1 s soft start, robots.control.START_RAMP_S)."""
+    ours starts with a 1 s soft start, robots.mapping.control.START_RAMP_S)."""
     refractory_s: float = 0.5
     """No new command within this time of the last one (the authors wait 0.5 s after a switch)."""
     restart_after_switch_s: float | None = None
@@ -136,7 +136,7 @@ class SlopeReflex:
     def __init__(self, settings: ReflexSettings = MEASURED_REFLEX, flat_gait: str = "trot",
                  slope_gait: str = "walk", history_s: float = 120.0):
         if not isinstance(settings, ReflexSettings):
-            raise ValueError(f"settings {settings!r}: give a robots.reflex.ReflexSettings")
+            raise ValueError(f"settings {settings!r}: give a robots.features.reflex.ReflexSettings")
         self.settings = settings
         self.flat_gait, self.slope_gait = check_gait(flat_gait), check_gait(slope_gait)
         self.signals = RingBuffer(SIGNAL_COLUMNS, max(2, int(history_s * REFLEX_SAMPLE_HZ)))

@@ -11,8 +11,8 @@ from cpg.edge import OneLineParser, count, number, pair_list
 from cpg.edge import add_execution_args, add_grid_arg
 from cpg.paper import DEFAULT_PULSE_CURVE
 
-from .batch import STUDY_AXES, cmd_speeds, cmd_study, cmd_table
-from .constants import GAITS_AND_STAND, MAPPING_NAMES
+from .tables import STUDY_AXES, cmd_speeds, cmd_study, cmd_table
+from ..model.constants import GAITS_AND_STAND, MAPPING_NAMES
 from .trials import CHUNK_TRIALS
 
 
@@ -30,8 +30,8 @@ def add_checks(p) -> None:
 
 
 def add_guidance(p) -> None:
-    """The flags of a guided run (robots.guided, issue 13); values are checked by robots.guided.Guidance."""
-    p.add_argument("--terrain", default="flat", help="flat, slope, steps or rough (robots.terrain; default flat)")
+    """The flags of a guided run (robots.experiments.guided, issue 13); values are checked by robots.experiments.guided.Guidance."""
+    p.add_argument("--terrain", default="flat", help="flat, slope, steps or rough (robots.model.terrain; default flat)")
     p.add_argument("--steer", default=None,
                    help="a constant turn input in [-1, 1] (positive: left), or 'hold' for heading feedback")
     p.add_argument("--backward", action="store_true",
@@ -46,7 +46,7 @@ def add_guidance(p) -> None:
 
 
 def guidance_of(args):
-    """The robots.guided.Guidance of the parsed flags (ValueError with one line on a bad value)."""
+    """The robots.experiments.guided.Guidance of the parsed flags (ValueError with one line on a bad value)."""
     from .guided import Guidance
 
     turn, hold = None, False

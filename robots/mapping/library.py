@@ -2,7 +2,7 @@
 
 Step 1 (preparation), for each gait:
 
-1. a designed foot trajectory (:class:`robots.trajectories.FootTrajectory`, our design:
+1. a designed foot trajectory (:class:`robots.mapping.trajectories.FootTrajectory`, our design:
    the paper's Fig. "control_architecture"(b) gives only pictures);
 2. the network is run to its settled gait and one period is cut out;
 3. each neuron's signal is *monotonized within its period* -- the idea of F(x1)
@@ -16,7 +16,7 @@ Step 1 (preparation), for each gait:
 
 Step 2 (run): :class:`FittedMapping` computes each neuron's phase from its live signal
 (direction from the previous sample) and evaluates the spline of the gait running.
-The top-layer mapping (:mod:`robots.top_layer`) reads the same library.
+The top-layer mapping (:mod:`robots.mapping.top_layer`) reads the same library.
 """
 
 from __future__ import annotations
@@ -33,9 +33,9 @@ from cpg.paper import DEFAULT_DT_S, GAIT_NAMES
 from cpg.model import gait_params
 from cpg.model import Stepper
 
-from . import kinematics
-from .constants import DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD
-from .ring import RingBuffer
+from ..model import kinematics
+from ..model.constants import DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD
+from ..ring import RingBuffer
 from .trajectories import GAIT_TRAJECTORIES, FootTrajectory
 
 SETTLE_S = 6.0

@@ -10,9 +10,9 @@ dark figure-eight line with the camera).
   lower rows (:data:`BAND_TOP_FRACTION`; the whole frame if they show none), each piece's
   column the mean of its lowest :data:`NEAR_ROWS` rows; :func:`choose_piece` picks the one to
   follow, and its offset from the frame's centre is the error (positive: the line is left).
-* :class:`CameraFollower`: a :class:`robots.track.PathFollower` (the pose measures progress and
+* :class:`CameraFollower`: a :class:`robots.features.track.PathFollower` (the pose measures progress and
   path error, the camera steers): turn = clip(gain x offset), smoothed, then the steering's own
-  window (robots.steering). Line lost: the last turn is kept for :data:`LOST_HOLD_S`, then the
+  window (robots.sim.steering). Line lost: the last turn is kept for :data:`LOST_HOLD_S`, then the
   follower searches with a full turn toward the side the line was last seen on, until it is
   seen again; the lost time is counted (``lost_s``, ``lost``).
 
@@ -36,11 +36,11 @@ import numpy as np
 import pybullet as p
 from scipy import ndimage
 
-from .steering import TURN_LIMIT
+from ..sim.steering import TURN_LIMIT
 from .track import FOLLOWER_COLUMNS, Figure8Track, PathFollower
 
 if TYPE_CHECKING:
-    from .sim import Go1Simulation
+    from ..sim.simulation import Go1Simulation
 
 CAMERA_SIZE_PX = (64, 48)
 """Width, height of the frame. Measured (bench/bench_features.py): a TinyRenderer frame costs

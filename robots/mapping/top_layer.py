@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import kinematics
-from .constants import DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD
+from ..model import kinematics
+from ..model.constants import DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD
 from .library import _PhaseTracker, gait_library, monotonized_phase
 from .trajectories import GAIT_TRAJECTORIES, TRAJECTORY_SHAPES, FootTrajectory
 

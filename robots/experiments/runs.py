@@ -17,9 +17,9 @@ from cpg.paper import (
 )
 from cpg.transitions import label_at, verdict
 
-from .constants import GAITS_AND_STAND, check_mapping
-from .mappings import NonFiniteTargetError
-from .sim import Go1Simulation, SimConfig, SimulationBlowUpError
+from ..model.constants import GAITS_AND_STAND, check_mapping
+from ..mapping.mappings import NonFiniteTargetError
+from ..sim.simulation import Go1Simulation, SimConfig, SimulationBlowUpError
 
 DEFAULT_SETTLE_S = 3.0
 """Speeds are averaged after this time (paper: "after the neuron signals ... stabilized")."""

@@ -1,6 +1,6 @@
 """Joint targets of the eight driven joints from the neuron signals, before the PD loop tracks them.
 
-A mapping (:mod:`robots.mappings`) turns the neurons into angles; here they start softly
+A mapping (:mod:`robots.mapping.mappings`) turns the neurons into angles; here they start softly
 from the standing pose (:data:`START_RAMP_S`), a non-finite target stops the chunk with a
 message, and no target moves faster than the joint's velocity limit allows.
 """
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .constants import DRIVEN_JOINTS, STAND_POSE_RAD
+from ..model.constants import DRIVEN_JOINTS, STAND_POSE_RAD
 from .mappings import JointMapping, mapping_targets
 
 START_RAMP_S = 1.0

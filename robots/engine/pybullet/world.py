@@ -1,4 +1,4 @@
-"""The PyBullet world of one Go1: the ground (flat, or a terrain of robots.terrain on it), the robot
+"""The PyBullet world of one Go1: the ground (flat, or a terrain of robots.model.terrain on it), the robot
 from its URDF, its motors and what it reads.
 
 :class:`Go1World` builds the world in a PyBullet client it is given (the simulation owns
@@ -6,7 +6,7 @@ the client and steps it): gravity, the time step, deterministic contact pairs, t
 the Go1 with its joint indices, torque control on the eight driven joints and hip abduction
 locked at 0 (paper section "Physical simulation"). It places the robot standing, steps the
 torque PD on the driven joints (:meth:`Go1World.pd_step`) and reads it: base pose and velocity,
-joint angles, feet (positions, contacts), all of it as a :class:`robots.snapshots.RobotState`.
+joint angles, feet (positions, contacts), all of it as a :class:`robots.sim.snapshots.RobotState`.
 """
 
 from __future__ import annotations
@@ -18,9 +18,9 @@ from ._quiet import quiet_fd
 with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
     import pybullet as p
 
-from .assets import go1_urdf_path
-from .terrain import build_terrain, terrain_height_m
-from .constants import (
+from ...model.assets import go1_urdf_path
+from ...model.terrain import build_terrain, terrain_height_m
+from ...model.constants import (
     ABDUCTION_JOINTS,
     CALF_LENGTH_M,
     DRIVEN_JOINTS,
@@ -32,7 +32,7 @@ from .constants import (
     LEGS,
     ControllerGains,
 )
-from .snapshots import RobotState
+from ...sim.snapshots import RobotState
 
 
 class Go1World:
@@ -58,7 +58,7 @@ class Go1World:
         p.changeDynamics(self.ground, -1, lateralFriction=GROUND_FRICTION, physicsClientId=c)
         self.terrain, self.terrain_seed = terrain, seed
         self.terrain_bodies = build_terrain(c, terrain, seed)
-        """Bodies of the terrain on the plane (robots.terrain; none for flat ground)."""
+        """Bodies of the terrain on the plane (robots.model.terrain; none for flat ground)."""
         self.drawn: set[str] = set()
         """Names of the visual-only drawings in this world (a track's line): each drawn once."""
         flags = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_MERGE_FIXED_LINKS | p.URDF_IGNORE_VISUAL_SHAPES

@@ -1,7 +1,7 @@
 """Line following on a figure-eight track (issue 13): the track, and the follower that steers from the pose.
 
 The authors' released implementation follows a dark figure-eight line with the onboard camera
-(their example 5); that follower is :class:`robots.camera.CameraFollower`. The one here reads
+(their example 5); that follower is :class:`robots.features.camera.CameraFollower`. The one here reads
 the base pose instead (the reference: what a perfect line sensor would allow).
 
 :class:`Figure8Track`: two tangent circles of radius ``radius_m`` meeting at the origin, where
@@ -22,12 +22,12 @@ import numpy as np
 
 from cpg.paper import check_choice
 
-from .frames import roll_pitch_yaw_xyzw
-from .ring import RingBuffer
-from .steering import TURN_LIMIT
+from ..model.frames import roll_pitch_yaw_xyzw
+from ..ring import RingBuffer
+from ..sim.steering import TURN_LIMIT
 
 if TYPE_CHECKING:
-    from .sim import Go1Simulation
+    from ..sim.simulation import Go1Simulation
 
 TRACK_NAMES = ("figure8",)
 FIGURE8_RADIUS_M = 1.5
@@ -97,7 +97,7 @@ FOLLOWER_COLUMNS = ("t_s", "progress_m", "path_error_m", "turn")
 """The follower's history, one row per update (a follower may add columns after these)."""
 FOLLOW_MODES = ("pose", "camera")
 """What steers along the track: the base pose (:class:`TrackFollower`) or the onboard camera
-(:class:`robots.camera.CameraFollower`); either way the pose measures the path error."""
+(:class:`robots.features.camera.CameraFollower`); either way the pose measures the path error."""
 
 
 def check_follow(name: str) -> str:

@@ -1,5 +1,5 @@
 """``python -m robots table`` (Table 6), ``speeds`` (Table 5) and ``study`` (Table 6's trials
-over a grid): the tasks of :mod:`robots.trials` through :mod:`cpg.edge.executor`, the flags and the
+over a grid): the tasks of :mod:`robots.experiments.trials` through :mod:`cpg.edge.executor`, the flags and the
 store's parameters of :mod:`cpg.edge.batch_args`, and the tables printed. Every finished trial can go
 to a store (``--store``, ``--resume``; ``--from-store`` redraws).
 """
@@ -18,7 +18,7 @@ from cpg.transitions import SETTLING
 from cpg.paper import TRANSITION_PAIRS
 from cpg.sweeps import PULSE_AXES
 
-from .constants import PAPER_SPEED_M_PER_S, PAPER_SUCCESS_PERCENT, TABLE6_COMMAND_WINDOW_S, check_mapping
+from ..model.constants import PAPER_SPEED_M_PER_S, PAPER_SUCCESS_PERCENT, TABLE6_COMMAND_WINDOW_S, check_mapping
 from .trials import TRIAL_FIELDS, SpeedTask, TrialChecks, command_times, run_table, table_tasks
 
 
@@ -168,7 +168,7 @@ def cmd_study(args, bad) -> int:
     """Table 6's trials over a grid of mapping, pulse edges, strategy, window and pulse values."""
     from cpg.sweeps import point_label, point_plan
 
-    from .constants import MAPPING_NAMES
+    from ..model.constants import MAPPING_NAMES
 
     try:
         STUDY_ARGS.load(args)

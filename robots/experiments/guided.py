@@ -4,7 +4,7 @@ slope reflex and the figure-eight track, in one loop that updates its controller
 :class:`Guidance` says which features are on (validated, one line per bad value);
 :class:`GuidedLoop` holds a simulation with its controllers and advances it in spans of
 :data:`CONTROL_PERIOD_S`, updating the controllers before each; :func:`run_guided` builds the
-simulation (the network setting, the terrain), runs the loop and returns the run's figures: the :class:`robots.runs.RunResult` of an ordinary run (:func:`robots.runs.summarize`)
+simulation (the network setting, the terrain), runs the loop and returns the run's figures: the :class:`robots.experiments.runs.RunResult` of an ordinary run (:func:`robots.experiments.runs.summarize`)
 and :class:`GuidedFigures` (heading, path error, the reflex's switches).
 """
 
@@ -16,15 +16,15 @@ from dataclasses import asdict, dataclass, field
 from cpg.paper import check_network_setting
 from cpg.transitions import LiveNetwork
 
-from .constants import check_mapping
-from .mappings import NonFiniteTargetError
-from .reflex import SlopeReflex, check_reflex
+from ..model.constants import check_mapping
+from ..mapping.mappings import NonFiniteTargetError
+from ..features.reflex import SlopeReflex, check_reflex
 from .runs import DEFAULT_SETTLE_S, RunResult, check_run_args, summarize
-from .sim import CHUNK_S, Go1Simulation, SimConfig, SimulationBlowUpError
-from .steering import HeadingHold, check_turn
-from .terrain import check_terrain
-from .camera import CameraFollower
-from .track import PathFollower, TrackFollower, check_follow, check_track, make_track
+from ..sim.simulation import CHUNK_S, Go1Simulation, SimConfig, SimulationBlowUpError
+from ..sim.steering import HeadingHold, check_turn
+from ..model.terrain import check_terrain
+from ..features.camera import CameraFollower
+from ..features.track import PathFollower, TrackFollower, check_follow, check_track, make_track
 
 CONTROL_PERIOD_S = CHUNK_S
 """The controllers (heading hold, track follower, reflex) are updated this often (20 Hz): the
@@ -39,9 +39,9 @@ class Guidance:
 
     ``turn``: a constant turn input in [-1, 1] (positive: left); ``hold_heading``: heading
     feedback toward the starting heading; ``network``: "forward" or "backward"
-    (cpg.paper.constants.NETWORK_SETTINGS); ``terrain``: robots.terrain.TERRAIN_NAMES; ``reflex``:
-    None or a setting of robots.reflex.REFLEX_SETTINGS; ``track``: None or "figure8";
-    ``follow``: what steers along the track, "pose" or "camera" (robots.track.FOLLOW_MODES).
+    (cpg.paper.constants.NETWORK_SETTINGS); ``terrain``: robots.model.terrain.TERRAIN_NAMES; ``reflex``:
+    None or a setting of robots.features.reflex.REFLEX_SETTINGS; ``track``: None or "figure8";
+    ``follow``: what steers along the track, "pose" or "camera" (robots.features.track.FOLLOW_MODES).
     """
 
     turn: float | None = None
@@ -89,7 +89,7 @@ class GuidedFigures:
     hold_heading: bool = False
     track: str | None = None
     follow: str | None = None
-    """What steered along the track (robots.track.FOLLOW_MODES), None without a track."""
+    """What steered along the track (robots.features.track.FOLLOW_MODES), None without a track."""
     track_completed: bool | None = None
     track_progress: float | None = None
     """Fraction of the track's length covered."""
@@ -131,7 +131,7 @@ def check_guided_args(gait: str, mapping: str, duration_s: float, guidance: Guid
     check_mapping(mapping)
     check_run_args(gait, mapping, duration_s)
     if not isinstance(guidance, Guidance):
-        raise ValueError(f"guidance {guidance!r}: give a robots.guided.Guidance")
+        raise ValueError(f"guidance {guidance!r}: give a robots.experiments.guided.Guidance")
     if guidance.reflex is not None and gait == "stand":
         raise ValueError("reflex: needs a walking gait, not stand")
 
@@ -146,7 +146,7 @@ def make_simulation(gait: str, mapping: str, guidance: Guidance, physics_hz: flo
 
 
 def make_follower(track: str, follow: str = "pose") -> PathFollower:
-    """The follower of ``track`` (robots.track.TRACK_NAMES) that ``follow`` names (FOLLOW_MODES)."""
+    """The follower of ``track`` (robots.features.track.TRACK_NAMES) that ``follow`` names (FOLLOW_MODES)."""
     if check_follow(follow) == "camera":
         return CameraFollower(make_track(track))
     return TrackFollower(make_track(track))

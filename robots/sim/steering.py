@@ -14,7 +14,7 @@ docs/robots-reproduction.md, "Steering"):
 * the ratio r of a leg scales the excursion of its thigh and calf about the standing pose:
   q = q_stand + r (q_mapped - q_stand).
 
-:class:`Steering` holds the input and the window; :class:`robots.sim.Go1Simulation` applies it
+:class:`Steering` holds the input and the window; :class:`robots.sim.simulation.Go1Simulation` applies it
 to every chunk of targets (``Go1Simulation.set_steering``). :class:`HeadingHold` is the
 heading feedback: a proportional turn input toward a target heading, read from the base.
 """
@@ -28,10 +28,10 @@ import numpy as np
 
 from cpg.paper import LEG_OF_PAIR
 
-from .frames import roll_pitch_yaw_xyzw
+from ..model.frames import roll_pitch_yaw_xyzw
 
 if TYPE_CHECKING:
-    from .sim import Go1Simulation
+    from .simulation import Go1Simulation
 
 INNER_RATIO_SPAN = 0.6
 """The inner side's ratio falls by this per unit of |turn| (turn 1: 0.4)."""
@@ -79,7 +79,7 @@ class Steering:
 
     ``physics_dt_s``: the step the window counts in. The window starts full of 1.0 (no
     steering), so switching steering on ramps in over ``window_s``. ``side``: 1 if a left turn
-    shortens the left side, -1 if the right (robots.constants.STEERING_SIDE of the mapping).
+    shortens the left side, -1 if the right (robots.model.constants.STEERING_SIDE of the mapping).
     """
 
     def __init__(self, physics_dt_s: float, window_s: float = SMOOTHING_WINDOW_S, side: int = 1):
