@@ -13,9 +13,9 @@ from cpg.edge import OneLineParser, port
 from cpg.paper import GAIT_NAMES
 from robots.model import MAPPING_NAMES
 
-from . import commands as cmd
-from .settings import Settings
-from .roles import CONTROL_MODES
+from .protocol import commands as cmd
+from .protocol.settings import Settings
+from .page.roles import CONTROL_MODES
 
 STOP_REPORT_S = 15.0
 """A stop (Ctrl-C) still running after this long prints every thread's stack to stderr."""

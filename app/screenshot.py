@@ -15,8 +15,8 @@ from pathlib import Path
 
 from cpg.paper import GAIT_NAMES, check_gait
 
-from . import commands as cmd
-from .settings import Settings
+from .protocol import commands as cmd
+from .protocol.settings import Settings
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_OUT = ROOT / "static" / "screenshot.png"

@@ -10,12 +10,12 @@ import time
 
 import viser
 
-from . import commands as cmd
-from .settings import Settings
-from .gui import DashboardView
-from .loop import SimulationLoop
-from .meshes import cached_urdf, load_urdf
-from .roles import ControlToken, Gate, Roles, check_control_mode, presenter_url
+from .protocol import commands as cmd
+from .protocol.settings import Settings
+from .page.gui import DashboardView
+from .simulation.loop import SimulationLoop
+from .view.meshes import cached_urdf, load_urdf
+from .page.roles import ControlToken, Gate, Roles, check_control_mode, presenter_url
 
 LOOPBACK_WARNING = (
     "warning: listening on {host}, not on loopback: anyone who can reach port {port} "
@@ -28,7 +28,7 @@ VIEWERS_NOTE = (
 
 
 def default_control(host: str) -> str:
-    """Who changes the simulation when not told (app.roles.CONTROL_MODES): every page on a
+    """Who changes the simulation when not told (app.page.roles.CONTROL_MODES): every page on a
     loopback host, only the presenter's page otherwise."""
     return "all" if is_loopback(host) else "presenter"
 
@@ -122,7 +122,7 @@ def prewarm_libraries(settings: Settings) -> threading.Thread | None:
 class Dashboard:
     """Start with :meth:`start`, stop with :meth:`stop` (idempotent).
 
-    ``control`` (app.roles.CONTROL_MODES): "all" (every page changes the simulation) or
+    ``control`` (app.page.roles.CONTROL_MODES): "all" (every page changes the simulation) or
     "presenter" (only the page opened with :attr:`urls`, which carry the control token; the
     pages of :attr:`viewer_urls` watch); None: :func:`default_control` of ``host``."""
 
@@ -130,14 +130,14 @@ class Dashboard:
                  log=print, cache_dir=None, live_intervals: bool = True, control: str | None = None):
         self.settings = (settings or Settings()).validate()
         self.live_intervals = bool(live_intervals)
-        """Compute the successful intervals live (app.intervals: a worker process of its own)."""
+        """Compute the successful intervals live (app.simulation.intervals: a worker process of its own)."""
         self.host = host
         self.port = int(port)
         self.control = check_control_mode(default_control(host) if control is None else control)
         self.token = ControlToken.new()
         """The control token of the presenter's URL (the same across a restart)."""
         self.roles: Roles | None = None
-        """Who is a presenter (app.roles), made when the server starts."""
+        """Who is a presenter (app.page.roles), made when the server starts."""
         self.log = log
         self.cache_dir = cache_dir
         self.server: viser.ViserServer | None = None

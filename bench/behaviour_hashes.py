@@ -100,9 +100,9 @@ def main() -> None:
     # -- the dashboard's loop, fed through its command queue (no browser, no publisher)
     from dataclasses import asdict
 
-    from app import commands as cmd
-    from app.loop import SimulationLoop
-    from app.settings import Settings
+    from app.protocol import commands as cmd
+    from app.simulation import SimulationLoop
+    from app.protocol import Settings
 
     loop = SimulationLoop(Settings(), cmd.Commands())
     try:
@@ -121,8 +121,8 @@ def main() -> None:
         loop.advance_for_wall(2.0)
         readout = loop._update_readout()
         fields = without_wall({k: v for k, v in vars(readout).items() if k != "message"})
-        say("app.loop.readout", digest(repr(sorted(fields.items())).encode()))
-        say("app.loop.network_x", digest(np.asarray(loop.sim.network.x).tobytes()))
+        say("app.simulation.loop.readout", digest(repr(sorted(fields.items())).encode()))
+        say("app.simulation.loop.network_x", digest(np.asarray(loop.sim.network.x).tobytes()))
     finally:
         loop.stop()
 

@@ -60,7 +60,7 @@ FRAME_RATE_JS = """() => new Promise(r => { let n = 0; const t0 = performance.no
 
 
 def bench_cache() -> None:
-    from app.meshes import cached_urdf, load_urdf
+    from app.view import cached_urdf, load_urdf
 
     tmp = Path(tempfile.mkdtemp(prefix="cpg8-bench-"))
     try:
@@ -117,8 +117,8 @@ def bench_command_startup() -> None:
 def bench_joints() -> None:
     import viser
 
-    from app.meshes import cached_urdf, load_urdf
-    from app.scene import RobotView
+    from app.view import cached_urdf, load_urdf
+    from app.view import RobotView
     from app.server import free_port
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
@@ -250,8 +250,8 @@ def bench_live_map(changes: int, mapping: str = "fitted", browser_niceness: int 
     attached to each dashboard in turn."""
     from playwright.sync_api import sync_playwright
 
-    from app import commands as cmd
-    from app.settings import Settings
+    from app.protocol import commands as cmd
+    from app.protocol import Settings
     from app.screenshot import CHROMIUM, CHROMIUM_ARGS
     from app.server import Dashboard, free_port
 
@@ -327,8 +327,8 @@ def bench_live_map(changes: int, mapping: str = "fitted", browser_niceness: int 
 
 
 def bench_live(seconds: float, browser: bool, mapping: str = "fitted", memory: bool = False) -> None:
-    from app import commands as cmd
-    from app.settings import Settings
+    from app.protocol import commands as cmd
+    from app.protocol import Settings
     from app.server import Dashboard, free_port
 
     t0 = time.perf_counter()

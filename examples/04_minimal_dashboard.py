@@ -12,8 +12,8 @@ import numpy as np
 import viser
 import viser.uplot
 
-from app.meshes import cached_urdf, load_urdf
-from app.scene import RobotView, add_ground
+from app.view import cached_urdf, load_urdf
+from app.view import RobotView, add_ground
 from robots.sim import Go1Simulation
 
 parser = argparse.ArgumentParser()

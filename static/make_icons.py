@@ -10,7 +10,7 @@
 Everything is drawn with numpy (supersampled coverage, no fonts), so the same inputs
 give the same pixels on any machine; tests/test_icons.py regenerates the icons and
 compares them with the committed files. The geometry, colours and lags are imported
-from their one home (cpg.paper.constants, app.scene, app.gui); edit those, then rerun this.
+from their one home (cpg.paper.constants, app.view.scene, app.page.gui); edit those, then rerun this.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ LOGO_SIZE_PX = (64, 64)
 """(height, width) of logo.png; viser shows it 1.8em high in the titlebar."""
 GAIT_SIZE_PX = (64, 96)
 """(height, width) of each gait icon."""
-from app.layout import FOOTFALL_ROWS as GAIT_ROWS  # noqa: E402  legs top to bottom, as the dashboard's plot
+from app.view import FOOTFALL_ROWS as GAIT_ROWS  # noqa: E402  legs top to bottom, as the dashboard's plot
 GAIT_MARGIN_PX = 4
 """Free columns left and right of the cycle in a gait icon."""
 DRAWN_DUTY = 0.5
@@ -98,9 +98,9 @@ class Canvas:
 
 def cube_positions() -> np.ndarray:
     """Neurons 1..8 on the unit cube of Fig. "8neuron"(b), as the 3D view places them
-    (app.layout.neuron_positions: the top ring 1 -> 3 -> 2 -> 4 along the top face's edges,
+    (app.view.layout.neuron_positions: the top ring 1 -> 3 -> 2 -> 4 along the top face's edges,
     each knee neuron under its hip neuron)."""
-    from app.layout import neuron_positions
+    from app.view import neuron_positions
 
     return neuron_positions(1.0)
 
@@ -115,7 +115,7 @@ def _project(points: np.ndarray) -> np.ndarray:
 def draw_logo() -> np.ndarray:
     """The eight-neuron cube of Fig. "8neuron"(b) as (h, w, 4) uint8: alpha ring on top,
     beta ring below, the vertical gamma/delta pairs, in the 3D view's coupling colours."""
-    from app.layout import COUPLING_COLOURS
+    from app.view import COUPLING_COLOURS
 
     h, w = LOGO_SIZE_PX
     node_r = 0.08 * h
@@ -170,7 +170,7 @@ def row_band_px(row: int) -> tuple[float, float]:
 def draw_gait(gait: str) -> np.ndarray:
     """Footfall diagram of ``gait`` as (h, w, 4) uint8: one row a leg, stance bars in the
     leg's colour of the dashboard's footfall plot, shifted by the leg's phase lag."""
-    from app.layout import LEG_COLOURS as COLOURS  # leg colours of the footfall plot, indexed by pair
+    from app.view import LEG_COLOURS as COLOURS  # leg colours of the footfall plot, indexed by pair
 
     h, w = GAIT_SIZE_PX
     x0, x1 = GAIT_MARGIN_PX, w - GAIT_MARGIN_PX

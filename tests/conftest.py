@@ -69,7 +69,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 @pytest.fixture(scope="module")
 def urdf():
-    from app.meshes import cached_urdf, load_urdf
+    from app.view.meshes import cached_urdf, load_urdf
 
     return load_urdf(cached_urdf())
 
@@ -86,9 +86,9 @@ def server():
 
 @pytest.fixture()
 def loop():
-    from app import commands as cmd
-    from app.settings import Settings
-    from app.loop import SimulationLoop
+    from app.protocol import commands as cmd
+    from app.protocol.settings import Settings
+    from app.simulation.loop import SimulationLoop
 
     sim_loop = SimulationLoop(Settings(), cmd.Commands())
     yield sim_loop

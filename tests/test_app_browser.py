@@ -107,7 +107,7 @@ def test_dashboard_in_chromium(live, page, tmp_path):
 
     # A screenshot (as `python -m app.screenshot` takes the README's): paused (so labels
     # and meshes of a slow software-rendered page agree), toasts closed, two fresh frames.
-    from app import commands as cmd
+    from app.protocol import commands as cmd
 
     dashboard.commands.put(cmd.Pause())
     page.get_by_text("paused at 1x").first.wait_for(timeout=60_000)
@@ -173,7 +173,7 @@ def test_dashboard_in_chromium(live, page, tmp_path):
     assert camera_near_robot(), (client.camera.position, loop.robot_rows.last(0.0)[-1, 1:3])
     # Nobody orbited: after the whole walk the orbit is still the start's (the page reports the
     # new look-at with an older position while it catches up; that must not drift the camera).
-    from app.camera import CAMERA_OFFSET_M
+    from app.view.camera import CAMERA_OFFSET_M
 
     follow = dashboard.view.scene.camera
     np.testing.assert_allclose(follow.orbit_of(client.client_id), CAMERA_OFFSET_M, atol=1e-6)
@@ -213,9 +213,9 @@ def test_two_pages_share_one_simulation(live, page):
 def test_export_buttons_download_files(live, page):
     """The Export tab's buttons save files in the browser at once (no second click on a
     notification): the settings JSON loads back, the CSV has the trace columns."""
-    from app import commands as cmd
-    from app.settings import Settings
-    from app.record import NETWORK_COLUMNS
+    from app.protocol import commands as cmd
+    from app.protocol.settings import Settings
+    from app.simulation.record import NETWORK_COLUMNS
 
     page.get_by_role("tab", name="Export").click(force=True, no_wait_after=True, timeout=60_000)
     with page.expect_download(timeout=60_000) as settings_download:
@@ -252,7 +252,7 @@ def test_uploaded_text_is_shown_literally_and_fetches_nothing(live, page):
         def log_message(self, *args):
             pass
 
-    from app import commands as cmd
+    from app.protocol import commands as cmd
 
     dashboard, _, _ = live
     # Paused, so that no fall, lap or reset message replaces the message line while the page is
@@ -285,12 +285,12 @@ def test_uploaded_text_is_shown_literally_and_fetches_nothing(live, page):
 @pytest.mark.browser
 def test_typing_a_number_applies_the_value_typed_not_each_keystroke(live, page):
     """Typing 45 into f^h's field reports 4, then 45: nothing reaches the network until the
-    field has been quiet for app.debounce.SETTLE_S, and what does is 45. (A page so starved
+    field has been quiet for app.page.debounce.SETTLE_S, and what does is 45. (A page so starved
     that its keystrokes arrive more than SETTLE_S apart still applies each: the server sees
     no Enter or blur from viser's fields.)"""
-    from app.debounce import SETTLE_S
+    from app.page.debounce import SETTLE_S
 
-    from app import commands as cmd
+    from app.protocol import commands as cmd
 
     dashboard, _, _ = live
     loop = dashboard.loop
@@ -319,7 +319,7 @@ def mapping_page(live):
     """A dashboard of its own with the live map on, and a page on it. The module's dashboard is
     paused meanwhile (its physics and its page's frames took the cores from the map's worker,
     which runs at WORKER_NICENESS) and plays again after."""
-    from app import commands as cmd
+    from app.protocol import commands as cmd
     from app.server import Dashboard, free_port
 
     shared, browser, _ = live
@@ -340,10 +340,10 @@ def mapping_page(live):
 
 @pytest.mark.browser
 def test_successful_intervals_follow_the_sliders(mapping_page):
-    """The live map (app.intervals) for walk -> trot: computed, shown on the page with what
+    """The live map (app.simulation.intervals) for walk -> trot: computed, shown on the page with what
     it was computed for; a gamma typed on the page restarts it and the found interval moves;
     one click takes the found interval as the Wait window."""
-    from app import commands as cmd
+    from app.protocol import commands as cmd
     from cpg.paper.constants import Couplings
 
     dashboard, page = mapping_page
@@ -390,7 +390,7 @@ def test_successful_intervals_follow_the_sliders(mapping_page):
 def test_probe_log_row_shows_and_survives_a_reload(live, page):
     """A transition clicked on the page becomes a row of the probe log with its F values; the
     log is the server's, so a reloaded page shows it again."""
-    from app import commands as cmd
+    from app.protocol import commands as cmd
 
     from cpg.paper.constants import Couplings
 
@@ -437,9 +437,9 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
     F(x1) plot, the track is drawn, and a bad value is one line with the old value kept."""
     import math
 
-    from app import commands as cmd
-    from app import feature_commands as fc
-    from app.plots import MARK_COLOURS
+    from app.protocol import commands as cmd
+    from app.protocol import feature_commands as fc
+    from app.view.plots import MARK_COLOURS
     from cpg.paper.constants import NETWORK_SETTINGS, Couplings
     from robots.model.frames import roll_pitch_yaw_xyzw
 
@@ -536,7 +536,7 @@ def test_drive_tab_steers_walks_backward_builds_terrain_and_logs_reflex_switches
 
 @pytest.mark.browser
 def test_the_browser_tab_is_titled_for_the_dashboard(page):
-    """The tab says what it shows (app.assets.PAGE_TITLE), not viser's "Viser"."""
-    from app.assets import PAGE_TITLE
+    """The tab says what it shows (app.page.assets.PAGE_TITLE), not viser's "Viser"."""
+    from app.page.assets import PAGE_TITLE
 
     wait_until(lambda: page.title() == PAGE_TITLE, 60, f"the tab titled {PAGE_TITLE!r} (it is {page.title()!r})")

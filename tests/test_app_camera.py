@@ -1,10 +1,10 @@
-"""app.camera: which camera reports from a page are the user's orbit (the rest is the page
+"""app.view.camera: which camera reports from a page are the user's orbit (the rest is the page
 catching up with the moves the server sent, and must not move the camera's offset)."""
 
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from app.camera import CAMERA_OFFSET_M, SENT_POSITIONS_KEPT, START_POSITION_M, orbit_from_report
+from app.view.camera import CAMERA_OFFSET_M, SENT_POSITIONS_KEPT, START_POSITION_M, orbit_from_report
 from collections import deque
 
 

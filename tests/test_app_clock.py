@@ -1,10 +1,10 @@
-"""app.clock.RealTimeClock: debt, catch-up cap, real-time factor."""
+"""app.simulation.clock.RealTimeClock: debt, catch-up cap, real-time factor."""
 
 import math
 import time
 
-from app.clock import MAX_CATCHUP_S, RealTimeClock
-from app.readout import Readout, readout_markdown
+from app.simulation.clock import MAX_CATCHUP_S, RealTimeClock
+from app.protocol.readout import Readout, readout_markdown
 
 
 def _run(clock: RealTimeClock, pay_fraction: float, seconds: float, tick_s: float = 0.02) -> float:

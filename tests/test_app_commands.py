@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from cpg.paper.constants import GAITS, Couplings
-from app import commands as cmd
-from app.settings import Settings
+from app.protocol import commands as cmd
+from app.protocol.settings import Settings
 from robots.ring import RingBuffer
 
 
@@ -139,7 +139,7 @@ def test_commands_queue_rejects_foreign_objects():
 def test_the_track_follower_is_a_setting_and_its_change_one_command():
     """Settings.follow (issue 13, the Drive tab's "Steered by") round-trips through the JSON, and
     a settings file that only changes the follower puts one SetTrack with it."""
-    from app import feature_commands as fc
+    from app.protocol import feature_commands as fc
 
     s = Settings(track="figure8", follow="camera")
     assert Settings.from_json(s.to_json()) == s.validate()

@@ -1,9 +1,9 @@
-"""app.debounce.Debouncer: a burst of calls runs its last one, once, after the quiet time."""
+"""app.page.debounce.Debouncer: a burst of calls runs its last one, once, after the quiet time."""
 
 import threading
 import time
 
-from app.debounce import Debouncer
+from app.page.debounce import Debouncer
 
 
 def test_a_burst_runs_only_its_last_call_after_the_quiet_time():

@@ -16,11 +16,11 @@ from robots.model.frames import roll_pitch_yaw_xyzw
 from robots.experiments.guided import CONTROL_PERIOD_S, Guidance, GuidedLoop, make_simulation
 from robots.model.terrain import SLOPE
 
-from app import commands as cmd
-from app.settings import Settings
-from app import feature_commands as fc
-from app.loop import SimulationLoop
-from app.probes import probe_table
+from app.protocol import commands as cmd
+from app.protocol.settings import Settings
+from app.protocol import feature_commands as fc
+from app.simulation.loop import SimulationLoop
+from app.simulation.probes import probe_table
 
 
 @pytest.fixture()
@@ -256,10 +256,10 @@ def test_the_drive_tab_shows_the_readout_and_restores_a_rejected_value(urdf, ser
 
     from viser import _messages
 
-    from app.drive import follow_of
-    from app.features import FeatureReadout
-    from app.gui import DashboardView
-    from app.readout import Readout
+    from app.page.drive import follow_of
+    from app.protocol.features import FeatureReadout
+    from app.page.gui import DashboardView
+    from app.protocol.readout import Readout
 
     commands = cmd.Commands()
     view = DashboardView(server, commands, Settings(), urdf)

@@ -1,4 +1,4 @@
-"""app.intervals: the live successful intervals, computed in a real worker process."""
+"""app.simulation.intervals: the live successful intervals, computed in a real worker process."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from cpg.transitions.plans import plan_for
 from cpg.sweeps.tasks import run_serially
 from cpg.transitions.runner import SourceStart
 
-from app.intervals import LIVE_RUN, LiveIntervals, MapRequest, predicted_outcome, prediction_text
+from app.simulation.intervals import LIVE_RUN, LiveIntervals, MapRequest, predicted_outcome, prediction_text
 
 
 def _request(net: LiveNetwork, target: str, strategy: str) -> MapRequest:

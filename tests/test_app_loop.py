@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from cpg.paper.constants import GAITS, PERTURBATIONS, Couplings
-from app import commands as cmd
-from app.settings import Settings
-from app.record import from_csv
+from app.protocol import commands as cmd
+from app.protocol.settings import Settings
+from app.simulation.record import from_csv
 
 
 
@@ -110,7 +110,7 @@ def test_a_waiting_transition_and_a_pulse_can_be_cancelled_from_the_page(loop):
 
 
 def test_transition_reports_its_early_and_late_outcome_and_the_pulse_curve_reaches_the_network():
-    from app.loop import SimulationLoop
+    from app.simulation.loop import SimulationLoop
 
     loop = SimulationLoop(Settings(gait="bound", pulse_curve="paper_text").with_gait_defaults("bound"),
                           cmd.Commands())
@@ -141,7 +141,7 @@ def test_transition_reports_its_early_and_late_outcome_and_the_pulse_curve_reach
 
 
 def test_loop_survives_nonfinite_state_and_keeps_data():
-    from app.loop import SimulationLoop
+    from app.simulation.loop import SimulationLoop
 
     loop = SimulationLoop(Settings(), cmd.Commands())
     loop.start()
@@ -220,7 +220,7 @@ def test_export_span_is_validated(loop):
 
 def test_csv_keeps_every_sample_time_of_a_long_run():
     """500 Hz samples after 20 minutes of simulated time stay distinct in the CSV."""
-    from app.record import to_csv
+    from app.simulation.record import to_csv
 
     t = 1200.0 + 0.002 * np.arange(10)
     rows = np.column_stack([t, np.full(10, 0.123456789)])
@@ -233,7 +233,7 @@ def test_csv_keeps_every_sample_time_of_a_long_run():
 
 
 def test_every_command_type_has_its_handler():
-    from app.handlers import apply
+    from app.simulation.handlers import apply
 
     handled = set(apply.registry)
     assert set(cmd.COMMAND_TYPES) <= handled, set(cmd.COMMAND_TYPES) - handled
@@ -258,7 +258,7 @@ def test_probe_log_keeps_each_commanded_transition_and_reads_back_as_a_store(loo
     import csv
     import io
 
-    from app.probes import ProbeLog
+    from app.simulation.probes import ProbeLog
     from cpg.edge.store import read_store
 
     loop.clock.speed = 4.0
@@ -296,7 +296,7 @@ def test_paper_values_restore_the_network_state_not_only_its_parameters(loop):
     paper's walk from Table "initial state" stands PAPER_SETTLED_S in, and the classifier reads
     walk once its window (CLASSIFY_SPAN_S) lies after the command (3 s); the clock runs on."""
     from cpg.analysis.classify import classify
-    from app.readout import CLASSIFY_SPAN_S
+    from app.protocol.readout import CLASSIFY_SPAN_S
 
     def reading() -> str:
         rows = loop.network_rows.last(CLASSIFY_SPAN_S)

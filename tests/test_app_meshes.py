@@ -13,7 +13,7 @@ import numpy as np
 
 
 def test_fast_joint_update_equals_update_cfg(server, urdf):
-    from app.scene import RobotView
+    from app.view.scene import RobotView
 
     view = RobotView(server, urdf, root="/fast_test")
     rng = np.random.default_rng(3)
@@ -56,7 +56,7 @@ def _small_urdf(tmp: Path) -> Path:
 def test_mesh_cache_simplifies_keeps_colour_and_rebuilds_on_change(tmp_path):
     import trimesh
 
-    from app.meshes import cached_urdf, load_urdf
+    from app.view.meshes import cached_urdf, load_urdf
 
     source = _small_urdf(tmp_path)
     cache = tmp_path / "cache"
@@ -83,7 +83,7 @@ def test_mesh_cache_simplifies_keeps_colour_and_rebuilds_on_change(tmp_path):
 
 
 def test_mesh_cache_of_go1_is_small():
-    from app.meshes import cached_urdf
+    from app.view.meshes import cached_urdf
 
     path = cached_urdf()
     sizes = [g.stat().st_size for g in path.parent.glob("meshes/*.glb")]

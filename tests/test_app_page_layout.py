@@ -81,7 +81,7 @@ def test_the_scene_and_the_legs_plots_are_in_view_at_small_windows(live):
     (it was 17 px beside the floating control panel). 1280x720: the footfalls and the phase
     portrait (their own panel below the live plots) lie inside the window, and the scene
     keeps 400 px."""
-    from app.plot_panel import NARROW_CANVAS_ASPECT
+    from app.view.plot_panel import NARROW_CANVAS_ASPECT
 
     page = _open(live, 800, 600)
     try:
@@ -147,7 +147,7 @@ def test_no_message_or_readout_change_moves_a_button(live, wide_page):
     """The buttons under the readout and the message line (target gaits; Pause and Reset in
     the Run tab) stay within 1 px while a long rejection is shown and the readout grows (a
     transition's status, the lag warning): both are blocks of fixed height."""
-    from app import commands as cmd
+    from app.protocol import commands as cmd
 
     dashboard, _ = live
     loop, view = dashboard.loop, dashboard.view
@@ -227,7 +227,7 @@ def test_neuron_labels_stay_on_their_spheres_while_the_robot_walks(live, wide_pa
     following: labels in the cube's moving frame were drawn one frame late (viser's label
     renderer reads the parent's world matrix before the frame updates it), 100 px and more at
     one software-rendered frame a second."""
-    from app import commands as cmd
+    from app.protocol import commands as cmd
 
     dashboard, _ = live
     loop, view = dashboard.loop, dashboard.view
@@ -250,8 +250,8 @@ def test_a_perturbations_message_stays_while_paused(live, wide_page):
     """Paused, a perturbation from the Run tab: its message is still on the page after its hold
     (MESSAGE_HOLD_S) and 2 s more of wall time (it expired after 10 s before); after Play it
     clears."""
-    from app import commands as cmd
-    from app.readout import MESSAGE_HOLD_S
+    from app.protocol import commands as cmd
+    from app.protocol.readout import MESSAGE_HOLD_S
 
     dashboard, _ = live
     page = wide_page

@@ -1,4 +1,4 @@
-"""app.roles: presenter and viewer pages, on a real viser server with real headless Chromium."""
+"""app.page.roles: presenter and viewer pages, on a real viser server with real headless Chromium."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 
 from conftest import require, wait_until
 
-from app.roles import REFUSED, VIEWER_NOTICE, ControlToken, Gate, Roles, check_control_mode, presenter_url
+from app.page.roles import REFUSED, VIEWER_NOTICE, ControlToken, Gate, Roles, check_control_mode, presenter_url
 from app.screenshot import CHROMIUM, CHROMIUM_ARGS
 
 
@@ -140,12 +140,12 @@ def test_in_presenter_mode_a_viewer_cannot_pause_the_dashboard_and_the_presenter
 
 def test_every_control_of_the_page_goes_through_the_gate_but_the_downloads(urdf, server):
     """Each input widget of the dashboard (every tab, the Drive tab's follower choice among them)
-    has only Gate-wrapped callbacks (app.roles: presenters only), except the per-page downloads
+    has only Gate-wrapped callbacks (app.page.roles: presenters only), except the per-page downloads
     and the export span that roles.py's docstring lists as not gated. Reads viser 1.1's private
     handle registry (no public one): this test fails, not passes, if that changes."""
-    from app import commands as cmd
-    from app.gui import DashboardView
-    from app.settings import Settings
+    from app.protocol import commands as cmd
+    from app.page.gui import DashboardView
+    from app.protocol.settings import Settings
 
     DashboardView(server, cmd.Commands(), Settings(), urdf)
     not_gated = {"Download probe log CSV", "Download probe log as a trial store", "Last N seconds", "Download CSV",

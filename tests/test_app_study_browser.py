@@ -1,4 +1,4 @@
-"""A ``cpg study`` store loaded on the dashboard (issue 10, app.study_view) in a real headless
+"""A ``cpg study`` store loaded on the dashboard (issue 10, app.page.study_view) in a real headless
 Chromium against a real viser server: the store is made here by a real small study (the real
 command line function), uploaded through the page's file input, listed in a table, and its
 points drawn on the strip plot and as the F(x1) plot's band; a file that is not a store is one
@@ -21,8 +21,8 @@ def _upload(page, name: str, data: bytes) -> None:
 
 @pytest.mark.browser
 def test_a_study_store_uploaded_is_listed_and_its_points_drawn(live, page, tmp_path):
-    from app import commands as cmd
-    from app.strip_plot import OFF, ROWS
+    from app.protocol import commands as cmd
+    from app.view.strip_plot import OFF, ROWS
     from cpg.edge.store import read_store
     from cpg.sweeps.study_results import interval_text, stored_study
 

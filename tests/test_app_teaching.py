@@ -14,8 +14,8 @@ from cpg.analysis.d4 import D4, on_both_layers
 from cpg.transitions.live import LiveNetwork
 from cpg.analysis.symmetry import element_shift, symmetries_from_lags
 
-from app.intervals import MapProgress, MapRequest
-from app.probes import ProbeLog, network_settings, params_hash
+from app.simulation.intervals import MapProgress, MapRequest
+from app.simulation.probes import ProbeLog, network_settings, params_hash
 
 
 def _progress(f, outcomes, target="trot", params="abc"):
@@ -30,7 +30,7 @@ def _progress(f, outcomes, target="trot", params="abc"):
 
 
 def test_strip_data_puts_each_trial_on_its_outcomes_row_and_the_probe_by_its_prediction():
-    from app.strip_plot import INVALID, OFF, ROWS, probe_points, row_of, strip_data
+    from app.view.strip_plot import INVALID, OFF, ROWS, probe_points, row_of, strip_data
 
     progress = _progress([0.2, 0.9, 1.6, float("nan")], ["pace", "(123)(4)", "trot", "trot"])
     probes = [{"source": "walk", "target": "trot", "strategy": "wait_switch", "params_hash": "abc",
@@ -59,13 +59,13 @@ def test_strip_data_puts_each_trial_on_its_outcomes_row_and_the_probe_by_its_pre
 
 
 def test_a_branch_unstable_early_and_the_target_late_is_on_the_settling_row():
-    """With the late check (app.intervals.LIVE_RUN) a branch "unstable" at the early check and
+    """With the late check (app.simulation.intervals.LIVE_RUN) a branch "unstable" at the early check and
     the target at the late one is the paper's unstable transition process: the settling row,
     for the map's branches and for a probe alike; unstable at both checks stays "unstable"."""
     from cpg.analysis.classify import UNSTABLE
     from cpg.sweeps.outcome_maps import OutcomeMap
 
-    from app.strip_plot import OFF, ROWS, SETTLING_ROW, legend_markdown, probe_points, strip_data
+    from app.view.strip_plot import OFF, ROWS, SETTLING_ROW, legend_markdown, probe_points, strip_data
 
     f = np.array([0.4, 0.8, 1.2])
     times = np.arange(3, dtype=float)
@@ -105,7 +105,7 @@ def test_probe_rows_carry_a_hash_that_traces_back_to_their_settings():
 
 
 def test_phase_wheel_draws_each_hand_at_its_lag():
-    from app.symmetry_view import HIP_RADIUS, KNEE_RADIUS, WHEEL_PX, phase_wheel_svg
+    from app.view.symmetry_view import HIP_RADIUS, KNEE_RADIUS, WHEEL_PX, phase_wheel_svg
 
     lags = [0.0, 0.5, 0.75, 0.25, 0.77, 0.27, math.nan, 0.02]
     svg = phase_wheel_svg(lags, GAIT_SYMMETRIES["walk"].lags, "walk")
@@ -129,8 +129,8 @@ def test_symmetry_card_for_walk_and_for_the_measured_trot():
     from cpg.model.integrate import simulate
     from cpg.model.network import gait_params, stack_params
 
-    from app.readout import measured_symmetry
-    from app.symmetry_view import symmetry_card
+    from app.protocol.readout import measured_symmetry
+    from app.view.symmetry_view import symmetry_card
 
     run = simulate(stack_params([gait_params(g) for g in ("walk", "trot")]), 10.0, 1e-4, record_every=20)
     tail = run.t_s >= 7.5
@@ -158,7 +158,7 @@ def test_element_shift_is_the_shift_h_carries():
 
 
 def test_cube_arrows_go_from_each_neuron_to_its_image():
-    from app.layout import mapping_arrows, neuron_positions
+    from app.view.layout import mapping_arrows, neuron_positions
 
     pos = neuron_positions()
     images = on_both_layers(D4["k omega"]).images  # (34) on both layers: 3 <-> 4, 7 <-> 8
@@ -172,7 +172,7 @@ def test_cube_arrows_go_from_each_neuron_to_its_image():
 
 
 def test_lanes_mark_crossings_in_their_lane_and_overlay_the_element():
-    from app.lanes import LANE_FILL, N_LANES, OFF, lane_values
+    from app.view.lanes import LANE_FILL, N_LANES, OFF, lane_values
     from cpg.analysis.phases import neuron_phases
     from cpg.analysis.symmetry import element_overlay
 

@@ -53,7 +53,7 @@ def _dashboard_and_page(browser, live_intervals: bool):
 
 def _page_probe_dots(page):
     """(F, y) of the probe dots in the page's strip plot (both kinds)."""
-    from app.strip_plot import OFF, ROWS
+    from app.view.strip_plot import OFF, ROWS
 
     data = page.evaluate(STRIP_DATA_JS, STRIP_TITLE)
     if not data:
@@ -65,8 +65,8 @@ def _page_probe_dots(page):
 
 @pytest.mark.browser
 def test_a_probe_is_a_dot_on_the_strip_plot_over_its_map_and_stays_after_a_reload(browser):
-    from app import commands as cmd
-    from app.strip_plot import ROWS, row_of
+    from app.protocol import commands as cmd
+    from app.view.strip_plot import ROWS, row_of
     from cpg.paper.constants import Couplings
 
     dashboard, page = _dashboard_and_page(browser, live_intervals=True)

@@ -1,9 +1,9 @@
-"""app.text.literal: user text rendered by a CommonMark renderer with HTML shows as written."""
+"""app.protocol.text.literal: user text rendered by a CommonMark renderer with HTML shows as written."""
 
 from hypothesis import given, strategies as st
 from markdown_it import MarkdownIt
 
-from app.text import literal
+from app.protocol.text import literal
 
 RENDER = MarkdownIt("commonmark", {"html": True})
 
@@ -34,7 +34,7 @@ def test_the_gait_help_explains_omega_and_k_as_the_library_defines_them():
     as cpg.analysis.d4's permutations do with cpg.paper.constants.LEG_OF_PAIR (neurons 1-4)."""
     import re
 
-    from app.assets import help_text
+    from app.page.assets import help_text
     from cpg.paper.constants import LEG_OF_PAIR
     from cpg.analysis.d4 import D4
 

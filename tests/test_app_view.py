@@ -7,8 +7,8 @@ import time
 import numpy as np
 import pytest
 
-from app import commands as cmd
-from app.settings import Settings
+from app.protocol import commands as cmd
+from app.protocol.settings import Settings
 
 
 
@@ -30,7 +30,7 @@ def test_lighting_defaults_to_fill_light_and_follows_the_settings(urdf):
     import viser
     from viser import _messages
 
-    from app.gui import DashboardView
+    from app.page.gui import DashboardView
     from app.server import free_port
 
     for environment in (False, True):
@@ -60,7 +60,7 @@ def test_network_cube_follows_the_paper_figure():
     neuron, and both rings (alpha: 1 -> 3 -> 2 -> 4, beta: 5 -> 8 -> 6 -> 7) along the
     cube's edges, never across a face."""
     from cpg.paper.constants import BOTTOM_RING, TOP_RING, VERTICAL_PAIRS
-    from app.layout import neuron_label, neuron_positions
+    from app.view.layout import neuron_label, neuron_positions
 
     size = 0.25
     pos = neuron_positions(size)
@@ -83,9 +83,9 @@ def test_page_messages_stay_until_replaced_or_old_and_bad_choices_are_rejected(u
     Edited Power Pair values survive the network's parameter changes."""
     import viser
 
-    from app.gui import DashboardView
-    from app.readout import MESSAGE_HOLD_S, Readout
-    from app.text import literal
+    from app.page.gui import DashboardView
+    from app.protocol.readout import MESSAGE_HOLD_S, Readout
+    from app.protocol.text import literal
     from app.server import free_port
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
@@ -102,7 +102,7 @@ def test_page_messages_stay_until_replaced_or_old_and_bad_choices_are_rejected(u
         old = time.perf_counter() - MESSAGE_HOLD_S - 1.0
         view.message.loop, view.message.page = (view.message.loop[0], old), (view.message.page[0], old)
         view.show_readout(Readout())
-        from app.layout import MESSAGE_HEIGHT_PX, fixed_height
+        from app.view.layout import MESSAGE_HEIGHT_PX, fixed_height
 
         assert view.message.handle.content == fixed_height(" ", MESSAGE_HEIGHT_PX)  # the empty line, same height
 
@@ -127,7 +127,7 @@ def test_symmetry_readout_uses_the_papers_symbols_and_the_cards_measurement():
     from cpg.model.integrate import simulate
     from cpg.model.network import gait_params
     from cpg.analysis.symmetry import symmetries_from_lags
-    from app.readout import Readout, classify_into, symmetry_text
+    from app.protocol.readout import Readout, classify_into, symmetry_text
 
     run = simulate(gait_params("trot"), 12.0, record_every=20)
     tail = run.t_s > run.t_s[-1] - 2.5
@@ -141,7 +141,7 @@ def test_symmetry_readout_uses_the_papers_symbols_and_the_cards_measurement():
 
 def test_lags_are_printed_in_zero_to_one_cycles():
     """Bound's lags measured as 0.998, 0.501, 0.499 read "0.00, 0.50, 0.50" (issue 12)."""
-    from app.readout import Readout, lag_text, readout_markdown
+    from app.protocol.readout import Readout, lag_text, readout_markdown
 
     assert [lag_text(v) for v in (0.998, 0.501, 0.499, 1.0, -0.001, 0.25)] == ["0.00", "0.50", "0.50", "0.00", "0.00", "0.25"]
     assert "(lags 0.00, 0.50, 0.50;" in readout_markdown(Readout(lags=(0.998, 0.501, 0.499)))
@@ -150,8 +150,8 @@ def test_lags_are_printed_in_zero_to_one_cycles():
 def test_f_plot_marks_events_and_draws_the_pulse_shape():
     """Command, execution, perturbation and reflex-switch marks at their samples, at the plot's top; the
     pulse's shape from the marks' pulse and execution time; nothing outside the window."""
-    from app.plots import F_TOP, MARK_COLOURS, mark_series, pulse_series
-    from app.readout import Marks
+    from app.view.plots import F_TOP, MARK_COLOURS, mark_series, pulse_series
+    from app.protocol.readout import Marks
     from cpg.transitions.plans import plan_for
 
     t = np.arange(0.0, 2.0, 0.002).astype(np.float32)
@@ -170,8 +170,8 @@ def test_f_plot_marks_events_and_draws_the_pulse_shape():
 def test_a_message_ages_only_while_the_run_plays(server):
     """A loop message given while paused (a perturbation) outlives its hold in wall time until
     the run has played that long; one given while playing clears after its hold."""
-    from app.messages import MessageLine
-    from app.text import literal
+    from app.page.messages import MessageLine
+    from app.protocol.text import literal
 
     line = MessageLine(server.gui.add_markdown(" "), hold_s=0.4)
     given_s = time.perf_counter()  # the readout repeats the loop's message with this time

@@ -115,7 +115,7 @@ def test_gait_icons_show_the_symmetry():
 
 
 def test_logo_shows_eight_neurons_and_the_four_couplings():
-    from app.layout import COUPLING_COLOURS
+    from app.view.layout import COUPLING_COLOURS
 
     logo = _read(ICON_DIR / "logo.png")
     opaque = logo[..., 3] == 255
@@ -128,7 +128,7 @@ def test_logo_shows_eight_neurons_and_the_four_couplings():
 
 
 def test_icon_names_are_checked():
-    from app.assets import icon_data_url
+    from app.page.assets import icon_data_url
 
     with pytest.raises(ValueError, match="icon '../help/gait': allowed are logo, walk"):
         icon_data_url("../help/gait")
@@ -145,10 +145,10 @@ def test_dashboard_shows_logo_and_gait_icons():
     import viser
     from viser import _messages
 
-    from app import commands as cmd
-    from app.settings import Settings
-    from app.gui import DashboardView
-    from app.meshes import cached_urdf, load_urdf
+    from app.protocol import commands as cmd
+    from app.protocol.settings import Settings
+    from app.page.gui import DashboardView
+    from app.view.meshes import cached_urdf, load_urdf
     from app.server import free_port
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
