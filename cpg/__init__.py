@@ -20,6 +20,7 @@ from .paper.constants import (
 )
 from .paper.strategies import (
     PAPER_TRANSITIONS,
+    STRATEGIES,
     STRATEGY_NAMES,
     TRANSITION_PAIRS,
     PowerPairPulse,
@@ -34,7 +35,7 @@ from .transitions.runner import run_transitions
 from .transitions.trace import run_transition
 
 __all__ = [
-    "GAIT_NAMES", "GAIT_SYMMETRIES", "GAITS", "PAPER_TRANSITIONS", "STRATEGY_NAMES",
+    "GAIT_NAMES", "GAIT_SYMMETRIES", "GAITS", "PAPER_TRANSITIONS", "STRATEGIES", "STRATEGY_NAMES",
     "TRANSITION_PAIRS", "Couplings", "GaitParams", "LayerDrive", "PowerPairPulse",
     "TransitionPlan", "initial_state", "NonFiniteStateError", "integrate",
     "integrate_reference", "rk4_step", "simulate", "LiveNetwork", "NetworkParams",

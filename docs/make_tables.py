@@ -18,7 +18,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from cpg.paper import GAIT_NAMES  # noqa: E402
-from cpg.paper import PAPER_TRANSITIONS, PULSE_STRATEGIES, STRATEGY_LABELS  # noqa: E402
+from cpg.paper import PAPER_TRANSITIONS  # noqa: E402
 from cpg.sweeps import VARIANT_TITLES  # noqa: E402
 
 
@@ -62,7 +62,7 @@ def per_transition(table: dict, variants: list[str]) -> str:
                 cells.append("-" if e is None else f"{_pct(e['rate'])} / {_pct(e['late_rate'])}")
             a = entries.get((s, t, "paper"))
             lines.append(
-                f"| {s} -> {t} | {STRATEGY_LABELS[PAPER_TRANSITIONS[(s, t)].strategy]} | " + " | ".join(cells)
+                f"| {s} -> {t} | {PAPER_TRANSITIONS[(s, t)].kind.label} | " + " | ".join(cells)
                 + f" | {a['n_settling'] if a else '-'} | {_outcomes(a and a['outcomes'])}"
                 + f" | {_outcomes(a and a['late_outcomes'])} |"
             )
@@ -85,7 +85,7 @@ def found_windows(table: dict) -> str:
             frac = f"{100 * w['success_fraction']:.0f} % of {w['n_samples']}"
         used = "-" if e is None or e["window"] is None else f"[{e['window'][0]:.3f}, {e['window'][1]:.3f}]"
         lines.append(
-            f"| {s} -> {t} | {STRATEGY_LABELS[paper.strategy]} | [{paper.window[0]:.3f}, {paper.window[1]:.3f}] "
+            f"| {s} -> {t} | {paper.kind.label} | [{paper.window[0]:.3f}, {paper.window[1]:.3f}] "
             f"| {found} | {frac} | {used} | {_pct(e and e['rate'])} / {_pct(e and e['late_rate'])} |"
         )
     return "\n".join(lines)
@@ -97,11 +97,11 @@ def compare_curves(tables: dict[str, dict]) -> str:
              + " | " + " | ".join(f"late outcomes, {n}" for n in names) + " |",
              "|---" * (2 + 2 * len(names)) + "|"]
     for (s, t), plan in PAPER_TRANSITIONS.items():
-        if plan.strategy not in PULSE_STRATEGIES:
+        if not plan.kind.pulses:
             continue
         rows = [_entries(tables[n]).get((s, t, "paper")) for n in names]
         lines.append(
-            f"| {s} -> {t} | {STRATEGY_LABELS[plan.strategy]} | "
+            f"| {s} -> {t} | {plan.kind.label} | "
             + " | ".join("-" if e is None else f"{_pct(e['rate'])} / {_pct(e['late_rate'])}" for e in rows)
             + " | " + " | ".join("-" if e is None else _outcomes(e["late_outcomes"]) for e in rows) + " |"
         )

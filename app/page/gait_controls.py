@@ -9,7 +9,7 @@ import threading
 from typing import Callable
 
 from cpg.transitions import plan_for
-from cpg.paper import PULSE_STRATEGIES, WAITING_STRATEGIES
+from cpg.paper import NO_WAIT_STRATEGY_NAMES, STRATEGIES
 
 from ..protocol import commands as cmd
 from .controls import Sender
@@ -75,7 +75,7 @@ class GaitControls:
         with self._gui_lock:
             g.show_window(found.as_window())
             g.use_edited.value = True
-        if g.strategy_choice() in ("switch", "power_pair"):  # a window needs a Wait strategy
+        if g.strategy_choice() in NO_WAIT_STRATEGY_NAMES:  # a window needs a Wait strategy
             g.strategy.value = STRATEGY_TEXT["wait_" + g.strategy_choice()]
         self.send_probe()
         lo, hi = found.as_window()
@@ -91,8 +91,9 @@ class GaitControls:
         if strategy is None:
             current = self.last_gait()
             strategy = plan_for(current, target).strategy if current != target else None
-        pulse = self.tab.edited_pulse() if strategy in PULSE_STRATEGIES else None
-        window = self.tab.edited_window() if strategy in WAITING_STRATEGIES else None
+        kind = STRATEGIES.get(strategy)  # None: source and target are the same gait
+        pulse = self.tab.edited_pulse() if kind is not None and kind.pulses else None
+        window = self.tab.edited_window() if kind is not None and kind.waits else None
         return cmd.Transition(target, strategy, pulse, window)
 
     def fill_pair_defaults(self, force: bool = False) -> None:

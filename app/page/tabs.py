@@ -11,7 +11,7 @@ import numpy as np
 import viser
 
 from cpg.paper import GAIT_NAMES, GAITS, HIP_NEURONS, LAYER_LIMITS, Couplings, LayerDrive
-from cpg.paper import PULSE_CURVES, PULSE_LIMITS, STRATEGY_LABELS, PowerPairPulse
+from cpg.paper import PULSE_CURVES, PULSE_LIMITS, STRATEGIES, PowerPairPulse
 from cpg.transitions import DEFAULT_PULSE
 from robots.model import MAPPING_NAMES
 
@@ -28,7 +28,7 @@ LAYER_STEPS = {"rate_per_s": 0.1, "drive": 0.5, "sine_gain": 0.005, "sine_rad_pe
 LAYER_SHOWN_MAX = {"rate_per_s": 40.0, "drive": 120.0, "sine_gain": 1.0, "sine_rad_per_s": 120.0}
 """Slider ends (the server accepts up to cpg.paper.constants.LAYER_LIMITS)."""
 PULSE_LABELS = {"gain_ratio": "R_P", "duration_s": "T_P (s)", "rise_fraction": "eta_R", "fall_fraction": "eta_F"}
-STRATEGY_TEXT = {cmd.PAPER_STRATEGY: "paper's strategy for this pair", **STRATEGY_LABELS}
+STRATEGY_TEXT = {cmd.PAPER_STRATEGY: "paper's strategy for this pair", **{s.name: s.label for s in STRATEGIES.values()}}
 RUN_ACTIONS = ("play", "pause", "step", "reset")
 PERTURB_BUTTONS = {"constant": "constant", "random": "random", "noise 0.008": "noise_large",
                    "noise 0.005": "noise_small"}

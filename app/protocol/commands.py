@@ -15,7 +15,7 @@ from concurrent.futures import Future, TimeoutError as FutureTimeout
 from dataclasses import dataclass, field
 from typing import Any
 
-from cpg.paper import GAIT_NAMES, Couplings, LayerDrive
+from cpg.paper import GAIT_NAMES, Couplings, LayerDrive, check_covers
 from cpg.paper import PULSE_CURVES, STRATEGY_NAMES, PowerPairPulse
 from cpg.transitions import PERTURBATION_KINDS
 from cpg.sweeps import StudyPoint
@@ -35,9 +35,9 @@ from .checks import (  # noqa: F401 - the validators, re-exported for the tabs a
     number as _number,
 )
 
-MAPPING_LABELS = {"linear": "linear", "fitted": "fitted library", "top_layer": "top layer + IK"}
+MAPPING_LABELS = check_covers({"linear": "linear", "fitted": "fitted library", "top_layer": "top layer + IK"},
+                              MAPPING_NAMES, "mapping labels")
 """The page's names of the joint mappings of robots.sim.simulation (robots.model.constants.MAPPING_NAMES)."""
-assert set(MAPPING_LABELS) == set(MAPPING_NAMES)
 PAPER_STRATEGY = "paper"
 """Strategy choice meaning "the paper's strategy for this pair" (S.1-S.4, Appendix C)."""
 STRATEGY_CHOICES = (PAPER_STRATEGY,) + STRATEGY_NAMES

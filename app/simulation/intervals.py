@@ -29,7 +29,7 @@ from cpg.edge import Executor
 from cpg.transitions import LiveNetwork
 from cpg.sweeps import OutcomeMap, live_map_tasks, map_from_rows, plan_without_wait
 from cpg.transitions import plan_for
-from cpg.paper import LATE_CHECK_S, WAITING_STRATEGIES, PowerPairPulse
+from cpg.paper import LATE_CHECK_S, STRATEGIES, PowerPairPulse
 from cpg.transitions import SourceStart, TransitionRun
 from cpg.sweeps import FInterval, best_window
 
@@ -271,7 +271,7 @@ def prediction_text(progress: MapProgress | None, network: LiveNetwork, probe_ta
     if progress is None or progress.outcome_map is None or probe_target != progress.request.target:
         return ""
     r, f_now = progress.request, network.f_x1
-    if r.strategy in WAITING_STRATEGIES and r.window is not None and not r.window[0] <= f_now <= r.window[1]:
+    if STRATEGIES[r.strategy].waits and r.window is not None and not r.window[0] <= f_now <= r.window[1]:
         f_exec, where = r.window[0], f"when F(x1) enters [{r.window[0]:.2f}, {r.window[1]:.2f}]"
     else:
         f_exec, where = f_now, f"now, at F(x1) = {f_now:.2f}"

@@ -6,7 +6,7 @@ Run by the simulation thread only."""
 from __future__ import annotations
 
 from cpg.transitions import LiveNetwork
-from cpg.paper import PULSE_STRATEGIES, TransitionPlan
+from cpg.paper import TransitionPlan
 from robots.sim import Go1Simulation
 
 from .probes import ProbeLog
@@ -30,7 +30,7 @@ class TransitionLog:
                   origin: str = "page") -> None:
         """``net`` was commanded ``plan`` at ``command_s`` (F(x1) then ``f_at_command``) by ``origin``."""
         key = self.probes.command(net, plan, f_at_command, origin=origin, command_time_s=command_s)
-        pulse = plan.pulse if plan.strategy in PULSE_STRATEGIES else None
+        pulse = plan.pulse if plan.kind.pulses else None
         self.handover.marks = Marks(command_s=command_s, window=plan.window, target=plan.target, pulse=pulse,
                                     probe_key=key)
         self.recording.note_event(ORIGIN_EVENTS[origin], command_s)

@@ -16,7 +16,7 @@ import time
 import numpy as np
 import viser
 
-from cpg.paper import GAIT_NAMES
+from cpg.paper import GAIT_NAMES, check_covers
 from cpg.analysis import NO_RHYTHM, UNSTABLE
 from cpg.sweeps import OutcomeMap
 from cpg.transitions import SETTLING
@@ -33,8 +33,9 @@ ROWS = (*GAIT_NAMES, INVALID, SETTLING_ROW, UNSTABLE, NO_RHYTHM)
 as "(123)(4)" together as the paper's "invalid rhythm"; a branch unstable early and the target
 at the late check on a row of its own (the paper's "unstable transition process", Fig.
 "difficulties-in-transitions" (f))."""
-ROW_COLOURS = {"walk": "#1f77b4", "trot": "#2ca02c", "pace": "#ff7f0e", "bound": "#9467bd", "pronk": "#8c564b",
-               INVALID: "#d62728", SETTLING_ROW: "#17becf", UNSTABLE: "#7f7f7f", NO_RHYTHM: "#bcbd22"}
+ROW_COLOURS = check_covers({"walk": "#1f77b4", "trot": "#2ca02c", "pace": "#ff7f0e", "bound": "#9467bd",
+                            "pronk": "#8c564b", INVALID: "#d62728", SETTLING_ROW: "#17becf", UNSTABLE: "#7f7f7f",
+                            NO_RHYTHM: "#bcbd22"}, ROWS, "strip plot colours")
 PROBE_COLOURS = {"as predicted": "#00a050", "not as predicted": "#e0007a"}
 NOW_COLOUR = "#333333"
 OFF = -10.0

@@ -13,7 +13,7 @@ from .batch_args import BatchArgs, end_batch_parser, open_batch
 from ..paper.constants import COUPLING_LIMIT, GAIT_NAMES
 from .files import write_json
 from .reports import format_matrix
-from ..paper.strategies import COMMAND_START_S, NO_WAIT_STRATEGIES, PAPER_TRANSITIONS, TRANSITION_PAIRS
+from ..paper.strategies import COMMAND_START_S, NO_WAIT_STRATEGY_NAMES, PAPER_TRANSITIONS, TRANSITION_PAIRS
 
 TABLE_CHUNK = 100
 """Command times per task in ``cpg table`` (the batch the numbers depend on, see cpg.sweeps.outcome_maps)."""
@@ -162,7 +162,7 @@ def add_windows_parser(sub) -> None:
     p = sub.add_parser("windows", help="successful intervals of F(x1) from an outcome map")
     p.add_argument("--from", dest="source", choices=GAIT_NAMES, help="gait before (needed unless --from-store)")
     p.add_argument("--to", dest="target", choices=GAIT_NAMES, help="gait after (needed unless --from-store)")
-    p.add_argument("--strategy", choices=NO_WAIT_STRATEGIES, default=None,
+    p.add_argument("--strategy", choices=NO_WAIT_STRATEGY_NAMES, default=None,
                    help="strategy without waiting (default: the paper's, without its wait)")
     p.add_argument("--trials", type=count, default=500)
     p.add_argument("--settle", type=non_negative, default=COMMAND_START_S)

@@ -15,7 +15,8 @@ from typing import Sequence
 from .argtypes import InputError, OneLineParser, add_checks, add_dt, add_pulse_curve, non_negative, positive
 from .batch_cli import add_gamma_parser, add_table_parser, add_windows_parser
 from ..paper.constants import GAIT_NAMES
-from .files import finite_or_none, read_csv, write_csv, write_json
+from ..sweeps.tasks import finite_or_none
+from .files import read_csv, write_csv, write_json
 from .perturb_cli import add_perturb_parser
 from .reports import describe_gait
 from .study_cli import add_study_parser

@@ -70,12 +70,14 @@ class Executor:
         self.scheduler = scheduler_spec(scheduler if scheduler is not None else os.environ.get(SCHEDULER_ENV))
         self.connect_timeout_s = connect_timeout_s
         self._pool = self._client = self._cluster = None
+        self._started: _RecordingSpawnContext | None = None
         self.threads = 1
         """numba threads per worker: a worker is one core (``--workers`` counts cores)."""
 
     def __enter__(self) -> "Executor":
         if self.scheduler is None:
-            self._pool = cf.ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
+            self._started = _RecordingSpawnContext()
+            self._pool = cf.ProcessPoolExecutor(self.workers, mp_context=self._started,
                                                 initializer=os.nice if self.niceness else None,
                                                 initargs=(self.niceness,) if self.niceness else ())
             return self
@@ -168,14 +170,13 @@ class Executor:
         dashboard's map worker ends this way when the server stops mid-map."""
         if self._client is None and self._pool is not None:
             # ProcessPoolExecutor has no public way to stop running work before Python 3.14
-            # (terminate_workers); its process table is private.
-            # The table itself, not a copy: a submit() in another thread may be starting a process
-            # now, under the pool's lock; shutdown() takes that lock, so once it returns every
-            # process the pool will ever have is in the table (an idle worker left running would
-            # keep the interpreter's exit waiting for it).
-            table = self._pool._processes  # noqa: SLF001
+            # (terminate_workers): the pool's context recorded every process it started. A
+            # submit() in another thread may be starting a process now, under the pool's lock;
+            # shutdown() takes that lock, so once it returns every process the pool will ever have
+            # is in the record (an idle worker left running would keep the interpreter's exit
+            # waiting for it).
             self._pool.shutdown(wait=False, cancel_futures=True)
-            processes = list((table or {}).values())
+            processes = self._started.processes()
             for process in processes:
                 process.terminate()
             for process in processes:
@@ -194,6 +195,26 @@ class Executor:
             self._pool.shutdown(wait=False)
             self._client.close()
             self._close_cluster()
+
+
+class _RecordingSpawnContext(multiprocessing.context.SpawnContext):
+    """The "spawn" start method, recording every process it makes (for :meth:`Executor.abort`)."""
+
+    def __init__(self):
+        super().__init__()
+        self._made: list = []
+        self._lock = threading.Lock()
+
+    def Process(self, *args, **kwargs):  # noqa: N802 (the multiprocessing name)
+        process = super().Process(*args, **kwargs)
+        with self._lock:
+            self._made.append(process)
+        return process
+
+    def processes(self) -> list:
+        """Every process made so far that has started (and not been reaped)."""
+        with self._lock:
+            return [p for p in self._made if p.pid is not None]
 
 
 class _Imports:

@@ -36,12 +36,6 @@ def _json_default(value):
     raise TypeError(f"not JSON serialisable: {type(value).__name__}")
 
 
-def finite_or_none(v) -> float | None:
-    """``v`` as a float, or None (JSON null) where it is not finite."""
-    v = float(v)
-    return v if math.isfinite(v) else None
-
-
 def write_csv(path: str, t_s: np.ndarray, x: np.ndarray) -> None:
     """Write a trace as CSV: header t,x1,...,x8, one row per sample."""
     data = np.column_stack([t_s, x])

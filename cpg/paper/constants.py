@@ -41,6 +41,17 @@ def check_choice(name: str, allowed, what: str) -> str:
     return name
 
 
+def check_covers(table: Mapping, names, what: str) -> Mapping:
+    """``table`` if its keys are exactly ``names`` (a per-gait table covers every gait), else
+    a one-line ValueError naming what is missing and what is extra."""
+    missing = [n for n in names if n not in table]
+    extra = [k for k in table if k not in set(names)]
+    if missing or extra:
+        raise ValueError(f"{what}: missing {', '.join(map(str, missing)) or 'none'}; "
+                         f"extra {', '.join(map(str, extra)) or 'none'}; allowed are exactly {', '.join(map(str, names))}")
+    return table
+
+
 def check_finite_fields(owner: object) -> None:
     """A one-line ValueError if a float field of the dataclass ``owner`` is not finite."""
     for field in fields(owner):  # type: ignore[arg-type]

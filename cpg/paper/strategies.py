@@ -12,28 +12,53 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Mapping
 
-from .constants import GAIT_NAMES, HIP_NEURONS, check_finite_fields, check_gait, check_ranges
+from .constants import GAIT_NAMES, HIP_NEURONS, check_choice, check_finite_fields, check_gait, check_ranges
 
 
 # ---------------------------------------------------------------------------
 # Gait transition strategies: section "Gait transition strategy" (S.1-S.4) and Appendix C.
 
-STRATEGY_NAMES = ("switch", "power_pair", "wait_switch", "wait_power_pair")
-"""S.1 Switch, S.2 Power Pair, S.3 Wait & Switch, S.4 Wait & Power Pair."""
-WAITING_STRATEGIES = ("wait_switch", "wait_power_pair")
-"""Strategies that hold the command until F(x1) is in a window (S.3, S.4)."""
-PULSE_STRATEGIES = ("power_pair", "wait_power_pair")
-"""Strategies that stimulate with a Power Pair pulse (S.2, S.4)."""
-NO_WAIT_STRATEGIES = ("switch", "power_pair")
-"""Strategies that execute at the command (S.1, S.2)."""
-STRATEGY_LABELS: Mapping[str, str] = MappingProxyType(
+@dataclass(frozen=True)
+class Strategy:
+    """One of the paper's four gait-transition strategies (section "Gait transition strategy")."""
+
+    name: str
+    """The name the tools use (``--strategy``, the settings, the store)."""
+    label: str
+    """The paper's name of it, as the page and the reports print it."""
+    paper_id: str
+    """Its number in the paper's list, S.1-S.4."""
+    waits: bool
+    """Holds the command until F(x1) lies in the pair's window (Appendix C, eq. Function_neuron1)."""
+    pulses: bool
+    """Stimulates the pair's neurons with a Power Pair pulse (Appendix C, Fig. "driving signals")."""
+    without_wait: str
+    """The strategy executed at the command: the one an outcome map of this strategy runs
+    (Wait & Switch -> Switch, Wait & Power Pair -> Power Pair; itself if it does not wait)."""
+
+
+STRATEGIES: Mapping[str, Strategy] = MappingProxyType(
     {
-        "switch": "Switch",
-        "power_pair": "Power Pair",
-        "wait_switch": "Wait & Switch",
-        "wait_power_pair": "Wait & Power Pair",
+        s.name: s
+        for s in (
+            Strategy("switch", "Switch", "S.1", waits=False, pulses=False, without_wait="switch"),
+            Strategy("power_pair", "Power Pair", "S.2", waits=False, pulses=True, without_wait="power_pair"),
+            Strategy("wait_switch", "Wait & Switch", "S.3", waits=True, pulses=False, without_wait="switch"),
+            Strategy("wait_power_pair", "Wait & Power Pair", "S.4", waits=True, pulses=True,
+                     without_wait="power_pair"),
+        )
     }
 )
+"""S.1 Switch, S.2 Power Pair, S.3 Wait & Switch, S.4 Wait & Power Pair, by name."""
+STRATEGY_NAMES: tuple[str, ...] = tuple(STRATEGIES)
+"""The names of :data:`STRATEGIES`, in the paper's order (the choices of ``--strategy``)."""
+NO_WAIT_STRATEGY_NAMES: tuple[str, ...] = tuple(s.name for s in STRATEGIES.values() if not s.waits)
+"""The strategies executed at the command (S.1, S.2): what an outcome map runs."""
+
+
+def check_strategy(name: str, allowed=STRATEGY_NAMES) -> Strategy:
+    """The :class:`Strategy` called ``name`` if it is one of ``allowed``, else a one-line ValueError."""
+    return STRATEGIES[check_choice(name, allowed, "strategy")]
 
 
 # Appendix C: limits the tools accept for the Power Pair parameters.
@@ -117,15 +142,18 @@ class TransitionPlan:
     window: tuple[float, float] | None = None
     """Successful interval of F(x1) for the Wait strategies (Appendix C); None otherwise."""
 
+    @property
+    def kind(self) -> Strategy:
+        """The record of this plan's strategy (:data:`STRATEGIES`)."""
+        return STRATEGIES[self.strategy]
+
     def __post_init__(self) -> None:
         check_gait(self.source, "source gait")
         check_gait(self.target, "target gait")
         if self.source == self.target:
             raise ValueError(f"transition {self.source} -> {self.target}: gaits must differ")
-        if self.strategy not in STRATEGY_NAMES:
-            raise ValueError(f"strategy {self.strategy!r}: allowed are {', '.join(STRATEGY_NAMES)}")
-        needs_pulse = self.strategy in PULSE_STRATEGIES
-        needs_window = self.strategy in WAITING_STRATEGIES
+        strategy = check_strategy(self.strategy)
+        needs_pulse, needs_window = strategy.pulses, strategy.waits
         if needs_pulse != (self.pulse is not None):
             raise ValueError(f"strategy {self.strategy}: pulse must be {'given' if needs_pulse else 'None'}")
         if needs_window != (self.window is not None):
@@ -176,6 +204,20 @@ PAPER_TRANSITIONS: Mapping[tuple[str, str], TransitionPlan] = MappingProxyType(
         )
     }
 )
+
+DEFAULT_STRATEGY = "switch"
+"""The strategy of a pair the paper gives no plan for (a gait added to Table "gait parameter"
+later): S.1 Switch, the simplest, with neither pulse nor window. Every pair of the five gaits
+has its paper plan in :data:`PAPER_TRANSITIONS`."""
+
+
+def paper_plan(source: str, target: str,
+               plans: Mapping[tuple[str, str], TransitionPlan] = PAPER_TRANSITIONS) -> TransitionPlan:
+    """The paper's plan of source -> target (S.1-S.4, Appendix C) from ``plans``, or the
+    default plan (:data:`DEFAULT_STRATEGY`) for a pair that has none there."""
+    plan = plans.get((source, target))
+    return plan if plan is not None else TransitionPlan(source, target, DEFAULT_STRATEGY)
+
 
 TRANSITION_PAIRS: tuple[tuple[str, str], ...] = tuple(
     (s, t) for s in GAIT_NAMES for t in GAIT_NAMES if s != t

@@ -12,7 +12,7 @@ from .experiments import (
 )
 from .outcome_maps import (
     MapGrid, OutcomeMap, find_window, live_map_tasks, map_from_rows, map_plan, map_tasks,
-    outcome_map, plan_without_wait, underlying_strategy,
+    outcome_map, plan_without_wait,
 )
 from .studies import PULSE_AXES, point_label, point_plan
 from .study_results import StudyPoint, interval_text, stored_study
@@ -25,5 +25,5 @@ __all__ = [
     "VARIANTS", "VARIANT_TITLES", "best_window", "find_window", "gamma_sweep", "interval_text",
     "live_map_tasks", "map_from_rows", "map_plan", "map_tasks", "outcome_map",
     "perturbation_test", "plan_without_wait", "point_label", "point_plan", "stored_study",
-    "success_table", "successful_intervals", "underlying_strategy",
+    "success_table", "successful_intervals",
 ]

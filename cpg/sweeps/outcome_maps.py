@@ -16,8 +16,10 @@ import numpy as np
 from ..paper.constants import GAITS, check_gait
 from ..paper.strategies import (
     COMMAND_START_S,
-    NO_WAIT_STRATEGIES,
+    NO_WAIT_STRATEGY_NAMES,
     PAPER_TRANSITIONS,
+    STRATEGIES,
+    check_strategy,
 )
 from ..model.integrate import Progress
 from .windows import F_RANGE, FInterval, best_window, successful_intervals
@@ -265,10 +267,8 @@ LIVE_SETTLE_CYCLES = 4.0
 def plan_without_wait(source: str, target: str, strategy: str, pulse=None, pulse_curve: str | None = None):
     """The plan a map of ``strategy`` runs: the strategy without its wait (Wait & Switch ->
     Switch, Wait & Power Pair -> Power Pair, with ``pulse`` and ``pulse_curve``), validated."""
-    base = underlying_strategy(strategy)
-    if base not in NO_WAIT_STRATEGIES:
-        raise ValueError(f"strategy {strategy!r}: allowed are {', '.join(NO_WAIT_STRATEGIES)} and their Wait forms")
-    plan, _ = map_plan(source, target, base, MapGrid(1), pulse if base == "power_pair" else None, None, pulse_curve)
+    base = STRATEGIES[check_strategy(strategy).without_wait]
+    plan, _ = map_plan(source, target, base.name, MapGrid(1), pulse if base.pulses else None, None, pulse_curve)
     return plan
 
 
@@ -284,11 +284,6 @@ def live_map_tasks(start: SourceStart, plan: TransitionPlan, n_commands: int, ru
     times = np.array([t for t in times if float(t) not in skip])
     return settle_s, [MapChunk(plan, tuple(float(c) for c in times[k: k + chunk]), run, settle_s, "live", start)
                       for k in range(0, len(times), int(chunk))]
-
-
-def underlying_strategy(strategy: str) -> str:
-    """The strategy without waiting: Wait & Switch -> Switch, Wait & Power Pair -> Power Pair."""
-    return {"wait_switch": "switch", "wait_power_pair": "power_pair"}.get(strategy, strategy)
 
 
 def find_window(
@@ -308,12 +303,16 @@ def find_window(
     if (source, target) not in PAPER_TRANSITIONS:
         raise ValueError(f"transition {source} -> {target}: source and target must differ")
     paper = PAPER_TRANSITIONS[(source, target)]
-    base = underlying_strategy(paper.strategy) if strategy is None else strategy
-    if base not in NO_WAIT_STRATEGIES:
-        raise ValueError(f"strategy {base!r}: windows are found from a strategy that does not wait; "
-                         f"allowed are {', '.join(NO_WAIT_STRATEGIES)}")
-    pulse = paper.pulse if base == "power_pair" else None
-    plan, _ = map_plan(source, target, base, grid, pulse, None, pulse_curve)
+    if strategy is None:
+        base = STRATEGIES[paper.kind.without_wait]
+    else:
+        try:
+            base = check_strategy(strategy, NO_WAIT_STRATEGY_NAMES)
+        except ValueError:
+            raise ValueError(f"strategy {strategy!r}: windows are found from a strategy that does not wait; "
+                             f"allowed are {', '.join(NO_WAIT_STRATEGY_NAMES)}") from None
+    pulse = paper.pulse if base.pulses else None
+    plan, _ = map_plan(source, target, base.name, grid, pulse, None, pulse_curve)
     m = outcome_map(plan, grid, **map_options)
     ivs = m.intervals()
     return best_window(ivs), ivs, m

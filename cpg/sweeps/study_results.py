@@ -1,7 +1,7 @@
 """The results of a ``cpg study`` (issue 10): each grid point's outcome map, rates and F(x1)
 intervals, from the study's parameters and its trials' rows. Pure: the command line
 (:mod:`cpg.edge.study_cli`) prints them after a run or from a store, the dashboard
-(``app.study_view``) shows a store uploaded to the page.
+(``app.page.study_view``) shows a store uploaded to the page.
 
 The parameters are those a ``cpg study`` store keeps in its header (``params``: pairs, grid,
 trials, settle, after, late, dt, pulse_curve, chunk): they fix every grid point's plan, run and

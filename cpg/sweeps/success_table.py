@@ -19,7 +19,6 @@ from ..paper.strategies import (
     LATE_CHECK_S,
     PAPER_TRANSITIONS,
     TRANSITION_PAIRS,
-    WAITING_STRATEGIES,
 )
 from ..model.integrate import Progress
 from .outcome_maps import MapGrid, OutcomeMap, map_from_rows, map_plan, map_tasks
@@ -137,14 +136,14 @@ def table_jobs(pairs: Sequence[tuple[str, str]], variants: Sequence[str]) -> lis
     jobs: list[tuple] = []
     for pair in pairs:
         paper = PAPER_TRANSITIONS[pair]
-        if "paper" in variants or ("found" in variants and paper.strategy not in WAITING_STRATEGIES):
+        if "paper" in variants or ("found" in variants and not paper.kind.waits):
             jobs.append((pair, "paper"))
-        if "switch" in variants or ("found" in variants and paper.strategy == "wait_switch"):
+        if "switch" in variants or ("found" in variants and paper.kind.waits and not paper.kind.pulses):
             if paper.strategy != "switch" or "paper" not in variants:
                 jobs.append((pair, "switch"))
-        if "found" in variants and paper.strategy == "wait_power_pair":
+        if "found" in variants and paper.kind.waits and paper.kind.pulses:
             jobs.append((pair, "power_pair_map"))
-        if "found" in variants and paper.strategy in WAITING_STRATEGIES:
+        if "found" in variants and paper.kind.waits:
             jobs.append((pair, "found"))
     return jobs
 
@@ -226,7 +225,7 @@ def success_table(
         if kind != "found":
             continue
         paper = PAPER_TRANSITIONS[pair]
-        base = maps[(pair, "switch" if paper.strategy == "wait_switch" else "power_pair_map")]
+        base = maps[(pair, "power_pair_map" if paper.kind.pulses else "switch")]
         ivs = base.intervals()
         best = best_window(ivs)
         windows[pair] = (best, ivs, base)
@@ -245,7 +244,7 @@ def success_table(
             m = maps.get((pair, "switch")) or maps[(pair, "paper")]
             table.entries.append(_entry(m, "switch"))
         if "found" in variants:
-            if paper.strategy in WAITING_STRATEGIES:
+            if paper.kind.waits:
                 best, ivs, base = windows[pair]
                 note = "found intervals: " + ", ".join(
                     f"[{iv.low:.3f}, {iv.high:.3f}]{' (wraps)' if iv.wraps else ''} {iv.success_fraction:.0%}"

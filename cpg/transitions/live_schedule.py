@@ -13,12 +13,13 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
-from ..paper.constants import check_gait
-from ..model.network import coupling_weights
+from ..paper.constants import Couplings, check_gait
+from ..model.network import NetworkParams, coupling_weights
+from ..model.stream import Stepper
 from .plans import (
     DEFAULT_MAX_WAIT_CYCLES,
     Phase,
@@ -28,10 +29,33 @@ from .plans import (
     pulse_steps,
     transition_phases,
 )
-from ..paper.strategies import WAITING_STRATEGIES, TransitionPlan
+from ..paper.strategies import TransitionPlan
 
-if TYPE_CHECKING:
-    from .live import LiveNetwork
+
+
+class ScheduledNetwork(Protocol):
+    """What a :class:`LiveSchedule` reads and sets of its network (a
+    :class:`cpg.transitions.live.LiveNetwork`): its clock, F(x1), the gait in effect and the
+    drive's parameters, its couplings, and its stepper."""
+
+    stepper: Stepper
+    couplings: Couplings
+    clock_restart: bool
+    gait: str
+    pulse_curve: str
+
+    @property
+    def t_s(self) -> float: ...
+
+    @property
+    def dt_s(self) -> float: ...
+
+    @property
+    def f_x1(self) -> float: ...
+
+    def drive_params(self) -> NetworkParams: ...
+
+    def take_gait(self, gait: str) -> None: ...
 
 EVENT_KINDS = ("command", "execute", "pulse_end", "cancel")
 MAX_EVENTS = 100
@@ -56,7 +80,7 @@ class LiveSchedule:
     is held until the pulse ends, then planned from the gait reached.
     """
 
-    def __init__(self, network: LiveNetwork):
+    def __init__(self, network: ScheduledNetwork):
         self._net = network
         self.max_wait_cycles = DEFAULT_MAX_WAIT_CYCLES
         self.events: deque[TransitionEvent] = deque(maxlen=MAX_EVENTS)
@@ -136,7 +160,7 @@ class LiveSchedule:
         self._executed_t_s = None
         self.switched_t_s = None
         self._event("command", f"{plan.source} -> {plan.target} by {plan.strategy}")
-        if plan.strategy in WAITING_STRATEGIES:
+        if plan.kind.waits:
             self.status = "waiting"
             self._not_ready_step = -1
             self._wait_deadline_s = net.t_s + max_wait_s(plan.source, self.max_wait_cycles)

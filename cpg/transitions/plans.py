@@ -45,12 +45,12 @@ from ..paper.constants import (
 from ..paper.strategies import (
     COMMAND_START_S,
     PAPER_TRANSITIONS,
-    PULSE_STRATEGIES,
-    STRATEGY_NAMES,
-    WAITING_STRATEGIES,
+    STRATEGIES,
     PowerPairPulse,
     TransitionPlan,
     check_pulse_curve,
+    check_strategy,
+    paper_plan,
 )
 from ..model.network import NetworkParams, batch_state, gait_params, vector_field, with_pulse
 
@@ -122,7 +122,8 @@ def plan_for(
     ``strategy`` names another strategy. Power Pair strategies without ``pulse`` use the
     pair's paper pulse if it has one, else :data:`DEFAULT_PULSE_SHAPE` on
     :func:`in_phase_neurons` of the target. Wait strategies without ``window`` use the
-    pair's paper window if it has one; otherwise a window must be given. ``pulse_curve``
+    pair's paper window if it has one; otherwise a window must be given. A pair without a
+    paper plan takes :func:`cpg.paper.strategies.paper_plan`'s default (S.1 Switch). ``pulse_curve``
     (one of :data:`cpg.paper.strategies.PULSE_CURVES`) sets the shape of the pulse's edges when
     the plan has a pulse, and is ignored when it has none.
     """
@@ -132,20 +133,19 @@ def plan_for(
     check_gait(target, "target gait")
     if source == target:
         raise ValueError(f"transition {source} -> {target}: source and target must differ")
-    paper = PAPER_TRANSITIONS[(source, target)]
+    paper = paper_plan(source, target)
     if strategy is None:
         strategy = paper.strategy
-    if strategy not in STRATEGY_NAMES:
-        raise ValueError(f"strategy {strategy!r}: allowed are {', '.join(STRATEGY_NAMES)}")
-    if strategy in PULSE_STRATEGIES:
+    kind = check_strategy(strategy)
+    if kind.pulses:
         if pulse is None:
             pulse = paper.pulse if paper.pulse is not None else DEFAULT_PULSE_SHAPE
         pulse = _as_pulse(pulse, target)
         if pulse_curve is not None:
             pulse = replace(pulse, curve=pulse_curve)
     elif pulse is not None:
-        raise ValueError(f"pulse given but strategy {strategy!r} has none: allowed with {', '.join(PULSE_STRATEGIES)}")
-    if strategy in WAITING_STRATEGIES:
+        raise ValueError(f"pulse given but strategy {strategy!r} has none: allowed with {', '.join(n for n, s in STRATEGIES.items() if s.pulses)}")
+    if kind.waits:
         if window is None:
             window = paper.window
         if window is None:
@@ -159,7 +159,7 @@ def plan_for(
             raise ValueError(f"window {window!r}: give two numbers lo, hi with 0 <= lo <= hi <= 2") from None
         window = (lo, hi)
     elif window is not None:
-        raise ValueError(f"window given but strategy {strategy!r} does not wait: allowed with {', '.join(WAITING_STRATEGIES)}")
+        raise ValueError(f"window given but strategy {strategy!r} does not wait: allowed with {', '.join(n for n, s in STRATEGIES.items() if s.waits)}")
     return TransitionPlan(source, target, strategy, pulse, window)
 
 
@@ -217,7 +217,7 @@ def transition_phases(
     absolute_origin = np.asarray(source_clock_origin_s, float) - t_exec
     phases: list[Phase] = []
     switch_s = 0.0
-    if plan.strategy in PULSE_STRATEGIES:
+    if plan.kind.pulses:
         pulse = plan.pulse
         switch_s = pulse_steps(pulse, dt_s) * dt_s
         if source_params is None:

@@ -34,7 +34,6 @@ from ..paper.strategies import (
     CHECK_SPAN_S,
     COMMAND_START_S,
     EARLY_CHECK_S,
-    WAITING_STRATEGIES,
     PowerPairPulse,
     TransitionPlan,
 )
@@ -164,7 +163,7 @@ def _source_states(
     if command_steps.min() < first_step:
         raise ValueError(f"command time {command_steps.min() * dt_s:.4f} s: before the start at {first_step * dt_s:.4f} s")
     args = _kernel.kernel_args(params)
-    waits = plan.strategy in WAITING_STRATEGIES
+    waits = plan.kind.waits
     if waits:
         # every step of every command's wait [c, c + max_wait], overlapping waits merged
         starts = np.unique(command_steps)

@@ -14,6 +14,8 @@ from typing import Mapping
 
 import numpy as np
 
+from cpg.paper import GAIT_NAMES, check_covers
+
 
 TRAJECTORY_SHAPES = ("half_ellipse", "ellipse", "rectangle", "triangle")
 
@@ -88,12 +90,12 @@ class FootTrajectory:
 # Our design of the five gaits' foot trajectories (the paper shows them only as a figure).
 # The same path for the four two-beat and one-beat gaits; the four-beat walk keeps three
 # feet on the ground (duty 0.75) and takes a shorter step.
-GAIT_TRAJECTORIES: Mapping[str, FootTrajectory] = MappingProxyType(
+GAIT_TRAJECTORIES: Mapping[str, FootTrajectory] = MappingProxyType(check_covers(
     {
         "walk": FootTrajectory(stride_m=0.10, clearance_m=0.04, duty=0.75),
         "trot": FootTrajectory(),
         "pace": FootTrajectory(),
         "bound": FootTrajectory(),
         "pronk": FootTrajectory(),
-    }
-)
+    },
+    GAIT_NAMES, "foot trajectories"))

@@ -17,8 +17,7 @@ from typing import Mapping
 
 import numpy as np
 
-from cpg.paper import GAIT_NAMES, LEG_OF_PAIR
-from cpg.paper import COMMAND_START_S
+from cpg.paper import COMMAND_START_S, GAIT_NAMES, LEG_OF_PAIR, TRANSITION_PAIRS, check_covers
 
 from .assets import go1_urdf_path
 
@@ -153,20 +152,20 @@ GAITS_AND_STAND: tuple[str, ...] = ("stand",) + tuple(GAIT_NAMES)
 """What a run may be asked to do: stand still or one of the five gaits."""
 
 # Table "Speed_Simulation" (Table 5): speed and its std of the five gaits in the paper's PyBullet runs.
-PAPER_SPEED_M_PER_S: Mapping[str, tuple[float, float]] = MappingProxyType(
-    {"walk": (0.42, 0.11), "trot": (0.91, 0.07), "pace": (0.75, 0.05), "bound": (0.82, 0.42), "pronk": (1.56, 0.27)}
-)
+PAPER_SPEED_M_PER_S: Mapping[str, tuple[float, float]] = MappingProxyType(check_covers(
+    {"walk": (0.42, 0.11), "trot": (0.91, 0.07), "pace": (0.75, 0.05), "bound": (0.82, 0.42), "pronk": (1.56, 0.27)},
+    GAIT_NAMES, "Table 5 speeds"))
 """gait -> (mean speed, std of speed) in m/s, paper Table 5."""
 
 # Table "success rate" (Table 6): success in percent, keyed by (gait before, gait after).
-PAPER_SUCCESS_PERCENT: Mapping[tuple[str, str], float] = MappingProxyType(
+PAPER_SUCCESS_PERCENT: Mapping[tuple[str, str], float] = MappingProxyType(check_covers(
     {
         ("trot", "walk"): 98.8, ("pace", "walk"): 96.2, ("bound", "walk"): 98.0, ("pronk", "walk"): 99.0,
         ("walk", "trot"): 100.0, ("pace", "trot"): 100.0, ("bound", "trot"): 100.0, ("pronk", "trot"): 99.8,
         ("walk", "pace"): 100.0, ("trot", "pace"): 100.0, ("bound", "pace"): 100.0, ("pronk", "pace"): 100.0,
         ("walk", "bound"): 97.0, ("trot", "bound"): 86.8, ("pace", "bound"): 90.0, ("pronk", "bound"): 71.8,
         ("walk", "pronk"): 100.0, ("trot", "pronk"): 98.6, ("pace", "pronk"): 96.0, ("bound", "pronk"): 92.2,
-    }
-)
+    },
+    TRANSITION_PAIRS, "Table 6 success rates"))
 TABLE6_COMMAND_WINDOW_S = (COMMAND_START_S, COMMAND_START_S + 1.0)
 """Table 6: transitions commanded over 10-11 s (the paper: 500 command times, 0.02 s apart)."""
