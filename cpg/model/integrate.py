@@ -91,6 +91,12 @@ def integrate_reference(
     return s, records
 
 
+def pack_params(params: NetworkParams) -> tuple:
+    """``params`` packed for the compiled kernel: give it as ``kernel_args`` to the
+    :func:`integrate` calls that share these parameters (saves re-packing them each call)."""
+    return _kernel.kernel_args(params)
+
+
 def integrate(
     state: np.ndarray,
     params: NetworkParams,
@@ -108,7 +114,7 @@ def integrate(
     x after every record_every-th step, shape (n_steps // record_every, n, 8); with
     ``record_f_x1`` a ninth column holds F(x1) there, dx1/dt from the vector field.
     Raises :class:`NonFiniteStateError` if any trial blows up. ``kernel_args``
-    (from :func:`cpg.model._kernel.kernel_args`) saves re-packing unchanged parameters.
+    (from :func:`pack_params`) saves re-packing unchanged parameters.
     """
     dt = check_dt(dt_s)
     if n_steps < 0:

@@ -9,7 +9,6 @@ from typing import Sequence
 
 import numpy as np
 
-from ..model import _kernel
 from ..analysis.classify import GaitReading, circular_difference, classify_batch
 from ..paper.constants import (
     DEFAULT_DT_S,
@@ -21,7 +20,7 @@ from ..paper.constants import (
     check_gait,
     initial_state,
 )
-from ..model.integrate import Progress, check_dt, integrate, integrate_steps
+from ..model.integrate import Progress, check_dt, integrate, integrate_steps, pack_params
 from ..model.network import coupling_weights, gait_params, kick_hip, layer_params, stack_params
 
 
@@ -93,7 +92,7 @@ def perturbation_test(
     dt = check_perturbation_settings(end_s, noise_interval_s, dt_s, schedule, analyse_s)
     rng = np.random.default_rng(seed)
     params = stack_params([gait_params(g) for g in gaits])
-    args = _kernel.kernel_args(params)
+    args = pack_params(params)
     n = len(gaits)
     state = np.repeat(initial_state()[None], n, axis=0)
     step = [0]
@@ -197,7 +196,7 @@ def gamma_sweep(
     n_steps = int(round(duration_s / dt))
     skip = int(round((duration_s - analyse_s) / dt))
     skip -= skip % record_every
-    args = _kernel.kernel_args(params)
+    args = pack_params(params)
     state = np.repeat(initial_state()[None], g.size, axis=0)
     chunk = max(1, int(round(1.0 / dt)))  # report progress every simulated second
     done = 0

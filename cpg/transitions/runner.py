@@ -14,10 +14,9 @@ from typing import Sequence
 
 import numpy as np
 
-from ..model import _kernel
 from ..analysis.classify import classify_batch
 from ..paper.constants import DEFAULT_DT_S, Couplings, GaitParams, initial_state
-from ..model.integrate import check_dt, check_record_every, integrate
+from ..model.integrate import check_dt, check_record_every, integrate, pack_params
 from ..model.network import NetworkParams, batch_state, gait_params
 from .outcomes import NEVER_REACHED, verdict
 from .plans import (
@@ -162,7 +161,7 @@ def _source_states(
     first_step = 0 if start is None else int(start.step)
     if command_steps.min() < first_step:
         raise ValueError(f"command time {command_steps.min() * dt_s:.4f} s: before the start at {first_step * dt_s:.4f} s")
-    args = _kernel.kernel_args(params)
+    args = pack_params(params)
     waits = plan.kind.waits
     if waits:
         # every step of every command's wait [c, c + max_wait], overlapping waits merged
@@ -306,7 +305,7 @@ def run_transitions(
             s, _ = integrate(s, phase.params, step * dt, dt, n_steps, 0)
             step += n_steps
         target = phases[-1].params
-        args = _kernel.kernel_args(target)
+        args = pack_params(target)
         switch_step = step
         checks = [(after_s, outcome, readings)]
         if late_after_s is not None:
