@@ -194,3 +194,36 @@ def test_one_spelling_of_a_pair_in_every_command_line():
         out = subprocess.run([sys.executable, *argv], capture_output=True, text=True, timeout=120)
         assert out.returncode == 2 and "transition pair 'walk:walk'" in out.stderr
         assert "Traceback" not in out.stderr and out.stderr.count("\n") == 1
+
+
+LIST_FLAGS = [  # (command line, argv before the list, flag, items, parsed)
+    ("cpg", ["table"], "--pairs", ["walk:trot", "bound:trot"], [("walk", "trot"), ("bound", "trot")]),
+    ("cpg", ["table"], "--variants", ["paper", "found"], ["paper", "found"]),
+    ("cpg", ["study", "--grid", "gamma=-1:0:3"], "--pairs", ["bound:trot", "walk:pace"],
+     [("bound", "trot"), ("walk", "pace")]),
+    ("cpg", ["gamma-sweep"], "--gammas", ["-0.6", "-0.53"], [-0.6, -0.53]),
+    ("cpg", ["perturb"], "--gaits", ["bound", "pace"], ["bound", "pace"]),
+    ("cpg", ["perturb"], "--seeds", ["3", "4"], [3, 4]),
+    ("cpg", ["transition", "--from", "pronk", "--to", "walk"], "--neurons", ["1", "3"], [1, 3]),
+    ("robots", ["table"], "--pairs", ["bound:trot", "walk:pace"], [("bound", "trot"), ("walk", "pace")]),
+    ("robots", ["study", "--grid", "R_P=1.2:2:2"], "--pairs", ["bound:trot", "walk:pace"],
+     [("bound", "trot"), ("walk", "pace")]),
+    ("robots", ["speeds"], "--mappings", ["linear", "fitted"], ["linear", "fitted"]),
+]
+
+
+@pytest.mark.parametrize("tool, before, flag, items, parsed", LIST_FLAGS,
+                         ids=[f"{t}-{b[0]}-{f}" for t, b, f, _, _ in LIST_FLAGS])
+def test_every_list_flag_takes_both_forms(tool, before, flag, items, parsed):
+    """One convention for both command lines: values apart (documented) or one comma list, or both."""
+    from cpg.edge.cli import build_parser as cpg_parser
+    from robots.experiments.cli import build_parser as robots_parser
+
+    parser = cpg_parser() if tool == "cpg" else robots_parser()
+    dest = flag.lstrip("-").replace("-", "_")
+    apart = getattr(parser.parse_args([*before, flag, *items]), dest)
+    commas = getattr(parser.parse_args([*before, f"{flag}={','.join(items)}"]), dest)  # = for a leading minus
+    assert apart == commas == parsed
+    if len(items) > 1:
+        mixed = getattr(parser.parse_args([*before, flag, items[0], ",".join(items[1:])]), dest)
+        assert mixed == parsed

@@ -239,15 +239,17 @@ def test_cli_run_prints_and_writes_json(tmp_path):
 def test_table_command_times_and_layout():
     import argparse
 
-    from cpg.edge.argtypes import pair_list
+    from cpg.edge.argtypes import OneLineParser, add_list, pair
     from robots.experiments.tables import format_table6, success_percent
     from robots.experiments.trials import command_times
 
     times = command_times(50)
     assert times[0] == 10.0 and times[-1] < 11.0 and np.allclose(np.diff(times), 0.02)
-    assert pair_list("bound:trot,walk:pace") == [("bound", "trot"), ("walk", "pace")]
+    parser = OneLineParser()
+    add_list(parser, "--pairs", pair)
+    assert parser.parse_args(["--pairs", "bound:trot,walk:pace"]).pairs == [("bound", "trot"), ("walk", "pace")]
     with pytest.raises(argparse.ArgumentTypeError, match="walk:walk"):
-        pair_list("walk:walk")
+        pair("walk:walk")
     ours = success_percent([
         {"source": "bound", "target": "trot", "success": True},
         {"source": "bound", "target": "trot", "success": False},

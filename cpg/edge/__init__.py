@@ -6,7 +6,7 @@ store (:mod:`.store`). No numerical module imports it."""
 
 from __future__ import annotations
 
-from .argtypes import OneLineParser, count, number, pair_list, port
+from .argtypes import OneLineParser, add_list, count, number, pair, port
 from .batch_args import BatchArgs, add_execution_args, add_grid_arg, grid_of, need_pairs, open_batch
 from .executor import BatchRunner, Executor
 from .store import json_ready, parse_store, store_text
@@ -14,5 +14,5 @@ from .store import json_ready, parse_store, store_text
 __all__ = [
     "BatchArgs", "BatchRunner", "Executor", "OneLineParser", "add_execution_args",
     "add_grid_arg", "count", "grid_of", "json_ready", "need_pairs", "number", "open_batch",
-    "pair_list", "parse_store", "port", "store_text",
+    "add_list", "pair", "parse_store", "port", "store_text",
 ]

@@ -3,13 +3,15 @@
 
 Not numerics: argparse helpers only, and the flags the command lines share (``--dt``,
 ``--pulse-curve``, the early and late checks ``--after``/``--late``). A transition pair is spelled FROM:TO everywhere
-(``bound:trot``; FROM->TO is read as well, but needs quoting in a shell).
+(``bound:trot``; FROM->TO is read as well, but needs quoting in a shell). Every list flag takes
+its values apart (``--pairs walk:trot bound:trot``) or as one comma list (:func:`add_list`).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+from typing import Any, Callable
 
 from ..paper.constants import DEFAULT_DT_S, GAIT_NAMES, MAX_DT_S
 from ..paper.strategies import DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PULSE_CURVES, TRANSITION_PAIRS
@@ -100,9 +102,47 @@ def pair(text: str) -> tuple[str, str]:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
-def pair_list(text: str) -> list[tuple[str, str]]:
-    """argparse type of a comma list of pairs, ``bound:trot,walk:pace``."""
-    return [pair(item) for item in text.split(",") if item.strip()]
+def choice_of(allowed, what: str) -> Callable[[str], str]:
+    """argparse type of one of ``allowed`` (an item of a list flag whose items are names)."""
+    allowed = tuple(allowed)
+
+    def read(text: str) -> str:
+        if text not in allowed:
+            raise argparse.ArgumentTypeError(f"{what} {text!r}: allowed are {', '.join(allowed)}")
+        return text
+
+    read.__name__ = what
+    return read
+
+
+def whole(text: str) -> int:
+    """A whole number."""
+    return _integer(text)
+
+
+class ListFlag(argparse.Action):
+    """A list flag: its values given apart, ``--pairs walk:trot bound:trot`` (the form the help
+    documents), as one comma list, ``--pairs walk:trot,bound:trot``, or both; the same list."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        setattr(namespace, self.dest, [item for token in values for item in token])
+
+
+def add_list(p, flag: str, item: Callable[[str], Any], split: bool = True, **kwargs) -> None:
+    """A list flag (:class:`ListFlag`) whose items ``item`` reads, each naming a bad value in one
+    line: the one form of every list flag of the command lines. ``split`` False: ``item`` reads
+    a whole token into a list itself (the seeds' LO:HI)."""
+
+    def token(text: str) -> list:
+        if not split:
+            return list(item(text))
+        parts = [part.strip() for part in text.split(",") if part.strip()]
+        if not parts:
+            raise argparse.ArgumentTypeError(f"{text!r}: give at least one value")
+        return [item(part) for part in parts]
+
+    token.__name__ = getattr(item, "__name__", "value")
+    p.add_argument(flag, type=token, nargs="+", action=ListFlag, **kwargs)
 
 
 def seed_list(text: str) -> list[int]:

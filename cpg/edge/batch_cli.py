@@ -8,7 +8,9 @@ import sys
 
 import numpy as np
 
-from .argtypes import InputError, add_checks, add_dt, add_pulse_curve, count, non_negative, number, pair, positive
+from .argtypes import (
+    InputError, add_checks, add_dt, add_list, add_pulse_curve, choice_of, count, non_negative, number, pair, positive,
+)
 from .batch_args import BatchArgs, end_batch_parser, open_batch
 from ..paper.constants import COUPLING_LIMIT, GAIT_NAMES
 from .files import write_json
@@ -143,14 +145,16 @@ def cmd_gamma_sweep(args) -> int:
 
 def add_table_parser(sub) -> None:
     """The parser of ``cpg table``."""
+    from ..sweeps.success_table import VARIANTS
+
     p = sub.add_parser("table", help="the 20-transition success table (three variants)")
     p.add_argument("--trials", type=count, default=500, help="command times per transition (default 500)")
-    p.add_argument("--variants", nargs="+", choices=("paper", "switch", "found"))
+    add_list(p, "--variants", choice_of(VARIANTS, "variant"), help="table variants (default all): paper switch found")
     p.add_argument("--settle", type=non_negative, default=COMMAND_START_S,
                    help=f"source gait settling time before the first command, s (default {COMMAND_START_S:g})")
     add_checks(p)
     add_pulse_curve(p)
-    p.add_argument("--pairs", type=pair, nargs="+", metavar="FROM:TO", help="only these transitions, e.g. walk:trot")
+    add_list(p, "--pairs", pair, metavar="FROM:TO", help="only these transitions, e.g. walk:trot bound:trot")
     p.add_argument("--entry-margin", type=non_negative, default=0.0,
                    help="(c): move a found window's entry end inwards by this fraction of its width")
     add_dt(p)
@@ -176,7 +180,7 @@ def add_gamma_parser(sub) -> None:
     """The parser of ``cpg gamma-sweep``."""
     p = sub.add_parser("gamma-sweep", help="hip-knee phase against gamma, walk settings (Fig. 'phase relation')")
     p.add_argument("--n", type=count, default=101, help="number of gamma values from 0 to -1 (default 101)")
-    p.add_argument("--gammas", type=number, nargs="+", help="explicit gamma values instead of --n")
+    add_list(p, "--gammas", number, help="explicit gamma values instead of --n, e.g. -0.6 -0.53")
     p.add_argument("--duration", type=positive, default=20.0)
     p.add_argument("--analyse", type=positive, default=5.0, help="analysed span at the end, s")
     add_dt(p)

@@ -12,7 +12,9 @@ import math
 import sys
 from typing import Sequence
 
-from .argtypes import InputError, OneLineParser, add_checks, add_dt, add_pulse_curve, non_negative, positive
+from .argtypes import (
+    InputError, OneLineParser, add_checks, add_dt, add_list, add_pulse_curve, non_negative, positive, whole,
+)
 from .batch_cli import add_gamma_parser, add_table_parser, add_windows_parser
 from ..paper.constants import GAIT_NAMES
 from ..sweeps.tasks import finite_or_none
@@ -159,7 +161,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--strategy", choices=STRATEGY_NAMES, default=None, help="default: the paper's for this pair")
     p.add_argument("--window", type=non_negative, nargs=2, metavar=("LO", "HI"), help="F(x1) window of a Wait strategy")
     p.add_argument("--pulse", type=positive, nargs=4, metavar=("R_P", "T_P", "ETA_R", "ETA_F"), help="Power Pair pulse")
-    p.add_argument("--neurons", type=int, nargs="+", help="stimulated hip neurons (1-4) with --pulse")
+    add_list(p, "--neurons", whole, help="stimulated hip neurons (1-4) with --pulse, e.g. 1 3")
     p.add_argument("--literal-clock", action="store_true", help="keep t absolute in the sinusoid (no clock restart)")
     add_pulse_curve(p)
     add_checks(p)

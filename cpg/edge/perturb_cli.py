@@ -10,12 +10,12 @@ PERTURB_ARGS = BatchArgs("cpg perturb", ("seeds", "gaits", "end", "noise_interva
 
 
 def add_perturb_parser(sub) -> None:
-    from .argtypes import add_dt, positive, seed_list
+    from .argtypes import add_dt, add_list, choice_of, positive, seed_list
 
     p = sub.add_parser("perturb", help="the perturbation test (Fig. 5(f)) over seeds: does each gait keep its rhythm?")
-    p.add_argument("--seeds", type=seed_list, default=list(range(20)), metavar="LO:HI|S1,S2,..",
+    add_list(p, "--seeds", seed_list, split=False, default=list(range(20)), metavar="LO:HI|S1,S2,..",
                    help="random seeds, one task each (default 0:20)")
-    p.add_argument("--gaits", nargs="+", choices=GAIT_NAMES, default=list(GAIT_NAMES))
+    add_list(p, "--gaits", choice_of(GAIT_NAMES, "gait"), default=list(GAIT_NAMES), help="e.g. bound pace")
     p.add_argument("--end", type=positive, default=25.0, help="end of each run, s (>= 18; default 25)")
     p.add_argument("--noise-interval", type=positive, default=0.01,
                    help="time between two noise draws, s (>= dt; default 0.01)")

@@ -17,10 +17,10 @@ STUDY_ARGS = BatchArgs("cpg study", ("pairs", "grid", "trials", "settle", "after
 
 
 def add_study_parser(sub) -> None:
-    from .argtypes import add_checks, add_dt, add_pulse_curve, count, non_negative, pair
+    from .argtypes import add_checks, add_dt, add_list, add_pulse_curve, count, non_negative, pair
 
     p = sub.add_parser("study", help="outcome maps over a grid of couplings, pulse, strategy, window x command times")
-    p.add_argument("--pairs", type=pair, nargs="+", metavar="FROM:TO", help="transitions (e.g. bound:trot)")
+    add_list(p, "--pairs", pair, metavar="FROM:TO", help="transitions, e.g. bound:trot walk:pace")
     add_grid_arg(p, NETWORK_AXES)
     p.add_argument("--trials", type=count, default=200, help="command times per pair and grid point (default 200)")
     p.add_argument("--settle", type=non_negative, default=COMMAND_START_S,

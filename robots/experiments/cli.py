@@ -7,7 +7,7 @@ import json
 import sys
 
 from cpg.edge import argtypes
-from cpg.edge import OneLineParser, count, number, pair_list
+from cpg.edge import OneLineParser, add_list, count, number, pair
 from cpg.edge import add_execution_args, add_grid_arg
 from cpg.paper import DEFAULT_PULSE_CURVE
 
@@ -88,7 +88,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--mapping", default="linear", help=f"one of {', '.join(MAPPING_NAMES)}")
     add_checks(t)
     add_pulse_curve(t)
-    t.add_argument("--pairs", type=pair_list, default=None, help="comma list like bound:trot,walk:pace (default all 20)")
+    add_list(t, "--pairs", pair, default=None, metavar="FROM:TO", help="e.g. bound:trot walk:pace (default all 20)")
     t.add_argument("--json", help="write every trial to this file")
     t.add_argument("--chunk", type=count, default=CHUNK_TRIALS, help=f"trials per task (default {CHUNK_TRIALS})")
     t.add_argument("--partial", action="store_true",
@@ -96,7 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_execution_args(t)
 
     st = sub.add_parser("study", help="Table 6's trials over a grid (mapping, pulse edges, strategy, window, pulse)")
-    st.add_argument("--pairs", type=pair_list, default=None, help="comma list like bound:trot,walk:pace")
+    add_list(st, "--pairs", pair, default=None, metavar="FROM:TO", help="e.g. bound:trot walk:pace")
     add_grid_arg(st, STUDY_AXES)
     st.add_argument("--trials", type=count, default=20, help="command times per pair and grid point over 10-11 s")
     st.add_argument("--mapping", default="fitted", help=f"one of {', '.join(MAPPING_NAMES)} where the grid sets none")
@@ -109,7 +109,7 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("speeds", help="Table 5: speed of the five gaits for each mapping")
     s.add_argument("--duration", type=number, default=20.0)
     s.add_argument("--settle", type=number, default=3.0)
-    s.add_argument("--mappings", default=",".join(MAPPING_NAMES), help="comma list of mappings")
+    add_list(s, "--mappings", str, default=list(MAPPING_NAMES), help=f"e.g. linear fitted (default: {' '.join(MAPPING_NAMES)})")
     s.add_argument("--json", help="write the figures to this file")
     add_execution_args(s)
     return parser

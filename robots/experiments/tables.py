@@ -139,7 +139,7 @@ SPEEDS_ARGS = BatchArgs("robots speeds", ("mappings", "duration", "settle"))
 def cmd_speeds(args, bad) -> int:
     try:
         SPEEDS_ARGS.load(args)
-        mappings = [m.strip() for m in args.mappings.split(",")]
+        mappings = list(args.mappings)
         for m in mappings:
             check_mapping(m)
         if not args.duration > 0:
