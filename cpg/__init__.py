@@ -1,11 +1,18 @@
 """The eight-neuron CPG of Liu et al. as a pure numerical library.
 
-Layers, bottom up: ``constants`` and ``strategies`` (every number of the paper),
-``network`` (the vector field), ``integrate`` (RK4: numpy reference and compiled batched
-kernel), ``stream`` and ``live`` (one network advanced span by span, with gait commands),
-``classify`` (gait labels from traces), ``plans``, ``outcomes``, ``transitions`` and
-``transition_trace`` (the four strategies), ``d4``, ``automorphisms`` and ``symmetry``
-(H, K, H/K), ``sweeps`` (the paper's figures and tables). ``cli`` is the command line.
+Subpackages, bottom up (each one's ``__init__`` is its face; import from the faces):
+
+* :mod:`cpg.paper` -- every number of the paper, one home each (Tables 1-4, Appendix C, S.1-S.4).
+* :mod:`cpg.model` -- the vector field (eqs. stein model, driving signals), the Power Pair
+  pulse, RK4 (numpy reference and the compiled batched kernel), one trial streamed.
+* :mod:`cpg.analysis` -- the gait classifier, neuron phases, H, K and H/K of a gait.
+* :mod:`cpg.transitions` -- F(x1), the plans and schedules of the four strategies, outcomes,
+  the batched and single-trace runners, the live network with its transitions.
+* :mod:`cpg.sweeps` -- the paper's figures and tables: windows, outcome maps, the success
+  table, experiments, studies, and the task of a batch.
+* :mod:`cpg.edge` -- the only part that does I/O: command lines, files, the executor, the store.
+
+This face re-exports what a first script needs (:data:`__all__`).
 """
 
 from .analysis.classify import GaitReading, classify, classify_batch

@@ -173,7 +173,7 @@ def partition_label(lags, tolerance: float = LAG_TOLERANCE) -> str:
     return "".join("(" + "".join(str(n) for n in members) + ")" for members in ordered)
 
 
-def _check_inputs(t_s, x, batch: bool, columns: int | None = 4):
+def check_trace(t_s, x, batch: bool, columns: int | None = 4):
     """t (m,) and x as (m, n_trials, c): the first ``columns`` of x (None: all; at least 1)."""
     t = np.asarray(t_s, dtype=float)
     xs = np.asarray(x, dtype=float)
@@ -241,7 +241,7 @@ def classify_batch(t_s: np.ndarray, x: np.ndarray, settings: ClassifierSettings 
     Mid-levels, crossings and window selection are vectorised over trials; the per-trial
     remainder works on a few dozen crossing times.
     """
-    t, xs = _check_inputs(t_s, x, True)
+    t, xs = check_trace(t_s, x, True)
     return _classify(t, xs, settings)
 
 
@@ -250,11 +250,11 @@ def classify(t_s: np.ndarray, x: np.ndarray, settings: ClassifierSettings = CLAS
 
     Analyses the last ``n_cycles`` cycles of neuron 1; see the module docstring.
     """
-    t, xs = _check_inputs(t_s, x, False)
+    t, xs = check_trace(t_s, x, False)
     return _classify(t, xs, settings)[0]
 
 
-def _window_crossings(t, xs, settings: ClassifierSettings):
+def window_crossings(t, xs, settings: ClassifierSettings):
     """Steps 1-3 for xs (m, n, c), column 0 being neuron 1: per trial, whether it has a
     window (enough cycles and swing in every column) and the upward crossing times of each
     column inside it (a list of c arrays)."""
@@ -290,7 +290,7 @@ def _window_crossings(t, xs, settings: ClassifierSettings):
 
 def _classify(t, xs, settings: ClassifierSettings) -> list[GaitReading]:
     n_cycles, tolerance, stability = int(settings.n_cycles), float(settings.tolerance), float(settings.stability)
-    swing_ok, crossings, _ = _window_crossings(t, xs, settings)
+    swing_ok, crossings, _ = window_crossings(t, xs, settings)
     out = []
     for trial in range(xs.shape[1]):
         if not swing_ok[trial]:
@@ -300,7 +300,7 @@ def _classify(t, xs, settings: ClassifierSettings) -> list[GaitReading]:
     return out
 
 
-def _lag_behind(c1: np.ndarray, periods: np.ndarray, ci: np.ndarray):
+def lag_behind(c1: np.ndarray, periods: np.ndarray, ci: np.ndarray):
     """Step 4 for one neuron: the crossings ``ci`` inside neuron 1's cycles ``c1`` (with their
     ``periods``) as phases of neuron 1 (cycle index plus fraction), and their circular mean
     (the lag, cycles in [0, 1)); None when no crossing falls inside."""
@@ -335,7 +335,7 @@ def _read_trial(t, x, crossings, n_cycles, tolerance, stability) -> GaitReading:
     lags = np.empty(3)
     lag_var = 0.0
     for i in range(1, 4):
-        behind = _lag_behind(c1, periods, crossings[i])
+        behind = lag_behind(c1, periods, crossings[i])
         if behind is None:  # neuron i never crosses upward inside the window
             return _no_rhythm(n_cyc, period_s, period_var, amp_var)
         lags[i - 1], phase = behind  # one phase per crossing inside the window

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .classify import CLASSIFIER, ClassifierSettings, _check_inputs, _lag_behind, _window_crossings
+from .classify import CLASSIFIER, ClassifierSettings, check_trace, lag_behind, window_crossings
 
 
 @dataclass(frozen=True)
@@ -31,9 +31,9 @@ class NeuronPhases:
 def neuron_phases(t_s: np.ndarray, x: np.ndarray, settings: ClassifierSettings = CLASSIFIER) -> NeuronPhases:
     """Phases of every column of x (m, k), column 0 being neuron 1 (e.g. neurons 1-8), read
     as :func:`classify` reads the hip neurons; all nan when the trace has no rhythm."""
-    t, xs = _check_inputs(t_s, x, False, columns=None)
+    t, xs = check_trace(t_s, x, False, columns=None)
     k = xs.shape[2]
-    swing_ok, crossings, level = _window_crossings(t, xs, settings)
+    swing_ok, crossings, level = window_crossings(t, xs, settings)
     nan = (math.nan,) * k
     c = crossings[0]
     c1 = c[0][-(int(settings.n_cycles) + 1):]
@@ -42,7 +42,7 @@ def neuron_phases(t_s: np.ndarray, x: np.ndarray, settings: ClassifierSettings =
     periods = np.diff(c1)
     lags = [0.0]
     for ci in c[1:]:
-        behind = _lag_behind(c1, periods, ci)
+        behind = lag_behind(c1, periods, ci)
         lags.append(math.nan if behind is None else behind[0])
     return NeuronPhases(tuple(lags), tuple(np.asarray(ci) for ci in c), tuple(float(v) for v in level[0]),
                         float(periods.mean()))

@@ -1,7 +1,7 @@
 """Many command times of one gait transition in one batch (:func:`run_transitions`).
 
 :class:`TransitionRun` says how a transition is run and judged. The source gait runs once
-from Table "initial state" for all command times (:func:`_source_states`, shared with the
+from Table "initial state" for all command times (:func:`source_states`, shared with the
 single-trace runner :mod:`cpg.transitions.trace`); every trial then executes the schedule of
 :mod:`cpg.transitions.plans` from its execution step and is judged as :mod:`cpg.transitions.outcomes` judges it.
 """
@@ -89,7 +89,8 @@ class TransitionBatch:
         return dict(sorted(out.items(), key=lambda kv: -kv[1]))
 
 
-def _check_times(values, what: str) -> np.ndarray:
+def check_times(values, what: str) -> np.ndarray:
+    """``values`` as a non-empty 1-d array of finite times >= 0 s, else a one-line ValueError naming ``what``."""
     arr = np.atleast_1d(np.asarray(values, dtype=float))
     if arr.ndim != 1 or arr.size == 0:
         raise ValueError(f"{what}: give a non-empty list of times in s")
@@ -99,7 +100,8 @@ def _check_times(values, what: str) -> np.ndarray:
     return arr
 
 
-def _resolve_plan(source: str, target: str, plan: TransitionPlan | None) -> TransitionPlan:
+def resolve_plan(source: str, target: str, plan: TransitionPlan | None) -> TransitionPlan:
+    """``plan``, checked to be source -> target; None: the paper's plan (:func:`plan_for`)."""
     if plan is None:
         return plan_for(source, target)
     if (plan.source, plan.target) != (source, target):
@@ -107,12 +109,13 @@ def _resolve_plan(source: str, target: str, plan: TransitionPlan | None) -> Tran
     return plan
 
 
-def _command_steps(command_times_s: np.ndarray, dt_s: float) -> np.ndarray:
+def steps_at(command_times_s: np.ndarray, dt_s: float) -> np.ndarray:
     """The first step at or after each command time (a time on the grid is its own step)."""
     return np.ceil(command_times_s / dt_s - 1e-9).astype(np.int64)
 
 
-def _max_wait_steps(source: str, max_wait_cycles: float, dt_s: float) -> int:
+def wait_limit_steps(source: str, max_wait_cycles: float, dt_s: float) -> int:
+    """The longest wait of a Wait strategy from ``source`` (:func:`max_wait_s`), in steps of ``dt_s``."""
     return int(round(max_wait_s(source, max_wait_cycles) / dt_s))
 
 
@@ -145,7 +148,7 @@ class SourceStart:
         return SourceStart(self.state, self.params.with_(clock_origin_s=self.params.clock_origin_s + shift_s), step)
 
 
-def _source_states(
+def source_states(
     plan: TransitionPlan,
     command_steps: np.ndarray,
     dt_s: float,
@@ -272,14 +275,14 @@ def run_transitions(
     dt, after_s, late_after_s = run.dt_s, run.after_s, run.late_after_s
     clock_restart, couplings, record_span_s, max_wait_cycles = (
         run.clock_restart, run.couplings, run.record_span_s, run.max_wait_cycles)
-    plan = _resolve_plan(source, target, plan)
+    plan = resolve_plan(source, target, plan)
     if isinstance(command_times_s, (int, np.integer)) and not isinstance(command_times_s, bool):
         command_times_s = command_grid(int(command_times_s), settle_s, command_span_s(source))
-    cmd_t = _check_times(command_times_s, "command time")
+    cmd_t = check_times(command_times_s, "command time")
     record_every = check_record_every(record_every)
-    command_steps = _command_steps(cmd_t, dt)
-    max_wait_steps = _max_wait_steps(source, max_wait_cycles, dt)
-    exec_steps, states, f_cmd, f_exec = _source_states(plan, command_steps, dt, couplings, max_wait_steps, start,
+    command_steps = steps_at(cmd_t, dt)
+    max_wait_steps = wait_limit_steps(source, max_wait_cycles, dt)
+    exec_steps, states, f_cmd, f_exec = source_states(plan, command_steps, dt, couplings, max_wait_steps, start,
                                                        run.source_gait)
     n = cmd_t.size
     reached = exec_steps >= 0

@@ -21,11 +21,11 @@ from .plans import pulse_steps, transition_phases
 from ..paper.strategies import PowerPairPulse, TransitionPlan
 from .runner import (
     TransitionRun,
-    _check_times,
-    _command_steps,
-    _max_wait_steps,
-    _resolve_plan,
-    _source_states,
+    check_times,
+    steps_at,
+    wait_limit_steps,
+    resolve_plan,
+    source_states,
 )
 
 
@@ -88,12 +88,12 @@ def run_transition(
     dt, after_s, late_after_s = run.dt_s, run.after_s, run.late_after_s
     clock_restart, couplings, record_span_s, max_wait_cycles = (
         run.clock_restart, run.couplings, run.record_span_s, run.max_wait_cycles)
-    plan = _resolve_plan(source, target, plan)
-    t_cmd = float(_check_times([command_time_s], "command time")[0])
+    plan = resolve_plan(source, target, plan)
+    t_cmd = float(check_times([command_time_s], "command time")[0])
     record_every = check_record_every(record_every)
-    cmd_step = int(_command_steps(np.array([t_cmd]), dt)[0])
-    max_wait_steps = _max_wait_steps(source, max_wait_cycles, dt)
-    exec_steps, states, f_cmd, f_exec = _source_states(plan, np.array([cmd_step]), dt, couplings, max_wait_steps)
+    cmd_step = int(steps_at(np.array([t_cmd]), dt)[0])
+    max_wait_steps = wait_limit_steps(source, max_wait_cycles, dt)
+    exec_steps, states, f_cmd, f_exec = source_states(plan, np.array([cmd_step]), dt, couplings, max_wait_steps)
     exec_step = int(exec_steps[0])
     reached = exec_step >= 0
     n_pulse = pulse_steps(plan.pulse, dt)
