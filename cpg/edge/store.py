@@ -41,7 +41,7 @@ class StoreError(ValueError):
 @functools.lru_cache(maxsize=1)
 def code_version() -> str:
     """``git describe --always --dirty`` of the project, else the installed package's version."""
-    here = Path(__file__).resolve().parent.parent
+    here = Path(__file__).resolve().parents[2]  # the repository: cpg/edge/store.py
     try:
         out = subprocess.run(["git", "-C", str(here), "describe", "--always", "--dirty", "--abbrev=12"],
                              capture_output=True, text=True, timeout=10)
