@@ -19,6 +19,7 @@ from __future__ import annotations
 import collections
 import math
 import time
+from typing import Callable
 
 MAX_CATCHUP_S = 1.0
 """Most wall time of simulation owed after a stall (caught up at several times real
@@ -29,9 +30,13 @@ IN_STEP_S = 0.25
 
 
 class RealTimeClock:
-    """The debt of simulated time and the passes that paid it (perf_counter clock)."""
+    """The debt of simulated time and the passes that paid it.
 
-    def __init__(self, speed: float, chunk_s: float):
+    ``now``: the wall clock, seconds (default ``time.perf_counter``, the clock the physics
+    thread passes its pass times in); a test gives a clock it advances itself."""
+
+    def __init__(self, speed: float, chunk_s: float, now: Callable[[], float] = time.perf_counter):
+        self.now = now
         self.speed = float(speed)
         self.chunk_s = float(chunk_s)
         self.playing = True
@@ -85,7 +90,7 @@ class RealTimeClock:
         """A pass that started at ``wall_start_s`` and paid ``done_s``, ending at ``sim_t_s``."""
         if not self.playing:
             return
-        now = time.perf_counter()
+        now = self.now()
         lag_s = (self.debt_s + done_s) / self.speed  # behind the clock at the start of this pass
         in_step = self.debt_s < self.chunk_s
         # The debt was owed up to the start of this pass: that is the clock time the
@@ -118,7 +123,7 @@ class RealTimeClock:
         if len(w) < 2 or w[-1][0] - w[0][0] < 0.5:
             return math.nan
         (wall0, sim0, _, _), (wall1, sim1, _, _) = w[0], w[-1]
-        now = time.perf_counter()
+        now = self.now()
         if now - wall1 > IN_STEP_S:  # not in step for a while: count the wall time up to now
             wall1, sim1 = now, sim_t_s
         return (sim1 - sim0) / ((wall1 - wall0) * self.speed)
