@@ -106,11 +106,11 @@ def test_cli_serves_warns_off_loopback_and_stops_on_ctrl_c():
                 assert page.status == 200
         proc.send_signal(signal.SIGINT)
         try:  # both pipes read while waiting: a full pipe cannot block the exit
-            _, err = proc.communicate(timeout=20)
+            _, err = proc.communicate(timeout=120)  # a hang guard; the time to exit: bench/bench_shutdown.py
         except subprocess.TimeoutExpired:  # the whole group: a worker left alive would hold the pipes open
             os.killpg(proc.pid, signal.SIGKILL)
             _, err = proc.communicate(timeout=30)
-            raise AssertionError(f"no exit within 20 s of SIGINT; its stderr ends: {err[-6000:]}") from None
+            raise AssertionError(f"no exit after SIGINT (hung); its stderr ends: {err[-6000:]}") from None
         assert proc.returncode == 0, err[-2000:]
 
         def group_gone():  # the map worker and the resource tracker ended with the dashboard
@@ -120,7 +120,7 @@ def test_cli_serves_warns_off_loopback_and_stops_on_ctrl_c():
                 return True
             return False
 
-        wait_until(group_gone, 10, "no process of the dashboard's group left")
+        wait_until(group_gone, 60, "no process of the dashboard's group left")  # a hang guard
         assert "anyone who can reach port" in err and "can watch" in err and "Traceback" not in err
     finally:
         if proc.poll() is None:

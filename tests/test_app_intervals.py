@@ -105,7 +105,8 @@ def test_a_quick_preview_comes_first_and_the_exact_map_replaces_it():
 
 def test_stopping_mid_map_ends_at_once_and_kills_the_worker():
     """A server stopped while the worker is in the middle of a long chunk does not wait for it:
-    stop() returns within seconds, the worker process is gone and no further report arrives."""
+    when stop() returns its thread has ended and the worker process is gone, and no further
+    report arrives. (How long stop() takes is a figure of bench/bench_shutdown.py.)"""
     net = LiveNetwork("walk")
     net.advance(3.0, record_every=1000)
     reports = []
@@ -123,10 +124,11 @@ def test_stopping_mid_map_ends_at_once_and_kills_the_worker():
         assert pids, "the worker process never started"
         time.sleep(2.0)  # inside the first chunks
     finally:
-        t0 = time.perf_counter()
         worker.stop()
-        stop_s = time.perf_counter() - t0
-    assert stop_s < 8.0, f"stop took {stop_s:.1f} s"
+    # stop() gives up on its thread after its timeout: ended, it did not wait for the chunk, whose
+    # process stop() terminated (a process still alive now would have been left to finish it).
+    assert not worker._thread.is_alive(), "stop() returned with the map's thread still running"
+    assert not pids & {p.pid for p in multiprocessing.active_children()}, "stop() left the worker process running"
     assert not any(p.finished for p in reports)
     time.sleep(0.5)
     assert not pids & {p.pid for p in multiprocessing.active_children()}

@@ -4,6 +4,7 @@ the end), real PyBullet. Small batches: 4 pairs x 6 command times, short checks.
 
 import json
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -20,6 +21,11 @@ CPG_TABLE = ["-m", "cpg", "table", "--trials", "6", "--pairs", *PAIRS, "--settle
 ROBOT_TABLE = ["-m", "robots", "table", "--trials", "6", "--pairs", ",".join(PAIRS), "--mapping", "fitted",
                "--after", "0.5", "--late", "1.0"]
 ENV = dict(os.environ, PYTHONPATH=str(ROOT))
+PROGRESS_ENV = dict(ENV, TQDM_MININTERVAL="0", TQDM_MINITERS="1")
+"""The batch's progress bar (tqdm, on stderr) redrawn at every update: each finished task shows."""
+TASK_TRIALS = {"cpg": 6, "robots": 3}
+"""Trials a task holds in the resume test: the network's maps run in tasks of up to 100 command
+times (one task a map of 6), the robot table with --chunk 3 (each source's 6 trials in two)."""
 
 
 def _free_port() -> int:
@@ -28,8 +34,8 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def _cli(*args, check=True, timeout=600):
-    proc = subprocess.run([sys.executable, *args], cwd=ROOT, env=ENV, capture_output=True, text=True, timeout=timeout)
+def _cli(*args, check=True, timeout=600, env=ENV):
+    proc = subprocess.run([sys.executable, *args], cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout)
     if check and proc.returncode != 0:
         raise AssertionError(f"{args} exit {proc.returncode}: {proc.stderr[-2000:]}")
     return proc
@@ -40,6 +46,12 @@ def _rows(path) -> dict:
 
     header, rows, _ = read_store(str(path))
     return {k: {n: v for n, v in r.items() if n != "code"} for k, r in rows.items()}
+
+
+def _progress(stderr: str, total: int) -> list[int]:
+    """Trials done as the progress bar showed them, each time it moved (its bar of ``total``)."""
+    shown = [int(done) for done, of in re.findall(r"\| *(\d+)/(\d+) \[", stderr) if int(of) == total]
+    return [n for k, n in enumerate(shown) if k == 0 or n != shown[k - 1]]
 
 
 def _one_line_error(proc, *words):
@@ -112,8 +124,9 @@ def test_sigkill_then_resume_gives_the_uninterrupted_rows(name, local_runs, tmp_
     proc = subprocess.Popen([sys.executable, *cmd, "--workers", "2", "--store", str(killed)], cwd=ROOT, env=ENV,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.monotonic() + 300
+    whole = TASK_TRIALS[name]
     while time.monotonic() < deadline and proc.poll() is None:
-        if killed.exists() and killed.read_bytes().count(b"\n") >= 3:  # header and two rows
+        if killed.exists() and killed.read_bytes().count(b"\n") >= 2 + whole:  # header, a whole task and a row
             break
         time.sleep(0.02)
     assert proc.poll() is None, "the run ended before it could be killed"
@@ -121,8 +134,14 @@ def test_sigkill_then_resume_gives_the_uninterrupted_rows(name, local_runs, tmp_
     proc.wait()
     partial = _rows(killed)
     full = _rows(store)
-    assert 2 <= len(partial) < len(full)
+    assert whole + 1 <= len(partial) < len(full)
     assert all(full[k] == row for k, row in partial.items())
+    # The rows of a task are appended together, one task after the other: the first rows of
+    # the store are whole tasks, a killed task's rows at most the last few.
+    stored_tasks = len(partial) // whole * whole  # the trials of the tasks the store holds whole
+    if name == "cpg":  # a task: one map, its keys "variant|source->target|command time"
+        prefixes = [k.rsplit("|", 1)[0] for k in partial]
+        assert all(len(set(prefixes[i:i + whole])) == 1 for i in range(0, stored_tasks, whole)), prefixes
     with open(killed, "ab") as fh:  # as if the crash had torn the row being written
         fh.write(b'{"key":"torn|row","sour')
     if name == "robots":  # the store so far: a table of what it has, or one line naming what lacks
@@ -132,8 +151,19 @@ def test_sigkill_then_resume_gives_the_uninterrupted_rows(name, local_runs, tmp_
             == len(partial)
         _one_line_error(_cli("-m", "robots", "table", "--from-store", str(killed), check=False),
                         f"lacks {len(full) - len(partial)} of the {len(full)} trials")
-    resumed = _cli(*cmd, "--workers", "2", "--store", str(killed), "--resume")
+    resumed = _cli(*cmd, "--workers", "2", "--store", str(killed), "--resume", env=PROGRESS_ENV)
     assert _rows(killed) == full
+    # The resumed run appended exactly the missing trials, after the stored ones (the torn line cut off) ...
+    lines = killed.read_bytes().split(b"\n")
+    assert lines[-1] == b"" and len(lines) == 2 + len(full)
+    keys = [json.loads(line)["key"] for line in lines[1:-1]]
+    assert keys[:len(partial)] == list(partial) and sorted(keys[len(partial):]) == sorted(set(full) - set(partial))
+    # ... and ran only the tasks the store lacked a trial of: its progress starts at the stored
+    # whole tasks' trials (read, not run) and moves a task at a time to the end.
+    done = _progress(resumed.stderr, len(full))
+    assert done and done[0] == stored_tasks > 0 and done[-1] == len(full), (stored_tasks, done, resumed.stderr[-1500:])
+    assert all(b - a == whole for a, b in zip(done, done[1:])), done
+    print(f"\n{name}: killed with {len(partial)} of {len(full)} trials stored; resumed, ran {done[-1] - done[0]}")
     if name == "cpg":  # the same table, and the same again from the store alone
         assert resumed.stdout == stdout
         assert _cli("-m", "cpg", "table", "--from-store", str(killed)).stdout == stdout

@@ -8,7 +8,7 @@ from conftest import require
 require("pybullet")
 
 from cpg.paper.constants import GAIT_NAMES  # noqa: E402
-from robots import kinematics  # noqa: E402
+from robots.model import kinematics  # noqa: E402
 from robots.model.constants import DRIVEN_JOINTS, DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD, JOINT_LIMITS  # noqa: E402
 from robots.mapping.library import gait_library, monotonized_phase  # noqa: E402
 from robots.mapping.top_layer import TopLayerMapping  # noqa: E402
@@ -153,3 +153,8 @@ def test_pronk_to_pace_with_fitted_mapping_does_not_fall(pulse_curve, end_s):
     fallen, network_gait, mapped = _pronk_to_pace(pulse_curve=pulse_curve, end_s=end_s)
     assert network_gait == "pace" and mapped == "pace"
     assert not fallen
+    # The same run with the mapping as it was before the fix (rebuilt above: the maps of the
+    # gait whose parameters are in effect, at once) throws the robot over: what the fix changed.
+    old_fallen, old_network_gait, old_mapped = _pronk_to_pace(_MapsOfParametersInEffect(), pulse_curve, end_s)
+    assert old_network_gait == "pace" and old_mapped is None  # the same network; maps with no state of their own
+    assert old_fallen, "the mapping of before the fix did not fall: this run does not show what the fix changed"
