@@ -14,7 +14,7 @@ from cpg.paper import PULSE_STRATEGIES, WAITING_STRATEGIES
 from ..protocol import commands as cmd
 from .controls import Sender
 from .debounce import Debouncer
-from ..simulation.intervals import MapProgress
+from ..protocol.live_map import MapProgress
 from .roles import Gate
 from .tabs import STRATEGY_TEXT, GaitTab
 

@@ -16,7 +16,7 @@ import viser
 
 from ..protocol import commands as cmd
 from ..protocol.settings import Settings
-from .assets import page_title_html, titlebar
+from .assets import help_text, page_title_html, titlebar
 from .controls import NetworkControls, Sender
 from .debounce import Debouncer
 from .downloads import Downloads
@@ -25,8 +25,8 @@ from .messages import MessageLine
 from .gait_controls import GaitControls
 from ..view.layout import READOUT_HEIGHT_PX, fixed_height
 from ..view.plot_panel import PlotPanel
-from ..simulation.probes import probe_table
-from ..protocol.readout import Readout, readout_markdown, settings_in_force
+from ..protocol.checks import number
+from ..protocol.readout import Readout, probe_table, readout_markdown, settings_in_force
 from .roles import Gate, Roles
 from ..view.scene import SceneView
 from .study_view import StudyView
@@ -81,7 +81,7 @@ class DashboardView:
             drive_tab = build_drive_tab(gui)  # issue 13 (app.page.drive)
         with tabs.add_tab("Export", viser.Icon.DOWNLOAD):
             self.export_tab = build_export_tab(gui, s)
-        self.panel = PlotPanel(server, self.scene.network, self.run_tab.plot_window, self.gate)
+        self.panel = PlotPanel(server, self.scene.network, self.run_tab.plot_window, self.gate, help_text("plots"))
         self.plots = self.panel.plots
         self.network = NetworkControls(self.network_tab, self.sender, self.gate, self.debounce, self._gui_lock,
                                        s.hip, s.knee, s.couplings, self.last_gait)
@@ -160,7 +160,7 @@ class DashboardView:
 
     def _on_plot_window(self, event) -> None:
         try:
-            self.plot_window_s = cmd._number("plot window", self.run_tab.plot_window.value, *cmd.PLOT_WINDOW_LIMITS_S)
+            self.plot_window_s = number("plot window", self.run_tab.plot_window.value, *cmd.PLOT_WINDOW_LIMITS_S)
         except ValueError as exc:
             self.say(f"Input rejected: {exc}")
 

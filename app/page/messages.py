@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 import threading
 import time
-import traceback
 
 import viser
 
@@ -60,12 +59,3 @@ class MessageLine:
             content = fixed_height(f"**{literal(text)}**" if text else " ", MESSAGE_HEIGHT_PX)
             if content != self.handle.content:
                 self.handle.content = content
-
-
-def error_text(exc: BaseException) -> str:
-    """An exception as one line for the message line: its type, its text and where it was raised."""
-    text = f"{type(exc).__name__}: {exc}"
-    where = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
-    if where is not None:
-        text += f" ({where.filename.rsplit('/', 1)[-1]}:{where.lineno})"
-    return text

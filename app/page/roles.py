@@ -85,14 +85,6 @@ def presenter_url(page_url: str, token: ControlToken) -> str:
     return f"{page_url.rstrip('/')}/?websocket={ws}{token.websocket_path()}"
 
 
-def websocket_path(server: viser.ViserServer, client_id: int) -> str | None:
-    """The path a client's websocket was opened on. viser keeps the connection in its infra
-    server (``_live_connections``: no public accessor in viser 1.1); tests/test_app_roles.py
-    fails if that changes."""
-    connection = server._websock_server._live_connections.get(client_id)  # noqa: SLF001
-    return None if connection is None else connection.request.path
-
-
 class Roles:
     """Which connected pages are presenters. ``mode == "all"``: every page."""
 
@@ -106,6 +98,8 @@ class Roles:
         server.on_client_disconnect(self._on_disconnect)
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
+        from ..view.viser_adapter import websocket_path  # here: the command line imports this module without viser
+
         presenter = self.mode == "all" or self.token.matches(websocket_path(self._server, client.client_id))
         with self._lock:
             if presenter:

@@ -1,32 +1,25 @@
-"""What the page shows as text: the loop's :class:`Readout` snapshot, the :class:`Marks` of
-the last transition (command, execution, early and late outcome), and their wording.
+"""Any thread: what the page shows as text: the loop's :class:`Readout` snapshot, the
+:class:`Marks` of the last transition (command, execution, early and late outcome), and their
+wording (the readout block, the symmetry line, the probe table).
 
-Written by the physics thread, copied for the publisher thread, formatted by the view.
+Written by the simulation thread (app.simulation.reading fills the readout,
+app.simulation.transition_log the marks), copied for the publisher thread, formatted by the view.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
 
-from cpg.analysis import classify
-from cpg.analysis import NeuronPhases, neuron_phases
+from cpg.analysis import NeuronPhases, SymmetryReport
 from cpg.paper import Couplings, LayerDrive
-from cpg.analysis import SymmetryReport, spatiotemporal_symmetries
-from cpg.paper import CHECK_SPAN_S, DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PowerPairPulse
-from cpg.transitions import label_at, verdict
+from cpg.paper import DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, PowerPairPulse
+from cpg.transitions import verdict
 
 from .commands import MAPPING_LABELS
 from .settings import Settings
 from .features import FeatureReadout
 from .text import literal
-
-if TYPE_CHECKING:  # types only
-    from robots.ring import RingBuffer
-    from robots.sim import Go1Simulation
-
-    from ..simulation.clock import RealTimeClock
 
 MESSAGE_HOLD_S = 10.0
 """How long the page shows a message (an error, a rejected input, a perturbation, a fall)
@@ -120,102 +113,10 @@ class Marks:
             text += f" ({verdict(self.early, self.late, self.target)})"
         return text
 
-    def note_execution(self, events) -> bool:
-        """Take the execution time from the network's events (cpg.transitions.live.TransitionEvent);
-        True when it is found now."""
-        if self.command_s is None or self.execute_s is not None:
-            return False
-        for event in reversed(list(events)):
-            if event.t_s < self.command_s - 1e-9:
-                break
-            if event.kind == "execute":  # cpg.transitions.live.EVENT_KINDS
-                self.execute_s = float(event.t_s)
-                return True
-        return False
-
-    def read_checks(self, switch_time_s: float | None, network_rows, rate_hz: float) -> None:
-        """The early and late labels (cpg.transitions.outcomes.label_at) once the recorded rows pass their
-        check times; ``network_rows`` is the recording (t, x1..x8, F) on a 1/rate_hz grid."""
-        if self.command_s is None or self.late is not None:
-            return
-        if self.switch_s is None:
-            if switch_time_s is None or switch_time_s < self.command_s - 1e-9:
-                return
-            self.switch_s = float(switch_time_s)
-        recorded_s = network_rows.newest_t()  # the rows lag the simulation by up to one batch
-        if recorded_s is None:
-            return
-        for name, after in (("early", EARLY_CHECK_S), ("late", LATE_CHECK_S)):
-            check_s = after - 0.5 / rate_hz  # half a sample early: the rows sit on the grid
-            if getattr(self, name) is None and recorded_s >= self.switch_s + check_s:
-                # copy only the rows the check reads (a batch or a stall may have passed it)
-                rows = network_rows.last(recorded_s - (self.switch_s + check_s) + CHECK_SPAN_S + 0.01)
-                label = label_at(rows[:, 0], rows[:, 1:9], self.switch_s, check_s) if len(rows) else None
-                setattr(self, name, label or "no data")
 
 
 RTF_WARNING = 0.98
 """The readout warns when the real-time factor is below this."""
-CLASSIFY_SPAN_S = 2.5
-"""The readout's gait is classified over this much of the latest neuron rows."""
-MIN_CLASSIFY_ROWS = 50
-
-
-def classify_into(r: Readout, rows, settling: bool = False) -> None:
-    """The gait seen in ``rows`` (t, x1..x8, ...), its lags, period and symmetry, into ``r``.
-    ``settling`` (after a switch, before its late check): an unstable rhythm reads "settling"."""
-    if len(rows) < MIN_CLASSIFY_ROWS:
-        r.reading = "-"
-        return
-    reading = classify(rows[:, 0], rows[:, 1:5])
-    r.reading = "settling" if settling and not reading.stable else reading.label
-    r.lags = tuple(float(v) for v in reading.lags)
-    r.period_s = float(reading.period_s)
-    r.phases = neuron_phases(rows[:, 0], rows[:, 1:9])
-    r.measured = measured_symmetry(rows) if reading.stable else None
-    r.symmetry = symmetry_text(r.measured)
-
-
-def measured_symmetry(rows) -> SymmetryReport | None:
-    """H, K, H/K of the hip neurons in ``rows`` (t, x1..x8, ...) as ``python -m cpg symmetry``
-    measures them (lags and waveforms, cpg.analysis.symmetry.spatiotemporal_symmetries); None when the
-    rhythm is not stable."""
-    try:
-        return spatiotemporal_symmetries(rows[:, 0], rows[:, 1:5])
-    except ValueError:
-        return None
-
-
-def transition_text(network, marks: Marks, reading: str) -> str:
-    """The transition's status line: the network's, a cancel's reason, or the outcomes."""
-    status = network.status_text()
-    events = list(network.events)
-    if events and events[-1].kind == "cancel":
-        return f"cancelled at t = {events[-1].t_s:.2f} s: {events[-1].detail}"
-    if marks.command_s is not None:
-        status += f" (commanded at t = {marks.command_s:.2f} s)"
-    if status.startswith("executed") and marks.execute_s is not None:
-        checks = marks.checks_text()
-        status += f"; {checks}" if checks else f"; gait seen since: {reading}"
-    return status
-
-
-def fill_readout(r: Readout, sim: Go1Simulation, clock: RealTimeClock, marks: Marks,
-                 robot_rows: RingBuffer, auto_reset: bool) -> Readout:
-    """``r`` brought up to date from the simulation, the clock and the last robot row."""
-    net = sim.network
-    r.t_s = sim.t_s
-    r.gait = net.gait
-    r.playing, r.speed = clock.playing, clock.speed
-    r.rtf, r.lag_s = clock.rtf(sim.t_s), clock.lag_s()
-    r.transition = transition_text(net, marks, r.reading)
-    r.hip, r.knee, r.couplings, r.pulse_curve = net.hip, net.knee, net.couplings, net.pulse_curve
-    r.mapping, r.auto_reset = sim.mapping, auto_reset
-    if len(robot_rows):
-        last = robot_rows.last(0.0)[-1]  # app.simulation.record.ROBOT_COLUMNS
-        r.forward_speed_m_per_s = float(last[7])
-        r.height_m, r.roll_rad, r.pitch_rad = float(last[3]), float(last[4]), float(last[5])
-    return r
 
 
 def settings_in_force(base: Settings, r: Readout) -> Settings:
@@ -282,3 +183,26 @@ def readout_markdown(r: Readout) -> str:
         + (f"  \n**Next command:** {literal(r.prediction)}" if r.prediction else "")
     )
 
+
+SHOWN_ROWS = 5
+"""Rows of the page's probe table."""
+
+
+def probe_table(rows: tuple[dict, ...]) -> str:
+    """The probe log's last rows (``Readout.probe_rows``: app.simulation.probes.ProbeLog.last) as a
+    markdown table (values are numbers and the library's names)."""
+    if not rows:
+        return "No transition commanded from the page yet."
+    def num(v, fmt):
+        return "-" if v is None else format(v, fmt)
+
+    def by_reflex(r):
+        return " (reflex)" if r.get("origin") == "reflex" else ""
+
+    rows = rows[-SHOWN_ROWS:]
+    lines = ["| t (s) | pair | strategy | F cmd | F exec | at 4 s | at 10 s |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {num(r['command_time_s'], '.2f')} | {r['source']} → {r['target']}{by_reflex(r)} | {r['strategy']} | "
+                     f"{num(r['f_at_command'], '.2f')} | {num(r['f_at_execution'], '.2f')} | "
+                     f"{r['early_outcome'] or '…'} | {(r['late_outcome'] or '…') + (' (fell)' if r['fell'] else '')} |")
+    return "\n".join(lines)

@@ -22,11 +22,13 @@ from ..protocol.settings import Settings
 from .clock import RealTimeClock
 from .features import Features
 from .handlers import apply, reflex_switched
-from .intervals import LiveIntervals, MapProgress, map_request, prediction_text
-from ..page.messages import error_text
+from ..protocol.live_map import MapProgress
+from .intervals import LiveIntervals, map_request, prediction_text
+from ..protocol.text import error_text
 from .probes import ProbeLog
 from ..view.publisher import Handover, Publisher, View
-from ..protocol.readout import CLASSIFY_SPAN_S, Marks, Readout, classify_into, fill_readout, settings_in_force
+from ..protocol.readout import Marks, Readout, settings_in_force
+from .reading import CLASSIFY_SPAN_S, classify_into, fill_readout
 from .record import NETWORK_RATE_HZ, ROBOT_EVERY_S, RunRecording
 from .transition_log import TransitionLog
 

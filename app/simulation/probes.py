@@ -44,10 +44,8 @@ def params_hash(settings: dict) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:HASH_HEX_DIGITS]
 
 
-SHOWN_ROWS = 5
-"""Rows of the page's table."""
 PAGE_ROWS = 200
-"""Rows the page gets (the table shows the last SHOWN_ROWS, the strip plot all of its pair)."""
+"""Rows the page gets (the table shows the last app.protocol.readout.SHOWN_ROWS, the strip plot all of its pair)."""
 
 
 class ProbeLog:
@@ -113,22 +111,3 @@ class ProbeLog:
     def to_store(self, settings_json: str) -> str:
         """The log as a trial store; its parameters are the page's settings when exported."""
         return store_text({"kind": "dashboard probe log", "settings": json.loads(settings_json)}, self.rows())
-
-
-def probe_table(rows: tuple[dict, ...]) -> str:
-    """The last rows as a markdown table (values are numbers and the library's names)."""
-    if not rows:
-        return "No transition commanded from the page yet."
-    def num(v, fmt):
-        return "-" if v is None else format(v, fmt)
-
-    def by_reflex(r):
-        return " (reflex)" if r.get("origin") == "reflex" else ""
-
-    rows = rows[-SHOWN_ROWS:]
-    lines = ["| t (s) | pair | strategy | F cmd | F exec | at 4 s | at 10 s |", "|---|---|---|---|---|---|---|"]
-    for r in rows:
-        lines.append(f"| {num(r['command_time_s'], '.2f')} | {r['source']} → {r['target']}{by_reflex(r)} | {r['strategy']} | "
-                     f"{num(r['f_at_command'], '.2f')} | {num(r['f_at_execution'], '.2f')} | "
-                     f"{r['early_outcome'] or '…'} | {(r['late_outcome'] or '…') + (' (fell)' if r['fell'] else '')} |")
-    return "\n".join(lines)

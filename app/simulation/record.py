@@ -14,6 +14,7 @@ from robots.model import roll_pitch_yaw_xyzw
 from robots.ring import RingBuffer
 
 from ..protocol import commands as cmd
+from ..protocol.checks import number
 
 if TYPE_CHECKING:  # types only: the recording reads a simulation, it does not build one
     from robots.sim import Go1Simulation
@@ -137,7 +138,7 @@ class RunRecording:
         ``previous``: of the run before the last reset (an error, a fall or the reset
         button), so what led to a failure can still be exported.
         """
-        span_s = cmd._number("export span", span_s, *cmd.EXPORT_LIMITS_S)
+        span_s = number("export span", span_s, *cmd.EXPORT_LIMITS_S)
         if previous:
             if self.previous_run is None:
                 raise ValueError("no run before a reset to export yet")

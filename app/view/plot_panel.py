@@ -8,19 +8,18 @@ Wiring only: it draws what the publisher hands over and the loop's last readout.
 from __future__ import annotations
 
 import time
+from typing import Callable, Protocol
 
 import viser
-from viser._gui_handles import _PlacementMixin
 
-from ..page.assets import help_text
 from .lanes import LANES_WINDOW_S
 from .plots import LivePlots
 from .publisher import PlotFeed
 from ..protocol.readout import Readout
-from ..page.roles import Gate
 from .reflex_plot import ReflexPlot
 from .scene import NetworkView
 from .symmetry_view import SymmetryView
+from .viser_adapter import minimize_panel_on_page
 
 PLOT_PANEL_WIDTH_PX = 380
 NARROW_CANVAS_ASPECT = 0.9
@@ -32,20 +31,18 @@ LAYOUT_DECIDED_S = 10.0
 later: the column's state is then the user's."""
 
 
-class _PagePlacement(_PlacementMixin):
-    """Placement commands for one page (a client-scoped GUI API) on a panel the server shares
-    with every page. viser's public handles place a shared panel on every page at once; this
-    uses its placement mixin, which needs only a panel id and the GUI API to send on."""
+class UpdateGate(Protocol):
+    """What the panel registers its shared widgets through (app.page.roles.Gate: presenters only)."""
 
-    def __init__(self, panel_id: str, client_gui) -> None:
-        self._placement_uuid = panel_id
-        self._placement_gui_api = client_gui
+    def update(self, handle, callback: Callable) -> None: ...
 
 
 class PlotPanel:
-    """``plot_window`` is the Run tab's slider (the lanes switch it to LANES_WINDOW_S and back)."""
+    """``plot_window`` is the Run tab's slider (the lanes switch it to LANES_WINDOW_S and back);
+    ``help_markdown`` the plots' help page (app.page.assets.help_text("plots"))."""
 
-    def __init__(self, server: viser.ViserServer, cube: NetworkView, plot_window: viser.GuiSliderHandle, gate: Gate):
+    def __init__(self, server: viser.ViserServer, cube: NetworkView, plot_window: viser.GuiSliderHandle,
+                 gate: UpdateGate, help_markdown: str):
         gui = server.gui
         self.cube = cube
         self.plot_window = plot_window
@@ -59,7 +56,7 @@ class PlotPanel:
             self.plots = LivePlots(server, legs=self.legs.add_tab("Legs", viser.Icon.WALK))
             self.reflex_plot = ReflexPlot(server)  # issue 13: the slope reflex's torque and detections
             with gui.add_folder("Help", expand_by_default=False):
-                gui.add_markdown(help_text("plots"))
+                gui.add_markdown(help_markdown)
         with self.panel.add_tab("Symmetry", viser.Icon.ROTATE_360):
             self.symmetry = SymmetryView(gui)
         self.panel.dock_left()
@@ -84,7 +81,7 @@ class PlotPanel:
         if camera.image_width / camera.image_height >= NARROW_CANVAS_ASPECT:
             return False
         self._first_report_s[client.client_id] = -float("inf")  # decided
-        _PagePlacement(self.panel._placement_uuid, client.gui).minimize()
+        minimize_panel_on_page(self.panel, client)
         return True
 
     def set_lanes(self, on: bool) -> None:

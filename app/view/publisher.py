@@ -15,9 +15,8 @@ from typing import TYPE_CHECKING, Callable, Protocol
 
 from ..protocol.commands import ShowStudy
 from ..protocol.features import ReflexFeed
-from ..simulation.intervals import MapProgress
+from ..protocol.live_map import MapProgress
 from ..protocol.readout import Marks, Readout
-from ..simulation.record import RunRecording
 
 if TYPE_CHECKING:  # types only
     from robots.ring import RingBuffer
@@ -27,6 +26,21 @@ POSE_EVERY_S = 1.0 / 40.0
 """Scene pose pushes at up to 40 Hz (issue: 30 Hz or more)."""
 PLOT_EVERY_S = 1.0 / 25.0
 """Plots at up to 25 Hz (issue: 20 Hz or more)."""
+
+
+class Recording(Protocol):
+    """What the publisher reads of the run's recordings (app.simulation.record.RunRecording): its
+    ring buffers, which the simulation thread appends to (each read is a copy of the rows), and
+    its events."""
+
+    @property
+    def network_rows(self) -> RingBuffer: ...
+
+    @property
+    def robot_rows(self) -> RingBuffer: ...
+
+    @property
+    def events(self): ...
 
 
 class View(Protocol):
@@ -60,7 +74,7 @@ class PlotFeed:
 class Handover:
     """Written by the physics thread (each field replaced whole), read by the publisher."""
 
-    recording: RunRecording
+    recording: Recording
     state: RobotState | None = None
     readout: Readout | None = None
     marks: Marks = field(default_factory=Marks)

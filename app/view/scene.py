@@ -24,6 +24,7 @@ from .layout import (
     neuron_positions,
     potential_colour,
 )
+from .viser_adapter import joint_frames
 
 ROBOT_ROOT = "/go1"
 COUPLING_SYMBOLS = {"alpha": "α", "beta": "β", "gamma": "γ", "delta": "δ"}
@@ -70,7 +71,7 @@ class RobotView:
         self.urdf = ViserUrdf(server, urdf, root_node_name=root)
         self.joint_names = tuple(self.urdf.get_actuated_joint_names())
         joints = list(urdf.joint_map.values())
-        frames = self.urdf._joint_frames  # one per joint, in joint_map order (visual scene)
+        frames = joint_frames(self.urdf)  # one per joint, in joint_map order (visual scene)
         self._handles = []
         origins, axes = [], []
         for name in self.joint_names:

@@ -22,7 +22,7 @@ from cpg.sweeps import OutcomeMap
 from cpg.transitions import SETTLING
 
 from ..protocol.commands import ShowStudy
-from ..simulation.intervals import MapProgress, predicted_outcome
+from ..protocol.live_map import MapProgress, predicted_outcome
 from ..protocol.text import literal
 
 INVALID = "invalid rhythm"
