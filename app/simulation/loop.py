@@ -21,7 +21,7 @@ from ..protocol import commands as cmd
 from ..protocol.settings import Settings
 from .clock import RealTimeClock
 from .features import Features
-from .handlers import apply, reflex_switched
+from .handlers import Context, apply, reflex_switched
 from ..protocol.live_map import MapProgress
 from .intervals import LiveIntervals, map_request, prediction_text
 from ..protocol.text import error_text
@@ -50,12 +50,11 @@ class SimulationLoop:
         self.settings = settings.validate()
         self.commands = commands
         s = self.settings
-        self.sim = sim if sim is not None else Go1Simulation(gait=s.gait, mapping=s.mapping, terrain=s.terrain)
+        sim = sim if sim is not None else Go1Simulation(gait=s.gait, mapping=s.mapping, terrain=s.terrain)
         self.clock = RealTimeClock(s.speed, CHUNK_S)
         self.recording = RunRecording()
         self.readout = Readout(mapping=s.mapping, speed=s.speed, gait_command=s.gait)
         self.handover = Handover(self.recording)
-        self.auto_reset = s.auto_reset
         self.frames = 0
         self.timings_s = dict.fromkeys(("physics", "pose", "plots", "readout"), 0.0)
         self.applied_log: collections.deque = collections.deque(maxlen=1000)
@@ -68,17 +67,35 @@ class SimulationLoop:
         self.probes = ProbeLog()
         """The transitions commanded from the page or the reflex (app.simulation.probes), kept across resets."""
         self.transitions = TransitionLog(self.probes, self.handover, self.recording)
-        self.features = Features(self.sim, self.say)
+        self.features = Features(sim, self.say)
         """Steering, heading hold, terrain, reflex, track (app.simulation.features, issue 13)."""
         self.intervals = LiveIntervals(self._intervals_report) if live_intervals else None
         """The live successful intervals' worker (app.simulation.intervals; None: not computed)."""
-        self.probe = cmd.SetProbe("trot")
-        """The transition the page is set up for (its latest SetProbe)."""
-        self.map_wanted = True
-        """The network or the probe changed: a new map is asked for once the network is idle."""
+        self.context = Context(
+            sim=sim, clock=self.clock, readout=self.readout, say=self.say, start_over=self.after_reset,
+            recording=self.recording, transitions=self.transitions, probes=self.probes,
+            perturbations=self.perturbations, features=self.features, handover=self.handover,
+            probe=cmd.SetProbe("trot"), auto_reset=s.auto_reset, map_wanted=True)
+        """What the command handlers may read and change (app.simulation.handlers); the run's state
+        they set (the simulation, the probe, the map wanted, auto reset) lives there, read below."""
         self._mapped_gait: str | None = None
         self._fall_seen_wall: float | None = None
         self.settings.apply_to_network(self.sim.network)
+
+    # ------------------------------------------------- state the handlers set
+    @property
+    def sim(self) -> Go1Simulation:
+        """The Go1 and its network (SetTerrain replaces it: app.simulation.handlers.Context.sim)."""
+        return self.context.sim
+
+    @property
+    def auto_reset(self) -> bool:
+        return self.context.auto_reset
+
+    @property
+    def probe(self) -> cmd.SetProbe:
+        """The transition the page is set up for (its latest SetProbe)."""
+        return self.context.probe
 
     @property
     def marks(self) -> Marks:
@@ -151,10 +168,10 @@ class SimulationLoop:
         """Hand the interval worker a snapshot of the network (when idle) and the probe's pair."""
         net = self.sim.network
         if net.gait != self._mapped_gait:
-            self.map_wanted = True
-        if self.intervals is None or not self.map_wanted or net.status != "idle":
+            self.context.map_wanted = True
+        if self.intervals is None or not self.context.map_wanted or net.status != "idle":
             return
-        self.map_wanted = False
+        self.context.map_wanted = False
         self._mapped_gait = net.gait
         request = map_request(net, self.probe)
         if request is None:
@@ -191,7 +208,7 @@ class SimulationLoop:
         items = self.commands.drain()
         for put_time, command in items:
             try:
-                apply(command, self)
+                apply(command, self.context)
             except ValueError as exc:  # a refused command: its one line
                 self.say(str(exc))
             except Exception as exc:  # a command that broke (e.g. PyBullet building a terrain):
@@ -208,7 +225,7 @@ class SimulationLoop:
         self.perturbations.clear()
         self.handover.marks = Marks()
         self.features.restart(self.sim)
-        self.map_wanted = True  # a new run from Table "initial state"
+        self.context.map_wanted = True  # a new run from Table "initial state"
         self._fall_seen_wall = None
         self.clock.restart()
 
@@ -246,7 +263,7 @@ class SimulationLoop:
             raise FloatingPointError(f"network state is not finite at t = {self.sim.t_s:.3f} s: x = {x}")
         self.handover.state = self.recording.record_robot(self.sim)
         for switch in self.features.take_switches():
-            reflex_switched(switch, self)
+            reflex_switched(switch, self.context)
         self.transitions.chunk_done(self.sim)
 
     # -------------------------------------------------------------- reading
