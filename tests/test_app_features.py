@@ -20,7 +20,7 @@ from app.protocol import commands as cmd
 from app.protocol.settings import Settings
 from app.protocol import feature_commands as fc
 from app.simulation.loop import SimulationLoop
-from app.simulation.probes import probe_table
+from app.protocol.readout import probe_table
 
 
 @pytest.fixture()

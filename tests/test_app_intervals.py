@@ -16,7 +16,8 @@ from cpg.transitions.plans import plan_for
 from cpg.sweeps.tasks import run_serially
 from cpg.transitions.runner import SourceStart
 
-from app.simulation.intervals import LIVE_RUN, LiveIntervals, MapRequest, predicted_outcome, prediction_text
+from app.protocol.live_map import MapRequest, predicted_outcome
+from app.simulation.intervals import LIVE_RUN, LiveIntervals, prediction_text
 
 
 def _request(net: LiveNetwork, target: str, strategy: str) -> MapRequest:

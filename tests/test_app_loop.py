@@ -296,7 +296,7 @@ def test_paper_values_restore_the_network_state_not_only_its_parameters(loop):
     paper's walk from Table "initial state" stands PAPER_SETTLED_S in, and the classifier reads
     walk once its window (CLASSIFY_SPAN_S) lies after the command (3 s); the clock runs on."""
     from cpg.analysis.classify import classify
-    from app.protocol.readout import CLASSIFY_SPAN_S
+    from app.simulation.reading import CLASSIFY_SPAN_S
 
     def reading() -> str:
         rows = loop.network_rows.last(CLASSIFY_SPAN_S)

@@ -14,7 +14,7 @@ from cpg.analysis.d4 import D4, on_both_layers
 from cpg.transitions.live import LiveNetwork
 from cpg.analysis.symmetry import element_shift, symmetries_from_lags
 
-from app.simulation.intervals import MapProgress, MapRequest
+from app.protocol.live_map import MapProgress, MapRequest
 from app.simulation.probes import ProbeLog, network_settings, params_hash
 
 
@@ -129,7 +129,7 @@ def test_symmetry_card_for_walk_and_for_the_measured_trot():
     from cpg.model.integrate import simulate
     from cpg.model.network import gait_params, stack_params
 
-    from app.protocol.readout import measured_symmetry
+    from app.simulation.reading import measured_symmetry
     from app.view.symmetry_view import symmetry_card
 
     run = simulate(stack_params([gait_params(g) for g in ("walk", "trot")]), 10.0, 1e-4, record_every=20)

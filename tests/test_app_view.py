@@ -127,7 +127,8 @@ def test_symmetry_readout_uses_the_papers_symbols_and_the_cards_measurement():
     from cpg.model.integrate import simulate
     from cpg.model.network import gait_params
     from cpg.analysis.symmetry import symmetries_from_lags
-    from app.protocol.readout import Readout, classify_into, symmetry_text
+    from app.protocol.readout import Readout, symmetry_text
+    from app.simulation.reading import classify_into
 
     run = simulate(gait_params("trot"), 12.0, record_every=20)
     tail = run.t_s > run.t_s[-1] - 2.5

@@ -12,7 +12,7 @@ from viser.theme import TitlebarConfig, TitlebarImage
 
 from cpg.paper import GAIT_NAMES, GAIT_SYMMETRIES
 
-STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
+STATIC_DIR = Path(__file__).resolve().parents[2] / "static"  # app/page/assets.py -> the project
 HELP_PAGES = ("gait", "network", "run", "plots", "export", "drive")
 
 
