@@ -1,4 +1,4 @@
-"""``python -m app`` / ``cpg-dashboard``: serve the live dashboard."""
+"""Main thread: ``python -m app`` / ``cpg-dashboard``: serve the live dashboard."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""``python -m app.screenshot [--out static/screenshot.png] [--gait trot]``: the README's
+"""Main thread: ``python -m app.screenshot [--out static/screenshot.png] [--gait trot]``: the README's
 screenshot of the dashboard, taken in headless Chromium (Playwright) from a dashboard
 served on a free port.
 

@@ -1,4 +1,4 @@
-"""The dashboard as one object: viser server, scene and GUI, simulation thread."""
+"""Main thread (start, stop; the threads it starts: simulation, publisher, viser's): the dashboard as one object: viser server, scene and GUI, simulation thread."""
 
 from __future__ import annotations
 

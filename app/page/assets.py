@@ -1,4 +1,4 @@
-"""What the page shows from static/: help pages, icons as data: URLs, the titlebar and
+"""Any thread (fixed files, read only): what the page shows from static/: help pages, icons as data: URLs, the titlebar and
 the row of gait icons. Fixed names only: nothing from the page becomes a path."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Controllers of the page: how commands leave it (:class:`Sender`) and the Network tab's
+"""viser's threads (page callbacks) and the publisher thread (NetworkControls.follow, from the readout): controllers of the page: how commands leave it (:class:`Sender`) and the Network tab's
 sliders (:class:`NetworkControls`), which apply what the user settled on and otherwise
 follow the network the loop reports."""
 

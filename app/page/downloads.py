@@ -1,4 +1,4 @@
-"""The page's downloads: the run's CSV (now or before the last reset), the probe log (CSV or
+"""viser's threads (page callbacks): the page's downloads: the run's CSV (now or before the last reset), the probe log (CSV or
 trial store) and the settings JSON. The first two are questions the simulation thread answers
 (app.protocol.commands.ask); a failure is said on the page, never raised into viser."""
 

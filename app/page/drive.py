@@ -1,4 +1,4 @@
-"""The Drive tab (issue 13): steering (a slider and the arrow keys), heading hold, walking
+"""viser's threads (page callbacks) and the publisher thread (DriveControls.follow, from the readout): the Drive tab (issue 13): steering (a slider and the arrow keys), heading hold, walking
 backward, the terrain, the slope reflex and the figure-eight track.
 
 :func:`build_drive_tab` adds the widgets; :class:`DriveControls` wires them: each change puts

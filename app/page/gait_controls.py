@@ -1,4 +1,4 @@
-"""The Gait tab's controller (:class:`GaitControls`): what a target button commands, the pair
+"""viser's threads (page callbacks) and the publisher thread (what follows the readout and the live map): the Gait tab's controller (:class:`GaitControls`): what a target button commands, the pair
 the live map is asked for (SetProbe), the found interval taken as the Wait window, and
 Appendix C's values filled into the pulse and window fields. Wiring only: it reads widgets
 and the loop's published values (through callables), and puts commands."""

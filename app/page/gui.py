@@ -1,4 +1,4 @@
-"""The page: tabs (app.page.tabs), readout and message line, plots (app.view.plots), scene (app.view.scene).
+"""Main thread (building), viser's threads (page callbacks), publisher thread (show_pose, show_plots, show_readout): the page: tabs (app.page.tabs), readout and message line, plots (app.view.plots), scene (app.view.scene).
 
 :class:`DashboardView` is what the simulation loop's publisher hands poses, plots and
 readouts to. Callbacks run in viser's threads and never touch the simulation: they

@@ -1,4 +1,4 @@
-"""The page's message line: the newer of the page's own message (a rejected input, an
+"""viser's threads (page messages) and the publisher thread (the loop's), under one lock: the page's message line: the newer of the page's own message (a rejected input, an
 export) and the loop's (a perturbation, a fall, an error), until it is MESSAGE_HOLD_S old in
 playing time (the pause does not age it).
 Shown literally (app.protocol.text.literal): messages quote what the user typed or uploaded. The line

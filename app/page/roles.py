@@ -1,4 +1,4 @@
-"""Presenter and viewers: who may change the simulation from a page.
+"""viser's threads (connect and disconnect callbacks, the gated callbacks): presenter and viewers: who may change the simulation from a page.
 
 With control for the presenter only, the server makes a control token and prints the
 presenter's URL, which carries it in the websocket address viser's page connects to

@@ -1,4 +1,4 @@
-"""A ``cpg study`` store loaded on the Gait tab (issue 10): the upload, the table of its grid
+"""viser's threads (the upload, the table) and the publisher thread (StudyView.follow): A ``cpg study`` store loaded on the Gait tab (issue 10): the upload, the table of its grid
 points (early and late success, best F(x1) interval) and the choice of a point, whose outcome
 map the strip plot draws and whose best interval is the F(x1) plot's blue band, in the live
 map's place (:class:`app.protocol.commands.ShowStudy`, handed to the plots by the loop's publisher as

@@ -1,4 +1,4 @@
-"""The page's tabs: one builder each, returning a dataclass of its widget handles (the way
+"""Main thread (page building): the page's tabs: one builder each, returning a dataclass of its widget handles (the way
 viser's URDF example builds its sliders). Builders add widgets only; the view wires the
 callbacks. The handles' methods read and write values as the library's types.
 """

@@ -1,4 +1,4 @@
-"""Validation of what the page sends: numbers in a range, choices, flags, and the network's
+"""Any thread: validation of what the page sends: numbers in a range, choices, flags, and the network's
 values (layer drives, couplings, a Power Pair pulse, a Wait window), each bad value one line
 naming it and what is allowed. Used by app.protocol.commands, app.protocol.feature_commands and the tabs."""
 

@@ -1,4 +1,4 @@
-"""Commands from the page to the simulation loop (the settings they change: :mod:`app.protocol.settings`).
+"""Any thread: commands from the page to the simulation loop (the settings they change: :mod:`app.protocol.settings`).
 
 GUI callbacks (viser's threads) only build a command and :meth:`Commands.put` it; the
 simulation loop (:mod:`app.simulation.loop`) drains the queue and applies it. Every command is

@@ -1,4 +1,4 @@
-"""The page's commands for issue 13's features: steering, heading hold, the terrain, the slope
+"""Any thread: the page's commands for issue 13's features: steering, heading hold, the terrain, the slope
 reflex and the figure-eight track. Validated here like every command (app.protocol.checks); the loop's
 handlers (app.simulation.handlers) apply them through :class:`app.simulation.features.Features`. Walking backward
 needs no command of its own: it is the named coupling setting ``backward``

@@ -1,4 +1,4 @@
-"""What the page shows of the features (steering, heading hold, terrain, reflex, track) and the
+"""Any thread: what the page shows of the features (steering, heading hold, terrain, reflex, track) and the
 reflex's signal history: values the simulation thread hands the view. Any thread."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The dashboard's settings: what ``--config`` loads and the page exports as JSON.
+"""Any thread: the dashboard's settings: what ``--config`` loads and the page exports as JSON.
 
 :class:`Settings` holds every setting the page can change, with the paper's defaults, checked
 by the same validators as the commands (:mod:`app.protocol.checks`, :mod:`app.protocol.commands`).

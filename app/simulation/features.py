@@ -1,4 +1,4 @@
-"""Issue 13's features on the dashboard's running simulation: steering, heading hold, the
+"""Simulation thread: issue 13's features on the dashboard's running simulation: steering, heading hold, the
 terrain, the slope reflex and the figure-eight track (robots.sim.steering, terrain, reflex, track).
 
 :class:`Features` is the simulation loop's collaborator for them, on the loop's thread only. It

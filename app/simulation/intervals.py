@@ -1,4 +1,4 @@
-"""Successful intervals computed live for what is on the sliders (issue 11).
+"""Simulation thread (requests) and the live map's own thread (cpg8-intervals, feeding one worker process): successful intervals computed live for what is on the sliders (issue 11).
 
 For the pair in force (the gait running now -> the chosen target) and its strategy, the
 outcome map the way ``cpg windows`` draws it (the strategy without its wait, with the

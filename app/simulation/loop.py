@@ -1,4 +1,4 @@
-"""The simulation thread: owns the Go1Simulation (and through it the LiveNetwork), applies
+"""Simulation thread: owns the Go1Simulation (and through it the LiveNetwork), applies
 the page's commands, records the run and hands snapshots to the publisher thread
 (:mod:`app.view.publisher`). No thread but this one touches PyBullet or the network.
 

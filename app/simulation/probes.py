@@ -1,4 +1,4 @@
-"""The probe log (issue 11): every transition commanded from the page or by the slope reflex
+"""Simulation thread (writes; any thread reads, under its lock): the probe log (issue 11): every transition commanded from the page or by the slope reflex
 (issue 13), one row each, kept on the server (a reload or a second page sees the same log),
 bounded, exported as CSV and as a trial store (cpg.edge.store's format, so the batch tools read it back)."""
 

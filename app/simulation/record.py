@@ -1,4 +1,4 @@
-"""Bounded recordings of the run (memory stays flat) and their CSV export."""
+"""Simulation thread (writes; the publisher thread reads the ring buffers): bounded recordings of the run (memory stays flat) and their CSV export."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The bookkeeping of every transition the network is commanded, from the page or from the
+"""Simulation thread: the bookkeeping of every transition the network is commanded, from the page or from the
 slope reflex (issue 13): its probe-log row (app.simulation.probes), the marks of the last one (F(x1)
 plot, readout: app.protocol.readout.Marks, handed over whole) and its event in the recording.
 Run by the simulation thread only."""

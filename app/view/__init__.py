@@ -1,4 +1,4 @@
-"""What the publisher thread pushes to the pages: the scene, the plots, the lanes, the strip plot,
+"""Publisher thread: what the publisher thread pushes to the pages: the scene, the plots, the lanes, the strip plot,
 the reflex plot and the symmetry view."""
 
 from __future__ import annotations

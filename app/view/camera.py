@@ -1,4 +1,4 @@
-"""The camera that follows the robot, one per connected page, keeping the orbit the user chose."""
+"""Publisher thread (pose pushes) and viser's threads (camera reports): the camera that follows the robot, one per connected page, keeping the orbit the user chose."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Stacked lanes (issue 11, part 3): each neuron in its own lane, as in the paper's Fig.
+"""Publisher thread (built on the main thread): stacked lanes (issue 11, part 3): each neuron in its own lane, as in the paper's Fig.
 "5gaits and perturbations"; its upward mid-level crossings marked (cpg.analysis.classify.neuron_phases,
 the classifier's own crossings) and its lag to neuron 1 printed below. With a symmetry
 element (sigma, theta) chosen, each lane i also shows x_sigma(i)(t) dashed, drawn at the time

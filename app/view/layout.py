@@ -1,4 +1,4 @@
-"""Where things sit and what colour they are on the page: the network cube of Fig. "8neuron"(b),
+"""Any thread: where things sit and what colour they are on the page: the network cube of Fig. "8neuron"(b),
 the footfall rows, the palettes. Pure numpy (no viser), so static/make_icons.py draws the
 icons from the same layout the dashboard shows."""
 

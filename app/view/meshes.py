@@ -1,4 +1,4 @@
-"""Per-user cache of the Go1 visual meshes as simplified GLB files.
+"""Main thread (start-up): per-user cache of the Go1 visual meshes as simplified GLB files.
 
 The ``example-robot-data`` meshes are COLLADA files (the trunk alone 28 MB, about
 2-3 s to parse). :func:`cached_urdf` converts each one once into a GLB of at most

@@ -1,4 +1,4 @@
-"""The column docked left of the scene: above, the live plots (app.view.plots, with the strip plot
+"""Publisher thread (PlotPanel.show) and viser's threads (its widgets' callbacks, a page's layout): the column docked left of the scene: above, the live plots (app.view.plots, with the strip plot
 and the stacked lanes as an option) and the Symmetry tab (app.view.symmetry_view: phase wheel, card,
 the element shown on the cube and in the lanes); below, the legs (footfalls, phase portrait),
 so both halves are in view at 1280x720. A page whose scene would be narrow beside the column

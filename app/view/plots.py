@@ -1,4 +1,4 @@
-"""The live plots of the dashboard's left panel: neurons, F(x1) with the successful interval,
+"""Publisher thread (built on the main thread): the live plots of the dashboard's left panel: neurons, F(x1) with the successful interval,
 the hip-knee phase portrait and the footfalls (viser's uPlot). Built once; ``show`` pushes
 the rolling window from the loop's recordings."""
 

@@ -1,4 +1,4 @@
-"""The publisher thread: hands poses, plots and the readout to the view, each at its own rate.
+"""Publisher thread: hands poses, plots and the readout to the view, each at its own rate.
 
 It reads only what the physics thread hands over (:class:`Handover`: the latest robot
 state, the recordings' ring buffers, the transition marks, a copy of the readout), so a

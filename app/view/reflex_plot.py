@@ -1,4 +1,4 @@
-"""The slope reflex's live plot (issue 13, viser's uPlot like app.view.plots): the summed thigh
+"""Publisher thread (built on the main thread): the slope reflex's live plot (issue 13, viser's uPlot like app.view.plots): the summed thigh
 torques, their window mean against the two units' thresholds, and the detections (the rounded
 uphill and downhill units and their exclusive-or, slope detected) on a 0-1 scale of their own.
 Drawn from the reflex's signal ring (app.simulation.features.ReflexFeed, robots.features.reflex.SIGNAL_COLUMNS). While

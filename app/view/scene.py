@@ -1,4 +1,4 @@
-"""The 3D scene: the Go1 from its cached URDF, the network cube, foot trails, the ground.
+"""Publisher thread (pose pushes) and viser's threads (lighting, follow camera): the 3D scene: the Go1 from its cached URDF, the network cube, foot trails, the ground.
 
 Only wiring of viser objects; poses come from :class:`robots.sim.snapshots.RobotState`.
 """

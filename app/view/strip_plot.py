@@ -1,4 +1,4 @@
-"""The strip plot beside F(x1) (issue 11): the live map's outcome against F(x1) at the command,
+"""Publisher thread (built on the main thread): the strip plot beside F(x1) (issue 11): the live map's outcome against F(x1) at the command,
 one row per outcome, coloured by outcome (as Fig. "difficulties-in-transitions" (e)-(h)); the
 current F(x1) as a vertical line moving along it; each probe of the log (app.simulation.probes) for the
 map's pair and parameters as a ringed dot, green where it came out as the map predicted. A

@@ -1,4 +1,4 @@
-"""Teaching gait symmetry (issue 11, part 3): the phase wheel, the symmetry card and the choice
+"""Publisher thread (the wheel, the card) and viser's threads (the element chosen): teaching gait symmetry (issue 11, part 3): the phase wheel, the symmetry card and the choice
 of an element (sigma, theta) to show on the cube and in the lanes (app.view.lanes).
 
 The wheel: the eight neurons as hands at their measured phase behind neuron 1

@@ -1,4 +1,4 @@
-"""The terrain and the figure-eight track in the 3D scene (issue 13): the terrain as one mesh
+"""Publisher thread (from the readout, DriveControls.follow): the terrain and the figure-eight track in the 3D scene (issue 13): the terrain as one mesh
 over its height map (robots.model.terrain.height_grid), the track as line segments
 (robots.features.track.Figure8Track). Drawn from the readout's names only (numpy; no PyBullet).
 """
