@@ -125,10 +125,20 @@ def status_markdown(r: Readout) -> str:
 class DriveControls:
     """The Drive tab's callbacks (commands out) and what it shows from the loop's readouts.
 
-    A widget the page changed and whose command is not sent yet keeps the page's value: each
-    widget's value last shown by the server or sent by the page is kept (``shown``), and a
-    readout moves only the widgets that still show it (viser sets a widget's value before its
-    callback runs in a thread of its own, so a readout can come in between)."""
+    Two threads, by viser's design and the loop's: :meth:`send` (and :meth:`steer_by`) run on
+    viser's callback threads, where a widget's change arrives; :meth:`follow` runs on the
+    publisher thread, where the loop's readout arrives (DashboardView.show_readout). Neither can
+    be moved to the other: viser offers no way to run code on a callback thread, and a
+    callback must not wait for the next readout to say a rejected value. What they share is
+    ``shown`` (each widget's value last shown by the server or sent by the page), ``in_force``
+    (the last readout) and the widgets; the lock (``gui_lock``, the page's one lock, also the
+    Network and Gait tabs') covers every widget write and every ``shown`` write, so a readout
+    never moves a widget between a callback's send and its record in ``shown``.
+
+    A widget the page changed and whose command is not sent yet keeps the page's value: a
+    readout moves only the widgets that still show their ``shown`` value (viser sets a
+    widget's value before its callback runs, so a readout can come in between), and only a
+    readout taken after the page's last command (checked again under the lock)."""
 
     def __init__(self, gui: viser.GuiApi, tab: DriveTab, sender: Sender, gate: Gate, network: NetworkControls,
                  scene: TerrainView, cube: NetworkView, gui_lock: threading.Lock):
@@ -155,11 +165,13 @@ class DriveControls:
             gate.trigger(command, lambda _, step=step: self.steer_by(step))
 
     def send(self, name: str, command_of) -> bool:
-        """Put ``command_of(value)`` for the widget ``name``'s value; a rejected one is said on the
-        message line and the widgets show the values in force."""
+        """viser's callback threads: put ``command_of(value)`` for the widget ``name``'s value; a
+        rejected one is said on the message line and the widgets show the values in force
+        (the last readout's, which the publisher thread gave :meth:`follow`)."""
         value = self.tab.inputs()[name].value
         if self.sender.put(lambda: command_of(value)):
-            self.shown[name] = value
+            with self._gui_lock:  # after the put: a readout under the lock sees the put or this record
+                self.shown[name] = value
             return True
         if self.in_force is not None:
             self._show(self.in_force, force=True)
@@ -182,11 +194,13 @@ class DriveControls:
     def send_backward(self) -> None:
         """The named coupling setting through the Network sliders' command (the sliders move)."""
         backward = bool(self.tab.backward.value)
-        self.shown["backward"] = backward
+        with self._gui_lock:
+            self.shown["backward"] = backward
         self.network.apply_setting("backward" if backward else "forward")
 
     def follow(self, r: Readout) -> None:
-        """Show the readout's features and couplings unless the page has commands on the way."""
+        """Publisher thread: show the readout's features and couplings unless the page has
+        commands on the way (see the class: the widgets are shared with :meth:`send`)."""
         self.in_force = r
         self.scene.show(r.features.terrain, r.features.terrain_seed, r.features.track)
         self.cube.show_couplings(r.couplings)
@@ -204,6 +218,8 @@ class DriveControls:
                   "follow": FOLLOW_LABELS[f.follow]}
         handles = self.tab.inputs()
         with self._gui_lock:
+            if not force and r.taken_s <= self.sender.last_put_s:  # a command was put since follow looked
+                return
             for name, value in values.items():
                 handle = handles[name]
                 if not force and handle.value != self.shown[name]:
