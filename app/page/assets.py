@@ -1,4 +1,4 @@
-"""What the page shows from static/: help pages, icons as data: URLs, the titlebar and
+"""Any thread (fixed files, read only): what the page shows from static/: help pages, icons as data: URLs, the titlebar and
 the row of gait icons. Fixed names only: nothing from the page becomes a path."""
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from viser.theme import TitlebarConfig, TitlebarImage
 
 from cpg.paper import GAIT_NAMES, GAIT_SYMMETRIES
 
-STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
+STATIC_DIR = Path(__file__).resolve().parents[2] / "static"  # app/page/assets.py -> the project
 HELP_PAGES = ("gait", "network", "run", "plots", "export", "drive")
 
 

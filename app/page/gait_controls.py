@@ -1,4 +1,4 @@
-"""The Gait tab's controller (:class:`GaitControls`): what a target button commands, the pair
+"""viser's threads (page callbacks) and the publisher thread (what follows the readout and the live map): the Gait tab's controller (:class:`GaitControls`): what a target button commands, the pair
 the live map is asked for (SetProbe), the found interval taken as the Wait window, and
 Appendix C's values filled into the pulse and window fields. Wiring only: it reads widgets
 and the loop's published values (through callables), and puts commands."""
@@ -14,7 +14,7 @@ from cpg.paper import NO_WAIT_STRATEGY_NAMES, STRATEGIES
 from ..protocol import commands as cmd
 from .controls import Sender
 from .debounce import Debouncer
-from ..simulation.intervals import MapProgress
+from ..protocol.live_map import MapProgress
 from .roles import Gate
 from .tabs import STRATEGY_TEXT, GaitTab
 

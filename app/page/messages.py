@@ -1,4 +1,4 @@
-"""The page's message line: the newer of the page's own message (a rejected input, an
+"""viser's threads (page messages) and the publisher thread (the loop's), under one lock: the page's message line: the newer of the page's own message (a rejected input, an
 export) and the loop's (a perturbation, a fall, an error), until it is MESSAGE_HOLD_S old in
 playing time (the pause does not age it).
 Shown literally (app.protocol.text.literal): messages quote what the user typed or uploaded. The line
@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 import threading
 import time
-import traceback
 
 import viser
 
@@ -60,12 +59,3 @@ class MessageLine:
             content = fixed_height(f"**{literal(text)}**" if text else " ", MESSAGE_HEIGHT_PX)
             if content != self.handle.content:
                 self.handle.content = content
-
-
-def error_text(exc: BaseException) -> str:
-    """An exception as one line for the message line: its type, its text and where it was raised."""
-    text = f"{type(exc).__name__}: {exc}"
-    where = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
-    if where is not None:
-        text += f" ({where.filename.rsplit('/', 1)[-1]}:{where.lineno})"
-    return text

@@ -1,4 +1,4 @@
-"""The strip plot beside F(x1) (issue 11): the live map's outcome against F(x1) at the command,
+"""Publisher thread (built on the main thread): the strip plot beside F(x1) (issue 11): the live map's outcome against F(x1) at the command,
 one row per outcome, coloured by outcome (as Fig. "difficulties-in-transitions" (e)-(h)); the
 current F(x1) as a vertical line moving along it; each probe of the log (app.simulation.probes) for the
 map's pair and parameters as a ringed dot, green where it came out as the map predicted. A
@@ -22,7 +22,7 @@ from cpg.sweeps import OutcomeMap
 from cpg.transitions import SETTLING
 
 from ..protocol.commands import ShowStudy
-from ..simulation.intervals import MapProgress, predicted_outcome
+from ..protocol.live_map import MapProgress, predicted_outcome
 from ..protocol.text import literal
 
 INVALID = "invalid rhythm"
