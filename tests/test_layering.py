@@ -55,3 +55,45 @@ def test_a_broken_layer_is_reported(tmp_path):
                          text=True, timeout=300)
     assert out.returncode != 0 and "upside down BROKEN" in " ".join(out.stdout.split())
     assert "app." in out.stdout and "-> cpg" in out.stdout  # names an import of app that reaches cpg
+
+
+ADAPTER = "app/view/viser_adapter.py"
+"""The one module that may use viser's private names (tests/test_app_viser_adapter.py checks them)."""
+PUBLIC_UNDERSCORE = {"_asdict", "_replace", "_fields", "_make", "_exit"}
+"""Names with a leading underscore that are public API (namedtuples; os._exit after a fork)."""
+
+
+def _private_reaches(path: Path) -> list[str]:
+    """Each place in ``path`` that reaches a private name of another object or package: an
+    attribute ``x._name`` (x not self or cls), an import of a ``_module`` outside this project,
+    or an imported ``_name`` from another module."""
+    import ast
+
+    found = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Attribute) and node.attr.startswith("_") and not node.attr.startswith("__"):
+            if node.attr not in PUBLIC_UNDERSCORE and not (isinstance(node.value, ast.Name)
+                                                           and node.value.id in ("self", "cls")):
+                found.append(f"{path.relative_to(ROOT)}:{node.lineno}: .{node.attr}")
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            parts = node.module.split(".")
+            if parts[0] not in ("cpg", "robots", "app") and any(p.startswith("_") and not p.startswith("__")
+                                                                  for p in parts):
+                found.append(f"{path.relative_to(ROOT)}:{node.lineno}: from {node.module}")
+            found += [f"{path.relative_to(ROOT)}:{node.lineno}: import {a.name} from {node.module}"
+                      for a in node.names if a.name.startswith("_") and not a.name.startswith("__")
+                      and a.name != "_kernel"]
+        elif isinstance(node, ast.ImportFrom) and node.level > 0:
+            found += [f"{path.relative_to(ROOT)}:{node.lineno}: import {a.name}" for a in node.names
+                      if a.name.startswith("_") and not a.name.startswith("__") and a.name not in ("_kernel", "_quiet")]
+    return found
+
+
+def test_no_private_names_across_the_house():
+    """No module of cpg, robots or app reaches another's private names, nor viser's: only the
+    adapter does (a private module, ``_kernel``, is imported by its own package only: the
+    private_modules contract above)."""
+    reaches = [hit for package in ("cpg", "robots", "app") for path in sorted((ROOT / package).rglob("*.py"))
+               if path.relative_to(ROOT).as_posix() != ADAPTER for hit in _private_reaches(path)]
+    assert reaches == []
+    assert _private_reaches(ROOT / ADAPTER), "the adapter reaches viser's private names (else it has no use)"

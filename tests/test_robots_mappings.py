@@ -117,9 +117,9 @@ class _MapsOfParametersInEffect:
     name = "fitted_at_parameter_change"
 
     def __init__(self):
-        from robots.mapping.library import _PhaseTracker
+        from robots.mapping.library import PhaseTracker
 
-        self.tracker = _PhaseTracker()
+        self.tracker = PhaseTracker()
 
     def reset(self):
         self.tracker.reset()

@@ -46,7 +46,7 @@ def _baseline(lane: int) -> float:
     return float(N_LANES - 1 - lane)
 
 
-def _series() -> tuple[dict, ...]:
+def series_style() -> tuple[dict, ...]:
     lanes = tuple({"label": f"x{i + 1}", "stroke": LEG_COLOURS[i % 4], "width": 1.5 if i < 4 else 1.0,
                    "points": {"show": False}} for i in range(N_LANES))
     crossings = {"label": "upward mid-level crossings", "stroke": "rgba(0,0,0,0)", "width": 1,
@@ -101,7 +101,7 @@ class LanesPlot:
     def __init__(self, gui: viser.GuiApi):
         t = np.array([0.0, 1.0])
         self.plot = gui.add_uplot(
-            (t,) + tuple(np.full(2, OFF) for _ in range(2 * N_LANES + 1)), _series(),
+            (t,) + tuple(np.full(2, OFF) for _ in range(2 * N_LANES + 1)), series_style(),
             scales={"x": {"time": False}, "y": {"auto": False, "range": (-0.15, N_LANES)}},
             axes=({}, {"splits": [_baseline(i) + LANE_FILL / 2 for i in range(N_LANES)],
                        "values": [f"x{i + 1}" for i in range(N_LANES)], "size": 34}),

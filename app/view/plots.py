@@ -32,14 +32,15 @@ _ROW_PAIRS = tuple(LEG_OF_PAIR.index(leg) for leg in FOOTFALL_ROWS)
 """Pair index (0-based) of each footfall row, top to bottom."""
 
 
-def _decimate(rows: np.ndarray, n: int = PLOT_POINTS) -> np.ndarray:
+def decimated(rows: np.ndarray, n: int = PLOT_POINTS) -> np.ndarray:
+    """About ``n`` of ``rows``, evenly spaced, the last one kept (a plot's rolling window)."""
     if len(rows) <= n:
         return rows
     index = np.linspace(0, len(rows) - 1, n).round().astype(int)
     return rows[index]
 
 
-def _finite(a: np.ndarray, fill: float = 0.0) -> np.ndarray:
+def finite_or_fill(a: np.ndarray, fill: float = 0.0) -> np.ndarray:
     """uPlot reads NaN as a number (and a band with NaN fills everything): no NaN is sent.
     float32 halves the payload; the plots cannot show more digits."""
     return np.where(np.isfinite(a), a, fill).astype(np.float32)
@@ -81,7 +82,8 @@ def f_key_markdown() -> str:
     return '<div style="font-size:11px;line-height:1.4">' + " &nbsp;".join(parts) + "</div>"
 
 
-def _series(label: str, colour: str, width: float = 1.5, **extra) -> dict:
+def series_style(label: str, colour: str, width: float = 1.5, **extra) -> dict:
+    """A uPlot series: its label, line colour and width (``extra``: dash, scale, ...)."""
     return {"label": label, "stroke": colour, "width": width, **extra}
 
 
@@ -100,27 +102,27 @@ class LivePlots:
         self.lanes = LanesPlot(gui)
         self.plot_hip = gui.add_uplot(
             (t,) + (z,) * 4,
-            ({"label": "t (s)"},) + tuple(_series(f"x{i + 1}", COLOURS[i]) for i in range(4)),
+            ({"label": "t (s)"},) + tuple(series_style(f"x{i + 1}", COLOURS[i]) for i in range(4)),
             scales={"x": {"time": False}}, title="hip neurons x1-x4", aspect=3.0, padding=PLOT_PADDING_PX,
         )
         self.plot_knee = gui.add_uplot(
             (t,) + (z,) * 4,
-            ({"label": "t (s)"},) + tuple(_series(f"x{i + 5}", COLOURS[i]) for i in range(4)),
+            ({"label": "t (s)"},) + tuple(series_style(f"x{i + 5}", COLOURS[i]) for i in range(4)),
             scales={"x": {"time": False}}, title="knee neurons x5-x8", aspect=3.0, padding=PLOT_PADDING_PX,
         )
         self.plot_f = gui.add_uplot(
             (t,) + (z,) * (7 + len(MARK_COLOURS) + 1),
             (
                 {"label": "t (s)"},
-                _series("F(x1)", "#333333"),
-                _series("waiting: window high", "rgba(44,160,44,0.6)", 1.0),
-                _series("waiting: window low", "rgba(44,160,44,0.6)", 1.0),
-                _series("found interval high", "rgba(31,119,180,0.5)", 1.0),
-                _series("found interval low", "rgba(31,119,180,0.5)", 1.0),
-                _series("next command's window high", "#2ca02c", 1.0, dash=[4, 4]),
-                _series("next command's window low", "#2ca02c", 1.0, dash=[4, 4]),
-                *(_series(kind, colour, 1.5) for kind, colour in MARK_COLOURS.items()),
-                _series("pulse (top: R_P f)", "#d62728", 1.5),
+                series_style("F(x1)", "#333333"),
+                series_style("waiting: window high", "rgba(44,160,44,0.6)", 1.0),
+                series_style("waiting: window low", "rgba(44,160,44,0.6)", 1.0),
+                series_style("found interval high", "rgba(31,119,180,0.5)", 1.0),
+                series_style("found interval low", "rgba(31,119,180,0.5)", 1.0),
+                series_style("next command's window high", "#2ca02c", 1.0, dash=[4, 4]),
+                series_style("next command's window low", "#2ca02c", 1.0, dash=[4, 4]),
+                *(series_style(kind, colour, 1.5) for kind, colour in MARK_COLOURS.items()),
+                series_style("pulse (top: R_P f)", "#d62728", 1.5),
             ),
             bands=({"series": (2, 3), "fill": "rgba(44,160,44,0.25)"},
                    {"series": (4, 5), "fill": "rgba(31,119,180,0.18)"}),
@@ -141,14 +143,14 @@ class LivePlots:
         # the rows' heights mean nothing, so no y axis.
         self.plot_feet = gui.add_uplot(
             (t,) + (z,) * 4,
-            ({"label": "t (s)"},) + tuple(_series(leg, COLOURS[LEG_OF_PAIR.index(leg)], 2.0) for leg in FOOTFALL_ROWS),
+            ({"label": "t (s)"},) + tuple(series_style(leg, COLOURS[LEG_OF_PAIR.index(leg)], 2.0) for leg in FOOTFALL_ROWS),
             scales={"x": {"time": False}, "y": {"auto": False, "range": (-0.2, 4.0)}},
             axes=({}, {"show": False}), legend={"show": False},  # the rows are named in the title
             title="footfalls, rows LF RF LH RH (raised: stance)", aspect=LEGS_ASPECT, padding=PLOT_PADDING_PX,
         )
         self.plot_phase = gui.add_uplot(
             (np.array([0.0, 1.0]), z),
-            ({"label": "x1"}, _series("x5 vs x1", "#8c564b", points={"show": False})),
+            ({"label": "x1"}, series_style("x5 vs x1", "#8c564b", points={"show": False})),
             scales={"x": {"time": False, "auto": False, "range": (0.0, 1.0)},
                     "y": {"auto": False, "range": (0.0, 1.0)}},
             title="hip-knee phase portrait x5 vs x1", aspect=LEGS_ASPECT, padding=PLOT_PADDING_PX,
@@ -169,15 +171,15 @@ class LivePlots:
         lanes, when shown, instead of the hip and knee plots: ``phases``
         (cpg.analysis.classify.NeuronPhases) and the chosen element's ``overlay`` (app.view.lanes.Overlay)."""
         network_rows, robot_rows, marks, events = feed.network_rows, feed.robot_rows, feed.marks, feed.events
-        rows = _decimate(network_rows.last(window_s))
+        rows = decimated(network_rows.last(window_s))
         if len(rows) < 2:
             return
         t = rows[:, 0].astype(np.float32)
         if self.lanes.visible:
             self.lanes.show(network_rows.last(window_s), rows, phases, overlay)
         else:
-            self.plot_hip.data = (t,) + tuple(_finite(rows[:, 1 + i]) for i in range(4))
-            self.plot_knee.data = (t,) + tuple(_finite(rows[:, 5 + i]) for i in range(4))
+            self.plot_hip.data = (t,) + tuple(finite_or_fill(rows[:, 1 + i]) for i in range(4))
+            self.plot_knee.data = (t,) + tuple(finite_or_fill(rows[:, 5 + i]) for i in range(4))
         waiting = marks.window is not None and marks.execute_s is None
         lo, hi = marks.window if waiting else (0.0, 0.0)
         study = feed.study  # a loaded study's point: its best interval is the band (app.page.study_view)
@@ -185,16 +187,16 @@ class LivePlots:
         f_lo, f_hi = found.as_window() if found is not None else (0.0, 0.0)
         window = feed.intervals.request.window if feed.intervals is not None else None
         w_lo, w_hi = window if window is not None else (0.0, 0.0)
-        self.plot_f.data = (t, _finite(rows[:, 9]), np.full_like(t, hi), np.full_like(t, lo),
+        self.plot_f.data = (t, finite_or_fill(rows[:, 9]), np.full_like(t, hi), np.full_like(t, lo),
                             np.full_like(t, f_hi), np.full_like(t, f_lo), np.full_like(t, w_hi), np.full_like(t, w_lo),
                             *mark_series(t, events), pulse_series(t, marks))
         self.strip.show(feed.intervals, probe_rows, float(rows[-1, 9]), study)
         # x1 against x5: uPlot needs no sorting when the x scale has a fixed range.
         phase = network_rows.last(min(window_s, 1.5))
-        phase = _decimate(phase, PHASE_POINTS)
-        self.plot_phase.data = (_finite(phase[:, 1]), _finite(phase[:, 5]))
-        feet = _decimate(robot_rows.last(window_s))
+        phase = decimated(phase, PHASE_POINTS)
+        self.plot_phase.data = (finite_or_fill(phase[:, 1]), finite_or_fill(phase[:, 5]))
+        feet = decimated(robot_rows.last(window_s))
         if len(feet) >= 2:
             # Leg k (pair order LEG_OF_PAIR) on its row of FOOTFALL_ROWS, LF on top as in the icons.
             self.plot_feet.data = (feet[:, 0].astype(np.float32),) + tuple(
-                _FOOTFALL_HEIGHT[k] + 0.6 * _finite(feet[:, 20 + k]) for k in _ROW_PAIRS)
+                _FOOTFALL_HEIGHT[k] + 0.6 * finite_or_fill(feet[:, 20 + k]) for k in _ROW_PAIRS)

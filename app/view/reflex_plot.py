@@ -12,7 +12,7 @@ import viser
 
 from robots.features import SIGNAL_COLUMNS
 
-from .plots import PLOT_PADDING_PX, _decimate, _finite, _series
+from .plots import PLOT_PADDING_PX, decimated, finite_or_fill, series_style
 
 DETECTION_SERIES = {"uphill": ("uphill unit", "#d62728", 0.0), "downhill": ("downhill unit", "#1f77b4", 0.04),
                     "slope_detected": ("slope detected (walk)", "#2ca02c", 0.08)}
@@ -28,11 +28,11 @@ class ReflexPlot:
         self.handle = server.gui.add_uplot(
             (t,) + (z,) * (4 + len(DETECTION_SERIES)),
             ({"label": "t (s)"},
-             _series("thigh torque sum (N m)", "rgba(120,120,120,0.6)", 1.0),
-             _series("window mean (N m)", "#333333", 2.0),
-             _series("uphill threshold", "#d62728", 1.0, dash=[4, 4]),
-             _series("downhill threshold", "#1f77b4", 1.0, dash=[4, 4]),
-             *(_series(label, colour, 1.5, scale="unit") for label, colour, _ in DETECTION_SERIES.values())),
+             series_style("thigh torque sum (N m)", "rgba(120,120,120,0.6)", 1.0),
+             series_style("window mean (N m)", "#333333", 2.0),
+             series_style("uphill threshold", "#d62728", 1.0, dash=[4, 4]),
+             series_style("downhill threshold", "#1f77b4", 1.0, dash=[4, 4]),
+             *(series_style(label, colour, 1.5, scale="unit") for label, colour, _ in DETECTION_SERIES.values())),
             scales={"x": {"time": False}, "unit": {"auto": False, "range": (-0.1, 1.3)}},
             axes=({}, {"label": "N m"}, {"scale": "unit", "side": 1, "grid": {"show": False}}),
             title="slope reflex: thigh torques and detections", aspect=3.0, padding=PLOT_PADDING_PX,
@@ -49,13 +49,13 @@ class ReflexPlot:
                 self.handle.data = (t,) + (z,) * (4 + len(DETECTION_SERIES))
                 self._empty = True
             return
-        rows = _decimate(rows)
+        rows = decimated(rows)
         t = rows[:, 0].astype(np.float32)
         torque, mean = rows[:, _COLUMN["torque_sum_nm"]], rows[:, _COLUMN["mean_torque_nm"]]
         mean = np.where(np.isfinite(mean), mean, torque)  # no mean while the window fills: on the raw signal
         self.handle.data = (
-            t, _finite(torque), _finite(mean),
+            t, finite_or_fill(torque), finite_or_fill(mean),
             np.full_like(t, reflex.uphill_nm), np.full_like(t, reflex.downhill_nm),
-            *(_finite(rows[:, _COLUMN[name]]) + offset for name, (_, _, offset) in DETECTION_SERIES.items()),
+            *(finite_or_fill(rows[:, _COLUMN[name]]) + offset for name, (_, _, offset) in DETECTION_SERIES.items()),
         )
         self._empty = False

@@ -213,7 +213,7 @@ def gait_library(gait: str) -> GaitLibrary:
     return build_gait_library(gait)
 
 
-class _PhaseTracker:
+class PhaseTracker:
     """Direction of each neuron from the previous sample (rising if it has not fallen)."""
 
     def __init__(self):
@@ -265,7 +265,7 @@ class FittedMapping:
     name = "fitted"
 
     def __init__(self):
-        self.tracker = _PhaseTracker()
+        self.tracker = PhaseTracker()
         self.reset()
 
     def reset(self) -> None:

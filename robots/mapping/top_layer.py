@@ -10,7 +10,7 @@ import numpy as np
 
 from ..model import kinematics
 from ..model.constants import DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD
-from .library import _PhaseTracker, gait_library, monotonized_phase
+from .library import PhaseTracker, gait_library, monotonized_phase
 from .trajectories import GAIT_TRAJECTORIES, TRAJECTORY_SHAPES, FootTrajectory
 
 
@@ -24,7 +24,7 @@ class TopLayerMapping:
             raise ValueError(f"shape {shape!r}: allowed are {', '.join(TRAJECTORY_SHAPES)}")
         self.shape = shape
         self.trajectory = trajectory
-        self.tracker = _PhaseTracker()
+        self.tracker = PhaseTracker()
 
     def reset(self) -> None:
         self.tracker.reset()
