@@ -13,7 +13,6 @@ from cpg.edge import OneLineParser, port
 from cpg.paper import GAIT_NAMES
 from robots.model import MAPPING_NAMES
 
-from .protocol import commands as cmd
 from .protocol.settings import Settings
 from .page.roles import CONTROL_MODES
 

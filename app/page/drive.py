@@ -35,7 +35,9 @@ from robots.features import FOLLOW_MODES
 
 from ..protocol import feature_commands as fc
 from .assets import help_text
-from ..protocol.checks import choice, number
+from cpg.paper import check_choice
+
+from ..protocol.checks import number
 from .controls import NetworkControls, Sender
 from ..protocol.readout import Readout
 from .roles import Gate
@@ -59,7 +61,7 @@ ARROW_KEYS = {"arrowleft": ("Steer left", -TURN_KEY_STEP), "arrowright": ("Steer
 def follow_of(label) -> str:
     """The follower (robots.features.track.FOLLOW_MODES) of the choice's label, checked."""
     modes = {v: k for k, v in FOLLOW_LABELS.items()}
-    return modes[choice("follower", label, tuple(modes))]
+    return modes[check_choice(label, tuple(modes), "follower =")]
 
 
 def turn_of_steering(value) -> float:

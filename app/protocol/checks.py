@@ -8,7 +8,7 @@ import math
 from dataclasses import asdict, fields
 from typing import Any
 
-from cpg.paper import HIP_NEURONS, LAYER_LIMITS, Couplings, LayerDrive
+from cpg.paper import HIP_NEURONS, LAYER_LIMITS, Couplings, LayerDrive, check_choice, shown
 from cpg.paper import DEFAULT_PULSE_CURVE, PULSE_CURVES, PULSE_LIMITS, PowerPairPulse
 
 COUPLING_RANGE = (-1.0, 1.0)
@@ -17,12 +17,6 @@ the gamma sweep and the backward walk lie inside; the library accepts up to
 cpg.paper.constants.COUPLING_LIMIT)."""
 LAYER_FIELDS = tuple(f.name for f in fields(LayerDrive))
 COUPLING_FIELDS = tuple(f.name for f in fields(Couplings))
-
-
-def shown(value: Any) -> str:
-    """``value`` as an error message quotes it: its repr, cut to 60 characters."""
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def number(name: str, value: Any, low: float, high: float) -> float:
@@ -36,12 +30,6 @@ def number(name: str, value: Any, low: float, high: float) -> float:
     if not math.isfinite(parsed) or not low <= parsed <= high:
         raise ValueError(f"{name} = {shown(value)}: allowed range is [{low}, {high}]")
     return parsed
-
-
-def choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or value not in allowed:
-        raise ValueError(f"{name} = {shown(value)}: allowed are {', '.join(allowed)}")
-    return value
 
 
 def flag(name: str, value: Any) -> bool:
@@ -76,7 +64,7 @@ def check_pulse(value: Any) -> PowerPairPulse:
     keys = tuple(PULSE_LIMITS) + ("neurons",)
     if not isinstance(value, dict) or not set(keys) <= set(value) <= set(keys) | {"curve"}:
         raise ValueError(f"pulse = {shown(value)}: give {', '.join(keys)} (and optionally curve)")
-    curve = choice("pulse.curve", value.get("curve", DEFAULT_PULSE_CURVE), tuple(PULSE_CURVES))
+    curve = check_choice(value.get("curve", DEFAULT_PULSE_CURVE), tuple(PULSE_CURVES), "pulse.curve =")
     neurons = value["neurons"]
     if (
         not isinstance(neurons, (list, tuple))

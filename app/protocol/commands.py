@@ -30,7 +30,7 @@ from .checks import (  # noqa: F401 - the validators, re-exported for the tabs a
     check_layer,
     check_pulse,
     check_window,
-    choice as _choice,
+    check_choice,
     flag as _flag,
     number as _number,
 )
@@ -62,9 +62,9 @@ class _PairRequest:
     window: tuple[float, float] | None = None
 
     def __post_init__(self):
-        _choice("target gait", self.target, GAIT_NAMES)
+        check_choice(self.target, GAIT_NAMES, "target gait =")
         if self.strategy is not None:
-            _choice("strategy", self.strategy, STRATEGY_NAMES)
+            check_choice(self.strategy, STRATEGY_NAMES, "strategy =")
         if self.pulse is not None:
             object.__setattr__(self, "pulse", check_pulse(self.pulse))
         if self.window is not None:
@@ -135,7 +135,7 @@ class Reset:
 
     def __post_init__(self):
         if self.gait is not None:
-            _choice("gait", self.gait, GAIT_NAMES)
+            check_choice(self.gait, GAIT_NAMES, "gait =")
 
 
 PAPER_SETTLED_S = 10.0
@@ -151,7 +151,7 @@ class PaperNetwork:
     gait: str
 
     def __post_init__(self):
-        _choice("gait", self.gait, GAIT_NAMES)
+        check_choice(self.gait, GAIT_NAMES, "gait =")
 
 
 @dataclass(frozen=True)
@@ -167,7 +167,7 @@ class Perturb:
     kind: str
 
     def __post_init__(self):
-        _choice("perturbation", self.kind, PERTURBATION_KINDS)
+        check_choice(self.kind, PERTURBATION_KINDS, "perturbation =")
 
 
 @dataclass(frozen=True)
@@ -175,7 +175,7 @@ class SetMapping:
     mapping: str
 
     def __post_init__(self):
-        _choice("mapping", self.mapping, MAPPING_NAMES)
+        check_choice(self.mapping, MAPPING_NAMES, "mapping =")
 
 
 @dataclass(frozen=True)
@@ -185,7 +185,7 @@ class SetPulseCurve:
     curve: str
 
     def __post_init__(self):
-        _choice("pulse curve", self.curve, tuple(PULSE_CURVES))
+        check_choice(self.curve, tuple(PULSE_CURVES), "pulse curve =")
 
 
 @dataclass(frozen=True)
@@ -241,7 +241,7 @@ class ExportProbes:
     reply: Future = field(default_factory=Future, compare=False, repr=False)
 
     def __post_init__(self):
-        _choice("probe log export", self.kind, PROBE_EXPORTS)
+        check_choice(self.kind, PROBE_EXPORTS, "probe log export =")
 
 
 ANSWER_TIMEOUT_S = 5.0

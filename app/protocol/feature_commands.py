@@ -14,7 +14,7 @@ from robots.sim import TURN_LIMIT
 from robots.model import TERRAIN_NAMES
 from robots.features import FOLLOW_MODES, TRACK_NAMES
 
-from .checks import choice, flag, number
+from .checks import check_choice, flag, number
 
 TURN_RANGE = (-TURN_LIMIT, TURN_LIMIT)
 """The turn input the page accepts (robots.sim.steering: positive turns left)."""
@@ -48,7 +48,7 @@ class SetTerrain:
     terrain: str
 
     def __post_init__(self):
-        choice("terrain", self.terrain, TERRAIN_NAMES)
+        check_choice(self.terrain, TERRAIN_NAMES, "terrain =")
 
 
 @dataclass(frozen=True)
@@ -59,7 +59,7 @@ class SetReflex:
 
     def __post_init__(self):
         if self.setting is not None:
-            choice("reflex", self.setting, tuple(REFLEX_SETTINGS))
+            check_choice(self.setting, tuple(REFLEX_SETTINGS), "reflex =")
 
 
 @dataclass(frozen=True)
@@ -72,8 +72,8 @@ class SetTrack:
 
     def __post_init__(self):
         if self.track is not None:
-            choice("track", self.track, TRACK_NAMES)
-        choice("follow", self.follow, FOLLOW_MODES)
+            check_choice(self.track, TRACK_NAMES, "track =")
+        check_choice(self.follow, FOLLOW_MODES, "follow =")
 
 
 FEATURE_COMMANDS = (SetTurn, SetHeadingHold, SetTerrain, SetReflex, SetTrack)

@@ -15,7 +15,7 @@ from cpg.paper import DEFAULT_PULSE_CURVE, PULSE_CURVES, PowerPairPulse
 from robots.model import MAPPING_NAMES
 
 from . import feature_commands as fc
-from .checks import check_couplings, check_layer, check_pulse, check_window, choice as _choice, flag as _flag, number as _number
+from .checks import check_couplings, check_layer, check_pulse, check_window, check_choice, flag as _flag, number as _number
 from .commands import EXPORT_LIMITS_S, PAPER_STRATEGY, PLOT_WINDOW_LIMITS_S, SPEED_LIMITS, STRATEGY_CHOICES
 
 if TYPE_CHECKING:
@@ -66,14 +66,14 @@ class Settings:
     def validate(self) -> "Settings":
         """A checked copy; raises ValueError with one line naming the bad value."""
         return Settings(
-            gait=_choice("gait", self.gait, GAIT_NAMES),
-            mapping=_choice("mapping", self.mapping, MAPPING_NAMES),
+            gait=check_choice(self.gait, GAIT_NAMES, "gait ="),
+            mapping=check_choice(self.mapping, MAPPING_NAMES, "mapping ="),
             speed=_number("speed", self.speed, *SPEED_LIMITS),
             hip=check_layer("hip", self.hip),
             knee=check_layer("knee", self.knee),
             couplings=check_couplings(self.couplings),
-            strategy=_choice("strategy", self.strategy, STRATEGY_CHOICES),
-            pulse_curve=_choice("pulse_curve", self.pulse_curve, tuple(PULSE_CURVES)),
+            strategy=check_choice(self.strategy, STRATEGY_CHOICES, "strategy ="),
+            pulse_curve=check_choice(self.pulse_curve, tuple(PULSE_CURVES), "pulse_curve ="),
             pulse=None if self.pulse is None else check_pulse(self.pulse),
             window=None if self.window is None else check_window(self.window),
             plot_window_s=_number("plot_window_s", self.plot_window_s, *PLOT_WINDOW_LIMITS_S),
@@ -136,5 +136,5 @@ class Settings:
 
     def with_gait_defaults(self, gait: str) -> "Settings":
         """Settings with the MLR parameters of ``gait`` from Table "gait parameter"."""
-        _choice("gait", gait, GAIT_NAMES)
+        check_choice(gait, GAIT_NAMES, "gait =")
         return replace(self, gait=gait, hip=GAITS[gait].hip, knee=GAITS[gait].knee)

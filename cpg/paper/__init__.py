@@ -7,7 +7,7 @@ from __future__ import annotations
 from .constants import (
     BOTTOM_RING, Couplings, DEFAULT_DT_S, GAITS, GAIT_NAMES, GAIT_SYMMETRIES, GAMMA_SWEEP_CLAIM,
     HIP_NEURONS, LAYER_LIMITS, LEG_OF_PAIR, LayerDrive, NETWORK_SETTINGS, PERTURBATIONS,
-    TOP_RING, VERTICAL_PAIRS, check_choice, check_covers, check_gait, check_network_setting,
+    TOP_RING, VERTICAL_PAIRS, check_choice, check_covers, check_gait, check_network_setting, shown,
     initial_state,
 )
 from .strategies import (
@@ -25,5 +25,5 @@ __all__ = [
     "PULSE_LIMITS", "PowerPairPulse", "STRATEGIES", "STRATEGY_NAMES", "Strategy",
     "DEFAULT_STRATEGY", "NO_WAIT_STRATEGY_NAMES", "TOP_RING", "TRANSITION_PAIRS",
     "TransitionPlan", "VERTICAL_PAIRS", "check_choice", "check_covers", "check_gait", "check_network_setting",
-    "check_pulse_curve", "check_strategy", "initial_state", "paper_plan",
+    "check_pulse_curve", "check_strategy", "initial_state", "paper_plan", "shown",
 ]

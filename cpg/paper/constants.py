@@ -34,11 +34,19 @@ def check_gait(name: str, what: str = "gait") -> str:
     return name
 
 
-def check_choice(name: str, allowed, what: str) -> str:
-    """``name`` if it is one of ``allowed``, else a one-line ValueError naming them all."""
-    if name not in allowed:
-        raise ValueError(f"{what} {name!r}: allowed are {', '.join(allowed)}")
-    return name
+def shown(value) -> str:
+    """``value`` as an error message quotes it: its repr, cut to 60 characters."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def check_choice(value, allowed, what: str) -> str:
+    """``value`` if it is one of ``allowed`` (names), else a one-line ValueError: ``what``, the
+    value as given (:func:`shown`) and every allowed one. The one choice validator of the
+    project: the command lines pass ``what="terrain"``, the page ``what="terrain ="``."""
+    if not isinstance(value, str) or value not in allowed:
+        raise ValueError(f"{what} {shown(value)}: allowed are {', '.join(allowed)}")
+    return value
 
 
 def check_covers(table: Mapping, names, what: str) -> Mapping:
