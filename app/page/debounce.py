@@ -1,4 +1,4 @@
-"""Apply what the user settled on, not every keystroke.
+"""viser's threads (page callbacks) and the timers' threads (the settled call): apply what the user settled on, not every keystroke.
 
 viser reports each keystroke of a number field (typing 500 into f^h reports 5, 50 and 500)
 and each step of a slider drag. :class:`Debouncer` runs the last call of a burst once the

@@ -1,4 +1,4 @@
-"""Simulated time locked to wall time, and the real-time factor it achieves.
+"""Simulation thread: simulated time locked to wall time, and the real-time factor it achieves.
 
 The physics thread owes ``speed`` simulated seconds per wall second (plus any single
 steps asked for while paused) and pays the debt in chunks. A stall (CPU starvation by a
