@@ -61,7 +61,7 @@ def main() -> None:
     for name, guidance in CONFIGS.items():
         sim = make_simulation(args.gait, args.mapping, guidance)
         if name == "camera":
-            draw_track(sim.client_id, Figure8Track())
+            draw_track(sim.world, Figure8Track())
         loops[name] = GuidedLoop(sim, guidance)
         loops[name].advance(2.0, stop_on_fall=False)  # past the soft start; kernel and library built
     span_s = args.seconds / args.rounds

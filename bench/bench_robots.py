@@ -18,7 +18,7 @@ import statistics
 import time
 
 from robots.sim import Go1Simulation
-from robots.sim.simulation import p  # the engine seam (issue 21) takes this away
+from robots.engine.pybullet import p  # the baselines are PyBullet's own calls
 
 
 def main() -> None:
@@ -32,12 +32,12 @@ def main() -> None:
         raise SystemExit("error: --seconds must be > 0 and --rounds >= 1")
 
     sim = Go1Simulation(args.gait, args.mapping)
-    c = sim.client_id
+    c = sim.world.client_id  # the baselines need the PyBullet world (SimConfig.engine "pybullet")
     sim.advance(2.0)  # past the start ramp; library built, kernel compiled
     span_s = args.seconds / args.rounds
     steps = int(round(span_s * sim.physics_hz))
     bare_us, full_us, replay_us = [], [], []
-    robot, driven = sim._robot, sim.world.driven
+    robot, driven = sim.world.robot, sim.world.driven
     for _ in range(args.rounds):
         saved = p.saveState(physicsClientId=c)
         t0 = time.perf_counter()

@@ -149,7 +149,7 @@ def test_the_terrain_command_rebuilds_the_world_and_the_robot_stands_on_it(trot_
     old = loop.sim
     put(loop, fc.SetTurn(0.5), fc.SetTerrain(terrain))
     sim = loop.sim
-    assert sim is not old and old.client_id == -1  # a new world; the old client is closed
+    assert sim is not old and old.world.closed  # a new world; the old one is closed
     assert sim.world.terrain == terrain and sim.t_s < 0.05 and sim.network is old.network
     assert loop.features.sim is sim and sim.steering is not None and sim.steering.turn == 0.5  # features carried over
     assert f"terrain: {terrain}" in loop.readout.message
@@ -214,21 +214,20 @@ def test_the_camera_follows_the_figure_eight_from_the_page_and_its_line_is_drawn
     """SetTrack(follow="camera") from the page: the onboard camera steers (robots.features.camera), along
     the track within 0.15 m on average over the first 8 s; the dark line is drawn into the
     world once, however many followers the laps and resets make; off again, nothing follows."""
-    import pybullet as p
-
+    from robots.engine.pybullet import p
     from robots.features.camera import CameraFollower
 
     loop = trot_loop
     put(loop, fc.SetTrack("figure8", "camera"))
     assert isinstance(loop.features.guided.follower, CameraFollower)
-    bodies = p.getNumBodies(physicsClientId=loop.sim.client_id)
+    bodies = p.getNumBodies(physicsClientId=loop.sim.world.client_id)
     run(loop, 8.0)
     f = loop._update_readout().features
     assert f.steering == "camera follower" and (f.track, f.follow) == ("figure8", "camera")
     assert f.track_progress * loop.features.guided.follower.track.length_m > 2.5 and f.mean_path_error_m < 0.15, f
     put(loop, cmd.Reset())  # a new follower on the same world
     loop.features.restart(loop.sim)
-    assert p.getNumBodies(physicsClientId=loop.sim.client_id) == bodies
+    assert p.getNumBodies(physicsClientId=loop.sim.world.client_id) == bodies
     put(loop, fc.SetTrack(None))
     assert loop.features.guided.follower is None
 

@@ -169,13 +169,10 @@ def test_loop_survives_nonfinite_state_and_keeps_data():
 
 
 def test_fall_is_reported_and_reset_automatically(loop):
-    import pybullet as p
-
     for _ in range(4):
         loop.advance_for_wall(0.25)
     # Tip the trunk onto its side (roll 90 degrees): the metrics call that a fall.
-    p.resetBasePositionAndOrientation(loop.sim._robot, [0, 0, 0.15], [0.7071068, 0, 0, 0.7071068],
-                                      physicsClientId=loop.sim.client_id)
+    loop.sim.world.set_base_pose([0, 0, 0.15], [0.7071068, 0, 0, 0.7071068])
     loop.advance_for_wall(0.1)
     loop._check_fall()
     assert loop.readout.fallen and "the robot fell at t = " in loop.readout.message

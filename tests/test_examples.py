@@ -41,7 +41,7 @@ def test_02_transition_strategies():
 
 
 def test_03_go1_headless():
-    require("pybullet")
+    require("robots.engine.pybullet")
     out = _run("03_go1_headless.py", "--duration", "8")
     assert "fell: False" in out and "network reads trot" in out
     assert "verdict success" in out

@@ -80,7 +80,7 @@ def dask_scheduler():
 @pytest.fixture(scope="module")
 def local_runs(tmp_path_factory):
     """The network and the robot table run uninterrupted in local processes, into stores."""
-    require("pybullet")
+    require("robots.engine.pybullet")
     d = tmp_path_factory.mktemp("local")
     out = {}
     for name, cmd in (("cpg", CPG_TABLE), ("robots", ROBOT_TABLE)):

@@ -7,14 +7,14 @@ import pytest
 
 from conftest import require
 
-require("pybullet")
+require("robots.engine.pybullet")
 
 from robots.features.camera import (  # noqa: E402
     FORK_CLEAR_S, LOST_HOLD_S, CameraFollower, LineReading, camera_frame, choose_piece, line_mask, read_line,
 )
 from robots.experiments.cli import main  # noqa: E402
 from robots.experiments.guided import CONTROL_PERIOD_S, Guidance, GuidedLoop, make_simulation, run_guided  # noqa: E402
-from robots.sim.simulation import p  # noqa: E402
+from robots.model.frames import quat_xyzw_from_yaw  # noqa: E402
 from robots.features.track import FIGURE8_RADIUS_M, Figure8Track  # noqa: E402
 from test_cli import assert_one_line_exit_2  # noqa: E402
 from test_robots_core import _cli  # noqa: E402
@@ -32,8 +32,7 @@ def camera_loop():
 def _place(sim, x_m: float, y_m: float, yaw_rad: float) -> None:
     """The trunk at (x, y), standing height, heading yaw (the camera rides on it)."""
     pos, _ = sim.world.base_pose()
-    quat = p.getQuaternionFromEuler([0.0, 0.0, yaw_rad])
-    p.resetBasePositionAndOrientation(sim.world.robot, [x_m, y_m, pos[2]], quat, physicsClientId=sim.client_id)
+    sim.world.set_base_pose([x_m, y_m, pos[2]], quat_xyzw_from_yaw(yaw_rad))
 
 
 def test_the_camera_sees_both_branches_at_the_start_and_nothing_without_the_line(camera_loop):

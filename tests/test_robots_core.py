@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from conftest import require
 
-require("pybullet")
+require("robots.engine.pybullet")
 
 from robots import kinematics  # noqa: E402
 from robots.mapping.mappings import PerSampleMapping  # noqa: E402
@@ -68,10 +68,10 @@ def test_joint_names_limits_and_neuron_assignment_match_urdf():
 
 def test_pybullet_sees_the_same_joint_limits():
     with Go1Simulation("stand") as sim:
-        import pybullet as p
+        from robots.engine.pybullet import p
 
-        for name, index in sim.joint_index.items():
-            info = p.getJointInfo(sim._robot, index, physicsClientId=sim.client_id)
+        for name, index in sim.world.joint_index.items():
+            info = p.getJointInfo(sim.world.robot, index, physicsClientId=sim.world.client_id)
             assert info[1].decode() == name
             assert info[8] == pytest.approx(JOINT_LIMITS[name].lower_rad)
             assert info[9] == pytest.approx(JOINT_LIMITS[name].upper_rad)
@@ -137,7 +137,7 @@ def test_five_second_trot_moves_forward_without_falling():
 def test_two_identical_runs_are_bit_identical_and_independent(mapping):
     a = Go1Simulation("trot", mapping)
     b = Go1Simulation("trot", mapping)
-    assert a.client_id != b.client_id
+    assert a.world.client_id != b.world.client_id
     a.advance(1.2)
     b.advance(0.3)
     b.advance(0.9)  # different span split, same result

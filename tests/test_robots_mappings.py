@@ -5,7 +5,7 @@ import pytest
 
 from conftest import require
 
-require("pybullet")
+require("robots.engine.pybullet")
 
 from cpg.paper.constants import GAIT_NAMES  # noqa: E402
 from robots import kinematics  # noqa: E402

@@ -7,7 +7,7 @@ import pytest
 
 from conftest import require
 
-require("pybullet")
+require("robots.engine.pybullet")
 
 from cpg.paper.constants import BACKWARD_COUPLINGS, NETWORK_SETTINGS, Couplings, check_network_setting  # noqa: E402
 from robots.experiments.guided import Guidance, make_simulation, run_guided  # noqa: E402

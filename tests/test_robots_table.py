@@ -7,7 +7,7 @@ import pytest
 
 from conftest import require
 
-require("pybullet")
+require("robots.engine.pybullet")
 
 from robots.experiments.trials import TrialChecks, table_tasks, trials_from_snapshot  # noqa: E402
 from robots.experiments.runs import RunSpec, run  # noqa: E402

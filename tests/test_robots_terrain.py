@@ -5,7 +5,7 @@ import pytest
 
 from conftest import require
 
-p = require("pybullet")
+require("robots.engine.pybullet")
 
 from robots.experiments.guided import Guidance, GuidedLoop, run_guided  # noqa: E402
 from robots.features.reflex import (  # noqa: E402
@@ -19,18 +19,19 @@ from robots.sim.simulation import Go1Simulation  # noqa: E402
 from robots.model.terrain import (  # noqa: E402
     SLOPE,
     TERRAIN_NAMES,
-    build_terrain,
     check_terrain,
     height_grid,
+    terrain_geometry,
     terrain_height_m,
 )
+from robots.engine.pybullet import build_terrain, p  # noqa: E402  (the test inspects PyBullet's surface)
 
 
 @pytest.mark.parametrize("name, tolerance_m", [("slope", 2e-4), ("steps", 1e-4), ("rough", 0.01)])
 def test_terrain_surface_is_where_it_was_built(name, tolerance_m):
     client = p.connect(p.DIRECT)
     try:
-        bodies = build_terrain(client, name, seed=3)
+        bodies = build_terrain(client, terrain_geometry(name, seed=3))
         assert bodies
         rng = np.random.default_rng(0)
         heights, errors = [], []

@@ -7,7 +7,7 @@ import pytest
 
 from conftest import require
 
-require("pybullet")
+require("robots.engine.pybullet")
 
 from robots.experiments.guided import CONTROL_PERIOD_S, Guidance, run_guided  # noqa: E402
 from robots.experiments.cli import main  # noqa: E402

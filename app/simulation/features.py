@@ -30,7 +30,7 @@ def rebuilt_world(sim: Go1Simulation, terrain: str) -> Go1Simulation:
     try:
         new.reset(gait)
     except BaseException:
-        new.close()  # no PyBullet client left behind
+        new.close()  # no physics world left behind
         raise
     sim.close()
     return new

@@ -188,7 +188,7 @@ def _(c: fc.SetHeadingHold, loop: SimulationLoop) -> None:
 
 @apply.register(fc.SetTerrain)
 def _(c: fc.SetTerrain, loop: SimulationLoop) -> None:
-    """A new world (PyBullet client) on the terrain, with the same network and mapping; the run starts over."""
+    """A new world (physics world) on the terrain, with the same network and mapping; the run starts over."""
     loop.sim = rebuilt_world(loop.sim, c.terrain)
     loop.after_reset()
     loop.readout.gait_command = loop.sim.network.gait

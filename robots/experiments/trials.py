@@ -2,7 +2,7 @@
 transition trials (:class:`RobotChunk`) and Table 5's gait runs (:class:`SpeedTask`).
 
 PyBullet holds Python's interpreter lock during a step, so trials run in processes (local
-ones, or Dask workers), one PyBullet client each. Table 6: each task (:class:`RobotChunk`)
+ones, or Dask workers), one physics world each. Table 6: each task (:class:`RobotChunk`)
 simulates its source gait once to 10 s and starts each of its trials from there as a forked
 copy of itself (:func:`trials_from_snapshot`), which is bit-identical to a run from t = 0; in
 a multi-threaded Dask worker the task runs in the worker's single-threaded helper interpreter

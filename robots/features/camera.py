@@ -1,10 +1,11 @@
 """The onboard camera and the camera line follower (issue 13; the authors' example 5 follows a
 dark figure-eight line with the camera).
 
-* :func:`draw_track`: the track as a dark ribbon on the floor, one visual-only mesh (no
-  collision shape: the physics does not see it).
-* :func:`camera_frame`: one RGB frame (``getCameraImage``, TinyRenderer) from a camera fixed on
-  the trunk's front (:data:`CAMERA_MOUNT_M`), looking ahead and down (:data:`CAMERA_LOOK`).
+* :func:`draw_track`: the track as a dark ribbon on the floor (:func:`track_ribbon`), one
+  visual-only mesh the physics does not see (:meth:`robots.engine.PhysicsWorld.draw_mesh`).
+* :func:`camera_frame`: one RGB frame (:meth:`robots.engine.PhysicsWorld.render_rgb`; PyBullet's
+  TinyRenderer) from a camera fixed on the trunk's front (:data:`CAMERA_MOUNT_M`), looking ahead
+  and down (:data:`CAMERA_LOOK`).
 * :func:`line_mask` thresholds the dark line on the HSV value (max of R, G, B), as the authors'
   HSV threshold of a black line does; :func:`read_line` finds the line's pieces in the frame's
   lower rows (:data:`BAND_TOP_FRACTION`; the whole frame if they show none), each piece's
@@ -33,13 +34,14 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-import pybullet as p
 from scipy import ndimage
 
+from ..model.frames import rotation_matrix_xyzw
 from ..sim.steering import TURN_LIMIT
 from .track import FOLLOWER_COLUMNS, Figure8Track, PathFollower
 
 if TYPE_CHECKING:
+    from ..engine import PhysicsWorld
     from ..sim.simulation import Go1Simulation
 
 CAMERA_SIZE_PX = (64, 48)
@@ -88,9 +90,11 @@ seen), the pieces of line in the band, whether it was a fork (1) and the plan's 
 (1 left, -1 right)."""
 
 
-def draw_track(client: int, track: Figure8Track, width_m: float = LINE_WIDTH_M,
-               spacing_m: float = LINE_SPACING_M) -> int:
-    """The track as a dark ribbon ``width_m`` wide, 1 mm above the floor, visual only; its body id."""
+def track_ribbon(track: Figure8Track, width_m: float = LINE_WIDTH_M,
+                 spacing_m: float = LINE_SPACING_M) -> tuple[np.ndarray, np.ndarray]:
+    """The track as a ribbon ``width_m`` wide, 1 mm above the floor: vertices (2n, 3) every
+    ``spacing_m`` along it (left and right edge in turn) and triangle indices (6 (n - 1),), two
+    triangles a segment, facing up."""
     step = max(1, int(round(spacing_m / (track.s_m[1] - track.s_m[0]))))
     points = track.points_m[::step]
     if not np.allclose(points[-1], track.points_m[-1]):
@@ -104,23 +108,24 @@ def draw_track(client: int, track: Figure8Track, width_m: float = LINE_WIDTH_M,
     vertices[0::2, :2], vertices[1::2, :2], vertices[:, 2] = left, right, 0.001
     i = 2 * np.arange(n - 1)[:, None]  # L_i = i, R_i = i + 1: two triangles per segment, facing up
     indices = np.hstack([i, i + 1, i + 3, i, i + 3, i + 2]).ravel()
-    shape = p.createVisualShape(p.GEOM_MESH, vertices=vertices.tolist(), indices=indices.tolist(),
-                                rgbaColor=list(LINE_RGBA), physicsClientId=client)
-    return p.createMultiBody(0, -1, shape, physicsClientId=client)
+    return vertices, indices
+
+
+def draw_track(world: "PhysicsWorld", track: Figure8Track) -> bool:
+    """Draw the track as a dark ribbon (:func:`track_ribbon`, LINE_RGBA) into ``world``, unless it
+    is drawn there already (a follower made for each lap draws nothing new); whether it was drawn now."""
+    vertices, indices = track_ribbon(track)
+    return world.draw_mesh(f"track line, radius {track.radius_m!r} m", vertices, indices, LINE_RGBA)
 
 
 def camera_frame(sim: "Go1Simulation", size_px: tuple[int, int] = CAMERA_SIZE_PX) -> np.ndarray:
     """One RGB frame (height, width, 3) uint8 from the camera on the trunk (CAMERA_MOUNT_M, CAMERA_LOOK)."""
-    width, height = size_px
     pos, quat = sim.world.base_pose()
-    rot = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+    rot = rotation_matrix_xyzw(quat)
     eye = np.array(pos) + rot @ np.array(CAMERA_MOUNT_M)
     target = eye + rot @ np.array(CAMERA_LOOK)
-    view = p.computeViewMatrix(eye.tolist(), target.tolist(), (rot @ np.array([0.0, 0.0, 1.0])).tolist())
-    proj = p.computeProjectionMatrixFOV(CAMERA_FOV_DEG, width / height, *CAMERA_NEAR_FAR_M)
-    img = p.getCameraImage(width, height, view, proj, renderer=p.ER_TINY_RENDERER,
-                           flags=p.ER_NO_SEGMENTATION_MASK, physicsClientId=sim.client_id)
-    return np.reshape(np.asarray(img[2], dtype=np.uint8), (height, width, 4))[..., :3]
+    up = rot @ np.array([0.0, 0.0, 1.0])
+    return sim.world.render_rgb(eye, target, up, CAMERA_FOV_DEG, CAMERA_NEAR_FAR_M, size_px)
 
 
 def line_mask(rgb: np.ndarray, value_max: int = LINE_VALUE_MAX) -> np.ndarray:
@@ -215,12 +220,8 @@ class CameraFollower(PathFollower):
         return self._unseen_s > LOST_HOLD_S
 
     def attach(self, sim: "Go1Simulation") -> None:
-        """Draw the track into ``sim``'s world, unless a follower did already (``Go1World.drawn``:
-        a follower made for each lap draws nothing new)."""
-        name = f"track line, radius {self.track.radius_m!r} m"
-        if name not in sim.world.drawn:
-            draw_track(sim.client_id, self.track)
-            sim.world.drawn.add(name)
+        """Draw the track into ``sim``'s world, unless a follower did already (:func:`draw_track`)."""
+        draw_track(sim.world, self.track)
 
     def steer(self, sim: "Go1Simulation", xy_m: np.ndarray, yaw_rad: float) -> tuple[float, ...]:
         dt_s = 0.0 if self._last_t_s is None else max(0.0, sim.t_s - self._last_t_s)

@@ -1,13 +1,13 @@
 """Terrains beside the flat ground (issue 13): a slope with an uphill and a downhill part, a
-field of small steps, a rough heightfield. Built from PyBullet's own shapes (heightfield,
-boxes) in the simulation's client, seeded by ``SimConfig.seed``.
+field of small steps, a rough heightfield, seeded by ``SimConfig.seed``; given to the physics
+engine as geometry (:func:`terrain_geometry`: heightfields and boxes), which it builds.
 
 The robot starts at the origin facing +x; every terrain leaves the ground flat for
 x < :data:`START_CLEAR_M` and lies on the ground plane (its edges at height 0), so
-:class:`robots.engine.pybullet.world.Go1World` keeps its plane and adds the terrain's bodies.
+a world (:class:`robots.engine.PhysicsWorld`) keeps its plane and adds the terrain's bodies.
 :func:`terrain_height_m` is the height the terrain was built with (the slope's profile,
-for tests and plots), :func:`height_grid` the whole terrain as a height map (to draw);
-:func:`build_terrain` builds it.
+for tests and plots), :func:`height_grid` the whole terrain as a height map (to draw),
+:func:`terrain_geometry` what an engine builds.
 
 - ``slope``: :data:`SLOPE` -- flat run-up, uphill, plateau, downhill, flat (the authors'
   reflex demo also alternates slopes and flat boxes; the lengths and angle here are ours).
@@ -23,14 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..engine.pybullet._quiet import quiet_fd
-
-with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
-    import pybullet as p
-
 from cpg.paper import check_choice
-
-from .constants import GROUND_FRICTION
 
 TERRAIN_NAMES = ("flat", "slope", "steps", "rough")
 START_CLEAR_M = 1.0
@@ -198,57 +191,51 @@ def height_grid(name: str, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.nd
     return x, y, np.repeat(np.repeat(blocks, sub, axis=0), sub, axis=1)
 
 
-def _heightfield(client: int, x: np.ndarray, y: np.ndarray, heights: np.ndarray) -> int:
-    """A static heightfield body on grid x (nx,), y (ny,) with heights (nx, ny), in world place.
+@dataclass(frozen=True)
+class Heightfield:
+    """A heightfield in world place: heights ``heights_m`` (nx, ny) on the grid ``x_m`` (nx,),
+    ``y_m`` (ny,), evenly spaced, heights[i, j] at (x[i], y[j])."""
 
-    PyBullet centres a heightfield on its grid in x and y and on (min + max) / 2 in z, and
-    reads the data as ``data[i + j nx]``, i along x (measured with rayTest)."""
-    nx, ny = heights.shape
-    shape = p.createCollisionShape(
-        p.GEOM_HEIGHTFIELD, meshScale=[float(x[1] - x[0]), float(y[1] - y[0]), 1.0],
-        heightfieldData=heights.T.ravel().tolist(), numHeightfieldRows=nx, numHeightfieldColumns=ny,
-        physicsClientId=client,
-    )
-    centre = [0.5 * (x[0] + x[-1]), 0.5 * (y[0] + y[-1]), 0.5 * (heights.min() + heights.max())]
-    return p.createMultiBody(0, shape, basePosition=centre, physicsClientId=client)
+    x_m: np.ndarray
+    y_m: np.ndarray
+    heights_m: np.ndarray
 
 
-MAX_COMPOUND_SHAPES = 16
-"""PyBullet keeps at most this many shapes of one createCollisionShapeArray (measured: the rest are dropped)."""
+@dataclass(frozen=True)
+class Box:
+    """A static box in world place: its centre and half extents along x, y, z (m)."""
+
+    centre_m: tuple[float, float, float]
+    half_extents_m: tuple[float, float, float]
 
 
-def _step_field(client: int, seed: int) -> list[int]:
-    """Static bodies of boxes (compound shapes of up to MAX_COMPOUND_SHAPES), the blocks of the
-    step field on the ground."""
+@dataclass(frozen=True)
+class TerrainGeometry:
+    """A terrain as an engine builds it on the ground plane: heightfields and boxes, in this order."""
+
+    heightfields: tuple[Heightfield, ...] = ()
+    boxes: tuple[Box, ...] = ()
+
+
+def _step_boxes(seed: int) -> tuple[Box, ...]:
+    """The blocks of the step field standing on the ground (those higher than 0.1 mm), x-major."""
     x, y, heights = _step_heights(seed)
     half = 0.5 * STEP_SIZE_M
-    cells = [(i, j) for i in range(x.size) for j in range(y.size) if heights[i, j] > 1e-4]
-    bodies = []
-    for start in range(0, len(cells), MAX_COMPOUND_SHAPES):
-        group = cells[start:start + MAX_COMPOUND_SHAPES]
-        shape = p.createCollisionShapeArray(
-            [p.GEOM_BOX] * len(group),
-            halfExtents=[[half, half, 0.5 * heights[i, j]] for i, j in group],
-            collisionFramePositions=[[x[i], y[j], 0.5 * heights[i, j]] for i, j in group],
-            physicsClientId=client,
-        )
-        bodies.append(p.createMultiBody(0, shape, basePosition=[0, 0, 0], physicsClientId=client))
-    return bodies
+    return tuple(
+        Box((float(x[i]), float(y[j]), float(0.5 * heights[i, j])), (half, half, float(0.5 * heights[i, j])))
+        for i in range(x.size) for j in range(y.size) if heights[i, j] > 1e-4
+    )
 
 
-def build_terrain(client: int, name: str, seed: int = 0) -> list[int]:
-    """Build terrain ``name`` in PyBullet client ``client``; its body ids (none for flat)."""
+def terrain_geometry(name: str, seed: int = 0) -> TerrainGeometry:
+    """Terrain ``name`` (seeded) as geometry for an engine to build (robots.engine); none for flat."""
     check_terrain(name)
     if name == "flat":
-        return []
+        return TerrainGeometry()
     if name == "slope":
         x, y = _grid(SLOPE.span_m, SLOPE_CELL_M, TERRAIN_HALF_WIDTH_M / 4)
         heights = np.repeat(SLOPE.height_m(x)[:, None], y.size, axis=1)
-        bodies = [_heightfield(client, x, y, heights)]
-    elif name == "rough":
-        bodies = [_heightfield(client, *_rough_heights(seed))]
-    else:
-        bodies = _step_field(client, seed)
-    for body in bodies:
-        p.changeDynamics(body, -1, lateralFriction=GROUND_FRICTION, physicsClientId=client)
-    return bodies
+        return TerrainGeometry(heightfields=(Heightfield(x, y, heights),))
+    if name == "rough":
+        return TerrainGeometry(heightfields=(Heightfield(*_rough_heights(seed)),))
+    return TerrainGeometry(boxes=_step_boxes(seed))

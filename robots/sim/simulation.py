@@ -1,14 +1,13 @@
-"""The Go1 in PyBullet driven by the eight-neuron network (paper section "Physical simulation").
+"""The Go1 in a physics engine driven by the eight-neuron network (paper section "Physical simulation").
 
-One :class:`Go1Simulation` owns one PyBullet client (``p.DIRECT``; its id goes to
-every call, so several simulations can live in one process) and one network. The
-network integrates at its own dt (1e-4 s) in chunks of up to 50 ms and is read at every
-physics step (1 ms by default); the mapping turns each chunk's neuron signals into joint
-targets at once (:mod:`robots.mapping.control`), and a torque PD loop
-(:class:`robots.model.constants.ControllerGains`, :meth:`robots.engine.pybullet.world.Go1World.pd_step`) tracks
-them, one getJointStates and one setJointMotorControlArray call per physics step. The world
--- ground, robot, motors, hip abduction locked at 0 by PyBullet's POSITION_CONTROL motor, and
-what it reads -- is :class:`robots.engine.pybullet.world.Go1World`; the samples and the neuron trace are
+One :class:`Go1Simulation` owns one physics world (:class:`robots.engine.PhysicsWorld`, opened
+in ``SimConfig.engine`` by :func:`robots.engine.open_world`; several simulations can live in
+one process) and one network. The network integrates at its own dt (1e-4 s) in chunks of up
+to 50 ms and is read at every physics step (1 ms by default); the mapping turns each chunk's
+neuron signals into joint targets at once (:mod:`robots.mapping.control`), and a torque PD loop
+(:class:`robots.model.constants.ControllerGains`, :meth:`robots.engine.PhysicsWorld.pd_step`) tracks
+them, one physics step per PD step. The world -- ground, robot, motors, hip abduction locked
+at 0, and what it reads -- is the engine's; the samples and the neuron trace are
 recorded by :mod:`robots.sim.metrics`. :meth:`Go1Simulation.snapshot` and
 :meth:`Go1Simulation.restore` save and restore the whole simulation (:mod:`robots.sim.snapshots`).
 """
@@ -19,11 +18,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-
-from ..engine.pybullet._quiet import quiet_fd
-
-with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
-    import pybullet as p
 
 from cpg.paper import DEFAULT_DT_S
 from cpg.transitions import LiveNetwork
@@ -49,7 +43,7 @@ from .metrics import TRACE_COLUMNS, MetricsRecorder, NeuronTrace, NeuronTraceRec
 from .snapshots import RobotState, SimSnapshot
 from .steering import Steering, check_turn
 from ..model.terrain import check_terrain
-from ..engine.pybullet.world import Go1World
+from ..engine import PhysicsWorld, WorldConfig, check_engine, open_world
 
 CHUNK_S = 0.05
 """Network span integrated per call inside :meth:`Go1Simulation.advance` (the result does not depend on it)."""
@@ -70,7 +64,7 @@ class SimConfig:
     """How a :class:`Go1Simulation` runs (validated): rates, controller, recordings."""
 
     physics_hz: float = 1000.0
-    """PyBullet steps per second, [100, 20000]."""
+    """Physics steps per second, [100, 20000]."""
     cpg_dt_s: float = DEFAULT_DT_S
     """The network's RK4 step; must divide the physics step into whole steps."""
     seed: int = 0
@@ -81,8 +75,11 @@ class SimConfig:
     trace_s: float = 4.0
     """Length of the neuron trace kept (one sample per physics step)."""
     start_ramp_s: float = START_RAMP_S
+    engine: str = "pybullet"
+    """The physics engine, one of robots.engine.ENGINES."""
 
     def __post_init__(self) -> None:
+        check_engine(self.engine)
         if not (math.isfinite(self.physics_hz) and 100.0 <= self.physics_hz <= 20_000.0):
             raise ValueError(f"physics_hz = {self.physics_hz}: allowed range is [100, 20000]")
         steps = (1.0 / self.physics_hz) / self.cpg_dt_s
@@ -146,9 +143,8 @@ class Go1Simulation:
         self.torque_log: list | None = None
         """Set to a list to collect the eight PD torques (N m) of every physics step (bench replay,
         robots.features.reflex)."""
-        self._client = p.connect(p.DIRECT)
-        self.world = Go1World(self._client, self.physics_dt_s, self.gains, terrain, self.seed)
-        self._robot, self.joint_index = self.world.robot, self.world.joint_index  # the body id, URDF name -> index
+        self.world: PhysicsWorld = open_world(
+            config.engine, WorldConfig(self.physics_dt_s, self.gains, terrain, self.seed))
         self._max_step = VELOCITY_RAD_PER_S * self.physics_dt_s
         self._reset_robot()
 
@@ -256,17 +252,16 @@ class Go1Simulation:
 
     def _step_physics(self, targets: np.ndarray) -> None:
         """One physics step per row of targets (k, 8): the torque PD on the driven joints
-        (robots.engine.pybullet.world.Go1World.pd_step), metrics every ``sample_period_s``."""
+        (robots.engine.PhysicsWorld.pd_step), metrics every ``sample_period_s``."""
         if targets.shape[0] == 0:
             return
-        pd_step, step = self.world.pd_step, self.world.step
+        pd_step = self.world.pd_step
         kp, kd = float(self.gains.kp_nm_per_rad), float(self.gains.kd_nm_s_per_rad)
         every = self._sample_every
         for k, row in enumerate(targets.tolist()):
             tau = pd_step(row, kp, kd)
             if self.torque_log is not None:
                 self.torque_log.append(tau)
-            step()
             self._step_count += 1
             if self._step_count % every == 0:
                 self._targets = targets[k].copy()
@@ -298,15 +293,15 @@ class Go1Simulation:
 
     def snapshot(self) -> SimSnapshot:
         """Save the whole simulation now; :meth:`restore` goes back to it (as often as wanted)."""
-        return snapshots.save(self._client, self.t_s, self, _SNAPSHOT_FIELDS)
+        return snapshots.save(self.world, self.t_s, self, _SNAPSHOT_FIELDS)
 
     def restore(self, snap: SimSnapshot) -> None:
         """Back to a snapshot of this simulation: the run goes on bit-identically to the original."""
-        snapshots.restore(self._client, snap, self)
+        snapshots.restore(self.world, snap, self)
 
     def drop(self, snap: SimSnapshot) -> None:
-        """Free PyBullet's memory of a snapshot."""
-        snapshots.drop(self._client, snap)
+        """Free the engine's memory of a snapshot."""
+        snapshots.drop(self.world, snap)
 
     def reset(self, gait: str | None = None) -> None:
         """Back to t = 0, standing pose, network at its initial state (optionally a new gait)."""
@@ -320,12 +315,10 @@ class Go1Simulation:
         self._reset_robot()
 
     def close(self) -> None:
-        if self._client is not None and self._client >= 0:
-            try:
-                p.disconnect(physicsClientId=self._client)
-            except p.error:
-                pass
-            self._client = -1
+        """Close the world (the engine's resources freed; idempotent)."""
+        world = getattr(self, "world", None)
+        if world is not None:
+            world.close()
 
     def __enter__(self):
         return self
@@ -338,7 +331,3 @@ class Go1Simulation:
             self.close()
         except Exception:
             pass
-
-    @property
-    def client_id(self) -> int:
-        return self._client

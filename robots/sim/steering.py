@@ -22,16 +22,14 @@ heading feedback: a proportional turn input toward a target heading, read from t
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
 from cpg.paper import LEG_OF_PAIR
 
+from ..engine import PhysicsWorld
 from ..model.frames import roll_pitch_yaw_xyzw
-
-if TYPE_CHECKING:
-    from .simulation import Go1Simulation
 
 INNER_RATIO_SPAN = 0.6
 """The inner side's ratio falls by this per unit of |turn| (turn 1: 0.4)."""
@@ -165,6 +163,15 @@ HEADING_GAIN_PER_RAD = 4.0
 """Turn input per radian of heading error of :class:`HeadingHold` (saturates at 0.25 rad)."""
 
 
+class Steered(Protocol):
+    """What :class:`HeadingHold` steers (a robots.sim.simulation.Go1Simulation, named here by what
+    it has, so this module does not import the simulation that imports it): its world and steering."""
+
+    world: PhysicsWorld
+
+    def set_steering(self, turn: float | None) -> None: ...
+
+
 class HeadingHold:
     """Heading feedback: turn = clip(gain (target - heading), -1, 1), heading from the base's yaw.
 
@@ -193,7 +200,7 @@ class HeadingHold:
         error = self.target_yaw_rad - self.yaw_rad
         return max(-TURN_LIMIT, min(TURN_LIMIT, self.gain_per_rad * error))
 
-    def update(self, sim: "Go1Simulation") -> float:
+    def update(self, sim: Steered) -> float:
         """Read the heading of ``sim`` (a Go1Simulation), set its steering, return the turn input."""
         _, quat = sim.world.base_pose()
         turn = self.turn_for(roll_pitch_yaw_xyzw(quat)[2])

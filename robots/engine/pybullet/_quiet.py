@@ -1,4 +1,5 @@
-"""Silence a C-level file descriptor (Bullet writes to fd 1 and 2 directly)."""
+"""The one import of pybullet (quiet: Bullet writes to fd 1 and 2 directly) and :func:`quiet_fd`,
+which silences a C-level file descriptor."""
 
 from __future__ import annotations
 
@@ -24,3 +25,7 @@ def quiet_fd(fd: int):
         os.dup2(saved, fd)
         os.close(saved)
         os.close(devnull)
+
+
+with quiet_fd(2):  # pybullet prints its build time to the C stderr on import
+    import pybullet  # noqa: E402  (the one import of pybullet: the engine's modules take it from here)
