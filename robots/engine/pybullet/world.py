@@ -41,9 +41,9 @@ class PyBulletWorld:
     """Ground (with ``config.terrain`` built from ``config.seed``) and Go1 in a PyBullet client of
     its own (``client_id``), stepped by ``config.physics_dt_s``.
 
-    ``robot`` is the Go1's body id; ``joint_index`` maps the URDF joint names to PyBullet's indices; ``all_joints``,
-    ``driven`` and ``abduction`` are the indices of the 12 revolute joints (JOINTS order),
-    of the 8 driven ones (DRIVEN_JOINTS order) and of the 4 hip abductions.
+    ``robot`` is the Go1's body id; ``joint_index`` maps the URDF joint names to PyBullet's
+    indices; ``all_joints``, ``driven`` and ``abduction`` are the indices of the 12 revolute joints
+    (JOINTS order), of the 8 driven ones (DRIVEN_JOINTS order) and of the 4 hip abductions.
     """
 
     def __init__(self, config: WorldConfig):
@@ -220,3 +220,9 @@ class PyBulletWorld:
             except p.error:
                 pass
             self.client_id = -1
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
