@@ -15,7 +15,7 @@ from conftest import require
 
 require("robots.engine.pybullet")
 
-from robots import kinematics  # noqa: E402
+from robots.model import kinematics  # noqa: E402
 from robots.mapping.mappings import PerSampleMapping  # noqa: E402
 from robots.model.assets import go1_urdf_path, package_share_dir, resolve_package_uri  # noqa: E402
 from robots.model.constants import (  # noqa: E402

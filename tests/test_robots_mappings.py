@@ -8,7 +8,7 @@ from conftest import require
 require("robots.engine.pybullet")
 
 from cpg.paper.constants import GAIT_NAMES  # noqa: E402
-from robots import kinematics  # noqa: E402
+from robots.model import kinematics  # noqa: E402
 from robots.model.constants import DRIVEN_JOINTS, DRIVEN_LOWER_RAD, DRIVEN_UPPER_RAD, JOINT_LIMITS  # noqa: E402
 from robots.mapping.library import gait_library, monotonized_phase  # noqa: E402
 from robots.mapping.top_layer import TopLayerMapping  # noqa: E402
