@@ -119,6 +119,12 @@ def _grid(x_range_m: tuple[float, float], cell_x_m: float, cell_y_m: float) -> t
             -TERRAIN_HALF_WIDTH_M + cell_y_m * np.arange(ny))
 
 
+def _slope_heights() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Grid x (nx,), y (ny,) and heights (nx, ny) of the slope: SLOPE's profile along x, every SLOPE_CELL_M."""
+    x, y = _grid(SLOPE.span_m, SLOPE_CELL_M, TERRAIN_HALF_WIDTH_M / 4)
+    return x, y, np.repeat(SLOPE.height_m(x)[:, None], y.size, axis=1)
+
+
 @functools.lru_cache(maxsize=8)
 def _rough_heights(seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Grid x (nx,), y (ny,) and heights (nx, ny) of the rough field: seeded uniform, 0 at its edges."""
@@ -179,8 +185,7 @@ def height_grid(name: str, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.nd
     if name == "flat":
         return np.zeros(0), np.zeros(0), np.zeros((0, 0))
     if name == "slope":
-        x, y = _grid(SLOPE.span_m, SLOPE_CELL_M, TERRAIN_HALF_WIDTH_M / 4)
-        return x, y, np.repeat(SLOPE.height_m(x)[:, None], y.size, axis=1)
+        return _slope_heights()
     if name == "rough":
         x, y, heights = _rough_heights(seed)
         return x.copy(), y.copy(), heights.copy()
@@ -233,9 +238,7 @@ def terrain_geometry(name: str, seed: int = 0) -> TerrainGeometry:
     if name == "flat":
         return TerrainGeometry()
     if name == "slope":
-        x, y = _grid(SLOPE.span_m, SLOPE_CELL_M, TERRAIN_HALF_WIDTH_M / 4)
-        heights = np.repeat(SLOPE.height_m(x)[:, None], y.size, axis=1)
-        return TerrainGeometry(heightfields=(Heightfield(x, y, heights),))
+        return TerrainGeometry(heightfields=(Heightfield(*_slope_heights()),))
     if name == "rough":
         return TerrainGeometry(heightfields=(Heightfield(*_rough_heights(seed)),))
     return TerrainGeometry(boxes=_step_boxes(seed))
