@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-WALL_KEYS = {"rtf", "lag_s", "elapsed_s", "wall_s", "wall_time", "taken_s", "cpu_s", "code_version", "command"}
+WALL_KEYS = {"rtf", "lag_s", "elapsed_s", "wall_s", "wall_time", "taken_s", "message_s", "cpu_s", "code_version",
+             "command"}
 """Keys of wall-clock readings and of where a run was written (not numbers of the model)."""
 
 
