@@ -229,7 +229,7 @@ def _(c: fc.SetHeadingHold, ctx: Context) -> None:
 
 @apply.register(fc.SetTerrain)
 def _(c: fc.SetTerrain, ctx: Context) -> None:
-    """A new world (PyBullet client) on the terrain, with the same network and mapping; the run starts over."""
+    """A new world (physics world) on the terrain, with the same network and mapping; the run starts over."""
     ctx.sim = rebuilt_world(ctx.sim, c.terrain)
     ctx.start_over()
     ctx.readout.gait_command = ctx.network.gait
