@@ -114,6 +114,12 @@ def test_dask_cluster_gives_the_local_rows_bit_for_bit(name, local_runs, dask_sc
         assert all(r["switch_time_s"] is not None and r["switch_time_s"] >= r["command_time_s"]
                    for r in local_rows.values())
         assert {round(r["command_time_s"], 4) for r in local_rows.values()} >= {10.3333, 10.8333}
+        # Each row records the input as resolved, as the store's header does (a Switch trial too).
+        from cpg.edge.store import read_store
+
+        header, _, _ = read_store(str(store))
+        assert header["params"]["pulse_curve"] == "authors"
+        assert {r["pulse_curve"] for r in local_rows.values()} == {"authors"}
 
 
 @pytest.mark.parametrize("name", ["cpg", "robots"])

@@ -44,7 +44,8 @@ class RunResult:
     error: str | None = None
     events: list = field(default_factory=list)
     pulse_curve: str | None = None
-    """Transitions with a Power Pair pulse: its edges (cpg.paper.strategies.PULSE_CURVES); else None."""
+    """The Power Pair edges (cpg.paper.strategies.PULSE_CURVES): the pulse's if the transition had one,
+    else the setting the run had (the input resolved, as the store's header says it)."""
     switch_time_s: float | None = None
     """Transitions: when the target gait's parameters took effect (None if they never did)."""
     early_gait: str | None = None
@@ -159,10 +160,11 @@ def summarize(sim: Go1Simulation, result: RunResult, settle_s: float, after_s: f
         keep = t >= t[-1] - CLASSIFY_WINDOW_S
         result.final_gait = classify(t[keep], x[keep]).label
     result.events = [{"kind": e.kind, "t_s": e.t_s, "detail": e.detail} for e in list(sim.network.events)]
+    plan = sim.network.plan
+    # The curve of the pulse the transition used, else the setting in force (the input resolved).
+    result.pulse_curve = plan.pulse.curve if plan is not None and plan.pulse is not None else sim.network.pulse_curve
     if target is not None:
         result.reached_target = result.final_gait == target
-        plan = sim.network.plan
-        result.pulse_curve = plan.pulse.curve if plan is not None and plan.pulse is not None else None
         result.switch_time_s = sim.network.switch_time_s
         if result.switch_time_s is not None:
             result.early_gait = label_at(t, x, result.switch_time_s, after_s)
