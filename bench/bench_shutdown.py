@@ -29,11 +29,10 @@ def bench_map_stop(repeats: int) -> None:
     """LiveIntervals.stop() with its worker a couple of seconds into a map of minutes."""
     import numpy as np
 
-    from cpg.transitions.live import LiveNetwork
-    from cpg.transitions.plans import plan_for
-    from cpg.transitions.runner import SourceStart
+    from cpg.transitions import LiveNetwork, SourceStart, plan_for
 
-    from app.simulation.intervals import LiveIntervals, MapRequest
+    from app.protocol import MapRequest
+    from app.simulation import LiveIntervals
 
     net = LiveNetwork("walk")
     net.advance(3.0, record_every=1000)

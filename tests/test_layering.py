@@ -97,3 +97,28 @@ def test_no_private_names_across_the_house():
                if path.relative_to(ROOT).as_posix() != ADAPTER for hit in _private_reaches(path)]
     assert reaches == []
     assert _private_reaches(ROOT / ADAPTER), "the adapter reaches viser's private names (else it has no use)"
+
+
+def _is_package(module: str) -> bool:
+    return (ROOT / module.replace(".", "/") / "__init__.py").exists()
+
+
+def test_other_packages_import_through_the_faces():
+    """robots/, app/, examples/ and bench/ import cpg through its faces (the subpackages'
+    ``__init__``), never from a module inside a subpackage; app/, examples/ and bench/ do so for
+    robots, and examples/ and bench/ for app. Top-level modules (``robots.ring``, ``app.server``)
+    are their own faces."""
+    import ast
+
+    users = {"cpg": ("robots", "app", "examples", "bench"), "robots": ("app", "examples", "bench"),
+             "app": ("examples", "bench")}
+    deep = []
+    for package, dirs in users.items():
+        for d in dirs:
+            for path in sorted((ROOT / d).rglob("*.py")):
+                for node in ast.walk(ast.parse(path.read_text())):
+                    if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module \
+                            and node.module.split(".")[0] == package and node.module.count(".") >= 2 \
+                            and not _is_package(node.module):
+                        deep.append(f"{path.relative_to(ROOT)}:{node.lineno}: from {node.module}")
+    assert deep == []

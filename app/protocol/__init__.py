@@ -5,6 +5,7 @@ the page (:mod:`.text`). It imports no other room."""
 
 from __future__ import annotations
 
+from .live_map import MapProgress, MapRequest
 from .settings import Settings
 
-__all__ = ["Settings"]
+__all__ = ["MapProgress", "MapRequest", "Settings"]

@@ -4,6 +4,7 @@ and the client of the live map's worker (:mod:`.intervals`)."""
 
 from __future__ import annotations
 
+from .intervals import LiveIntervals
 from .loop import SimulationLoop
 
-__all__ = ["SimulationLoop"]
+__all__ = ["LiveIntervals", "SimulationLoop"]
