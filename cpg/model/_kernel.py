@@ -4,7 +4,9 @@ The same equations as :func:`cpg.model.network.vector_field`. The trials are cut
 at most ``_BLOCK``; inside a block the trial axis is innermost (state (3, 8, B), parameters
 (8, B)), so each loop over a block's trials runs over contiguous memory and LLVM
 vectorises it. exp and sin stay scalar library calls (no vector math library here), each
-in a loop of its own, so that the rest of the step vectorises around them. Blocks run in
+in a loop of its own, so that the rest of the step vectorises around them (the "exact" kernel);
+the "vector" kernel (``vector=True``) evaluates the logistic with :func:`exp_vector`, a
+polynomial exponential that LLVM vectorises with the rest (4 doubles per AVX2 op). Blocks run in
 parallel threads (``prange``); which trials share a block depends only on the number of
 trials, so serial and parallel runs agree bit for bit. Indices here are 0-based.
 """
@@ -15,6 +17,8 @@ import math
 
 import numba
 import numpy as np
+from llvmlite import ir
+from numba.extending import intrinsic
 
 from .pulse import pulse_drive
 
@@ -33,6 +37,70 @@ def _logistic(u):
     return (1.0 if u >= 0.0 else e) / (1.0 + e)
 
 
+@intrinsic
+def _double_of_bits(typingctx, bits):
+    """The float64 whose IEEE 754 bit pattern is the int64 ``bits`` (a bit cast, no conversion)."""
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+    return numba.types.float64(numba.types.int64), codegen
+
+
+@intrinsic
+def _bits_of_double(typingctx, x):
+    """The IEEE 754 bit pattern of the float64 ``x`` as an int64 (a bit cast, no conversion)."""
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(64))
+    return numba.types.int64(numba.types.float64), codegen
+
+
+_LOG2_E = 1.4426950408889634  # 1 / ln 2
+_LN2_HI = 6.93147180369123816490e-01  # ln 2 to 32 bits: k * _LN2_HI is exact for |k| < 2**20
+_LN2_LO = 1.90821492927058770002e-10  # ln 2 - _LN2_HI
+_ROUND = 6755399441055744.0  # 1.5 * 2**52: y + _ROUND rounds y to an integer held in the low bits
+_EXP_FLOOR = -708.0  # exp(-708) ~ 3.3e-308, still a normal double
+
+
+# Not inlined by numba and without reassociation, so that neither the rounding trick nor the
+# split of ln 2 is folded away; LLVM inlines it into the calling loop and vectorises it there.
+@numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")
+def exp_vector(x):
+    """exp(x) for x <= 0, branch-free so that a loop of it vectorises (libm's exp is a call).
+
+    Range reduction x = k ln 2 + r, k = round(x / ln 2), |r| <= ln 2 / 2 (Cody and Waite: ln 2
+    in two parts), exp(r) by its Taylor polynomial of degree 13 (the remainder
+    r^14 / 14! < 5e-18), times 2^k built in the exponent bits. x is clamped to -708 first
+    (below it the result is 3.3e-308 instead of a smaller or subnormal value). Measured against
+    np.exp over [-708, 0]: at most 1 ulp (bench/bench_vector_kernel.py).
+    """
+    x = max(x, _EXP_FLOOR)
+    shifted = x * _LOG2_E + _ROUND
+    k = shifted - _ROUND
+    r = (x - k * _LN2_HI) - k * _LN2_LO
+    p = 1.0 / 6227020800.0  # 1/13!, then Horner down to 1/0!
+    p = p * r + 1.0 / 479001600.0
+    p = p * r + 1.0 / 39916800.0
+    p = p * r + 1.0 / 3628800.0
+    p = p * r + 1.0 / 362880.0
+    p = p * r + 1.0 / 40320.0
+    p = p * r + 1.0 / 5040.0
+    p = p * r + 1.0 / 720.0
+    p = p * r + 1.0 / 120.0
+    p = p * r + 1.0 / 24.0
+    p = p * r + 1.0 / 6.0
+    p = p * r + 0.5
+    p = p * r + 1.0
+    p = p * r + 1.0
+    # 2^k: k + 1023 in the exponent field (k >= -1022 after the clamp)
+    return p * _double_of_bits((_bits_of_double(shifted) - _bits_of_double(_ROUND) + 1023) << 52)
+
+
+@numba.njit(inline="always", **_JIT)
+def _logistic_vector(u):
+    """:func:`_logistic` with :func:`exp_vector` in place of libm's exp (eq. (stein model))."""
+    e = exp_vector(-abs(u))
+    return (1.0 if u >= 0.0 else e) / (1.0 + e)
+
+
 @numba.njit(inline="always", **_JIT)
 def _finite(x):
     """Not inf, not NaN (a comparison: math.isfinite's x - x was folded away under fast-math)."""
@@ -44,6 +112,20 @@ def logistic_loop(u, out):
     """out[i] = logistic(u[i]) over a contiguous array: the bound the kernel is measured against."""
     for i in range(u.size):
         out[i] = _logistic(u[i])
+
+
+@numba.njit(**_JIT)
+def logistic_loop_vector(u, out):
+    """:func:`logistic_loop` with the vector kernel's logistic (:func:`_logistic_vector`)."""
+    for i in range(u.size):
+        out[i] = _logistic_vector(u[i])
+
+
+@numba.njit(**_JIT)
+def exp_loop(x, out):
+    """out[i] = exp_vector(x[i]): the exponential measured against np.exp."""
+    for i in range(x.size):
+        out[i] = exp_vector(x[i])
 
 
 # Rows of the parameter arrays of kernel_args: per neuron (8, B) and per trial (B,) in a block.
@@ -104,13 +186,19 @@ def _input_row(i, width, x, pulsing, pulsed, sine, u, neuron, weights, links, si
 
 
 @numba.njit(inline="always", **_JIT)
-def _derivative(width, x, out, pulsing, pulsed, sine, u, neuron, weights, links, sine_row, b, p, q):
-    """out = d(state)/dt of eq. (stein model) at the block's state x (3, 8, B)."""
+def _derivative(width, x, out, pulsing, pulsed, sine, u, neuron, weights, links, sine_row, b, p, q, vector):
+    """out = d(state)/dt of eq. (stein model) at the block's state x (3, 8, B); ``vector``: the
+    logistic through :func:`exp_vector`."""
     for i in range(8):
         _input_row(i, width, x, pulsing, pulsed, sine, u, neuron, weights, links, sine_row, b)
-    for i in range(8):
-        for n in range(width):
-            u[i, n] = _logistic(u[i, n])
+    if vector:
+        for i in range(8):
+            for n in range(width):
+                u[i, n] = _logistic_vector(u[i, n])
+    else:
+        for i in range(8):
+            for n in range(width):
+                u[i, n] = _logistic(u[i, n])
     for i in range(8):
         for n in range(width):
             out[0, i, n] = neuron[RATE, i, n] * (u[i, n] - x[0, i, n])
@@ -119,11 +207,12 @@ def _derivative(width, x, out, pulsing, pulsed, sine, u, neuron, weights, links,
 
 
 @numba.njit(_nrt=False, **_JIT)  # allocates nothing: no reference counting in the loop
-def _run_block(state, k, t0, dt, n_steps, record_every, records, bad, lo, hi, search, single, work, rows, clock,
-               neurons, trials, all_weights, links, sine_row, b, p, q):
+def _run_block(state, k, t0, dt, n_steps, record_every, records, bad, lo, hi, search, single, vector, work, rows,
+               clock, neurons, trials, all_weights, links, sine_row, b, p, q):
     """RK4 steps of block k of ``state`` (n, 3, 8), written back at the end (``single``: the
     block is one trial, B = 1, a compile-time constant); ``work``
-    (4, 24 B), ``rows`` (3, 8, B) and ``clock`` (2,) are its scratch (:func:`_scratch`).
+    (4, 24 B), ``rows`` (3, 8, B) and ``clock`` (2,) are its scratch (:func:`_scratch`);
+    ``vector``: the logistic through :func:`exp_vector` (the vector kernel).
 
     With ``search`` (one trial): no write-back; stops before the first step at which
     F(x1) lies in [lo, hi] and returns its index (n_steps if none). A non-finite state
@@ -152,7 +241,7 @@ def _run_block(state, k, t0, dt, n_steps, record_every, records, bad, lo, hi, se
         # the classical stages: k1 at t, k2 and k3 at t + dt/2, k4 at t + dt
         t = t0 + step * dt
         pulsing = _prepare(t, width, clock, sine, pulsed, neuron, trial, sine_row)
-        _derivative(width, s, d, pulsing, pulsed, sine, u, neuron, weights, links, sine_row, b, p, q)
+        _derivative(width, s, d, pulsing, pulsed, sine, u, neuron, weights, links, sine_row, b, p, q, vector)
         if search:  # F(x1) before this step (Appendix C, eq. Function_neuron1)
             x1 = s[0, 0, 0]
             f_x1 = x1 if d[0, 0, 0] >= 0.0 else 2.0 - x1
@@ -163,7 +252,8 @@ def _run_block(state, k, t0, dt, n_steps, record_every, records, bad, lo, hi, se
             stage_flat[e] = s_flat[e] + half * d_flat[e]
         for c in range(1, 4):
             pulsing = _prepare(t + half if c < 3 else t + dt, width, clock, sine, pulsed, neuron, trial, sine_row)
-            _derivative(width, stage, d, pulsing, pulsed, sine, u, neuron, weights, links, sine_row, b, p, q)
+            _derivative(width, stage, d, pulsing, pulsed, sine, u, neuron, weights, links, sine_row, b, p, q,
+                        vector)
             weight = 1.0 if c == 3 else 2.0
             h = dt if c == 2 else half
             for e in range(size):
@@ -190,7 +280,8 @@ def _run_block(state, k, t0, dt, n_steps, record_every, records, bad, lo, hi, se
                 _input_row(0, width, s, pulsing, pulsed, sine, u, neuron, weights, links, sine_row, b)  # at t + dt
                 for n in range(n_real):
                     x1 = s[0, 0, n]
-                    rising = neuron[RATE, 0, n] * (_logistic(u[0, n]) - x1) >= 0.0
+                    g = _logistic_vector(u[0, n]) if vector else _logistic(u[0, n])
+                    rising = neuron[RATE, 0, n] * (g - x1) >= 0.0
                     records[row, n0 + n, 8] = x1 if rising else 2.0 - x1
     if not search:
         for n in range(n_real):
@@ -207,22 +298,42 @@ def _scratch(width):
 
 
 @numba.njit(parallel=True, **_JIT)
-def advance_parallel(state, t0, dt, n_steps, record_every, records, bad, *args):
+def _advance_parallel(vector, state, t0, dt, n_steps, record_every, records, bad, *args):
     for k in numba.prange(args[0].shape[0]):
         work, rows, clock = _scratch(args[0].shape[3])
-        _run_block(state, k, t0, dt, n_steps, record_every, records, bad, 0.0, 0.0, False, False, work, rows, clock,
-                   *args)
+        _run_block(state, k, t0, dt, n_steps, record_every, records, bad, 0.0, 0.0, False, False, vector, work, rows,
+                   clock, *args)
+
+
+@numba.njit(**_JIT)
+def _advance_serial(vector, state, t0, dt, n_steps, record_every, records, bad, *args):
+    work, rows, clock = _scratch(args[0].shape[3])
+    if args[0].shape[3] == 1 and args[0].shape[0] == 1:  # one trial (the live network): scalar code
+        _run_block(state, 0, t0, dt, n_steps, record_every, records, bad, 0.0, 0.0, False, True, vector, work, rows,
+                   clock, *args)
+        return
+    for k in range(args[0].shape[0]):
+        _run_block(state, k, t0, dt, n_steps, record_every, records, bad, 0.0, 0.0, False, False, vector, work, rows,
+                   clock, *args)
+
+
+@numba.njit(**_JIT)
+def _steps_until_window(vector, state, t0, dt, max_steps, lo, hi, bad, *args):
+    work, rows, clock = _scratch(args[0].shape[3])
+    return _run_block(state, 0, t0, dt, max_steps, 0, np.empty((0, 1, 8)), bad, lo, hi, True, True, vector, work, rows,
+                      clock, *args)
+
+
+@numba.njit(parallel=True, **_JIT)
+def advance_parallel(state, t0, dt, n_steps, record_every, records, bad, *args):
+    """n_steps RK4 steps of every trial of ``state`` (n, 3, 8), blocks in parallel threads."""
+    _advance_parallel(False, state, t0, dt, n_steps, record_every, records, bad, *args)
 
 
 @numba.njit(**_JIT)
 def advance_serial(state, t0, dt, n_steps, record_every, records, bad, *args):
-    work, rows, clock = _scratch(args[0].shape[3])
-    if args[0].shape[3] == 1 and args[0].shape[0] == 1:  # one trial (the live network): scalar code
-        _run_block(state, 0, t0, dt, n_steps, record_every, records, bad, 0.0, 0.0, False, True, work, rows, clock, *args)
-        return
-    for k in range(args[0].shape[0]):
-        _run_block(state, k, t0, dt, n_steps, record_every, records, bad, 0.0, 0.0, False, False, work, rows, clock,
-                   *args)
+    """:func:`advance_parallel` in the calling thread."""
+    _advance_serial(False, state, t0, dt, n_steps, record_every, records, bad, *args)
 
 
 @numba.njit(**_JIT)
@@ -233,9 +344,43 @@ def steps_until_window(state, t0, dt, max_steps, lo, hi, bad, *args):
     before each step, from the given state on; returns max_steps if it never enters, and
     stops early (bad[0, 0] >= 0) if the state blows up.
     """
-    work, rows, clock = _scratch(args[0].shape[3])
-    return _run_block(state, 0, t0, dt, max_steps, 0, np.empty((0, 1, 8)), bad, lo, hi, True, True, work, rows, clock,
-                      *args)
+    return _steps_until_window(False, state, t0, dt, max_steps, lo, hi, bad, *args)
+
+
+@numba.njit(parallel=True, **_JIT)
+def advance_parallel_vector(state, t0, dt, n_steps, record_every, records, bad, *args):
+    """:func:`advance_parallel` of the vector kernel (the logistic through :func:`exp_vector`)."""
+    _advance_parallel(True, state, t0, dt, n_steps, record_every, records, bad, *args)
+
+
+@numba.njit(**_JIT)
+def advance_serial_vector(state, t0, dt, n_steps, record_every, records, bad, *args):
+    """:func:`advance_serial` of the vector kernel."""
+    _advance_serial(True, state, t0, dt, n_steps, record_every, records, bad, *args)
+
+
+@numba.njit(**_JIT)
+def steps_until_window_vector(state, t0, dt, max_steps, lo, hi, bad, *args):
+    """:func:`steps_until_window` of the vector kernel."""
+    return _steps_until_window(True, state, t0, dt, max_steps, lo, hi, bad, *args)
+
+
+KERNELS = ("exact", "vector")
+"""The kernels: "exact" (libm's exp, the default), "vector" (:func:`exp_vector`)."""
+
+
+def check_kernel(kernel: str) -> str:
+    """``kernel`` if it names one of :data:`KERNELS`, else a one-line ValueError."""
+    if kernel not in KERNELS:
+        raise ValueError(f"kernel = {kernel!r}: allowed are {', '.join(KERNELS)}")
+    return kernel
+
+
+def entries(kernel: str = "exact") -> tuple:
+    """(advance_parallel, advance_serial, steps_until_window) of ``kernel`` (:data:`KERNELS`)."""
+    if check_kernel(kernel) == "vector":
+        return advance_parallel_vector, advance_serial_vector, steps_until_window_vector
+    return advance_parallel, advance_serial, steps_until_window
 
 
 def block_layout(n_trials: int) -> tuple[int, int]:

@@ -4,7 +4,9 @@ Two paths compute the same thing:
 
 * :func:`rk4_step` -- pure numpy, the reference: ``step(state, params, t, dt) -> state``.
 * :func:`integrate` -- many steps at once in a compiled kernel (:mod:`cpg.model._kernel`),
-  parallel over trials, optionally recording x every few steps.
+  parallel over trials, optionally recording x every few steps. ``kernel="exact"`` (default)
+  takes libm's exp; ``kernel="vector"`` a polynomial exp that vectorises across trials
+  (:func:`cpg.model._kernel.exp_vector`, within 1 ulp of np.exp).
 
 Neither returns a non-finite state: :class:`NonFiniteStateError` names the time and neuron.
 """
@@ -18,6 +20,7 @@ from typing import Callable
 import numpy as np
 
 from . import _kernel
+from ._kernel import KERNELS, check_kernel
 from ..paper.constants import DEFAULT_DT_S, MAX_DT_S, initial_state
 from .network import NetworkParams, batch_state, vector_field
 
@@ -107,6 +110,7 @@ def integrate(
     parallel: bool | None = None,
     kernel_args: tuple | None = None,
     record_f_x1: bool = False,
+    kernel: str = "exact",
 ) -> tuple[np.ndarray, np.ndarray]:
     """Advance every trial by n_steps RK4 steps of dt_s from time t0_s (compiled).
 
@@ -114,8 +118,10 @@ def integrate(
     x after every record_every-th step, shape (n_steps // record_every, n, 8); with
     ``record_f_x1`` a ninth column holds F(x1) there, dx1/dt from the vector field.
     Raises :class:`NonFiniteStateError` if any trial blows up. ``kernel_args``
-    (from :func:`pack_params`) saves re-packing unchanged parameters.
+    (from :func:`pack_params`) saves re-packing unchanged parameters. ``kernel``: "exact" or
+    "vector" (:data:`KERNELS`).
     """
+    advance_parallel, advance_serial, _ = _kernel.entries(kernel)
     dt = check_dt(dt_s)
     if n_steps < 0:
         raise ValueError(f"n_steps = {n_steps}: must be >= 0")
@@ -132,10 +138,10 @@ def integrate(
     bad = np.full((s.shape[0], 2), -1, dtype=np.int64)
     if parallel is None:
         parallel = s.shape[0] > 1
-    kernel = _kernel.advance_parallel if parallel else _kernel.advance_serial
+    entry = advance_parallel if parallel else advance_serial
     if kernel_args is None:
         kernel_args = _kernel.kernel_args(params)
-    kernel(s, float(t0_s), dt, int(n_steps), int(record_every), records, bad, *kernel_args)
+    entry(s, float(t0_s), dt, int(n_steps), int(record_every), records, bad, *kernel_args)
     failed = np.flatnonzero(bad[:, 0] >= 0)
     if failed.size:
         trial = int(failed[np.argmin(bad[failed, 0])])
@@ -155,6 +161,7 @@ def integrate_steps(
     parallel: bool | None = None,
     kernel_args: tuple | None = None,
     record_f_x1: bool = False,
+    kernel: str = "exact",
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Advance from step ``first_step`` by ``n_steps``, recording on a grid that outlives the call.
 
@@ -162,8 +169,8 @@ def integrate_steps(
     every step j with (j - grid_origin_step) % record_every == 0, so runs cut into pieces
     (a parameter change, a kick, a span of a live run) sample as one run would. Returns
     ``(state, steps, records)``: the final state, the recorded step indices (m,) and x
-    there, shape (m, n, 8) (with ``record_f_x1``, F(x1) as a ninth column). This is the one
-    place where a run is cut to keep its grid.
+    there, shape (m, n, 8) (with ``record_f_x1``, F(x1) as a ninth column); ``kernel`` as
+    :func:`integrate`'s. This is the one place where a run is cut to keep its grid.
     """
     record_every = check_record_every(record_every, 0)
     if n_steps < 0:
@@ -172,7 +179,8 @@ def integrate_steps(
     if kernel_args is None:
         kernel_args = _kernel.kernel_args(params)
     if record_every == 0:
-        s, _ = integrate(s, params, t_origin_s + first_step * dt_s, dt_s, n_steps, 0, parallel, kernel_args)
+        s, _ = integrate(s, params, t_origin_s + first_step * dt_s, dt_s, n_steps, 0, parallel, kernel_args,
+                         kernel=kernel)
         return s, np.empty(0, dtype=np.int64), np.empty((0, s.shape[0], record_width(record_f_x1)))
     a, b = first_step, first_step + n_steps
     head = min((grid_origin_step - a) % record_every, n_steps)
@@ -183,7 +191,7 @@ def integrate_steps(
             continue
         on_grid = every > 0 and (start + length - grid_origin_step) % record_every == 0
         s, rec = integrate(s, params, t_origin_s + start * dt_s, dt_s, length, every if on_grid else 0,
-                           parallel, kernel_args, record_f_x1)
+                           parallel, kernel_args, record_f_x1, kernel)
         if rec.shape[0]:
             steps.append(start + every * np.arange(1, rec.shape[0] + 1))
             records.append(rec)

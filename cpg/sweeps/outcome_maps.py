@@ -232,6 +232,7 @@ def trial_inputs(plan, run: TransitionRun, settle_s: float, label: str = "") -> 
         "dt_s": run.dt_s, "after_s": run.after_s, "late_after_s": run.late_after_s,
         "clock_restart": run.clock_restart, "couplings": asdict(run.couplings),
         "record_span_s": run.record_span_s, "max_wait_cycles": run.max_wait_cycles, "settle_s": settle_s,
+        **({} if run.kernel == "exact" else {"kernel": run.kernel}),  # rows of the exact kernel keep their fields
     }
 
 

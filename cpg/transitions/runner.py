@@ -16,7 +16,7 @@ import numpy as np
 
 from ..analysis.classify import classify_batch
 from ..paper.constants import DEFAULT_DT_S, Couplings, GaitParams, initial_state
-from ..model.integrate import check_dt, check_record_every, integrate, pack_params
+from ..model.integrate import check_dt, check_kernel, check_record_every, integrate, pack_params
 from ..model.network import NetworkParams, batch_state, gait_params
 from .outcomes import NEVER_REACHED, verdict
 from .plans import (
@@ -156,10 +156,11 @@ def source_states(
     max_wait_steps: int,
     start: SourceStart | None = None,
     source_gait: GaitParams | None = None,
+    kernel: str = "exact",
 ):
     """Run the source gait once from Table "initial state" (or from ``start``); return per
     trial the execution step, the state there, F at command and F at execution (-1 / NaN
-    where never reached)."""
+    where never reached). ``kernel``: :func:`cpg.model.integrate.integrate`'s."""
     params = gait_params(source_gait or plan.source, 1, couplings) if start is None else start.params
     first_step = 0 if start is None else int(start.step)
     if command_steps.min() < first_step:
@@ -186,7 +187,8 @@ def source_states(
     step = first_step
     for k, target_step in enumerate(needed):
         if target_step > step:
-            s, _ = integrate(s, params, step * dt_s, dt_s, int(target_step - step), 0, parallel=False, kernel_args=args)
+            s, _ = integrate(s, params, step * dt_s, dt_s, int(target_step - step), 0, parallel=False, kernel_args=args,
+                             kernel=kernel)
             step = int(target_step)
         states[k] = s[0]
     # F at each stored state, exactly: one vector-field call, time carried by per-row clock origins.
@@ -230,9 +232,13 @@ class TransitionRun:
     """The source's MLR setting (None: its column of Table "gait parameter")."""
     target_gait: GaitParams | None = None
     """The target's MLR setting (None: its column of Table "gait parameter")."""
+    kernel: str = "exact"
+    """The compiled kernel (:func:`cpg.model.integrate.integrate`): "exact" (libm's exp) or
+    "vector" (the polynomial exp that vectorises across trials)."""
 
     def __post_init__(self) -> None:
         check_dt(self.dt_s)
+        check_kernel(self.kernel)
         for name in ("after_s", "record_span_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
@@ -283,7 +289,7 @@ def run_transitions(
     command_steps = steps_at(cmd_t, dt)
     max_wait_steps = wait_limit_steps(source, max_wait_cycles, dt)
     exec_steps, states, f_cmd, f_exec = source_states(plan, command_steps, dt, couplings, max_wait_steps, start,
-                                                       run.source_gait)
+                                                       run.source_gait, run.kernel)
     n = cmd_t.size
     reached = exec_steps >= 0
     exec_t = np.where(reached, exec_steps * dt, np.nan)
@@ -305,7 +311,7 @@ def run_transitions(
         step = 0
         for phase in phases[:-1]:
             n_steps = int(round((phase.end_s - phase.start_s) / dt))
-            s, _ = integrate(s, phase.params, step * dt, dt, n_steps, 0)
+            s, _ = integrate(s, phase.params, step * dt, dt, n_steps, 0, kernel=run.kernel)
             step += n_steps
         target = phases[-1].params
         args = pack_params(target)
@@ -318,9 +324,10 @@ def run_transitions(
             rec_steps = (min(int(round(record_span_s / dt)), end - switch_step) // record_every) * record_every
             start_rec = end - rec_steps
             if start_rec > step:
-                s, _ = integrate(s, target, step * dt, dt, start_rec - step, 0, kernel_args=args)
+                s, _ = integrate(s, target, step * dt, dt, start_rec - step, 0, kernel_args=args, kernel=run.kernel)
                 step = start_rec
-            s, rec = integrate(s, target, step * dt, dt, end - step, record_every, kernel_args=args)
+            s, rec = integrate(s, target, step * dt, dt, end - step, record_every, kernel_args=args,
+                               kernel=run.kernel)
             t_rec = (step + record_every * np.arange(1, rec.shape[0] + 1)) * dt
             step = end
             found = classify_batch(t_rec - switch_step * dt, rec)
