@@ -168,6 +168,15 @@ def add_dt(p) -> None:
     p.add_argument("--dt", type=dt, default=DEFAULT_DT_S, help=f"RK4 step in s, (0, {MAX_DT_S:g}] (default {DEFAULT_DT_S:g})")
 
 
+def add_kernel(p) -> None:
+    """--kernel, one of cpg.model.integrate.KERNELS: the compiled kernel the trials run on."""
+    from ..model.integrate import KERNELS
+
+    p.add_argument("--kernel", choices=KERNELS, default=KERNELS[0],
+                   help="compiled RK4 kernel: exact (libm's exp, default) or vector (a polynomial exp "
+                        "vectorised across trials; bench/bench_vector_kernel.py measures both)")
+
+
 def add_pulse_curve(p, default: str | None = None, what: str = "shape of the Power Pair edges") -> None:
     """--pulse-curve, one of cpg.paper.strategies.PULSE_CURVES (``default`` None: each plan's own)."""
     p.add_argument("--pulse-curve", choices=tuple(PULSE_CURVES), default=default,

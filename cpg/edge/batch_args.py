@@ -47,11 +47,13 @@ def end_batch_parser(p, func, json_help: str | None = None) -> None:
 class BatchArgs:
     """The parameters of one batch command that a store keeps: ``command`` (its name, e.g.
     "cpg table"), the args ``names`` (in the header's order) and ``fixed`` (name, value) items
-    after them (e.g. the chunk the numbers depend on)."""
+    after them (e.g. the chunk the numbers depend on); ``optional`` (name, default) items are
+    kept only where the args differ from the default (stores made before they existed still load)."""
 
     command: str
     names: tuple[str, ...]
     fixed: tuple[tuple[str, object], ...] = ()
+    optional: tuple[tuple[str, object], ...] = ()
 
     def params(self, args, **values) -> dict:
         """The store header's ``params``: the args (``values`` given here instead, e.g. the pairs
@@ -60,6 +62,10 @@ class BatchArgs:
         for name in self.names:
             out[name] = json_ready(values[name] if name in values else getattr(args, name))
         out.update(self.fixed)
+        for name, default in self.optional:
+            value = values[name] if name in values else getattr(args, name, default)
+            if value != default:
+                out[name] = json_ready(value)
         return out
 
     def load(self, args) -> None:
@@ -75,6 +81,8 @@ class BatchArgs:
             raise StoreError(f"store {args.from_store!r}: made by {params.get('command')!r}, not {self.command}")
         for name in self.names:
             setattr(args, name, params[name])
+        for name, default in self.optional:
+            setattr(args, name, params.get(name, default))
         if "pairs" in self.names:
             args.pairs = [tuple(p) for p in args.pairs]
 

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 
 from .argtypes import (
-    InputError, add_checks, add_dt, add_list, add_pulse_curve, choice_of, count, non_negative, number, pair, positive,
+    InputError, add_checks, add_dt, add_kernel, add_list, add_pulse_curve, choice_of, count, non_negative, number, pair, positive,
 )
 from .batch_args import BatchArgs, end_batch_parser, open_batch
 from ..paper.constants import COUPLING_LIMIT, GAIT_NAMES
@@ -21,9 +21,11 @@ TABLE_CHUNK = 100
 """Command times per task in ``cpg table`` (the batch the numbers depend on, see cpg.sweeps.outcome_maps)."""
 
 TABLE_ARGS = BatchArgs("cpg table", ("trials", "pairs", "variants", "settle", "after", "late", "pulse_curve",
-                                     "entry_margin", "dt"), fixed=(("chunk", TABLE_CHUNK),))
+                                     "entry_margin", "dt"), fixed=(("chunk", TABLE_CHUNK),),
+                         optional=(("kernel", "exact"),))
 WINDOWS_ARGS = BatchArgs("cpg windows", ("source", "target", "strategy", "trials", "settle", "after", "late",
-                                         "pulse_curve", "dt"), fixed=(("chunk", 100),))
+                                         "pulse_curve", "dt"), fixed=(("chunk", 100),),
+                           optional=(("kernel", "exact"),))
 GAMMA_ARGS = BatchArgs("cpg gamma-sweep", ("gammas", "duration", "analyse", "dt"), fixed=(("chunk", 10),))
 
 
@@ -38,7 +40,7 @@ def cmd_table(args) -> int:
         raise InputError(f"entry margin = {args.entry_margin}: allowed range is [0, 1)")
     if not args.late > args.after:
         raise InputError(f"--late {args.late} s: must be > --after {args.after} s")
-    run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late)
+    run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late, kernel=args.kernel)
     with open_batch(args, TABLE_ARGS.params(args, pairs=pairs, variants=variants), "table") as runner:
         table = success_table(n_trials=args.trials, pairs=pairs, variants=variants, settle_s=args.settle, run=run,
                               entry_margin=args.entry_margin, pulse_curve=args.pulse_curve, runner=runner,
@@ -81,7 +83,7 @@ def cmd_windows(args) -> int:
     if args.source == args.target:
         raise InputError(f"--from {args.source} --to {args.target}: the gaits must differ")
     paper = PAPER_TRANSITIONS[(args.source, args.target)]
-    run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late)
+    run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late, kernel=args.kernel)
     with open_batch(args, WINDOWS_ARGS.params(args), f"{args.source}->{args.target}") as runner:
         best, ivs, m = find_window(args.source, args.target, args.strategy, MapGrid(args.trials, None, args.settle),
                                    args.pulse_curve, run=run, runner=runner, label="windows")
@@ -158,6 +160,7 @@ def add_table_parser(sub) -> None:
     p.add_argument("--entry-margin", type=non_negative, default=0.0,
                    help="(c): move a found window's entry end inwards by this fraction of its width")
     add_dt(p)
+    add_kernel(p)
     end_batch_parser(p, cmd_table, "JSON file with every entry")
 
 
@@ -173,6 +176,7 @@ def add_windows_parser(sub) -> None:
     add_checks(p)
     add_pulse_curve(p)
     add_dt(p)
+    add_kernel(p)
     end_batch_parser(p, cmd_windows, "JSON file with the map and intervals")
 
 

@@ -13,11 +13,11 @@ from ..sweeps.studies import NETWORK_AXES
 STUDY_CHUNK = 100
 """Command times per task (as cpg table)."""
 STUDY_ARGS = BatchArgs("cpg study", ("pairs", "grid", "trials", "settle", "after", "late", "dt", "pulse_curve"),
-                       fixed=(("chunk", STUDY_CHUNK),))
+                       fixed=(("chunk", STUDY_CHUNK),), optional=(("kernel", "exact"),))
 
 
 def add_study_parser(sub) -> None:
-    from .argtypes import add_checks, add_dt, add_list, add_pulse_curve, count, non_negative, pair
+    from .argtypes import add_checks, add_dt, add_kernel, add_list, add_pulse_curve, count, non_negative, pair
 
     p = sub.add_parser("study", help="outcome maps over a grid of couplings, pulse, strategy, window x command times")
     add_list(p, "--pairs", pair, metavar="FROM:TO", help="transitions, e.g. bound:trot walk:pace")
@@ -27,6 +27,7 @@ def add_study_parser(sub) -> None:
                    help=f"source gait settling time before the first command, s (default {COMMAND_START_S:g})")
     add_checks(p)
     add_dt(p)
+    add_kernel(p)
     add_pulse_curve(p, what="Power Pair edges where the grid sets none")
     end_batch_parser(p, cmd_study, "JSON file: every grid point's rates, outcome map and F(x1) intervals")
 

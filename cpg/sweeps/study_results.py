@@ -94,7 +94,8 @@ def study_setups(params: dict, max_trials: int | None = None) -> list[StudySetup
         for point in points:
             plan = point_plan(source, target, point, params["pulse_curve"])
             run = TransitionRun(dt_s=params["dt"], after_s=params["after"], late_after_s=params["late"],
-                                couplings=point_couplings(point), **point_gaits(source, target, point))
+                                couplings=point_couplings(point), kernel=params.get("kernel", "exact"),
+                                **point_gaits(source, target, point))
             tasks = map_tasks(plan, times, run, params["settle"], params["chunk"], label=point_label(point))
             out.append(StudySetup((source, target), point, plan, run, params["settle"], tuple(tasks)))
     return out
