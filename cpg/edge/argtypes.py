@@ -177,6 +177,15 @@ def add_kernel(p) -> None:
                         "vectorised across trials; bench/bench_vector_kernel.py measures both)")
 
 
+def add_full(p) -> None:
+    """--full: the plain outcome map (a trial at every command), not the map refined at its edges."""
+    from ..sweeps.outcome_maps import REFINE_STRIDE
+
+    p.add_argument("--full", action="store_true",
+                   help=f"run a trial at every command time (default: every {REFINE_STRIDE}th, then only "
+                        "between neighbours whose outcomes differ, the rest filled from neighbours)")
+
+
 def add_pulse_curve(p, default: str | None = None, what: str = "shape of the Power Pair edges") -> None:
     """--pulse-curve, one of cpg.paper.strategies.PULSE_CURVES (``default`` None: each plan's own)."""
     p.add_argument("--pulse-curve", choices=tuple(PULSE_CURVES), default=default,

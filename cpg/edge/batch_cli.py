@@ -9,7 +9,7 @@ import sys
 import numpy as np
 
 from .argtypes import (
-    InputError, add_checks, add_dt, add_kernel, add_list, add_pulse_curve, choice_of, count, non_negative, number, pair, positive,
+    InputError, add_checks, add_dt, add_full, add_kernel, add_list, add_pulse_curve, choice_of, count, non_negative, number, pair, positive,
 )
 from .batch_args import BatchArgs, end_batch_parser, open_batch
 from ..paper.constants import COUPLING_LIMIT, GAIT_NAMES
@@ -25,7 +25,7 @@ TABLE_ARGS = BatchArgs("cpg table", ("trials", "pairs", "variants", "settle", "a
                          optional=(("kernel", "exact"),))
 WINDOWS_ARGS = BatchArgs("cpg windows", ("source", "target", "strategy", "trials", "settle", "after", "late",
                                          "pulse_curve", "dt"), fixed=(("chunk", 100),),
-                           optional=(("kernel", "exact"),))
+                           optional=(("kernel", "exact"), ("full", False)))
 GAMMA_ARGS = BatchArgs("cpg gamma-sweep", ("gammas", "duration", "analyse", "dt"), fixed=(("chunk", 10),))
 
 
@@ -73,7 +73,7 @@ def cmd_table(args) -> int:
 
 
 def cmd_windows(args) -> int:
-    from ..sweeps.outcome_maps import MapGrid, find_window
+    from ..sweeps.outcome_maps import REFINE_STRIDE, MapGrid, find_window
     from ..transitions.runner import TransitionRun
     from ..transitions.outcomes import verdict_counts
 
@@ -86,7 +86,8 @@ def cmd_windows(args) -> int:
     run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late, kernel=args.kernel)
     with open_batch(args, WINDOWS_ARGS.params(args), f"{args.source}->{args.target}") as runner:
         best, ivs, m = find_window(args.source, args.target, args.strategy, MapGrid(args.trials, None, args.settle),
-                                   args.pulse_curve, run=run, runner=runner, label="windows")
+                                   args.pulse_curve, run=run, runner=runner, label="windows",
+                                   stride=1 if args.full else REFINE_STRIDE)
     strategy = m.strategy
     late = m.late_success
     print(f"{args.source} -> {args.target} by {strategy} without waiting: {m.n_trials} commands, "
@@ -177,6 +178,7 @@ def add_windows_parser(sub) -> None:
     add_pulse_curve(p)
     add_dt(p)
     add_kernel(p)
+    add_full(p)
     end_batch_parser(p, cmd_windows, "JSON file with the map and intervals")
 
 

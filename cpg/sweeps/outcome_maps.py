@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 from dataclasses import asdict, dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -26,7 +27,9 @@ from .windows import F_RANGE, FInterval, best_window, successful_intervals
 from ..transitions.outcomes import verdict, verdict_counts
 from ..transitions.plans import TransitionPlan, command_grid, command_span_s, plan_for
 from .tasks import Runner, finite_or_none, none_to_nan, run_serially
-from ..transitions.runner import SourceStart, TransitionRun, run_transitions
+from ..transitions.runner import (
+    SourceStart, TransitionRun, run_transitions, source_states, steps_at, wait_limit_steps,
+)
 
 
 @dataclass
@@ -149,6 +152,7 @@ def outcome_map(
     progress: Progress | None = None,
     runner: Runner | None = None,
     label: str = "",
+    stride: int = 1,
 ) -> OutcomeMap:
     """Run the transition ``plan`` (:func:`cpg.transitions.plans.plan_for`: the pair, the strategy, its
     pulse, window and pulse curve) once for each command time of ``grid`` and collect the
@@ -156,10 +160,118 @@ def outcome_map(
     the clock. The trials run as tasks of ``chunk`` consecutive command times
     (:func:`map_tasks`) through ``runner`` (default: in this process,
     :func:`cpg.sweeps.tasks.run_serially`); ``label`` goes into every trial's key.
+
+    ``stride`` > 1: the map refined at its edges (:func:`refined_rows`): exact trials at every
+    ``stride``-th command, then only between neighbours whose outcomes differ, the rest filled
+    from its neighbours. 1: every command is a trial (the plain map).
     """
-    tasks = map_tasks(plan, grid.times(plan.source), run, grid.settle_s, chunk, label)
+    times = grid.times(plan.source)
+    if int(stride) != stride or stride < 1:
+        raise ValueError(f"stride = {stride}: must be an integer >= 1")
+    if stride > 1:
+        rows = refined_rows(plan, times, run, grid.settle_s, int(stride), chunk, runner, label)
+        return map_from_rows(plan, rows, grid.settle_s, run)
+    tasks = map_tasks(plan, times, run, grid.settle_s, chunk, label)
     rows = run_serially(tasks, progress) if runner is None else runner(tasks)
     return map_from_rows(plan, [r for part in rows for r in part], grid.settle_s, run)
+
+
+REFINE_STRIDE = 8
+"""The coarse pass of a map refined at its edges runs every REFINE_STRIDE-th command
+(``cpg windows`` and ``cpg study`` without ``--full``; the N at which the refined map equals the
+full one is measured by bench/bench_refined_maps.py)."""
+
+
+def outcome_of(row: dict) -> tuple:
+    """What a refined map compares between neighbouring commands: the early and late labels."""
+    return row["early_outcome"], row["late_outcome"]
+
+
+def refine(n: int, stride: int, outcomes: Callable[[list[int]], list]) -> dict[int, object]:
+    """Which commands of an n-command grid a map refined at its edges computes, and their outcomes.
+
+    ``outcomes(indices)`` computes the outcomes of those grid indices (0-based). A coarse pass
+    asks for every ``stride``-th command and the last; then, round by round, for the command
+    halfway between each two neighbouring computed commands whose outcomes differ, until such
+    neighbours are adjacent on the grid (bisection in command time down to the grid's
+    spacing). Returns {index: outcome} of the computed commands; every other command lies
+    between two computed neighbours with equal outcomes.
+    """
+    computed: dict[int, object] = {}
+
+    def ask(indices) -> None:
+        todo = sorted(set(int(i) for i in indices) - computed.keys())
+        if todo:
+            computed.update(zip(todo, outcomes(todo)))
+
+    ask(list(range(0, n, stride)) + [n - 1])
+    while True:
+        done = sorted(computed)
+        middles = [(a + b) // 2 for a, b in zip(done, done[1:]) if b - a > 1 and computed[a] != computed[b]]
+        if not middles:
+            return computed
+        ask(middles)
+
+
+def filled(n: int, computed: dict[int, object]) -> list:
+    """The outcome of every command of an n-command grid from :func:`refine`'s computed ones:
+    a command not computed takes the outcome of its lower computed neighbour."""
+    out, last = [], None
+    for i in range(n):
+        last = computed.get(i, last)
+        out.append(last)
+    return out
+
+
+def refined_rows(plan, times: np.ndarray, run: TransitionRun, settle_s: float, stride: int = REFINE_STRIDE,
+                 chunk: int = 100, runner: Runner | None = None, label: str = "") -> list[dict]:
+    """The rows of an outcome map over ``times``, refined at its edges (issue 23, item 3): the
+    trials :func:`refine` asks for run (tasks of ``chunk`` commands through ``runner``), compared
+    by their early and late labels (:func:`outcome_of`). Every command left out takes the
+    outcome of its neighbours (``filled_from_s``: the command time of the lower one); its
+    execution time and F(x1) at command and execution come from one source run over all
+    commands (:func:`source_times`), its lags and period are None. An outcome island narrower
+    than ``stride`` commands between equal neighbours is missed (bench/bench_refined_maps.py).
+    """
+    n = len(times)
+    rows: dict[int, dict] = {}
+
+    def outcomes(indices: list[int]) -> list[tuple]:
+        tasks = map_tasks(plan, np.asarray(times)[indices], run, settle_s, chunk, label)
+        out = run_serially(tasks) if runner is None else runner(tasks)
+        for i, row in zip(indices, [r for part in out for r in part]):
+            rows[i] = row
+        return [outcome_of(rows[i]) for i in indices]
+
+    computed = refine(n, stride, outcomes)
+    if len(computed) == n:
+        return [rows[i] for i in range(n)]
+    exec_t, f_cmd, f_exec = source_times(plan, np.asarray(times), run)
+    out, last = [], None
+    for i in range(n):
+        if i in rows:
+            last = rows[i]
+            out.append(last)
+            continue
+        c = float(times[i])
+        out.append({
+            **last, "key": trial_key(label, plan, c), "command_time_s": c,
+            "execution_time_s": finite_or_none(exec_t[i]), "f_at_command": finite_or_none(f_cmd[i]),
+            "f_at_execution": finite_or_none(f_exec[i]),
+            "early_lags": None, "early_period_s": None, "late_lags": None, "late_period_s": None,
+            "filled_from_s": last["command_time_s"],
+        })
+    return out
+
+
+def source_times(plan, times: np.ndarray, run: TransitionRun) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Execution time (NaN: never reached), F(x1) at command and at execution of each command
+    time, from one source run (:func:`cpg.transitions.runner.source_states`, as the runner)."""
+    steps = steps_at(times, run.dt_s)
+    exec_steps, _, f_cmd, f_exec = source_states(plan, steps, run.dt_s, run.couplings,
+                                                 wait_limit_steps(plan.source, run.max_wait_cycles, run.dt_s),
+                                                 None, run.source_gait, run.kernel)
+    return np.where(exec_steps >= 0, exec_steps * run.dt_s, np.nan), f_cmd, f_exec
 
 
 def map_plan(source: str, target: str, strategy: str | None = None, grid: MapGrid = MapGrid(), pulse=None,
