@@ -25,7 +25,7 @@ TABLE_ARGS = BatchArgs("cpg table", ("trials", "pairs", "variants", "settle", "a
                          optional=(("kernel", "exact"),))
 WINDOWS_ARGS = BatchArgs("cpg windows", ("source", "target", "strategy", "trials", "settle", "after", "late",
                                          "pulse_curve", "dt"), fixed=(("chunk", 100),),
-                           optional=(("kernel", "exact"), ("full", False)))
+                           optional=(("kernel", "exact"), ("full", True)))
 GAMMA_ARGS = BatchArgs("cpg gamma-sweep", ("gammas", "duration", "analyse", "dt"), fixed=(("chunk", 10),))
 
 

@@ -13,11 +13,12 @@ from ..sweeps.studies import NETWORK_AXES
 STUDY_CHUNK = 100
 """Command times per task (as cpg table)."""
 STUDY_ARGS = BatchArgs("cpg study", ("pairs", "grid", "trials", "settle", "after", "late", "dt", "pulse_curve"),
-                       fixed=(("chunk", STUDY_CHUNK),), optional=(("kernel", "exact"),))
+                       fixed=(("chunk", STUDY_CHUNK),),
+                       optional=(("kernel", "exact"), ("full", True)))
 
 
 def add_study_parser(sub) -> None:
-    from .argtypes import add_checks, add_dt, add_kernel, add_list, add_pulse_curve, count, non_negative, pair
+    from .argtypes import add_checks, add_dt, add_full, add_kernel, add_list, add_pulse_curve, count, non_negative, pair
 
     p = sub.add_parser("study", help="outcome maps over a grid of couplings, pulse, strategy, window x command times")
     add_list(p, "--pairs", pair, metavar="FROM:TO", help="transitions, e.g. bound:trot walk:pace")
@@ -28,6 +29,7 @@ def add_study_parser(sub) -> None:
     add_checks(p)
     add_dt(p)
     add_kernel(p)
+    add_full(p)
     add_pulse_curve(p, what="Power Pair edges where the grid sets none")
     end_batch_parser(p, cmd_study, "JSON file: every grid point's rates, outcome map and F(x1) intervals")
 
@@ -42,8 +44,11 @@ def cmd_study(args) -> int:
     params = STUDY_ARGS.params(args)
     setups = study_setups(params)  # every plan and run checked before anything runs
     with open_batch(args, params, "study") as runner:
-        rows = runner([task for s in setups for task in s.tasks])
-    results = study_results(setups, {r["key"]: r for part in rows for r in part})
+        if args.full:  # every trial of every setup in one batch
+            rows = [r for part in runner([task for s in setups for task in s.tasks]) for r in part]
+        else:
+            rows = [r for s in setups for r in s.rows(runner)]
+    results = study_results(setups, {r["key"]: r for r in rows})
     print(f"study: {len(setups) // len(args.pairs)} grid point(s) x {len(args.pairs)} pair(s) x {args.trials} command "
           f"times; checks {args.after:g} s (early) and {args.late:g} s (late) after the target takes effect")
     print(f"{'pair':<13} {'grid point':<34} {'early %':>8} {'late %':>7} {'settling':>8}  best F(x1) interval")

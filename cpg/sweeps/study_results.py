@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .outcome_maps import MapChunk, OutcomeMap, map_from_rows, map_tasks
+from .outcome_maps import REFINE_STRIDE, MapChunk, OutcomeMap, map_from_rows, map_tasks, refined_rows
 from ..transitions.outcomes import verdict_counts
 from ..transitions.plans import command_grid, command_span_s
 from ..paper.strategies import TransitionPlan
@@ -36,10 +36,25 @@ class StudySetup:
     run: TransitionRun
     settle_s: float
     tasks: tuple[MapChunk, ...]
+    stride: int = 1
+    """1: every command is a trial; > 1: the map refined at its edges (cpg.sweeps.outcome_maps.refined_rows)."""
 
     @property
     def keys(self) -> tuple[str, ...]:
         return tuple(k for task in self.tasks for k in task.keys)
+
+    @property
+    def command_times_s(self) -> tuple[float, ...]:
+        return tuple(c for task in self.tasks for c in task.command_times_s)
+
+    def rows(self, runner) -> list[dict]:
+        """Every command's row: the tasks through ``runner`` (stride 1), or the map refined at its
+        edges, the trials it asks for through ``runner`` and the rest filled."""
+        if self.stride == 1:
+            return [r for part in runner(list(self.tasks)) for r in part]
+        t = self.tasks[0]
+        return refined_rows(self.plan, self.command_times_s, self.run, self.settle_s, self.stride,
+                            len(t.command_times_s), runner, t.label)
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,16 +112,27 @@ def study_setups(params: dict, max_trials: int | None = None) -> list[StudySetup
                                 couplings=point_couplings(point), kernel=params.get("kernel", "exact"),
                                 **point_gaits(source, target, point))
             tasks = map_tasks(plan, times, run, params["settle"], params["chunk"], label=point_label(point))
-            out.append(StudySetup((source, target), point, plan, run, params["settle"], tuple(tasks)))
+            out.append(StudySetup((source, target), point, plan, run, params["settle"], tuple(tasks),
+                                  1 if params.get("full", True) else REFINE_STRIDE))
     return out
 
 
 def study_results(setups: list[StudySetup], rows: dict[str, dict]) -> list[StudyPoint]:
     """Each setup summed up from ``rows`` (by trial key: a store's, or a run's), in the order of
-    the setups; a key without a row is left out."""
+    the setups; a key without a row is left out. A refined setup whose filled rows are not in
+    ``rows`` (a store keeps the trials run) is refined again from them (no trial runs); if one
+    it asks for is missing (a store unfinished), only the rows there are used."""
+    def from_rows(tasks):
+        return [[rows[k] for k in task.keys] for task in tasks]
+
     out = []
     for s in setups:
         mine = [rows[k] for k in s.keys if k in rows]
+        if s.stride > 1 and len(mine) < len(s.keys):
+            try:
+                mine = s.rows(from_rows)
+            except KeyError:
+                pass
         m = map_from_rows(s.plan, mine, s.settle_s, s.run)
         ivs = tuple(m.intervals())
         out.append(StudyPoint(s.pair, s.point, point_label(s.point), s.plan,
