@@ -9,9 +9,10 @@ import json
 import pytest
 
 SMALL_STUDY = ["study", "--pairs", "walk:trot", "--grid", "gamma=-1,-0.5", "--trials", "6", "--settle", "3",
-               "--after", "4", "--late", "5", "--dt", "0.001", "--workers", "1"]
+               "--after", "4", "--late", "5", "--dt", "0.001", "--workers", "1", "--full"]
 """Measured: walk -> trot at gamma = -1 succeeds at all 6 command times (an interval of F(x1)),
-at gamma = -0.5 at one; about 5 s on 2 cores."""
+at gamma = -0.5 at one; about 5 s on 2 cores. ``--full``: a trial at every command, so the
+store holds every row (the refined study: test_a_refined_study_store_refines_again)."""
 
 
 def small_study(path, capsys=None) -> str:
@@ -112,3 +113,36 @@ def test_a_file_that_is_not_a_study_store_is_refused_in_one_line(study_store, tm
         data = study_store.read_bytes().split(b"\n", 1)[0] + b"\n" + line2 + b"{}\n"
         with pytest.raises(StoreError, match=words):
             parse_store(data, "s.jsonl")
+
+
+def test_a_refined_study_store_refines_again(study_store, tmp_path, capsys):
+    """Without --full the store keeps only the trials the refinement ran; its summary, refined
+    again from them, is what cpg study printed, and every command's outcomes are the full
+    study's where the full map has no run of outcomes shorter than the stride."""
+    from cpg.edge.cli import main
+    from cpg.edge.store import read_store
+    from cpg.sweeps.outcome_maps import REFINE_STRIDE
+    from cpg.sweeps.study_results import stored_study
+
+    path = tmp_path / "refined.jsonl"
+    assert main([a for a in SMALL_STUDY if a != "--full"] + ["--store", str(path)]) == 0
+    printed = _printed_rows(capsys.readouterr().out)
+    header, rows, _ = read_store(str(path))
+    assert header["params"]["full"] is False and len(rows) < 12
+    points = stored_study(header, rows, path.name)
+    full = stored_study(*read_store(str(study_store))[:2], "full")
+    assert [p.rates["n_trials"] for p in points] == [6, 6]
+    for p, (pair, label, early, late, _settling, _interval) in zip(points, printed):
+        assert float(early) == pytest.approx(100 * p.rates["early_rate"], abs=0.05)
+        assert float(late) == pytest.approx(100 * p.rates["late_rate"], abs=0.05)
+    for p, f in zip(points, full):
+        a = list(zip(p.outcome_map.outcome, p.outcome_map.late_outcome))
+        b = list(zip(f.outcome_map.outcome, f.outcome_map.late_outcome))
+        runs, start = [], 0
+        for i in range(1, len(b) + 1):
+            if i == len(b) or b[i] != b[start]:
+                runs.append(i - start)
+                start = i
+        if min(runs) >= REFINE_STRIDE:
+            assert a == b
+        assert a[0] == b[0] and a[-1] == b[-1]  # computed by the coarse pass
