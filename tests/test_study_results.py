@@ -9,10 +9,10 @@ import json
 import pytest
 
 SMALL_STUDY = ["study", "--pairs", "walk:trot", "--grid", "gamma=-1,-0.5", "--trials", "6", "--settle", "3",
-               "--after", "4", "--late", "5", "--dt", "0.001", "--workers", "1", "--full"]
+               "--after", "4", "--late", "5", "--dt", "0.001", "--workers", "1"]
 """Measured: walk -> trot at gamma = -1 succeeds at all 6 command times (an interval of F(x1)),
-at gamma = -0.5 at one; about 5 s on 2 cores. ``--full``: a trial at every command, so the
-store holds every row (the refined study: test_a_refined_study_store_refines_again)."""
+at gamma = -0.5 at one; about 5 s on 2 cores. A trial at every command (the default), so the
+store holds every row (a refined study: test_a_refined_study_store_refines_again)."""
 
 
 def small_study(path, capsys=None) -> str:
@@ -116,7 +116,7 @@ def test_a_file_that_is_not_a_study_store_is_refused_in_one_line(study_store, tm
 
 
 def test_a_refined_study_store_refines_again(study_store, tmp_path, capsys):
-    """Without --full the store keeps only the trials the refinement ran; its summary, refined
+    """With --refine the store keeps only the trials the refinement ran; its summary, refined
     again from them, is what cpg study printed, and every command's outcomes are the full
     study's where the full map has no run of outcomes shorter than the stride."""
     from cpg.edge.cli import main
@@ -125,10 +125,10 @@ def test_a_refined_study_store_refines_again(study_store, tmp_path, capsys):
     from cpg.sweeps.study_results import stored_study
 
     path = tmp_path / "refined.jsonl"
-    assert main([a for a in SMALL_STUDY if a != "--full"] + ["--store", str(path)]) == 0
+    assert main([*SMALL_STUDY, "--refine", str(REFINE_STRIDE), "--store", str(path)]) == 0
     printed = _printed_rows(capsys.readouterr().out)
     header, rows, _ = read_store(str(path))
-    assert header["params"]["full"] is False and len(rows) < 12
+    assert header["params"]["refine"] == REFINE_STRIDE and len(rows) < 12
     points = stored_study(header, rows, path.name)
     full = stored_study(*read_store(str(study_store))[:2], "full")
     assert [p.rates["n_trials"] for p in points] == [6, 6]

@@ -177,13 +177,21 @@ def add_kernel(p) -> None:
                         "vectorised across trials; bench/bench_vector_kernel.py measures both)")
 
 
-def add_full(p) -> None:
-    """--full: the plain outcome map (a trial at every command), not the map refined at its edges."""
+def add_refine(p) -> None:
+    """--refine STRIDE and --full: an outcome map refined at its edges, or the plain map (the default)."""
     from ..sweeps.outcome_maps import REFINE_STRIDE
 
-    p.add_argument("--full", action="store_true",
-                   help=f"run a trial at every command time (default: every {REFINE_STRIDE}th, then only "
-                        "between neighbours whose outcomes differ, the rest filled from neighbours)")
+    p.add_argument("--refine", type=count, default=1, metavar="STRIDE",
+                   help="refine the map at its edges: a trial at every STRIDE-th command, then only between "
+                        "neighbours whose outcomes differ, the rest filled from neighbours (e.g. "
+                        f"{REFINE_STRIDE}; it can miss outcome islands narrower than STRIDE commands, "
+                        "docs/reproduction.md 3.7); default 1: a trial at every command")
+    p.add_argument("--full", action="store_true", help="the plain map, a trial at every command (overrides --refine)")
+
+
+def map_stride(args) -> int:
+    """The stride of the map ``--refine`` / ``--full`` ask for (1: the plain map)."""
+    return 1 if args.full else int(args.refine)
 
 
 def add_pulse_curve(p, default: str | None = None, what: str = "shape of the Power Pair edges") -> None:

@@ -9,7 +9,8 @@ import sys
 import numpy as np
 
 from .argtypes import (
-    InputError, add_checks, add_dt, add_full, add_kernel, add_list, add_pulse_curve, choice_of, count, non_negative, number, pair, positive,
+    InputError, add_checks, add_dt, add_kernel, add_list, add_pulse_curve, add_refine, choice_of, count, map_stride,
+    non_negative, number, pair, positive,
 )
 from .batch_args import BatchArgs, end_batch_parser, open_batch
 from ..paper.constants import COUPLING_LIMIT, GAIT_NAMES
@@ -25,7 +26,7 @@ TABLE_ARGS = BatchArgs("cpg table", ("trials", "pairs", "variants", "settle", "a
                          optional=(("kernel", "exact"),))
 WINDOWS_ARGS = BatchArgs("cpg windows", ("source", "target", "strategy", "trials", "settle", "after", "late",
                                          "pulse_curve", "dt"), fixed=(("chunk", 100),),
-                           optional=(("kernel", "exact"), ("full", True)))
+                           optional=(("kernel", "exact"), ("refine", 1)))
 GAMMA_ARGS = BatchArgs("cpg gamma-sweep", ("gammas", "duration", "analyse", "dt"), fixed=(("chunk", 10),))
 
 
@@ -73,7 +74,7 @@ def cmd_table(args) -> int:
 
 
 def cmd_windows(args) -> int:
-    from ..sweeps.outcome_maps import REFINE_STRIDE, MapGrid, find_window
+    from ..sweeps.outcome_maps import MapGrid, find_window
     from ..transitions.runner import TransitionRun
     from ..transitions.outcomes import verdict_counts
 
@@ -84,10 +85,11 @@ def cmd_windows(args) -> int:
         raise InputError(f"--from {args.source} --to {args.target}: the gaits must differ")
     paper = PAPER_TRANSITIONS[(args.source, args.target)]
     run = TransitionRun(dt_s=args.dt, after_s=args.after, late_after_s=args.late, kernel=args.kernel)
-    with open_batch(args, WINDOWS_ARGS.params(args), f"{args.source}->{args.target}") as runner:
+    params = WINDOWS_ARGS.params(args, refine=map_stride(args))
+    with open_batch(args, params, f"{args.source}->{args.target}") as runner:
         best, ivs, m = find_window(args.source, args.target, args.strategy, MapGrid(args.trials, None, args.settle),
                                    args.pulse_curve, run=run, runner=runner, label="windows",
-                                   stride=1 if args.full else REFINE_STRIDE)
+                                   stride=map_stride(args))
     strategy = m.strategy
     late = m.late_success
     print(f"{args.source} -> {args.target} by {strategy} without waiting: {m.n_trials} commands, "
@@ -178,7 +180,7 @@ def add_windows_parser(sub) -> None:
     add_pulse_curve(p)
     add_dt(p)
     add_kernel(p)
-    add_full(p)
+    add_refine(p)
     end_batch_parser(p, cmd_windows, "JSON file with the map and intervals")
 
 

@@ -14,11 +14,13 @@ STUDY_CHUNK = 100
 """Command times per task (as cpg table)."""
 STUDY_ARGS = BatchArgs("cpg study", ("pairs", "grid", "trials", "settle", "after", "late", "dt", "pulse_curve"),
                        fixed=(("chunk", STUDY_CHUNK),),
-                       optional=(("kernel", "exact"), ("full", True)))
+                       optional=(("kernel", "exact"), ("refine", 1)))
 
 
 def add_study_parser(sub) -> None:
-    from .argtypes import add_checks, add_dt, add_full, add_kernel, add_list, add_pulse_curve, count, non_negative, pair
+    from .argtypes import (
+        add_checks, add_dt, add_kernel, add_list, add_pulse_curve, add_refine, count, non_negative, pair,
+    )
 
     p = sub.add_parser("study", help="outcome maps over a grid of couplings, pulse, strategy, window x command times")
     add_list(p, "--pairs", pair, metavar="FROM:TO", help="transitions, e.g. bound:trot walk:pace")
@@ -29,7 +31,7 @@ def add_study_parser(sub) -> None:
     add_checks(p)
     add_dt(p)
     add_kernel(p)
-    add_full(p)
+    add_refine(p)
     add_pulse_curve(p, what="Power Pair edges where the grid sets none")
     end_batch_parser(p, cmd_study, "JSON file: every grid point's rates, outcome map and F(x1) intervals")
 
@@ -41,10 +43,12 @@ def cmd_study(args) -> int:
     need_pairs(args)
     if not args.late > args.after:
         raise ValueError(f"--late {args.late} s: must be > --after {args.after} s")
-    params = STUDY_ARGS.params(args)
+    from .argtypes import map_stride
+
+    params = STUDY_ARGS.params(args, refine=map_stride(args))
     setups = study_setups(params)  # every plan and run checked before anything runs
     with open_batch(args, params, "study") as runner:
-        if args.full:  # every trial of every setup in one batch
+        if map_stride(args) == 1:  # every trial of every setup in one batch
             rows = [r for part in runner([task for s in setups for task in s.tasks]) for r in part]
         else:
             rows = [r for s in setups for r in s.rows(runner)]

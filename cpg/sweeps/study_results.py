@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .outcome_maps import REFINE_STRIDE, MapChunk, OutcomeMap, map_from_rows, map_tasks, refined_rows
+from .outcome_maps import MapChunk, OutcomeMap, map_from_rows, map_tasks, refined_rows
 from ..transitions.outcomes import verdict_counts
 from ..transitions.plans import command_grid, command_span_s
 from ..paper.strategies import TransitionPlan
@@ -113,7 +113,7 @@ def study_setups(params: dict, max_trials: int | None = None) -> list[StudySetup
                                 **point_gaits(source, target, point))
             tasks = map_tasks(plan, times, run, params["settle"], params["chunk"], label=point_label(point))
             out.append(StudySetup((source, target), point, plan, run, params["settle"], tuple(tasks),
-                                  1 if params.get("full", True) else REFINE_STRIDE))
+                                  int(params.get("refine", 1))))
     return out
 
 
