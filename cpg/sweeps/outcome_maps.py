@@ -177,9 +177,9 @@ def outcome_map(
 
 
 REFINE_STRIDE = 8
-"""The coarse pass of a map refined at its edges runs every REFINE_STRIDE-th command
-(``cpg windows`` and ``cpg study`` without ``--full``; the N at which the refined map equals the
-full one is measured by bench/bench_refined_maps.py)."""
+"""The stride :func:`refined_rows` takes by default (``cpg windows`` / ``cpg study --refine``
+take theirs; the plain map stays the default, since the refined maps of the Wait pairs miss
+outcome islands of one command at every stride, measured by bench/bench_refined_maps.py)."""
 
 
 def outcome_of(row: dict) -> tuple:
