@@ -15,7 +15,7 @@ from typing import Sequence
 import numpy as np
 
 from ..analysis.classify import classify_batch
-from ..paper.constants import DEFAULT_DT_S, Couplings, GaitParams, initial_state
+from ..paper.constants import DEFAULT_DT_S, GAITS, Couplings, GaitParams, initial_state
 from ..model.integrate import check_dt, check_kernel, check_record_every, integrate, pack_params
 from ..model.network import NetworkParams, batch_state, gait_params
 from .outcomes import NEVER_REACHED, verdict
@@ -210,6 +210,37 @@ def source_states(
     f_exec = np.where(too_late, np.nan, f_all[np.maximum(exec_rows, 0)])
     return exec_steps, states[np.maximum(exec_rows, 0)], f_cmd, f_exec
 
+DECIDED_STATE_TOL = 1e-5
+"""x (every neuron) at successive returns to the section x1 = mid-level, upwards, may differ by this
+much on a trial taken as on a periodic orbit. Linear interpolation between RK4 steps of dt = 1e-4 s
+places a return within dt^2 |x''| / 8 < 1e-6 (|x''| < 1e3 s^-2 on the gaits), so two returns of a
+trial on its cycle agree to ~1e-6; one still converging, or drifting away, differs by more."""
+DECIDED_RETURNS = 3
+"""Returns compared (the last DECIDED_RETURNS - 1 differences all within DECIDED_STATE_TOL)."""
+
+
+def on_periodic_orbit(t_s: np.ndarray, x: np.ndarray, state_tol: float = DECIDED_STATE_TOL,
+                      period_tol_s: float = 1e-4) -> np.ndarray:
+    """Per trial of x (m, n, 8) sampled at every step t_s (m,): whether its last DECIDED_RETURNS
+    returns to the section x1 = (min + max) / 2 of x1, crossed upwards (a Poincare section of
+    the eight-neuron flow), agree within ``state_tol`` in every x and their return times within
+    ``period_tol_s`` (a fixed point of the return map: the trial is on a periodic orbit)."""
+    out = np.zeros(x.shape[1], dtype=bool)
+    for j in range(x.shape[1]):
+        x1 = x[:, j, 0]
+        level = 0.5 * (x1.min() + x1.max())
+        k = np.flatnonzero((x1[:-1] < level) & (x1[1:] >= level))
+        if k.size < DECIDED_RETURNS or x1.max() - x1.min() < 10 * state_tol:
+            continue
+        k = k[-DECIDED_RETURNS:]
+        w = ((level - x1[k]) / (x1[k + 1] - x1[k]))[:, None]
+        at = x[k, j, :] * (1.0 - w) + x[k + 1, j, :] * w
+        times = t_s[k] + w[:, 0] * (t_s[k + 1] - t_s[k])
+        periods = np.diff(times)
+        out[j] = bool(np.max(np.abs(np.diff(at, axis=0))) < state_tol
+                      and np.max(np.abs(np.diff(periods)), initial=0.0) < period_tol_s)
+    return out
+
 
 @dataclass(frozen=True)
 class TransitionRun:
@@ -235,6 +266,9 @@ class TransitionRun:
     kernel: str = "exact"
     """The compiled kernel (:func:`cpg.model.integrate.integrate`): "exact" (libm's exp) or
     "vector" (the polynomial exp that vectorises across trials)."""
+    stop_when_decided: bool = False
+    """After the early check, a trial back on a periodic orbit (:func:`on_periodic_orbit`) keeps
+    its early label and reading to the late check and stops being integrated (issue 23, item 2)."""
 
     def __post_init__(self) -> None:
         check_dt(self.dt_s)
@@ -253,6 +287,32 @@ class TransitionRun:
         for name in ("source_gait", "target_gait"):
             if getattr(self, name) is not None and not isinstance(getattr(self, name), GaitParams):
                 raise ValueError(f"{name} {getattr(self, name)!r}: give a cpg.paper.constants.GaitParams or None")
+
+
+def _stop_decided(s, step, switch_step, target, args, idx, run, plan, record_every, outcome, readings, late,
+                  late_readings):
+    """After the early check: up to three target periods more at every step, then the trials on a
+    periodic orbit (:func:`on_periodic_orbit`) get their early label and reading as the late ones
+    and drop out; returns the state, step, target, packed args and trial indices of the rest."""
+    dt = run.dt_s
+    late_rec = (switch_step + int(round(run.late_after_s / dt))
+                - (min(int(round(run.record_span_s / dt)), int(round(run.late_after_s / dt))) // record_every)
+                * record_every)
+    period_s = GAITS[plan.target].paper_period_s if run.target_gait is None else run.target_gait.paper_period_s
+    n_extra = min(int(round((DECIDED_RETURNS + 0.5) * period_s / dt)), late_rec - step)
+    if n_extra <= 0:
+        return s, step, target, args, idx
+    s, rec = integrate(s, target, step * dt, dt, n_extra, 1, kernel_args=args, kernel=run.kernel)
+    decided = on_periodic_orbit((step + np.arange(1, n_extra + 1)) * dt, rec)
+    step += n_extra
+    for j in np.flatnonzero(decided):
+        late[idx[j]] = outcome[idx[j]]
+        late_readings[idx[j]] = readings[idx[j]]
+    keep = np.flatnonzero(~decided)
+    if keep.size == idx.size:
+        return s, step, target, args, idx
+    target = target.take(keep)
+    return s[keep], step, target, pack_params(target), idx[keep]
 
 
 def run_transitions(
@@ -320,6 +380,11 @@ def run_transitions(
         if late_after_s is not None:
             checks.append((late_after_s, late, late_readings))
         for check_s, labels, store in checks:
+            if run.stop_when_decided and store is late_readings:
+                s, step, target, args, idx = _stop_decided(s, step, switch_step, target, args, idx, run, plan,
+                                                           record_every, outcome, readings, late, late_readings)
+                if not idx.size:
+                    break
             end = switch_step + int(round(check_s / dt))
             rec_steps = (min(int(round(record_span_s / dt)), end - switch_step) // record_every) * record_every
             start_rec = end - rec_steps
