@@ -10,8 +10,7 @@ PAIRS = list(TRANSITION_PAIRS[::2][:10]) + [("bound", "walk"), ("pronk", "trot")
 
 def test_the_return_map_test_tells_a_cycle_from_a_transient():
     t = np.arange(0.0, 2.0, 1e-4)
-    cycle = np.sin(2 * np.pi * 2.3 * t)
-    x = np.stack([cycle] * 8, axis=1)[:, None, :]
+    x = np.stack([np.sin(2 * np.pi * 2.3 * t + 0.7 * i) for i in range(8)], axis=1)[:, None, :]
     assert on_periodic_orbit(t, x).tolist() == [True]
     decaying = x * (1.0 + 0.1 * np.exp(-t))[:, None, None]  # still converging at 1e-3 a cycle
     assert on_periodic_orbit(t, decaying).tolist() == [False]

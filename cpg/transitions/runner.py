@@ -309,8 +309,8 @@ def _stop_decided(s, step, switch_step, target, args, idx, run, plan, record_eve
         late[idx[j]] = outcome[idx[j]]
         late_readings[idx[j]] = readings[idx[j]]
     keep = np.flatnonzero(~decided)
-    if keep.size == idx.size:
-        return s, step, target, args, idx
+    if keep.size == idx.size or keep.size == 0:  # none decided, or all (nothing left to run)
+        return s[keep], step, target, args, idx[keep]
     target = target.take(keep)
     return s[keep], step, target, pack_params(target), idx[keep]
 
