@@ -168,6 +168,32 @@ def add_dt(p) -> None:
     p.add_argument("--dt", type=dt, default=DEFAULT_DT_S, help=f"RK4 step in s, (0, {MAX_DT_S:g}] (default {DEFAULT_DT_S:g})")
 
 
+def add_kernel(p) -> None:
+    """--kernel, one of cpg.model.integrate.KERNELS: the compiled kernel the trials run on."""
+    from ..model.integrate import KERNELS
+
+    p.add_argument("--kernel", choices=KERNELS, default=KERNELS[0],
+                   help="compiled RK4 kernel: exact (libm's exp, default) or vector (a polynomial exp "
+                        "vectorised across trials; bench/bench_vector_kernel.py measures both)")
+
+
+def add_refine(p) -> None:
+    """--refine STRIDE and --full: an outcome map refined at its edges, or the plain map (the default)."""
+    from ..sweeps.outcome_maps import REFINE_STRIDE
+
+    p.add_argument("--refine", type=count, default=1, metavar="STRIDE",
+                   help="refine the map at its edges: a trial at every STRIDE-th command, then only between "
+                        "neighbours whose outcomes differ, the rest filled from neighbours (e.g. "
+                        f"{REFINE_STRIDE}; it can miss outcome islands narrower than STRIDE commands, "
+                        "docs/reproduction.md 3.7); default 1: a trial at every command")
+    p.add_argument("--full", action="store_true", help="the plain map, a trial at every command (overrides --refine)")
+
+
+def map_stride(args) -> int:
+    """The stride of the map ``--refine`` / ``--full`` ask for (1: the plain map)."""
+    return 1 if args.full else int(args.refine)
+
+
 def add_pulse_curve(p, default: str | None = None, what: str = "shape of the Power Pair edges") -> None:
     """--pulse-curve, one of cpg.paper.strategies.PULSE_CURVES (``default`` None: each plan's own)."""
     p.add_argument("--pulse-curve", choices=tuple(PULSE_CURVES), default=default,

@@ -15,8 +15,8 @@ from typing import Sequence
 import numpy as np
 
 from ..analysis.classify import classify_batch
-from ..paper.constants import DEFAULT_DT_S, Couplings, GaitParams, initial_state
-from ..model.integrate import check_dt, check_record_every, integrate, pack_params
+from ..paper.constants import DEFAULT_DT_S, GAITS, Couplings, GaitParams, initial_state
+from ..model.integrate import check_dt, check_kernel, check_record_every, integrate, pack_params
 from ..model.network import NetworkParams, batch_state, gait_params
 from .outcomes import NEVER_REACHED, verdict
 from .plans import (
@@ -156,10 +156,11 @@ def source_states(
     max_wait_steps: int,
     start: SourceStart | None = None,
     source_gait: GaitParams | None = None,
+    kernel: str = "exact",
 ):
     """Run the source gait once from Table "initial state" (or from ``start``); return per
     trial the execution step, the state there, F at command and F at execution (-1 / NaN
-    where never reached)."""
+    where never reached). ``kernel``: :func:`cpg.model.integrate.integrate`'s."""
     params = gait_params(source_gait or plan.source, 1, couplings) if start is None else start.params
     first_step = 0 if start is None else int(start.step)
     if command_steps.min() < first_step:
@@ -186,7 +187,8 @@ def source_states(
     step = first_step
     for k, target_step in enumerate(needed):
         if target_step > step:
-            s, _ = integrate(s, params, step * dt_s, dt_s, int(target_step - step), 0, parallel=False, kernel_args=args)
+            s, _ = integrate(s, params, step * dt_s, dt_s, int(target_step - step), 0, parallel=False, kernel_args=args,
+                             kernel=kernel)
             step = int(target_step)
         states[k] = s[0]
     # F at each stored state, exactly: one vector-field call, time carried by per-row clock origins.
@@ -207,6 +209,37 @@ def source_states(
     exec_steps = np.where(too_late, -1, needed[np.maximum(exec_rows, 0)])
     f_exec = np.where(too_late, np.nan, f_all[np.maximum(exec_rows, 0)])
     return exec_steps, states[np.maximum(exec_rows, 0)], f_cmd, f_exec
+
+DECIDED_STATE_TOL = 1e-5
+"""x (every neuron) at successive returns to the section x1 = mid-level, upwards, may differ by this
+much on a trial taken as on a periodic orbit. Linear interpolation between RK4 steps of dt = 1e-4 s
+places a return within dt^2 |x''| / 8 < 1e-6 (|x''| < 1e3 s^-2 on the gaits), so two returns of a
+trial on its cycle agree to ~1e-6; one still converging, or drifting away, differs by more."""
+DECIDED_RETURNS = 3
+"""Returns compared (the last DECIDED_RETURNS - 1 differences all within DECIDED_STATE_TOL)."""
+
+
+def on_periodic_orbit(t_s: np.ndarray, x: np.ndarray, state_tol: float = DECIDED_STATE_TOL,
+                      period_tol_s: float = 1e-4) -> np.ndarray:
+    """Per trial of x (m, n, 8) sampled at every step t_s (m,): whether its last DECIDED_RETURNS
+    returns to the section x1 = (min + max) / 2 of x1, crossed upwards (a Poincare section of
+    the eight-neuron flow), agree within ``state_tol`` in every x and their return times within
+    ``period_tol_s`` (a fixed point of the return map: the trial is on a periodic orbit)."""
+    out = np.zeros(x.shape[1], dtype=bool)
+    for j in range(x.shape[1]):
+        x1 = x[:, j, 0]
+        level = 0.5 * (x1.min() + x1.max())
+        k = np.flatnonzero((x1[:-1] < level) & (x1[1:] >= level))
+        if k.size < DECIDED_RETURNS or x1.max() - x1.min() < 10 * state_tol:
+            continue
+        k = k[-DECIDED_RETURNS:]
+        w = ((level - x1[k]) / (x1[k + 1] - x1[k]))[:, None]
+        at = x[k, j, :] * (1.0 - w) + x[k + 1, j, :] * w
+        times = t_s[k] + w[:, 0] * (t_s[k + 1] - t_s[k])
+        periods = np.diff(times)
+        out[j] = bool(np.max(np.abs(np.diff(at, axis=0))) < state_tol
+                      and np.max(np.abs(np.diff(periods)), initial=0.0) < period_tol_s)
+    return out
 
 
 @dataclass(frozen=True)
@@ -230,9 +263,16 @@ class TransitionRun:
     """The source's MLR setting (None: its column of Table "gait parameter")."""
     target_gait: GaitParams | None = None
     """The target's MLR setting (None: its column of Table "gait parameter")."""
+    kernel: str = "exact"
+    """The compiled kernel (:func:`cpg.model.integrate.integrate`): "exact" (libm's exp) or
+    "vector" (the polynomial exp that vectorises across trials)."""
+    stop_when_decided: bool = False
+    """After the early check, a trial back on a periodic orbit (:func:`on_periodic_orbit`) keeps
+    its early label and reading to the late check and stops being integrated (issue 23, item 2)."""
 
     def __post_init__(self) -> None:
         check_dt(self.dt_s)
+        check_kernel(self.kernel)
         for name in ("after_s", "record_span_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
@@ -247,6 +287,32 @@ class TransitionRun:
         for name in ("source_gait", "target_gait"):
             if getattr(self, name) is not None and not isinstance(getattr(self, name), GaitParams):
                 raise ValueError(f"{name} {getattr(self, name)!r}: give a cpg.paper.constants.GaitParams or None")
+
+
+def _stop_decided(s, step, switch_step, target, args, idx, run, plan, record_every, outcome, readings, late,
+                  late_readings):
+    """After the early check: up to three target periods more at every step, then the trials on a
+    periodic orbit (:func:`on_periodic_orbit`) get their early label and reading as the late ones
+    and drop out; returns the state, step, target, packed args and trial indices of the rest."""
+    dt = run.dt_s
+    late_rec = (switch_step + int(round(run.late_after_s / dt))
+                - (min(int(round(run.record_span_s / dt)), int(round(run.late_after_s / dt))) // record_every)
+                * record_every)
+    period_s = GAITS[plan.target].paper_period_s if run.target_gait is None else run.target_gait.paper_period_s
+    n_extra = min(int(round((DECIDED_RETURNS + 0.5) * period_s / dt)), late_rec - step)
+    if n_extra <= 0:
+        return s, step, target, args, idx
+    s, rec = integrate(s, target, step * dt, dt, n_extra, 1, kernel_args=args, kernel=run.kernel)
+    decided = on_periodic_orbit((step + np.arange(1, n_extra + 1)) * dt, rec)
+    step += n_extra
+    for j in np.flatnonzero(decided):
+        late[idx[j]] = outcome[idx[j]]
+        late_readings[idx[j]] = readings[idx[j]]
+    keep = np.flatnonzero(~decided)
+    if keep.size == idx.size or keep.size == 0:  # none decided, or all (nothing left to run)
+        return s[keep], step, target, args, idx[keep]
+    target = target.take(keep)
+    return s[keep], step, target, pack_params(target), idx[keep]
 
 
 def run_transitions(
@@ -283,7 +349,7 @@ def run_transitions(
     command_steps = steps_at(cmd_t, dt)
     max_wait_steps = wait_limit_steps(source, max_wait_cycles, dt)
     exec_steps, states, f_cmd, f_exec = source_states(plan, command_steps, dt, couplings, max_wait_steps, start,
-                                                       run.source_gait)
+                                                       run.source_gait, run.kernel)
     n = cmd_t.size
     reached = exec_steps >= 0
     exec_t = np.where(reached, exec_steps * dt, np.nan)
@@ -305,7 +371,7 @@ def run_transitions(
         step = 0
         for phase in phases[:-1]:
             n_steps = int(round((phase.end_s - phase.start_s) / dt))
-            s, _ = integrate(s, phase.params, step * dt, dt, n_steps, 0)
+            s, _ = integrate(s, phase.params, step * dt, dt, n_steps, 0, kernel=run.kernel)
             step += n_steps
         target = phases[-1].params
         args = pack_params(target)
@@ -314,13 +380,19 @@ def run_transitions(
         if late_after_s is not None:
             checks.append((late_after_s, late, late_readings))
         for check_s, labels, store in checks:
+            if run.stop_when_decided and store is late_readings:
+                s, step, target, args, idx = _stop_decided(s, step, switch_step, target, args, idx, run, plan,
+                                                           record_every, outcome, readings, late, late_readings)
+                if not idx.size:
+                    break
             end = switch_step + int(round(check_s / dt))
             rec_steps = (min(int(round(record_span_s / dt)), end - switch_step) // record_every) * record_every
             start_rec = end - rec_steps
             if start_rec > step:
-                s, _ = integrate(s, target, step * dt, dt, start_rec - step, 0, kernel_args=args)
+                s, _ = integrate(s, target, step * dt, dt, start_rec - step, 0, kernel_args=args, kernel=run.kernel)
                 step = start_rec
-            s, rec = integrate(s, target, step * dt, dt, end - step, record_every, kernel_args=args)
+            s, rec = integrate(s, target, step * dt, dt, end - step, record_every, kernel_args=args,
+                               kernel=run.kernel)
             t_rec = (step + record_every * np.arange(1, rec.shape[0] + 1)) * dt
             step = end
             found = classify_batch(t_rec - switch_step * dt, rec)
