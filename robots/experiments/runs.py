@@ -17,6 +17,7 @@ from cpg.paper import (
 )
 from cpg.transitions import label_at, verdict
 
+from ..engine import DEFAULT_ENGINE, check_engine
 from ..model.constants import GAITS_AND_STAND, check_mapping
 from ..mapping.mappings import NonFiniteTargetError
 from ..sim.simulation import Go1Simulation, SimConfig, SimulationBlowUpError
@@ -53,6 +54,8 @@ class RunResult:
     """Transitions: the same at late_after_s."""
     verdict: str | None = None
     """Transitions: cpg.transitions.outcomes.verdict of early and late, "failure" after a fall or an error."""
+    engine: str | None = None
+    """The physics engine the run used (robots.engine.ENGINES)."""
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -197,8 +200,11 @@ class RunSpec:
     pulse_curve: str = DEFAULT_PULSE_CURVE
     after_s: float = EARLY_CHECK_S
     late_after_s: float = LATE_CHECK_S
+    engine: str = DEFAULT_ENGINE
+    """The physics engine (robots.engine.ENGINES)."""
 
     def __post_init__(self) -> None:
+        check_engine(self.engine)
         check_pulse_curve(self.pulse_curve)
         check_checks(self.after_s, self.late_after_s)
         if self.duration_s is None and self.target is None:
@@ -224,12 +230,12 @@ def run(spec: RunSpec, keep_samples: bool = False) -> tuple[RunResult, dict | No
     after_s, late_after_s = spec.after_s, spec.late_after_s
     start_gait = source if source is not None else gait
     result = RunResult(start_gait if source is None else f"{source}->{target}", mapping, duration_s,
-                       source, target, command_time_s)
+                       source, target, command_time_s, engine=spec.engine)
     if target is None:
         trace_s = 4.0
     else:  # long enough to read both checks
         trace_s = trace_seconds(late_after_s) if duration_s is None else max(4.0, float(duration_s))
-    sim = Go1Simulation(start_gait, mapping, SimConfig(physics_hz=spec.physics_hz, trace_s=trace_s))
+    sim = Go1Simulation(start_gait, mapping, SimConfig(physics_hz=spec.physics_hz, trace_s=trace_s, engine=spec.engine))
     sim.network.pulse_curve = spec.pulse_curve
     try:
         if duration_s is None:

@@ -43,7 +43,7 @@ from .metrics import TRACE_COLUMNS, MetricsRecorder, NeuronTrace, NeuronTraceRec
 from .snapshots import RobotState, SimSnapshot
 from .steering import Steering, check_turn
 from ..model.terrain import check_terrain
-from ..engine import PhysicsWorld, WorldConfig, check_engine, open_world
+from ..engine import DEFAULT_ENGINE, PhysicsWorld, WorldConfig, check_engine, open_world
 
 CHUNK_S = 0.05
 """Network span integrated per call inside :meth:`Go1Simulation.advance` (the result does not depend on it)."""
@@ -75,7 +75,7 @@ class SimConfig:
     trace_s: float = 4.0
     """Length of the neuron trace kept (one sample per physics step)."""
     start_ramp_s: float = START_RAMP_S
-    engine: str = "pybullet"
+    engine: str = DEFAULT_ENGINE
     """The physics engine, one of robots.engine.ENGINES."""
 
     def __post_init__(self) -> None:
