@@ -12,6 +12,7 @@ from cpg.edge import add_execution_args, add_grid_arg
 from cpg.paper import DEFAULT_PULSE_CURVE
 
 from .tables import STUDY_AXES, cmd_speeds, cmd_study, cmd_table
+from ..engine import DEFAULT_ENGINE, ENGINES
 from ..model.constants import GAITS_AND_STAND, MAPPING_NAMES
 from .trials import CHUNK_TRIALS
 
@@ -23,6 +24,11 @@ def _bad(message: str) -> "SystemExit":
 
 def add_pulse_curve(p) -> None:
     argtypes.add_pulse_curve(p, DEFAULT_PULSE_CURVE, "edges of the Power Pair pulse")
+
+
+def add_engine(p) -> None:
+    p.add_argument("--engine", default=DEFAULT_ENGINE,
+                   help=f"physics engine, one of {', '.join(ENGINES)} (default {DEFAULT_ENGINE}: pybullet where installed)")
 
 
 def add_checks(p) -> None:
@@ -79,6 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--settle", type=number, default=3.0, help="speed statistics after this time (s)")
     r.add_argument("--json", help="write the figures and the sampled arrays to this file")
     r.add_argument("--physics-hz", type=number, default=1000.0)
+    add_engine(r)
     add_checks(r)
     add_pulse_curve(r)
     add_guidance(r)
@@ -86,6 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
     t = sub.add_parser("table", help="Table 6: success rate of the 20 transitions")
     t.add_argument("--trials", type=count, default=100, help="command times per transition, spread over 10-11 s")
     t.add_argument("--mapping", default="linear", help=f"one of {', '.join(MAPPING_NAMES)}")
+    add_engine(t)
     add_checks(t)
     add_pulse_curve(t)
     add_list(t, "--pairs", pair, default=None, metavar="FROM:TO", help="e.g. bound:trot walk:pace (default all 20)")
@@ -100,6 +108,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_grid_arg(st, STUDY_AXES)
     st.add_argument("--trials", type=count, default=20, help="command times per pair and grid point over 10-11 s")
     st.add_argument("--mapping", default="fitted", help=f"one of {', '.join(MAPPING_NAMES)} where the grid sets none")
+    add_engine(st)
     add_checks(st)
     add_pulse_curve(st)
     st.add_argument("--chunk", type=count, default=CHUNK_TRIALS, help=f"trials per task (default {CHUNK_TRIALS})")
@@ -109,16 +118,18 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("speeds", help="Table 5: speed of the five gaits for each mapping")
     s.add_argument("--duration", type=number, default=20.0)
     s.add_argument("--settle", type=number, default=3.0)
+    add_engine(s)
     add_list(s, "--mappings", str, default=list(MAPPING_NAMES), help=f"e.g. linear fitted (default: {' '.join(MAPPING_NAMES)})")
     s.add_argument("--json", help="write the figures to this file")
     add_execution_args(s)
     return parser
 
 
-def _print_summary(result) -> None:
+def _print_summary(result, engine: str = "") -> None:
+    engine = f"  engine={engine}" if engine else ""
     s = result.summary
     head = result.gait if result.source is None else f"{result.source} -> {result.target} at {result.command_time_s} s"
-    print(f"{head}  mapping={result.mapping}  duration={result.duration_s} s")
+    print(f"{head}  mapping={result.mapping}  duration={result.duration_s} s{engine}")
     print(f"  forward speed   {s['mean_speed_m_per_s']:.3f} m/s  (std {s['std_speed_m_per_s']:.3f}, after {s['settle_s']} s)")
     print(f"  COM height      {s['mean_com_height_m']:.3f} m  (std {s['std_com_height_m']:.4f})")
     print(f"  max |roll|      {s['max_abs_roll_rad']:.3f} rad   max |pitch| {s['max_abs_pitch_rad']:.3f} rad")
@@ -146,7 +157,8 @@ def cmd_run(args) -> int:
             raise ValueError("--command-time needs --from and --to")
         spec = RunSpec(args.gait, args.mapping, args.duration, args.source, args.target, args.command_time,
                        settle_s=args.settle, stop_on_fall=False, physics_hz=args.physics_hz,
-                       pulse_curve=args.pulse_curve, after_s=args.after, late_after_s=args.late)
+                       pulse_curve=args.pulse_curve, after_s=args.after, late_after_s=args.late,
+                       engine=args.engine)
         guidance = guidance_of(args)
         if guidance.any and args.source is not None:
             raise ValueError("--terrain/--steer/--backward/--reflex/--track: give --gait, not --from/--to")
@@ -155,7 +167,7 @@ def cmd_run(args) -> int:
     if guidance.any:
         return _run_guided(args, guidance)
     result, samples = run(spec, keep_samples=bool(args.json))
-    _print_summary(result)
+    _print_summary(result, spec.engine)
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"result": result.as_dict(), "samples": samples}, fh)
@@ -169,10 +181,10 @@ def _run_guided(args, guidance) -> int:
     try:
         result, figures, samples = run_guided(
             args.gait, args.mapping, args.duration, guidance, settle_s=args.settle, stop_on_fall=False,
-            physics_hz=args.physics_hz, keep_samples=bool(args.json))
+            physics_hz=args.physics_hz, keep_samples=bool(args.json), engine=args.engine)
     except ValueError as exc:
         raise _bad(str(exc))
-    _print_summary(result)
+    _print_summary(result, args.engine)
     print("\n".join(figures_lines(figures)))
     if args.json:
         with open(args.json, "w") as fh:

@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass, field
 from cpg.paper import check_network_setting
 from cpg.transitions import LiveNetwork
 
+from ..engine import DEFAULT_ENGINE
 from ..model.constants import check_mapping
 from ..mapping.mappings import NonFiniteTargetError
 from ..features.reflex import SlopeReflex, check_reflex
@@ -137,9 +138,9 @@ def check_guided_args(gait: str, mapping: str, duration_s: float, guidance: Guid
 
 
 def make_simulation(gait: str, mapping: str, guidance: Guidance, physics_hz: float = 1000.0,
-                    trace_s: float = 4.0) -> Go1Simulation:
-    """The simulation of a guided run: the network setting's couplings and the terrain."""
-    config = SimConfig(physics_hz=physics_hz, trace_s=trace_s)
+                    trace_s: float = 4.0, engine: str = DEFAULT_ENGINE) -> Go1Simulation:
+    """The simulation of a guided run in ``engine``: the network setting's couplings and the terrain."""
+    config = SimConfig(physics_hz=physics_hz, trace_s=trace_s, engine=engine)
     network = LiveNetwork("walk" if gait == "stand" else gait, dt_s=config.cpg_dt_s,
                           couplings=check_network_setting(guidance.network))
     return Go1Simulation(gait, mapping, config, network, terrain=guidance.terrain)
@@ -195,7 +196,7 @@ class GuidedLoop:
 
 def run_guided(gait: str = "trot", mapping: str = "fitted", duration_s: float = 20.0,
                guidance: Guidance = Guidance(), settle_s: float = DEFAULT_SETTLE_S, stop_on_fall: bool = True,
-               physics_hz: float = 1000.0, keep_samples: bool = False,
+               physics_hz: float = 1000.0, keep_samples: bool = False, engine: str = DEFAULT_ENGINE,
                ) -> tuple[RunResult, GuidedFigures, dict | None]:
     """One guided run of ``duration_s`` (a track run stops when the track is completed).
 
@@ -205,7 +206,7 @@ def run_guided(gait: str = "trot", mapping: str = "fitted", duration_s: float = 
     """
     check_guided_args(gait, mapping, duration_s, guidance)
     result = RunResult(gait, mapping, duration_s)
-    sim = make_simulation(gait, mapping, guidance, physics_hz)
+    sim = make_simulation(gait, mapping, guidance, physics_hz, engine=engine)
     loop = GuidedLoop(sim, guidance)
     try:
         loop.advance(duration_s, stop_on_fall)

@@ -54,8 +54,6 @@ class RunResult:
     """Transitions: the same at late_after_s."""
     verdict: str | None = None
     """Transitions: cpg.transitions.outcomes.verdict of early and late, "failure" after a fall or an error."""
-    engine: str | None = None
-    """The physics engine the run used (robots.engine.ENGINES)."""
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -230,7 +228,7 @@ def run(spec: RunSpec, keep_samples: bool = False) -> tuple[RunResult, dict | No
     after_s, late_after_s = spec.after_s, spec.late_after_s
     start_gait = source if source is not None else gait
     result = RunResult(start_gait if source is None else f"{source}->{target}", mapping, duration_s,
-                       source, target, command_time_s, engine=spec.engine)
+                       source, target, command_time_s)
     if target is None:
         trace_s = 4.0
     else:  # long enough to read both checks

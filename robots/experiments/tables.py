@@ -18,6 +18,7 @@ from cpg.transitions import SETTLING
 from cpg.paper import TRANSITION_PAIRS
 from cpg.sweeps import PULSE_AXES
 
+from ..engine import check_engine
 from ..model.constants import PAPER_SPEED_M_PER_S, PAPER_SUCCESS_PERCENT, TABLE6_COMMAND_WINDOW_S, check_mapping
 from .trials import TRIAL_FIELDS, SpeedTask, TrialChecks, command_times, run_table, table_tasks
 
@@ -67,14 +68,14 @@ def format_table6(ours: dict[tuple[str, str], float], title: str = "Success rate
     return "\n".join(lines)
 
 
-TABLE_ARGS = BatchArgs("robots table", ("trials", "pairs", "mapping", "after", "late", "pulse_curve"))
+TABLE_ARGS = BatchArgs("robots table", ("trials", "pairs", "mapping", "after", "late", "pulse_curve", "engine"))
 """What a robot trial's numbers depend on (not --chunk: every trial starts from the same state)."""
 
 
 def cmd_table(args, bad) -> int:
     try:
         TABLE_ARGS.load(args)
-        checks = TrialChecks(args.mapping, args.pulse_curve, args.after, args.late)
+        checks = TrialChecks(args.mapping, args.pulse_curve, args.after, args.late, args.engine)
         pairs = args.pairs or list(TRANSITION_PAIRS)
         times = command_times(args.trials)
         t0 = time.perf_counter()
@@ -102,13 +103,14 @@ def cmd_table(args, bad) -> int:
               + ", ".join(f"{s}->{t} {counts.get((s, t), 0)}" for s, t in pairs))
     print(f"{len(trials)} trials ({args.trials} command times per pair over {TABLE6_COMMAND_WINDOW_S[0]:g}-"
           f"{TABLE6_COMMAND_WINDOW_S[1]:g} s, each until {checks.late_after_s:g} s after its switch, mapping "
-          f"{checks.mapping}, {checks.pulse_curve} pulse edges) in {wall_s:.0f} s, {where}")
+          f"{checks.mapping}, {checks.pulse_curve} pulse edges, engine {checks.engine}) in {wall_s:.0f} s, {where}")
     errors = [t for t in trials if t.get("error")]
     if errors:
         print(f"{len(errors)} trial(s) stopped with an error; first: {errors[0]['error']}")
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"mapping": checks.mapping, "pulse_curve": checks.pulse_curve, "trials_per_pair": args.trials,
+            json.dump({"mapping": checks.mapping, "pulse_curve": checks.pulse_curve, "engine": checks.engine,
+                       "trials_per_pair": args.trials,
                        "after_s": checks.after_s, "late_after_s": checks.late_after_s,
                        "snapshot_at_s": TABLE6_COMMAND_WINDOW_S[0], "wall_s": wall_s, "workers": args.workers,
                        "command": "python -m robots " + " ".join(sys.argv[1:]),
@@ -133,7 +135,7 @@ def format_table5(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-SPEEDS_ARGS = BatchArgs("robots speeds", ("mappings", "duration", "settle"))
+SPEEDS_ARGS = BatchArgs("robots speeds", ("mappings", "duration", "settle", "engine"))
 
 
 def cmd_speeds(args, bad) -> int:
@@ -142,26 +144,28 @@ def cmd_speeds(args, bad) -> int:
         mappings = list(args.mappings)
         for m in mappings:
             check_mapping(m)
+        check_engine(args.engine)
         if not args.duration > 0:
             raise ValueError(f"duration {args.duration} s: must be > 0")
         if not 0 <= args.settle < args.duration:
             raise ValueError(f"settle {args.settle} s: allowed range is [0, {args.duration})")
-        tasks = [SpeedTask(g, m, args.duration, args.settle) for m in mappings for g in GAIT_NAMES]
+        tasks = [SpeedTask(g, m, args.duration, args.settle, args.engine) for m in mappings for g in GAIT_NAMES]
         with open_batch(args, SPEEDS_ARGS.params(args), "gaits") as runner:
             rows = [{k: v for k, v in r.items() if k != "key"} for part in runner(tasks) for r in part]
     except ValueError as exc:
         raise bad(str(exc))
     print(format_table5(rows))
+    print(f"engine {args.engine}")
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"rows": rows, "paper": dict(PAPER_SPEED_M_PER_S)}, fh, indent=1)
+            json.dump({"engine": args.engine, "rows": rows, "paper": dict(PAPER_SPEED_M_PER_S)}, fh, indent=1)
         print(f"wrote {args.json}")
     return 0
 
 
 STUDY_AXES = ("mapping", "pulse_curve", "strategy", "window", *PULSE_AXES)
 """Grid axes of ``robots study`` (cpg.sweeps.studies; the mapping besides the plan's)."""
-STUDY_ARGS = BatchArgs("robots study", ("pairs", "grid", "trials", "mapping", "after", "late", "pulse_curve"))
+STUDY_ARGS = BatchArgs("robots study", ("pairs", "grid", "trials", "mapping", "after", "late", "pulse_curve", "engine"))
 
 
 def cmd_study(args, bad) -> int:
@@ -178,7 +182,7 @@ def cmd_study(args, bad) -> int:
         tasks, labels = [], []
         for point in points:
             checks = TrialChecks(point.get("mapping", args.mapping), point.get("pulse_curve", args.pulse_curve),
-                                 args.after, args.late)
+                                 args.after, args.late, args.engine)
             for s, t in args.pairs:  # every plan checked before anything runs
                 point_plan(s, t, point, checks.pulse_curve)
             labels.append((point_label(point), checks))

@@ -22,6 +22,7 @@ import numpy as np
 from cpg.paper import DEFAULT_PULSE_CURVE, EARLY_CHECK_S, LATE_CHECK_S, check_pulse_curve
 from cpg.transitions import command_grid
 
+from ..engine import DEFAULT_ENGINE, check_engine
 from ..model.constants import TABLE6_COMMAND_WINDOW_S, check_mapping
 
 
@@ -35,10 +36,13 @@ class TrialChecks:
     pulse_curve: str = DEFAULT_PULSE_CURVE
     after_s: float = EARLY_CHECK_S
     late_after_s: float = LATE_CHECK_S
+    engine: str = DEFAULT_ENGINE
+    """The physics engine (robots.engine.ENGINES); a store row records it with the other inputs."""
 
     def __post_init__(self) -> None:
         from .runs import check_checks
 
+        check_engine(self.engine)
         check_mapping(self.mapping)
         check_pulse_curve(self.pulse_curve)
         check_checks(self.after_s, self.late_after_s)
@@ -118,7 +122,7 @@ def trials_from_snapshot(source: str, jobs: list[tuple[str, float]], checks: Tri
         if not command_time_s >= settle_at_s - 1e-9:
             raise ValueError(f"command time {command_time_s} s: must be >= the snapshot time {settle_at_s} s")
     mapping = checks.mapping
-    sim = Go1Simulation(source, mapping, SimConfig(trace_s=trace_seconds(checks.late_after_s)))
+    sim = Go1Simulation(source, mapping, SimConfig(trace_s=trace_seconds(checks.late_after_s), engine=checks.engine))
     sim.network.pulse_curve = checks.pulse_curve
     out = []
 
@@ -246,18 +250,19 @@ def run_table(tasks: list[RobotChunk], runner) -> list[dict]:
     return sorted(trials, key=lambda t: (t["source"], t["target"], t["command_time_s"]))
 
 
-def speed_trial(gait: str, mapping: str, duration_s: float, settle_s: float) -> dict:
+def speed_trial(gait: str, mapping: str, duration_s: float, settle_s: float, engine: str = DEFAULT_ENGINE) -> dict:
     from .runs import RunSpec, run
 
     try:
-        result, _ = run(RunSpec(gait=gait, mapping=mapping, duration_s=duration_s, settle_s=settle_s, stop_on_fall=False))
+        result, _ = run(RunSpec(gait=gait, mapping=mapping, duration_s=duration_s, settle_s=settle_s, stop_on_fall=False,
+                                engine=engine))
         s = result.summary
-        return {"gait": gait, "mapping": mapping, "speed_m_per_s": s["mean_speed_m_per_s"],
+        return {"gait": gait, "mapping": mapping, "engine": engine, "speed_m_per_s": s["mean_speed_m_per_s"],
                 "std_m_per_s": s["std_speed_m_per_s"], "fallen": s["fallen"],
                 "heading_drift_rad": s["heading_drift_rad"], "com_height_m": s["mean_com_height_m"],
                 "final_gait": result.final_gait, "error": result.error}
     except Exception as exc:
-        return {"gait": gait, "mapping": mapping, "speed_m_per_s": math.nan, "std_m_per_s": math.nan,
+        return {"gait": gait, "mapping": mapping, "engine": engine, "speed_m_per_s": math.nan, "std_m_per_s": math.nan,
                 "fallen": None, "error": f"{type(exc).__name__}: {exc}"}
 
 
@@ -269,6 +274,7 @@ class SpeedTask:
     mapping: str
     duration_s: float
     settle_s: float
+    engine: str = DEFAULT_ENGINE
     forks = False
 
     @property
@@ -276,8 +282,9 @@ class SpeedTask:
         return (f"{self.gait}|{self.mapping}",)
 
     def run(self) -> list[dict]:
-        return [{"key": self.keys[0], **speed_trial(self.gait, self.mapping, self.duration_s, self.settle_s)}]
+        return [{"key": self.keys[0], **speed_trial(self.gait, self.mapping, self.duration_s, self.settle_s, self.engine)}]
 
     def failed_rows(self, error: str) -> list[dict]:
-        return [{"key": self.keys[0], "gait": self.gait, "mapping": self.mapping, "speed_m_per_s": math.nan,
+        return [{"key": self.keys[0], "gait": self.gait, "mapping": self.mapping, "engine": self.engine,
+                 "speed_m_per_s": math.nan,
                  "std_m_per_s": math.nan, "fallen": None, "error": error}]
