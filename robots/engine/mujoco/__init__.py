@@ -6,7 +6,7 @@ OpenGL backend is chosen before mujoco is imported)."""
 
 from __future__ import annotations
 
-from . import _gl  # noqa: F401  (MUJOCO_GL before the first import of mujoco)
+from ._gl import BACKEND  # noqa: F401  (MUJOCO_GL before the first import of mujoco)
 from .world import MuJoCoWorld
 
 __all__ = ["MuJoCoWorld"]

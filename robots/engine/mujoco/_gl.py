@@ -6,3 +6,5 @@ from __future__ import annotations
 import os
 
 os.environ.setdefault("MUJOCO_GL", "glfw" if os.environ.get("DISPLAY") else "egl")
+BACKEND = os.environ["MUJOCO_GL"]
+"""The backend the renderer uses (egl, osmesa or glfw)."""
