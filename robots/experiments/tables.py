@@ -68,7 +68,9 @@ def format_table6(ours: dict[tuple[str, str], float], title: str = "Success rate
     return "\n".join(lines)
 
 
-TABLE_ARGS = BatchArgs("robots table", ("trials", "pairs", "mapping", "after", "late", "pulse_curve", "engine"))
+# A store made before the engine was a choice was made by PyBullet: ``engine`` is kept when it is another.
+TABLE_ARGS = BatchArgs("robots table", ("trials", "pairs", "mapping", "after", "late", "pulse_curve"),
+                       optional=(("engine", "pybullet"),))
 """What a robot trial's numbers depend on (not --chunk: every trial starts from the same state)."""
 
 
@@ -135,7 +137,7 @@ def format_table5(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-SPEEDS_ARGS = BatchArgs("robots speeds", ("mappings", "duration", "settle", "engine"))
+SPEEDS_ARGS = BatchArgs("robots speeds", ("mappings", "duration", "settle"), optional=(("engine", "pybullet"),))
 
 
 def cmd_speeds(args, bad) -> int:
@@ -165,7 +167,8 @@ def cmd_speeds(args, bad) -> int:
 
 STUDY_AXES = ("mapping", "pulse_curve", "strategy", "window", *PULSE_AXES)
 """Grid axes of ``robots study`` (cpg.sweeps.studies; the mapping besides the plan's)."""
-STUDY_ARGS = BatchArgs("robots study", ("pairs", "grid", "trials", "mapping", "after", "late", "pulse_curve", "engine"))
+STUDY_ARGS = BatchArgs("robots study", ("pairs", "grid", "trials", "mapping", "after", "late", "pulse_curve"),
+                       optional=(("engine", "pybullet"),))
 
 
 def cmd_study(args, bad) -> int:
