@@ -30,11 +30,11 @@ sys.path.insert(0, str(ROOT))  # this tree's cpg, not an installed one
 
 import numpy as np  # noqa: E402
 
-from cpg.paper.strategies import EARLY_CHECK_S, LATE_CHECK_S, PAPER_TRANSITIONS  # noqa: E402
-from cpg.sweeps.outcome_maps import (  # noqa: E402
+from cpg.paper import EARLY_CHECK_S, LATE_CHECK_S, PAPER_TRANSITIONS  # noqa: E402
+from cpg.sweeps import (  # noqa: E402
     REFINE_STRIDE, MapGrid, filled, outcome_map, outcome_of, plan_without_wait, refine, refined_rows,
 )
-from cpg.transitions.runner import TransitionRun  # noqa: E402
+from cpg.transitions import TransitionRun  # noqa: E402
 
 WAIT_PAIRS = (("walk", "trot"), ("walk", "pace"), ("trot", "pace"), ("pace", "trot"), ("bound", "walk"),
               ("bound", "trot"), ("bound", "pace"), ("pronk", "trot"), ("pronk", "pace"))

@@ -19,8 +19,8 @@ sys.path.insert(0, str(ROOT))  # this tree's cpg, not an installed one
 
 import numpy as np  # noqa: E402
 
-from cpg.paper.strategies import LATE_CHECK_S, TRANSITION_PAIRS  # noqa: E402
-from cpg.transitions.runner import TransitionRun, run_transitions  # noqa: E402
+from cpg.paper import LATE_CHECK_S, TRANSITION_PAIRS  # noqa: E402
+from cpg.transitions import TransitionRun, run_transitions  # noqa: E402
 
 
 def main(argv=None) -> int:

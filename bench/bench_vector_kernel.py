@@ -32,11 +32,11 @@ import numpy as np  # noqa: E402
 
 from bench_kernel import Batch, best_time, limit_rate  # noqa: E402
 from cpg.model import _kernel  # noqa: E402
-from cpg.model.integrate import integrate, rk4_step  # noqa: E402
-from cpg.model.network import driving_signal, gait_params, stack_params  # noqa: E402
+from cpg.model import integrate, rk4_step  # noqa: E402
+from cpg.model import driving_signal, gait_params, stack_params  # noqa: E402
 from cpg.paper import initial_state  # noqa: E402
-from cpg.paper.constants import GAIT_NAMES  # noqa: E402
-from cpg.paper.strategies import LATE_CHECK_S  # noqa: E402
+from cpg.paper import GAIT_NAMES  # noqa: E402
+from cpg.paper import LATE_CHECK_S  # noqa: E402
 
 DT_S = 1e-4
 TRACE_S = 20.0
@@ -81,10 +81,10 @@ def relative(a: np.ndarray, ref: np.ndarray) -> float:
 
 def table_rows(trials: int, kernel: str) -> tuple[dict, float]:
     """Every trial's row of ``cpg table --trials N`` (the CLI's run and tasks) with ``kernel``, by key."""
-    from cpg.edge.batch_cli import TABLE_CHUNK
-    from cpg.sweeps.success_table import success_table
-    from cpg.sweeps.tasks import run_serially
-    from cpg.transitions.runner import TransitionRun
+    from cpg.edge import TABLE_CHUNK
+    from cpg.sweeps import success_table
+    from cpg.sweeps import run_serially
+    from cpg.transitions import TransitionRun
 
     rows: dict = {}
 

@@ -6,13 +6,14 @@ store (:mod:`.store`). No numerical module imports it."""
 
 from __future__ import annotations
 
-from .argtypes import OneLineParser, add_list, count, number, pair, port
-from .batch_args import BatchArgs, add_execution_args, add_grid_arg, grid_of, need_pairs, open_batch
+from .argtypes import add_list, count, number, OneLineParser, pair, port
+from .batch_args import add_execution_args, add_grid_arg, BatchArgs, grid_of, need_pairs, open_batch
+from .batch_cli import TABLE_CHUNK
 from .executor import BatchRunner, Executor
 from .store import json_ready, parse_store, store_text
 
 __all__ = [
-    "BatchArgs", "BatchRunner", "Executor", "OneLineParser", "add_execution_args",
-    "add_grid_arg", "count", "grid_of", "json_ready", "need_pairs", "number", "open_batch",
-    "add_list", "pair", "parse_store", "port", "store_text",
+    "BatchArgs", "BatchRunner", "Executor", "OneLineParser", "TABLE_CHUNK",
+    "add_execution_args", "add_grid_arg", "add_list", "count", "grid_of", "json_ready",
+    "need_pairs", "number", "open_batch", "pair", "parse_store", "port", "store_text",
 ]

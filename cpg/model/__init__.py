@@ -6,11 +6,12 @@ span (:mod:`.stream`). Pure: arrays in, arrays out."""
 from __future__ import annotations
 
 from .integrate import integrate, integrate_reference, rk4_step, simulate
-from .network import gait_params, stack_params, vector_field
+from .network import driving_signal, gait_params, stack_params, vector_field
 from .pulse import curve_code, pulse_drive, pulse_envelope
 from .stream import Stepper
 
 __all__ = [
-    "Stepper", "curve_code", "gait_params", "integrate", "integrate_reference", "pulse_drive",
-    "pulse_envelope", "rk4_step", "simulate", "stack_params", "vector_field",
+    "Stepper", "curve_code", "driving_signal", "gait_params", "integrate",
+    "integrate_reference", "pulse_drive", "pulse_envelope", "rk4_step", "simulate",
+    "stack_params", "vector_field",
 ]

@@ -8,22 +8,24 @@ computation: a batch is a list of tasks that a runner runs; nothing here starts 
 from __future__ import annotations
 
 from .experiments import (
-    GammaSweep, PerturbationResult, PerturbationRun, gamma_sweep, perturbation_test,
+    gamma_sweep, GammaSweep, perturbation_test, PerturbationResult, PerturbationRun,
 )
 from .outcome_maps import (
-    MapGrid, OutcomeMap, find_window, live_map_tasks, map_from_rows, map_plan, map_tasks,
-    outcome_map, plan_without_wait,
+    filled, find_window, live_map_tasks, map_from_rows, map_plan, map_tasks, MapGrid,
+    outcome_map, outcome_of, OutcomeMap, plan_without_wait, refine, REFINE_STRIDE, refined_rows,
 )
-from .studies import PULSE_AXES, point_label, point_plan
-from .study_results import StudyPoint, interval_text, stored_study
-from .success_table import SuccessTable, TableEntry, VARIANTS, VARIANT_TITLES, success_table
-from .windows import FInterval, F_RANGE, best_window, successful_intervals
+from .studies import point_label, point_plan, PULSE_AXES
+from .study_results import interval_text, stored_study, StudyPoint
+from .success_table import success_table, SuccessTable, TableEntry, VARIANT_TITLES, VARIANTS
+from .tasks import run_serially
+from .windows import best_window, F_RANGE, FInterval, successful_intervals
 
 __all__ = [
     "FInterval", "F_RANGE", "GammaSweep", "MapGrid", "OutcomeMap", "PULSE_AXES",
-    "PerturbationResult", "PerturbationRun", "StudyPoint", "SuccessTable", "TableEntry",
-    "VARIANTS", "VARIANT_TITLES", "best_window", "find_window", "gamma_sweep", "interval_text",
-    "live_map_tasks", "map_from_rows", "map_plan", "map_tasks", "outcome_map",
-    "perturbation_test", "plan_without_wait", "point_label", "point_plan", "stored_study",
-    "success_table", "successful_intervals",
+    "PerturbationResult", "PerturbationRun", "REFINE_STRIDE", "StudyPoint", "SuccessTable",
+    "TableEntry", "VARIANTS", "VARIANT_TITLES", "best_window", "filled", "find_window",
+    "gamma_sweep", "interval_text", "live_map_tasks", "map_from_rows", "map_plan", "map_tasks",
+    "outcome_map", "outcome_of", "perturbation_test", "plan_without_wait", "point_label",
+    "point_plan", "refine", "refined_rows", "run_serially", "stored_study", "success_table",
+    "successful_intervals",
 ]

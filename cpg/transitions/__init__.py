@@ -6,14 +6,14 @@ early and late checks (:mod:`.outcomes`), the batched and single-trace runners (
 from __future__ import annotations
 
 from .live import LiveNetwork
-from .outcomes import SETTLING, label_at, verdict
+from .outcomes import label_at, SETTLING, verdict
 from .perturbations import HipPerturbations, PERTURBATION_KINDS
-from .plans import DEFAULT_PULSE, command_grid, plan_for
-from .runner import SourceStart, TransitionRun
+from .plans import command_grid, DEFAULT_PULSE, plan_for
+from .runner import run_transitions, SourceStart, TransitionRun
 from .trace import run_transition
 
 __all__ = [
     "DEFAULT_PULSE", "HipPerturbations", "LiveNetwork", "PERTURBATION_KINDS", "SETTLING",
     "SourceStart", "TransitionRun", "command_grid", "label_at", "plan_for", "run_transition",
-    "verdict",
+    "run_transitions", "verdict",
 ]
