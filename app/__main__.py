@@ -1,4 +1,5 @@
-"""Main thread: ``python -m app`` / ``cpg-dashboard``: serve the live dashboard."""
+"""Main thread: ``python -m app`` / ``cpg-dashboard``: serve the live dashboard; ``python -m app replay``
+writes a run as one self-contained HTML file (app.replay)."""
 
 from __future__ import annotations
 
@@ -62,6 +63,11 @@ def load_settings(args: argparse.Namespace) -> Settings:
 
 
 def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["replay"]:
+        from .replay import main as replay_main
+
+        return replay_main(argv[1:])
     args = parse_args(argv)
     try:
         settings = load_settings(args)
