@@ -12,6 +12,7 @@ item 2). We write no player.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import sys
 from dataclasses import dataclass, field
@@ -128,7 +129,8 @@ def replay_html(recording: Recording, urdf, rate_hz: float = REPLAY_HZ) -> str:
     from .server import free_port
     from .view.scene import NetworkView, RobotView, add_ground, configure_lighting
 
-    server = viser.ViserServer(host="127.0.0.1", port=free_port(), label="cpg8 replay", verbose=False)
+    with contextlib.redirect_stdout(sys.stderr):  # viser's banner: stdout keeps the one line of the result
+        server = viser.ViserServer(host="127.0.0.1", port=free_port(), label="cpg8 replay", verbose=False)
     try:
         server.scene.set_up_direction("+z")
         # no environment map: its image would come from the network; the hemisphere fill instead
@@ -159,7 +161,8 @@ def replay_html(recording: Recording, urdf, rate_hz: float = REPLAY_HZ) -> str:
         serializer.insert_sleep(1.0 / rate_hz)
         return serializer.as_html()
     finally:
-        server.stop()
+        with contextlib.redirect_stdout(sys.stderr):
+            server.stop()
 
 
 def parse_args(argv=None) -> argparse.Namespace:
