@@ -51,9 +51,23 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, args, named):
     assert not out.exists()
 
 
+TOAST_PX = (170, 330)
+"""Rows and columns of the page's top left corner that viser's notification covers."""
+TIMELINE_PX = 60
+"""Rows at the page's bottom that the player's time line covers."""
+
+
+def _shot(page) -> np.ndarray:
+    from PIL import Image
+
+    png = page.screenshot(timeout=120_000, animations="allow")
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))[:-TIMELINE_PX]
+
+
 def _robot_box(rgb: np.ndarray) -> tuple[slice, slice] | None:
     """Bounding box (padded) of the Go1's dark parts: the grid and the background are light."""
     dark = rgb.mean(axis=2) < 70
+    dark[:TOAST_PX[0], :TOAST_PX[1]] = False  # viser's "Software WebGL" notification, top left
     rows, cols = np.flatnonzero(dark.any(axis=1)), np.flatnonzero(dark.any(axis=0))
     if len(rows) < 5 or len(cols) < 5:
         return None
@@ -64,7 +78,6 @@ def _robot_box(rgb: np.ndarray) -> tuple[slice, slice] | None:
 def test_replay_plays_offline_in_chromium(tmp_path):
     require(module="playwright")
     require(executable=CHROMIUM)
-    from PIL import Image
     from playwright.sync_api import sync_playwright
 
     out = tmp_path / "trot.html"
@@ -94,12 +107,12 @@ def test_replay_plays_offline_in_chromium(tmp_path):
             deadline = time.time() + 180  # hang guard: the meshes decoded, the Go1 drawn
             while box is None and time.time() < deadline:
                 time.sleep(1.0)
-                first = np.asarray(Image.open(io.BytesIO(page.locator("canvas").first.screenshot())).convert("RGB"))
-                box = _robot_box(first[:-60])  # above the player's time line
+                first = _shot(page)
+                box = _robot_box(first)
             assert box is not None, "the Go1 was never drawn"
             shots.append(first)
             time.sleep(1.0)
-            shots.append(np.asarray(Image.open(io.BytesIO(page.locator("canvas").first.screenshot())).convert("RGB")))
+            shots.append(_shot(page))
         finally:
             browser.close()
     a, b = (s[box].astype(int) for s in shots)
