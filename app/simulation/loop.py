@@ -58,7 +58,9 @@ class SimulationLoop:
         self.frames = 0
         self.timings_s = dict.fromkeys(("physics", "pose", "plots", "readout"), 0.0)
         self.applied_log: collections.deque = collections.deque(maxlen=1000)
-        """(put_time_s, applied_time_s, command type) of the last 1000 commands, perf_counter clock."""
+        """(put_time_s, applied_time_s, command type) of the last 1000 commands, perf_counter clock;
+        appended by this thread and read by others (latencies_s) under ``_applied_lock``."""
+        self._applied_lock = threading.Lock()
         self.applied = 0
         self.publisher = Publisher(view, self.handover, self.say, self.timings_s) if view is not None else None
         self._stop = threading.Event()
@@ -213,7 +215,8 @@ class SimulationLoop:
                 self.say(str(exc))
             except Exception as exc:  # a command that broke (e.g. PyBullet building a terrain):
                 self.say(f"{type(command).__name__} failed: {error_text(exc)}")  # the rest still applies
-            self.applied_log.append((put_time, time.perf_counter(), type(command).__name__))
+            with self._applied_lock:
+                self.applied_log.append((put_time, time.perf_counter(), type(command).__name__))
             self.applied += 1
         if items:
             self._publish_readout()
@@ -292,7 +295,9 @@ class SimulationLoop:
     @property
     def latencies_s(self) -> list[float]:
         """Put -> applied of the last 1000 commands, seconds."""
-        return [applied - put for put, applied, _ in list(self.applied_log)]
+        with self._applied_lock:
+            log = tuple(self.applied_log)
+        return [applied - put for put, applied, _ in log]
 
     def rtf(self) -> float:
         """The real-time factor now (app.simulation.clock.RealTimeClock.rtf)."""

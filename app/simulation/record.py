@@ -84,16 +84,21 @@ class RunRecording:
     def __init__(self):
         self.network_rows = RingBuffer(NETWORK_COLUMNS, NETWORK_CAPACITY)
         self.robot_rows = RingBuffer(ROBOT_COLUMNS, ROBOT_CAPACITY)
-        self.events: collections.deque = collections.deque(maxlen=MAX_EVENTS)
-        """(kind in EVENT_KINDS, t_s) of this run."""
+        self._events: collections.deque = collections.deque(maxlen=MAX_EVENTS)
+        """(kind in EVENT_KINDS, t_s) of this run: the simulation thread's own, never read elsewhere."""
+        self.events: tuple[tuple[str, float], ...] = ()
+        """The same, handed over: a tuple replaced whole by the simulation thread after each change,
+        so the publisher thread (and a test) reads a value no thread mutates (issue 26, defect 4:
+        a deque iterated on one thread while another appends raises "deque mutated during iteration")."""
         self.previous_run: tuple[np.ndarray, np.ndarray, list] | None = None  # rows and events before the last reset
         self._last_net_t = -math.inf
 
     def start_over(self) -> None:
         """A reset: the rows so far become the previous run (if any), the buffers empty."""
         if len(self.network_rows) > 1:
-            self.previous_run = (self.network_rows.snapshot(), self.robot_rows.snapshot(), list(self.events))
-        self.events.clear()
+            self.previous_run = (self.network_rows.snapshot(), self.robot_rows.snapshot(), list(self._events))
+        self._events.clear()
+        self.events = ()
         self.network_rows.clear()
         self.robot_rows.clear()
         self._last_net_t = -math.inf
@@ -118,7 +123,8 @@ class RunRecording:
         """A command, an execution, a perturbation or a reflex switch at simulated time t_s (plots, export)."""
         if kind not in EVENT_KINDS:
             raise ValueError(f"event {kind!r}: allowed are {', '.join(EVENT_KINDS)}")
-        self.events.append((kind, float(t_s)))
+        self._events.append((kind, float(t_s)))
+        self.events = tuple(self._events)  # replaced whole: the readers' copy is made here, on the writer's thread
 
     def record_robot(self, sim: Go1Simulation) -> RobotState:
         """One robot row from the simulation now; returns the state it was read from."""
@@ -150,7 +156,7 @@ class RunRecording:
         else:
             net = self.network_rows.last(span_s)
             robot = self.robot_rows.last(span_s)
-            events = list(self.events)
+            events = list(self._events)
         if len(robot):  # no neuron row before the first robot row: its robot columns would be NaN
             net = net[net[:, 0] >= robot[0, 0] - 1e-9]
         rows = np.concatenate([merge_on_time(net, robot), event_columns(net[:, 0], events)], axis=1)

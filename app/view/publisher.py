@@ -31,7 +31,7 @@ PLOT_EVERY_S = 1.0 / 25.0
 class Recording(Protocol):
     """What the publisher reads of the run's recordings (app.simulation.record.RunRecording): its
     ring buffers, which the simulation thread appends to (each read is a copy of the rows), and
-    its events."""
+    its events (a tuple the simulation thread replaces whole: never a container it mutates)."""
 
     @property
     def network_rows(self) -> RingBuffer: ...
@@ -40,7 +40,7 @@ class Recording(Protocol):
     def robot_rows(self) -> RingBuffer: ...
 
     @property
-    def events(self): ...
+    def events(self) -> tuple[tuple[str, float], ...]: ...
 
 
 class View(Protocol):
@@ -60,7 +60,7 @@ class PlotFeed:
     network_rows: RingBuffer
     robot_rows: RingBuffer
     marks: Marks
-    events: list[tuple[str, float]]
+    events: tuple[tuple[str, float], ...]
     """app.simulation.record.RunRecording.events of this run."""
     intervals: MapProgress | None
     """The live successful intervals (app.simulation.intervals), if computed."""
@@ -142,7 +142,7 @@ class Publisher:
                     if newest is not None and (newest != plotted_t or h.intervals is not plotted_intervals
                                                or study is not plotted_study):
                         self.view.show_plots(PlotFeed(h.recording.network_rows, h.recording.robot_rows, h.marks,
-                                                      list(h.recording.events), h.intervals, h.reflex, study))
+                                                      h.recording.events, h.intervals, h.reflex, study))
                         plotted_t, plotted_intervals, plotted_study = newest, h.intervals, study
                         self.plot_pushes += 1
                         self._timed("plots", now)
