@@ -45,6 +45,28 @@ def page_title_html(title: str = PAGE_TITLE) -> str:
     return f'<img src="data:," alt="" style="display:none" onload="{js}" onerror="{js}">'
 
 
+ARROW_KEY_GUARD_SELECTOR = ("input,textarea,select,[contenteditable],[role=slider],[role=combobox],[role=listbox],"
+                            "[role=option],[role=tab],[role=radio],[role=spinbutton]")
+"""The page's elements that take the arrow keys themselves (sliders, fields, dropdowns, tab lists)."""
+
+
+def arrow_key_guard_html() -> str:
+    """A hidden element that keeps the arrow keys of a focused slider, field, dropdown or tab
+    list from viser's hotkeys (issue 26, defect 1: two presses on the focused gamma slider also
+    steered the robot). viser's command palette listens for its hotkeys on the document
+    (Mantine's useHotkeys) and ignores only text fields; a keydown listener on the body, which the
+    event passes after the focused widget (which still handles it) and before the document, stops
+    an arrow key there when its target is such an element. With nothing focused the arrows still
+    reach the hotkeys. Installed once per page by the handlers of an image from an empty data:
+    URL, as :func:`page_title_html`. Fixed text only."""
+    selector = json.dumps(ARROW_KEY_GUARD_SELECTOR)
+    js = ("if(!window.cpg8ArrowGuard){window.cpg8ArrowGuard=1;document.body.addEventListener('keydown',"
+          "function(e){var t=e.target;if(e.key&&e.key.indexOf('Arrow')===0&&t&&t.closest&&t.closest("
+          f"{selector}))e.stopPropagation();}});}}")
+    js = html.escape(js, quote=True)
+    return f'<img src="data:," alt="" style="display:none" onload="{js}" onerror="{js}">'
+
+
 def titlebar() -> TitlebarConfig:
     """The titlebar: the logo (the network cube of Fig. "8neuron"), no buttons."""
     image = TitlebarImage(image_url_light=icon_data_url("logo"), image_url_dark=None,

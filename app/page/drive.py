@@ -12,9 +12,10 @@ the turn input of robots.sim.steering (positive: left), which the command and th
 
 Arrow keys: viser (1.1) receives key presses only as hotkeys of its command palette
 (``gui.add_command(hotkey=...)``); left and right step the steering by TURN_KEY_STEP, up sets
-it straight. A focused slider takes the same keys in the same direction (so the steps add);
-viser's camera controls also orbit the view on the arrow keys, and a focused tab list changes
-tab. The palette (Ctrl+K) lists the three commands.
+it straight, only while no slider, field, dropdown or tab list has the focus: on a focused one
+the keys are its own (app.page.assets.arrow_key_guard_html keeps them from the hotkeys; issue 26).
+viser's camera controls also orbit the view on the arrow keys. The palette (Ctrl+K) lists the
+three commands.
 
 Every widget of the tab and the three commands go through the Gate (app.page.roles: presenters
 only); on a viewer's page the arrow keys still orbit its own camera.
@@ -91,7 +92,7 @@ def build_drive_tab(gui: viser.GuiApi) -> DriveTab:
     turn = gui.add_slider("Steering", min=lo, max=hi, step=TURN_STEP, initial_value=0.0,
                           marks=((lo, "left"), (0.0, "straight"), (hi, "right")),
                           hint="minus the turn input of robots.sim.steering (shortens the inner side's stride); "
-                               "arrow keys: left, right, up straight")
+                               "arrow keys, with no slider or field focused (click the 3D view): left, right, up straight")
     hold = gui.add_checkbox("Hold heading", False, hint="steer back to the heading the robot had when ticked")
     backward = gui.add_checkbox("Walk backward (γ ↔ δ)", False,
                                 hint="the named coupling setting 'backward': gamma and delta exchanged (Network tab)")

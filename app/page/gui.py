@@ -16,7 +16,7 @@ import viser
 
 from ..protocol import commands as cmd
 from ..protocol.settings import Settings
-from .assets import help_text, page_title_html, titlebar
+from .assets import arrow_key_guard_html, help_text, page_title_html, titlebar
 from .controls import NetworkControls, Sender
 from .debounce import Debouncer
 from .downloads import Downloads
@@ -93,6 +93,7 @@ class DashboardView:
         self._wire()
         self.gait.fill_pair_defaults()
         gui.add_html(page_title_html())  # last: no gap above the controls
+        gui.add_html(arrow_key_guard_html())  # arrows on a focused widget do not steer (issue 26)
 
     def _wire(self) -> None:
         g, r, e, gate = self.gait_tab, self.run_tab, self.export_tab, self.gate
