@@ -39,6 +39,7 @@ def page(live):
     page.goto(dashboard.url)
     page.get_by_text("Gait seen:").first.wait_for(timeout=120_000)
     wait_until(lambda: len(dashboard.server.get_clients()) >= 1, 60, "the page's client on the server")
+    page.get_by_role("tab", name="Network").wait_for(timeout=120_000)
     yield page
     page.close()
 
