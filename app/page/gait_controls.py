@@ -14,7 +14,9 @@ from cpg.paper import NO_WAIT_STRATEGY_NAMES, STRATEGIES
 from ..protocol import commands as cmd
 from .controls import Sender
 from .debounce import Debouncer
-from ..protocol.live_map import MapProgress
+from ..protocol.live_map import MapProgress, found_interval, parameters_in_force, params_hash
+from ..protocol.readout import Readout
+from ..protocol.text import literal
 from .roles import Gate
 from .tabs import STRATEGY_TEXT, GaitTab
 
@@ -25,8 +27,10 @@ class GaitControls:
     fields are what the presenter's next target button sends."""
 
     def __init__(self, tab: GaitTab, sender: Sender, gate: Gate, debounce: Debouncer, gui_lock: threading.Lock,
-                 last_gait: Callable[[], str], last_intervals: Callable[[], MapProgress | None]):
+                 last_gait: Callable[[], str], last_intervals: Callable[[], MapProgress | None],
+                 last_readout: Callable[[], Readout | None] = lambda: None):
         self.tab = tab
+        self._last_readout = last_readout
         self.sender = sender
         self._gui_lock = gui_lock
         self.last_gait = last_gait
@@ -65,11 +69,40 @@ class GaitControls:
 
         self.sender.put(probe)
 
+    def found(self):
+        """The live map's best interval, if the map is finished and is for the pair, strategy, pulse
+        and network parameters in force now (app.protocol.live_map.found_interval); else None; and why."""
+        g, r = self.tab, self._last_readout()
+        if r is None or r.hip is None:
+            return None, "no readout from the simulation yet"
+        source, target = self.last_gait(), g.pair_target.value
+        if source == target:
+            return None, f"the target {target} is the gait running: no pair"
+        try:
+            t = self.transition_command(target)
+            plan = plan_for(source, target, t.strategy, t.pulse, t.window,
+                            pulse_curve=None if t.pulse is not None else r.pulse_curve)
+        except ValueError as exc:
+            return None, str(exc)
+        in_force = params_hash(parameters_in_force(r.hip, r.knee, r.couplings, r.pulse_curve))
+        return found_interval(self._last_intervals(), source, target, plan.strategy, plan.pulse, in_force)
+
+    def show_found(self) -> None:
+        """The button enabled only for a finished map of what is in force, its note saying why not
+        (publisher thread, from each readout and map progress; viser's threads after a click)."""
+        interval, why = self.found()
+        note = f"*{literal(why)}*"
+        with self._gui_lock:
+            if self.tab.use_found.disabled != (interval is None):
+                self.tab.use_found.disabled = interval is None
+            if self.tab.use_found_note.content != note:
+                self.tab.use_found_note.content = note
+
     def _on_use_found(self, event) -> None:
-        progress = self._last_intervals()
-        found = progress.best if progress is not None else None
+        found, why = self.found()
         if found is None:
-            self.sender.say("no successful interval found live yet")
+            self.sender.say(f"Input rejected: no interval to use: {why}")
+            self.show_found()
             return
         g = self.tab
         with self._gui_lock:

@@ -86,7 +86,7 @@ class DashboardView:
         self.network = NetworkControls(self.network_tab, self.sender, self.gate, self.debounce, self._gui_lock,
                                        s.hip, s.knee, s.couplings, self.last_gait)
         self.gait = GaitControls(self.gait_tab, self.sender, self.gate, self.debounce, self._gui_lock,
-                                 self.last_gait, lambda: self.last_intervals)
+                                 self.last_gait, lambda: self.last_intervals, lambda: self.last_readout)
         self.drive = DriveControls(gui, drive_tab, self.sender, self.gate, self.network, TerrainView(server),
                                    self.scene.network, self._gui_lock)
         self.downloads = Downloads(self.sender, lambda: self.export_tab.span.value, self.settings_json)
@@ -231,7 +231,10 @@ class DashboardView:
         self.scene.show_pose(state, robot_rows)
 
     def show_plots(self, feed) -> None:
+        changed = feed.intervals is not self.last_intervals
         self.last_intervals = feed.intervals
+        if changed:
+            self.gait.show_found()
         self.panel.show(feed, self.plot_window_s, self.last_readout)
 
     def show_readout(self, r: Readout) -> None:
@@ -249,3 +252,4 @@ class DashboardView:
         # Sliders follow the network (a transition changes the MLR parameters).
         if self.network.follow(r):
             self.gait.fill_pair_defaults()
+        self.gait.show_found()  # the found-interval button for the pair and parameters now in force

@@ -63,6 +63,8 @@ class GaitTab:
     window_lo: viser.GuiNumberHandle
     window_hi: viser.GuiNumberHandle
     use_found: viser.GuiButtonHandle
+    use_found_note: viser.GuiMarkdownHandle
+    """Why "Use the interval found live" is disabled, or the interval it takes (issue 26)."""
     probe_log: viser.GuiMarkdownHandle
     probe_csv: viser.GuiButtonHandle
     probe_store: viser.GuiButtonHandle
@@ -115,7 +117,9 @@ def build_gait_tab(gui: viser.GuiApi, s: Settings) -> GaitTab:
         window_hi = gui.add_number("to", WINDOW_LIMITS[1], min=WINDOW_LIMITS[0], max=WINDOW_LIMITS[1], step=0.001)
         use_found = gui.add_button("Use the interval found live", icon=viser.Icon.TARGET,
                                    hint="the best successful interval of the live map (blue band on the F(x1) plot) "
-                                        "as the Wait window, with \"Use edited parameters\" ticked")
+                                        "as the Wait window, with \"Use edited parameters\" ticked; only a finished "
+                                        "map of the pair, strategy and parameters in force", disabled=True)
+        use_found_note = gui.add_markdown("*no live map for the pair in force yet*")
     with gui.add_folder("Probe log", expand_by_default=True):
         probe_log = gui.add_markdown("No transition commanded from the page yet.")
         probe_csv = gui.add_button("Download probe log CSV", icon=viser.Icon.FILE_SPREADSHEET)
@@ -123,7 +127,7 @@ def build_gait_tab(gui: viser.GuiApi, s: Settings) -> GaitTab:
     with gui.add_folder("Help", expand_by_default=False):
         gui.add_markdown(help_text("gait"))
     return GaitTab(icons, buttons, cancel, strategy, use_edited, pair_target, pulse_inputs, pulse_neurons,
-                   pulse_curve, window_lo, window_hi, use_found, probe_log, probe_csv, probe_store)
+                   pulse_curve, window_lo, window_hi, use_found, use_found_note, probe_log, probe_csv, probe_store)
 
 
 def _paper_marks(layer: str, key: str) -> tuple[float, ...]:

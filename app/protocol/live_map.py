@@ -4,9 +4,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import hashlib
+import json
+from dataclasses import asdict, dataclass
 
-from cpg.paper import DEFAULT_DT_S, Couplings, PowerPairPulse
+from cpg.edge import json_ready
+from cpg.paper import DEFAULT_DT_S, STRATEGIES, Couplings, LayerDrive, PowerPairPulse
 from cpg.sweeps import FInterval, OutcomeMap
 from cpg.transitions import SourceStart
 
@@ -27,7 +30,7 @@ class MapRequest:
     hip_drive: float
     """f^h of neuron 1 in force (with the couplings: what the page says it computed for)."""
     params_hash: str = ""
-    """app.simulation.probes.params_hash of the network's parameters: the probes run with these."""
+    """:func:`params_hash` of the network's parameters (app.simulation.probes.network_settings): the probes run with these."""
     dt_s: float = DEFAULT_DT_S
     """The live network's RK4 step (``start.step`` counts it): the exact stages run with it."""
 
@@ -78,3 +81,58 @@ def predicted_outcome(progress: MapProgress | None, f_x1: float) -> str | None:
     if progress is None or progress.outcome_map is None:
         return None
     return progress.outcome_map.outcome_at(f_x1)
+
+
+HASH_HEX_DIGITS = 12
+
+
+def params_hash(settings: dict) -> str:
+    """A short key of a network's parameters (app.simulation.probes.network_settings, or
+    :func:`parameters_in_force`): sha256 of its canonical JSON. Probe rows, the live map's request
+    and the page's settings with equal hashes ran with equal network parameters."""
+    text = json.dumps(json_ready(settings), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:HASH_HEX_DIGITS]
+
+
+def parameters_in_force(hip: LayerDrive, knee: LayerDrive, couplings: Couplings, pulse_curve: str) -> dict:
+    """The network parameters a probe row keeps (app.simulation.probes.network_settings), from
+    values (a readout's): the MLR layers, the couplings and the pulse edges."""
+    return {"hip": asdict(hip), "knee": asdict(knee), "couplings": asdict(couplings),
+            "network_pulse_curve": pulse_curve}
+
+
+def found_interval(progress: MapProgress | None, source: str, target: str, strategy: str,
+                   pulse: PowerPairPulse | None, parameters_hash: str) -> tuple[FInterval | None, str]:
+    """The best interval of the live map's shown map (a finished stage, or the preview until the
+    first stage at the live step is done: MapProgress.outcome_map) if it was computed for the pair
+    ``source`` -> ``target``, the strategy ``strategy`` (the one its map runs: the strategy without
+    its wait), the Power Pair ``pulse`` and the network parameters of ``parameters_hash``
+    (:func:`params_hash`), which the page has in force now; else None and why (issue 26, defect 3:
+    a stale map of another pair gave its interval)."""
+    if progress is None:
+        return None, "no live map for the pair in force yet"
+    r = progress.request
+    if progress.error:
+        return None, f"the live map failed ({progress.error})"
+    kind = STRATEGIES.get(strategy)
+    mine = STRATEGIES.get(r.strategy)
+    if kind is None or mine is None:
+        return None, f"no live map for strategy {strategy!r}"
+    wanted = f"{source} -> {target}, {kind.label}"
+    computed = f"{r.source} -> {r.target}, {mine.label}"
+    if (r.source, r.target) != (source, target) or mine.without_wait != kind.without_wait:
+        return None, f"the live map is for {computed}, not {wanted} (set now); its map comes once the run is idle"
+    if kind.pulses and r.pulse != pulse:
+        return None, f"the live map of {wanted} was computed for another Power Pair pulse"
+    if r.params_hash != parameters_hash:
+        return None, (f"the live map of {wanted} was computed for other network parameters "
+                      f"(#{r.params_hash}, now #{parameters_hash})")
+    m = progress.outcome_map
+    if m is None:
+        return None, f"the live map of {wanted} is computing ({progress.done} of {progress.total} command times)"
+    shown = (f"its preview of {m.n_trials} command times at dt {progress.map_dt_s * 1000:g} ms"
+             if progress.preview else f"its map of {m.n_trials} command times")
+    if progress.best is None:
+        return None, f"the live map of {wanted}: {shown} has no successful interval"
+    return progress.best, (f"the live map of {wanted}: {shown} found "
+                           f"[{progress.best.low:.2f}, {progress.best.high:.2f}]")

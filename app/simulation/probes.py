@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import collections
 import csv
-import hashlib
 import io
 import json
 import threading
@@ -18,6 +17,8 @@ from cpg.paper import TransitionPlan
 from cpg.transitions import verdict
 from cpg.edge import json_ready, store_text
 
+from ..protocol.live_map import HASH_HEX_DIGITS, params_hash, parameters_in_force  # noqa: F401 (re-exported)
+
 MAX_PROBES = 500
 ORIGINS = ("page", "reflex")
 """Who commanded a transition: the page's buttons or the slope reflex (app.simulation.features, issue 13)."""
@@ -27,21 +28,13 @@ PROBE_COLUMNS = (
     "params_hash", "hip", "knee", "couplings", "network_pulse_curve",
 )
 """A row's fields; pulse, window, hip, knee and couplings are JSON in the CSV."""
-HASH_HEX_DIGITS = 12
 
 
 def network_settings(network: LiveNetwork) -> dict:
     """The parameters of ``network`` (cpg.transitions.live.LiveNetwork) a probe row keeps: the MLR layers
-    (eq. driving signals), the couplings (Table "network parameter") and the pulse edges."""
-    return {"hip": asdict(network.hip), "knee": asdict(network.knee), "couplings": asdict(network.couplings),
-            "network_pulse_curve": network.pulse_curve}
-
-
-def params_hash(settings: dict) -> str:
-    """A short key of :func:`network_settings` (sha256 of its canonical JSON): rows, and the live
-    map's request, with equal hashes ran with equal network parameters; the row keeps the values."""
-    text = json.dumps(json_ready(settings), sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()[:HASH_HEX_DIGITS]
+    (eq. driving signals), the couplings (Table "network parameter") and the pulse edges
+    (app.protocol.live_map.parameters_in_force, the page's one definition)."""
+    return parameters_in_force(network.hip, network.knee, network.couplings, network.pulse_curve)
 
 
 PAGE_ROWS = 200
