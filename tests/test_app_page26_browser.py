@@ -81,3 +81,75 @@ def test_arrow_keys_on_a_focused_slider_do_not_steer(live, page):
     page.keyboard.press("ArrowUp")
     wait_until(lambda: loop.features.turn == 0.0, 60, "straight after the up arrow")
     assert abs(loop.sim.network.couplings.gamma - (-0.62)) < 1e-9  # the gamma slider did not take them
+
+
+def _live_map(loop, target: str):
+    """A real live map (app.simulation.intervals.LiveIntervals, its worker process, 32 command
+    times at the live step) for the paused loop's network and ``target``, handed over as the
+    loop's interval thread hands it (Handover.intervals)."""
+    from app.protocol import commands as cmd
+    from app.simulation.intervals import LiveIntervals, map_request
+
+    loop.commands.put(cmd.Pause())  # the network snapshot is read while the loop waits
+    wait_until(lambda: not loop.clock.playing, 60, "the run paused")
+    time.sleep(0.5)  # the loop's pass in progress ends
+    request = map_request(loop.sim.network, cmd.SetProbe(target))
+    loop.commands.put(cmd.Play())  # the plots (and with them the map) are pushed while the run plays
+    reports = []
+    worker = LiveIntervals(reports.append, stages=(32,), preview=None).start()
+    try:
+        worker.request(request)
+        wait_until(lambda: reports and reports[-1].finished, 300, f"the live map of -> {target}")
+    finally:
+        worker.stop()
+    assert not reports[-1].error, reports[-1].error
+    wait_until(lambda: loop.network_rows.newest_t() is not None, 60, "rows to plot")
+    loop.handover.intervals = reports[-1]
+    return reports[-1]
+
+
+@pytest.mark.browser
+def test_found_interval_button_takes_only_the_pair_in_force(live, page):
+    """Defect 3: with only another pair's map (walk -> bound) the button is disabled and says so, a
+    click changes nothing; the map of the pair set on the page (walk -> trot) enables it and the
+    click takes that map's interval."""
+    from app.protocol import commands as cmd
+    from cpg.paper.constants import Couplings
+
+    dashboard, _ = live
+    loop, view = dashboard.loop, dashboard.view
+    tab = view.gait_tab
+    tab.use_edited.value = False
+    tab.pair_target.value = "trot"
+    for command in (cmd.SetCouplings(Couplings()), cmd.Reset("walk"), cmd.SetProbe("trot"), cmd.Play()):
+        dashboard.commands.put(command)
+    wait_until(lambda: loop.sim.network.gait == "walk" and loop.sim.t_s > 1.0, 60, "1 s of walk")
+    page.get_by_role("tab", name="Gait").click(force=True, no_wait_after=True, timeout=120_000)
+    page.get_by_text("Wait interval of F(x1)").first.click(force=True, no_wait_after=True, timeout=120_000)
+    button = page.get_by_role("button", name="Use the interval found live")
+    button.wait_for(timeout=120_000)
+
+    stale = _live_map(loop, "bound")
+    from app.protocol.text import literal
+
+    note = tab.use_found_note
+    wait_until(lambda: literal("the live map is for walk -> bound") in note.content, 60, "the note on the stale map")
+    page.get_by_text("the live map is for walk", exact=False).first.wait_for(timeout=60_000)
+    wait_until(lambda: button.is_disabled(), 60, "the button disabled")
+    before = (tab.window_lo.value, tab.window_hi.value)
+    button.click(force=True, no_wait_after=True, timeout=60_000)
+    view.sender.say("marker")  # nothing the click could have done is pending after this line's message
+    page.get_by_text("marker").first.wait_for(timeout=60_000)
+    assert (tab.window_lo.value, tab.window_hi.value) == before and not tab.use_edited.value
+    assert stale.request.target == "bound"
+
+    current = _live_map(loop, "trot")
+    assert current.best is not None  # walk -> trot at the paper's couplings has a successful interval
+    wait_until(lambda: literal("the live map of walk -> trot") in note.content, 60, "the note on the current map")
+    page.get_by_text("the live map of walk", exact=False).first.wait_for(timeout=60_000)
+    wait_until(lambda: button.is_enabled(), 60, "the button enabled")
+    button.click(force=True, no_wait_after=True, timeout=60_000)
+    lo, hi = current.best.as_window()
+    wait_until(lambda: (tab.window_lo.value, tab.window_hi.value) == pytest.approx((lo, hi), abs=1e-9), 60,
+               "the found interval in the window fields")
+    assert tab.use_edited.value
