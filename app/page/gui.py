@@ -253,3 +253,5 @@ class DashboardView:
         if self.network.follow(r):
             self.gait.fill_pair_defaults()
         self.gait.show_found()  # the found-interval button for the pair and parameters now in force
+        if self.gait_tab.cancel.disabled == r.transition_pending:  # nothing to cancel while idle
+            self.gait_tab.cancel.disabled = not r.transition_pending

@@ -47,6 +47,9 @@ class Readout:
     measured: SymmetryReport | None = None
     """H, K, H/K of the hip neurons from lags and waveforms (None: no stable rhythm)."""
     transition: str = "idle"
+    transition_pending: bool = False
+    """A transition waits for its window or runs its pulse (the network's status is not idle):
+    "Cancel transition" has something to cancel (issue 26, defect 7)."""
     forward_speed_m_per_s: float = float("nan")
     height_m: float = float("nan")
     roll_rad: float = float("nan")

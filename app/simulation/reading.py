@@ -70,6 +70,7 @@ def fill_readout(r: Readout, sim: Go1Simulation, clock: RealTimeClock, marks: Ma
     r.playing, r.speed = clock.playing, clock.speed
     r.rtf, r.lag_s = clock.rtf(sim.t_s), clock.lag_s()
     r.transition = transition_text(net, marks, r.reading)
+    r.transition_pending = net.status != "idle"
     r.hip, r.knee, r.couplings, r.pulse_curve = net.hip, net.knee, net.couplings, net.pulse_curve
     r.mapping, r.auto_reset = sim.mapping, auto_reset
     if len(robot_rows):
