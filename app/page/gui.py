@@ -16,7 +16,7 @@ import viser
 
 from ..protocol import commands as cmd
 from ..protocol.settings import Settings
-from .assets import help_text, page_title_html, titlebar
+from .assets import arrow_key_guard_html, help_text, page_title_html, titlebar
 from .controls import NetworkControls, Sender
 from .debounce import Debouncer
 from .downloads import Downloads
@@ -86,13 +86,14 @@ class DashboardView:
         self.network = NetworkControls(self.network_tab, self.sender, self.gate, self.debounce, self._gui_lock,
                                        s.hip, s.knee, s.couplings, self.last_gait)
         self.gait = GaitControls(self.gait_tab, self.sender, self.gate, self.debounce, self._gui_lock,
-                                 self.last_gait, lambda: self.last_intervals)
+                                 self.last_gait, lambda: self.last_intervals, lambda: self.last_readout)
         self.drive = DriveControls(gui, drive_tab, self.sender, self.gate, self.network, TerrainView(server),
                                    self.scene.network, self._gui_lock)
         self.downloads = Downloads(self.sender, lambda: self.export_tab.span.value, self.settings_json)
         self._wire()
         self.gait.fill_pair_defaults()
         gui.add_html(page_title_html())  # last: no gap above the controls
+        gui.add_html(arrow_key_guard_html())  # arrows on a focused widget do not steer (issue 26)
 
     def _wire(self) -> None:
         g, r, e, gate = self.gait_tab, self.run_tab, self.export_tab, self.gate
@@ -230,7 +231,10 @@ class DashboardView:
         self.scene.show_pose(state, robot_rows)
 
     def show_plots(self, feed) -> None:
+        changed = feed.intervals is not self.last_intervals
         self.last_intervals = feed.intervals
+        if changed:
+            self.gait.show_found()
         self.panel.show(feed, self.plot_window_s, self.last_readout)
 
     def show_readout(self, r: Readout) -> None:
@@ -248,3 +252,6 @@ class DashboardView:
         # Sliders follow the network (a transition changes the MLR parameters).
         if self.network.follow(r):
             self.gait.fill_pair_defaults()
+        self.gait.show_found()  # the found-interval button for the pair and parameters now in force
+        if self.gait_tab.cancel.disabled == r.transition_pending:  # nothing to cancel while idle
+            self.gait_tab.cancel.disabled = not r.transition_pending
