@@ -117,3 +117,18 @@ class PhysicsWorld(Protocol):
 
     def close(self) -> None:
         """Free the engine's resources (idempotent)."""
+
+
+def read_state(world: PhysicsWorld, t_s: float, neuron_x: np.ndarray) -> RobotState:
+    """A reading of ``world``'s robot now, with the network's state ``neuron_x`` (8,) (copied):
+    the one way every engine's :meth:`PhysicsWorld.robot_state` reads it."""
+    pos, quat = world.base_pose()
+    return RobotState(
+        t_s=t_s,
+        base_position_m=np.array(pos),
+        base_quat_xyzw=np.array(quat),
+        joint_angles_rad=world.joint_angles(),
+        foot_positions_m=world.foot_positions(),
+        foot_contacts=world.foot_contacts(),
+        neuron_x=np.asarray(neuron_x, float).copy(),
+    )

@@ -31,7 +31,7 @@ from ...model.constants import (
 )
 from ...model.frames import rotation_matrix_xyzw
 from ...model.terrain import terrain_geometry, terrain_height_m
-from ..protocol import RobotState, WorldConfig
+from ..protocol import RobotState, WorldConfig, read_state
 from . import render
 from ._quiet import pybullet as p, quiet_fd
 from .terrain import build_terrain
@@ -170,16 +170,7 @@ class PyBulletWorld:
 
     def robot_state(self, t_s: float, neuron_x: np.ndarray) -> RobotState:
         """A reading of the robot now, with the network's state neuron_x (8,) (copied)."""
-        pos, quat = self.base_pose()
-        return RobotState(
-            t_s=t_s,
-            base_position_m=np.array(pos),
-            base_quat_xyzw=np.array(quat),
-            joint_angles_rad=self.joint_angles(),
-            foot_positions_m=self.foot_positions(),
-            foot_contacts=self.foot_contacts(),
-            neuron_x=np.asarray(neuron_x, float).copy(),
-        )
+        return read_state(self, t_s, neuron_x)
 
     # ------------------------------------------------------------- snapshots
     def save_state(self) -> int:
