@@ -5,6 +5,8 @@ legend. At one software-rendered frame a second, waits poll the page or the serv
 
 from __future__ import annotations
 
+import time
+
 import pytest
 
 from conftest import require, wait_until
@@ -245,17 +247,13 @@ def test_neuron_labels_stay_on_their_spheres_while_the_robot_walks(live, wide_pa
 
 @pytest.mark.browser
 def test_a_perturbations_message_stays_while_paused(live, wide_page):
-    """Paused, a perturbation from the Run tab: its message is still on the page once it is
-    its hold (MESSAGE_HOLD_S) and 2 s more old in wall time (it expired after 10 s before);
-    after Play it clears. The wall time is the test's: the message's clock (the message line's
-    perf_counter times: when it was given and when the pause began) is set that much back, as
-    if that time had passed paused, instead of waiting it out."""
+    """Paused, a perturbation from the Run tab: its message is still on the page after its hold
+    (MESSAGE_HOLD_S) and 2 s more of wall time (it expired after 10 s before); after Play it
+    clears."""
     from app.protocol import commands as cmd
     from app.protocol.readout import MESSAGE_HOLD_S
-    from app.protocol.text import literal
 
     dashboard, _ = live
-    view = dashboard.view
     page = wide_page
     dashboard.commands.put(cmd.Pause())
     page.get_by_text("paused at", exact=False).first.wait_for(timeout=60_000)
@@ -263,21 +261,13 @@ def test_a_perturbations_message_stays_while_paused(live, wide_page):
     page.get_by_role("button", name="random", exact=True).click(force=True, no_wait_after=True, timeout=60_000)
     message = page.get_by_text("perturbation: random", exact=False).first
     message.wait_for(timeout=60_000)
-    line = view.message
-    aged_s = MESSAGE_HOLD_S + 2.0
-    with line._lock:  # the publisher thread shows each readout under this lock
-        text, given_s = line.loop
-        assert text.startswith("perturbation: random") and line._paused_at is not None, (line.loop, line._paused_at)
-        assert line._paused_at <= given_s  # given while paused
-        line.loop = (text, given_s - aged_s)  # given aged_s ago in wall time ...
-        line._paused_at -= aged_s  # ... and paused since before that
-    for _ in range(2):  # two more readouts (4 Hz while paused): the message line shown again since
-        last = view.last_readout
-        wait_until(lambda: view.last_readout is not last, 60, "a readout while paused")
-    assert literal("perturbation: random") in line.handle.content, "the message expired while paused"
-    assert message.is_visible(), "the message left the page while paused"
+    given = time.perf_counter()
+    time.sleep(MESSAGE_HOLD_S)  # the hold in wall time, paused
+    while time.perf_counter() - given < MESSAGE_HOLD_S + 2.0:  # readouts keep coming while paused (4 Hz)
+        assert message.is_visible(), "the message expired while paused"
+        time.sleep(0.5)
     dashboard.commands.put(cmd.Play())
-    message.wait_for(state="detached", timeout=(MESSAGE_HOLD_S + 60) * 1000)  # after its hold of playing
+    message.wait_for(state="detached", timeout=(MESSAGE_HOLD_S + 60) * 1000)
 
 
 @pytest.mark.browser
